@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because PCL's config pulls VTK, whose MPI dependency needs it.
+project(cellplan VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Warnings apply to our own targets only; third-party headers are SYSTEM includes.
+add_library(cellplan_warnings INTERFACE)
+target_compile_options(cellplan_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# Eigen must be found before fcl, or fcl's imported target is incomplete.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(geometry)
+add_subdirectory(perception)
+add_subdirectory(planning)
+add_subdirectory(execution)
+add_subdirectory(app)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,85 @@
+#include "configuration_input.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "geometry/errors.h"
+
+namespace cellplan::app {
+
+using geometry::InputError;
+
+std::string defaultRobotPath() {
+  const char* env = std::getenv("CELLPLAN_DATASETS");
+  const std::filesystem::path datasets = env ? env : CELLPLAN_DATASETS_DIR;
+  return (datasets / "robots/hironx/hironx.robot.json").string();
+}
+
+namespace {
+
+double parseNumber(const std::string& text, const std::string& what) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+    return v;
+  } catch (const std::exception&) {
+    throw InputError(what + ": '" + text + "' is not a number");
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const ConfigurationInput& input) {
+  const double unit = input.degrees ? std::numbers::pi / 180.0 : 1.0;
+  Eigen::VectorXd q;
+  if (!input.q.empty()) {
+    if (static_cast<int>(input.q.size()) != robot.variableCount()) {
+      throw InputError("--q needs " + std::to_string(robot.variableCount()) + " values, got " +
+                       std::to_string(input.q.size()));
+    }
+    q = Eigen::Map<const Eigen::VectorXd>(input.q.data(), robot.variableCount()) * unit;
+  } else if (!input.pose.empty()) {
+    q = robot.namedPose(input.pose);
+  } else {
+    const auto names = robot.namedPoseNames();
+    q = std::find(names.begin(), names.end(), "initial") != names.end() ? robot.namedPose("initial")
+                                                                         : robot.neutralConfiguration();
+  }
+  for (const auto& assignment : input.set) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos) throw InputError("--set '" + assignment + "': expected NAME=VALUE");
+    const std::string name = assignment.substr(0, eq);
+    std::vector<double> values;
+    std::stringstream list(assignment.substr(eq + 1));
+    for (std::string item; std::getline(list, item, ',');) values.push_back(parseNumber(item, "--set " + name) * unit);
+    if (const auto* group = robot.findGroup(name)) {
+      if (values.size() != group->variables.size()) {
+        throw InputError("--set " + name + ": group has " + std::to_string(group->variables.size()) + " joints, got " +
+                         std::to_string(values.size()) + " values");
+      }
+      for (std::size_t i = 0; i < values.size(); ++i) q[group->variables[i]] = values[i];
+      continue;
+    }
+    const auto& joint = robot.joint(robot.jointNamed(name));
+    if (!joint.variable) throw InputError("--set " + name + ": joint is fixed or a mimic joint");
+    if (values.size() != 1) throw InputError("--set " + name + ": expected one value");
+    q[*joint.variable] = values[0];
+  }
+  if (auto violation = robot.limitViolation(q, 1e-9)) throw InputError("configuration: " + *violation);
+  return q;
+}
+
+std::string formatPose(const geometry::Pose& T) {
+  const Eigen::Vector3d p = T.translation();
+  const Eigen::Vector3d rpy = geometry::rpyFromRotation(T.linear());
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(5) << "xyz [" << p.x() << " " << p.y() << " " << p.z() << "] m, rpy ["
+      << rpy.x() << " " << rpy.y() << " " << rpy.z() << "] rad";
+  return out.str();
+}
+
+}  // namespace cellplan::app

@@ -1,0 +1,28 @@
+// cellplan: from recorded depth data of a HiroNX cell to executed pick-and-place motions.
+// Exit codes: 0 done, 1 a negative answer (unreachable, in collision, no plan), 2 bad input.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "geometry/errors.h"
+#include "robot_commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellplan: dual-arm manipulation planning for a HiroNX cell"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  cellplan::app::addRobotCommands(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const cellplan::geometry::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return exit_code;
+}

@@ -1,0 +1,19 @@
+add_library(cellplan_geometry
+  src/arm_ik.cpp
+  src/collision_world.cpp
+  src/fcl_shapes.cpp
+  src/kinematics.cpp
+  src/mesh_io.cpp
+  src/pose.cpp
+  src/robot_description_reader.cpp
+  src/robot_model.cpp
+  src/self_collision.cpp
+  src/shape.cpp
+  src/urdf_reader.cpp
+)
+add_library(cellplan::geometry ALIAS cellplan_geometry)
+target_include_directories(cellplan_geometry PUBLIC include)
+target_include_directories(cellplan_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(cellplan_geometry
+  PUBLIC Eigen3::Eigen
+  PRIVATE cellplan_warnings fcl assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} tinyxml)

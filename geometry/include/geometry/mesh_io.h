@@ -1,0 +1,14 @@
+#pragma once
+// Triangle mesh files through assimp: STL, OBJ, PLY, DAE and the other formats assimp reads.
+
+#include <filesystem>
+
+#include "geometry/shape.h"
+
+namespace cellplan::geometry {
+
+// Loads every mesh of the file into one triangle mesh, vertices merged, scaled per axis.
+// Throws InputError naming the file when it is missing, unreadable or holds no triangles.
+TriangleMesh loadMesh(const std::filesystem::path& file, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());
+
+}  // namespace cellplan::geometry

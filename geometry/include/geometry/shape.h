@@ -1,0 +1,50 @@
+#pragma once
+// Geometric primitives and triangle meshes: the project's own shape types. FCL's types stay in src/.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "geometry/pose.h"
+
+namespace cellplan::geometry {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;  // indices into vertices, counter-clockwise seen from outside
+
+  bool empty() const { return triangles.empty(); }
+};
+
+struct Box {
+  Eigen::Vector3d size;  // full edge lengths, centred on the shape frame
+};
+struct Sphere {
+  double radius;
+};
+struct Cylinder {  // axis along the shape frame's z, centred
+  double radius;
+  double length;
+};
+struct Capsule {  // cylinder of `length` along z, closed by hemispheres
+  double radius;
+  double length;
+};
+struct Mesh {
+  std::shared_ptr<const TriangleMesh> mesh;
+  bool convex = false;  // true: treated as a convex polyhedron (the mesh is its own hull)
+};
+
+using ShapeGeometry = std::variant<Box, Sphere, Cylinder, Capsule, Mesh>;
+
+// A shape placed in the frame of whatever owns it (a link, an object, the world).
+struct PlacedShape {
+  ShapeGeometry geometry;
+  Pose pose = Pose::Identity();
+};
+
+std::string describe(const ShapeGeometry& shape);
+
+}  // namespace cellplan::geometry

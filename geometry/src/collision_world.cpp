@@ -1,0 +1,259 @@
+#include "geometry/collision_world.h"
+
+#include <fcl/fcl.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "fcl_shapes.h"
+
+namespace cellplan::geometry {
+namespace {
+
+using ObjectPtr = std::unique_ptr<fcl::CollisionObjectd>;
+
+// Environment objects carry their index in userData; robot and movable objects carry none.
+constexpr std::size_t kNoOwner = std::numeric_limits<std::size_t>::max();
+
+struct RobotShape {
+  LinkId link;
+  FclShape shape;
+};
+
+bool collide(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
+  if (!a.getAABB().overlap(b.getAABB())) return false;
+  static const fcl::CollisionRequestd request;  // one contact suffices; no contact points needed
+  fcl::CollisionResultd result;
+  fcl::collide(&a, &b, request, result);
+  return result.isCollision();
+}
+
+void place(fcl::CollisionObjectd& object, const Pose& T) {
+  object.setTransform(toFcl(T));
+  object.computeAABB();
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  std::vector<RobotShape> robot_shapes;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> self_pairs;  // indices into robot_shapes
+  std::vector<ObjectPtr> environment_shapes;
+  std::vector<std::size_t> environment_owner;  // environment shape -> EnvironmentObject index
+  std::unique_ptr<fcl::BroadPhaseCollisionManagerd> environment_tree;
+};
+
+struct CollisionData::Impl {
+  explicit Impl(const RobotModel& model) : kinematics(model) {}
+  KinematicsData kinematics;
+  std::vector<ObjectPtr> robot_objects;  // one per CollisionWorld::Impl::robot_shapes entry
+};
+
+CollisionWorld::CollisionWorld(std::shared_ptr<const RobotModel> robot, std::vector<EnvironmentObject> environment)
+    : robot_(std::move(robot)), environment_(std::move(environment)) {
+  auto impl = std::make_shared<Impl>();
+  const RobotModel& model = *robot_;
+  for (std::size_t l = 0; l < model.links().size(); ++l) {
+    const LinkId link(static_cast<std::uint32_t>(l));
+    for (const auto& s : model.link(link).collision) impl->robot_shapes.push_back({link, {toFcl(s.geometry), s.pose}});
+  }
+  for (std::uint32_t i = 0; i < impl->robot_shapes.size(); ++i) {
+    for (std::uint32_t j = i + 1; j < impl->robot_shapes.size(); ++j) {
+      const LinkId a = impl->robot_shapes[i].link, b = impl->robot_shapes[j].link;
+      if (a != b && !model.isSelfCollisionAllowed(a, b)) impl->self_pairs.emplace_back(i, j);
+    }
+  }
+  impl->environment_tree = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  for (std::size_t o = 0; o < environment_.size(); ++o) {
+    for (const auto& s : environment_[o].shapes) {
+      impl->environment_owner.push_back(o);
+      auto object = std::make_unique<fcl::CollisionObjectd>(toFcl(s.geometry), toFcl(s.pose));
+      object->computeAABB();
+      impl->environment_shapes.push_back(std::move(object));
+    }
+  }
+  // userData points into environment_owner, so it is set once that vector is complete.
+  for (std::size_t k = 0; k < impl->environment_shapes.size(); ++k) {
+    impl->environment_shapes[k]->setUserData(&impl->environment_owner[k]);
+    impl->environment_tree->registerObject(impl->environment_shapes[k].get());
+  }
+  impl->environment_tree->setup();
+  impl_ = std::move(impl);
+}
+
+std::size_t CollisionWorld::checkedSelfPairs() const {
+  std::vector<std::pair<LinkId, LinkId>> links;
+  for (const auto& [i, j] : impl_->self_pairs) links.emplace_back(impl_->robot_shapes[i].link, impl_->robot_shapes[j].link);
+  std::sort(links.begin(), links.end());
+  return static_cast<std::size_t>(std::unique(links.begin(), links.end()) - links.begin());
+}
+
+CollisionData::CollisionData(const CollisionWorld& world) : impl_(std::make_unique<Impl>(world.robot())) {
+  for (const auto& s : world.impl().robot_shapes) {
+    impl_->robot_objects.push_back(std::make_unique<fcl::CollisionObjectd>(s.shape.geometry));
+  }
+}
+CollisionData::~CollisionData() = default;
+CollisionData::CollisionData(CollisionData&&) noexcept = default;
+CollisionData& CollisionData::operator=(CollisionData&&) noexcept = default;
+const KinematicsData& CollisionData::kinematics() const { return impl_->kinematics; }
+
+namespace {
+
+// One query's placed bodies: the robot's (in CollisionData) and the movable objects' (here).
+class Query {
+ public:
+  Query(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& q,
+        const std::vector<MovableObject>& objects)
+      : world_(world), w_(world.impl()), d_(data.impl()), objects_(objects) {
+    forwardKinematics(world.robot(), q, d_.kinematics);
+    for (std::size_t i = 0; i < w_.robot_shapes.size(); ++i) {
+      const RobotShape& s = w_.robot_shapes[i];
+      place(*d_.robot_objects[i], d_.kinematics.linkPose(s.link) * s.shape.T_owner_shape);
+    }
+    for (std::size_t o = 0; o < objects.size(); ++o) {
+      const MovableObject& m = objects[o];
+      const Pose T_world_object = m.attached_to ? d_.kinematics.linkPose(*m.attached_to) * m.pose : m.pose;
+      for (const auto& s : m.geometry.impl().shapes) {
+        movable_.push_back({o, std::make_unique<fcl::CollisionObjectd>(s.geometry)});
+        place(*movable_.back().object, T_world_object * s.T_owner_shape);
+      }
+    }
+  }
+
+  // Calls visit(object_a, object_b, name_a, name_b) for every pair the request checks, in the
+  // order self, robot-environment, object-robot, object-environment; stops when visit returns true.
+  template <class Visit>
+  void forEachPair(const CollisionRequest& request, Visit&& visit) {
+    const RobotModel& model = world_.robot();
+    auto linkName = [&](std::size_t shape) -> const std::string& { return model.link(w_.robot_shapes[shape].link).name; };
+    auto envName = [&](std::size_t shape) -> const std::string& {
+      return world_.environment()[w_.environment_owner[shape]].name;
+    };
+    if (request.self) {
+      for (const auto& [i, j] : w_.self_pairs) {
+        if (visit(*d_.robot_objects[i], *d_.robot_objects[j], linkName(i), linkName(j))) return;
+      }
+    }
+    if (request.environment) {
+      for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
+        for (std::size_t e = 0; e < w_.environment_shapes.size(); ++e) {
+          if (visit(*d_.robot_objects[i], *w_.environment_shapes[e], linkName(i), envName(e))) return;
+        }
+      }
+    }
+    for (const auto& m : movable_) {
+      const MovableObject& object = objects_[m.owner];
+      for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
+        const LinkId link = w_.robot_shapes[i].link;
+        if (object.attached_to == link) continue;
+        if (std::find(object.touching_links.begin(), object.touching_links.end(), link) != object.touching_links.end()) {
+          continue;
+        }
+        if (visit(*m.object, *d_.robot_objects[i], object.name, linkName(i))) return;
+      }
+      if (request.environment && object.check_environment) {
+        for (std::size_t e = 0; e < w_.environment_shapes.size(); ++e) {
+          if (visit(*m.object, *w_.environment_shapes[e], object.name, envName(e))) return;
+        }
+      }
+    }
+  }
+
+  // Robot and object shapes against the environment through its bounding-volume tree.
+  bool environmentCollision(const CollisionRequest& request, CollisionResult& result) {
+    struct Hit {
+      const CollisionRequest* request;
+      std::size_t owner = kNoOwner;
+      bool any = false;
+      std::vector<std::size_t> owners;
+    };
+    auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+      auto* hit = static_cast<Hit*>(data);
+      fcl::CollisionResultd r;
+      fcl::collide(a, b, fcl::CollisionRequestd(), r);
+      if (!r.isCollision()) return false;
+      const auto* owner = static_cast<const std::size_t*>(a->getUserData() ? a->getUserData() : b->getUserData());
+      hit->owners.push_back(*owner);
+      hit->any = true;
+      return !hit->request->all_pairs;
+    };
+    const RobotModel& model = world_.robot();
+    auto query = [&](fcl::CollisionObjectd& object, const std::string& name) {
+      Hit hit{&request, kNoOwner, false, {}};
+      w_.environment_tree->collide(&object, &hit, callback);
+      std::sort(hit.owners.begin(), hit.owners.end());
+      hit.owners.erase(std::unique(hit.owners.begin(), hit.owners.end()), hit.owners.end());
+      for (std::size_t o : hit.owners) result.pairs.push_back({name, world_.environment()[o].name});
+      result.collision = result.collision || hit.any;
+      return hit.any && !request.all_pairs;
+    };
+    for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
+      if (query(*d_.robot_objects[i], model.link(w_.robot_shapes[i].link).name)) return true;
+    }
+    for (const auto& m : movable_) {
+      if (objects_[m.owner].check_environment && query(*m.object, objects_[m.owner].name)) return true;
+    }
+    return false;
+  }
+
+ private:
+  struct Placed {
+    std::size_t owner;
+    ObjectPtr object;
+  };
+  const CollisionWorld& world_;
+  const CollisionWorld::Impl& w_;
+  CollisionData::Impl& d_;
+  const std::vector<MovableObject>& objects_;
+  std::vector<Placed> movable_;
+};
+
+void addPair(CollisionResult& result, const std::string& a, const std::string& b) {
+  for (const auto& p : result.pairs) {
+    if ((p.body_a == a && p.body_b == b) || (p.body_a == b && p.body_b == a)) return;
+  }
+  result.pairs.push_back({a, b});
+}
+
+}  // namespace
+
+CollisionResult checkCollision(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& q,
+                               const std::vector<MovableObject>& objects, const CollisionRequest& request) {
+  Query query(world, data, q, objects);
+  CollisionResult result;
+  // Pairs among robot links and movable objects are few and checked directly; the environment
+  // can be large and goes through its bounding-volume tree.
+  CollisionRequest direct = request;
+  direct.environment = false;
+  query.forEachPair(direct, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na,
+                                const std::string& nb) {
+    if (!collide(a, b)) return false;
+    result.collision = true;
+    addPair(result, na, nb);
+    return !request.all_pairs;
+  });
+  if (result.collision && !request.all_pairs) return result;
+  if (request.environment) query.environmentCollision(request, result);
+  return result;
+}
+
+DistanceResult distance(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& q,
+                        const std::vector<MovableObject>& objects, const CollisionRequest& request) {
+  DistanceResult best;
+  best.distance = std::numeric_limits<double>::infinity();
+  Query query(world, data, q, objects);
+  const fcl::DistanceRequestd distance_request;
+  query.forEachPair(request, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na,
+                                 const std::string& nb) {
+    fcl::DistanceResultd r;
+    fcl::distance(&a, &b, distance_request, r);
+    // FCL reports a negative or zero distance for touching shapes; in collision is in collision.
+    const double d = collide(a, b) ? std::min(0.0, r.min_distance) : r.min_distance;
+    if (d < best.distance) best = {d, na, nb};
+    return false;
+  });
+  return best;
+}
+
+}  // namespace cellplan::geometry

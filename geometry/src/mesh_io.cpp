@@ -1,0 +1,52 @@
+#include "geometry/mesh_io.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+
+#include "geometry/errors.h"
+
+namespace cellplan::geometry {
+namespace {
+
+void appendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& T_parent, const Eigen::Vector3d& scale,
+                TriangleMesh& out) {
+  const aiMatrix4x4 T = T_parent * node.mTransformation;
+  for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
+    const int base = static_cast<int>(out.vertices.size());
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D p = T * mesh.mVertices[v];
+      out.vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines left by aiProcess_SortByPType
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                                 base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) appendNode(scene, *node.mChildren[c], T, scale, out);
+}
+
+}  // namespace
+
+TriangleMesh loadMesh(const std::filesystem::path& file, const Eigen::Vector3d& scale) {
+  if (!std::filesystem::is_regular_file(file)) {
+    throw InputError(file.string() + ": mesh file not found");
+  }
+  Assimp::Importer importer;
+  // DAE files carry their own unit and up axis; assimp applies them to the node transforms.
+  const aiScene* scene = importer.ReadFile(
+      file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw InputError(file.string() + ": cannot read mesh: " + importer.GetErrorString());
+  }
+  TriangleMesh mesh;
+  appendNode(*scene, *scene->mRootNode, aiMatrix4x4(), scale, mesh);
+  if (mesh.empty()) throw InputError(file.string() + ": mesh has no triangles");
+  return mesh;
+}
+
+}  // namespace cellplan::geometry

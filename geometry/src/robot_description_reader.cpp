@@ -1,0 +1,80 @@
+// The robot description file (format "cellplan.robot"): a URDF plus groups, arms, named poses
+// and the self-collision matrix file, all paths relative to the description file.
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "geometry/errors.h"
+#include "geometry/robot_loader.h"
+#include "geometry/self_collision.h"
+
+namespace cellplan::geometry {
+namespace {
+
+using nlohmann::json;
+
+json readJson(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": cannot open file");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(file.string() + ": malformed JSON: " + e.what());
+  }
+}
+
+void requireFormat(const std::filesystem::path& file, const json& j, const std::string& format) {
+  if (j.value("format", "") != format) {
+    throw InputError(file.string() + ": expected \"format\": \"" + format + "\"");
+  }
+  if (j.value("version", 0) != 1) throw InputError(file.string() + ": unsupported version (expected 1)");
+}
+
+}  // namespace
+
+RobotDescription readRobotDescription(const std::filesystem::path& file, SelfCollisionMatrixUse matrix_use) {
+  if (file.extension() == ".urdf") return readUrdf(file);
+  const json j = readJson(file);
+  requireFormat(file, j, "cellplan.robot");
+  const std::filesystem::path dir = file.parent_path();
+  try {
+    RobotDescription d = readUrdf(dir / j.at("urdf").get<std::string>());
+    for (const auto& g : j.value("groups", json::array())) {
+      d.groups.push_back({g.at("name").get<std::string>(), g.at("joints").get<std::vector<std::string>>()});
+    }
+    for (const auto& a : j.value("arms", json::array())) {
+      d.arms.push_back({a.at("name").get<std::string>(), a.at("group").get<std::string>(),
+                        a.at("tcp_link").get<std::string>(), a.value("hand_group", "")});
+    }
+    for (const auto& p : j.value("named_poses", json::array())) {
+      d.named_poses.push_back({p.at("name").get<std::string>(), p.at("joints").get<std::map<std::string, double>>()});
+    }
+    if (j.contains("self_collision") && matrix_use == SelfCollisionMatrixUse::kLoad) {
+      const auto matrix_file = dir / j.at("self_collision").get<std::string>();
+      const SelfCollisionMatrix matrix = readSelfCollisionMatrix(matrix_file);
+      if (matrix.urdf_fingerprint != d.urdf_fingerprint) {
+        throw InputError(matrix_file.string() + ": computed for another version of the URDF (fingerprint " +
+                         matrix.urdf_fingerprint + ", URDF " + d.urdf_fingerprint +
+                         "); recompute it with `cellplan robot self-collision --write`");
+      }
+      d.allowed_collisions = matrix.allowed;
+    }
+    d.source = file;
+    return d;
+  } catch (const json::exception& e) {
+    throw InputError(file.string() + ": " + e.what());
+  }
+}
+
+std::filesystem::path selfCollisionMatrixPath(const std::filesystem::path& description_file) {
+  const json j = readJson(description_file);
+  requireFormat(description_file, j, "cellplan.robot");
+  if (!j.contains("self_collision")) throw InputError(description_file.string() + ": names no \"self_collision\" file");
+  return description_file.parent_path() / j.at("self_collision").get<std::string>();
+}
+
+std::shared_ptr<const RobotModel> loadRobot(const std::filesystem::path& file) {
+  return std::make_shared<const RobotModel>(readRobotDescription(file));
+}
+
+}  // namespace cellplan::geometry

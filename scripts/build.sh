@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Configures and builds the project in ./build (Release, ccache when present, two jobs).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON >/dev/null
+cmake --build build -j"${JOBS:-2}"

@@ -1,0 +1,48 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# Where tests find the project's datasets and the shared reference material (which CI lays
+# beside the clone as ../shared; tests that need it skip with a message when it is absent).
+set(CELLPLAN_TEST_DEFINITIONS
+  CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  CELLPLAN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+function(cellplan_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
+  target_link_libraries(${name} PRIVATE cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main cellplan_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+cellplan_test(test_geometry
+  geometry/test_arm_ik.cpp
+  geometry/test_collision_world.cpp
+  geometry/test_kinematics.cpp
+  geometry/test_robot_loader.cpp
+)
+target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})
+
+cellplan_test(test_planning planning/test_reachability.cpp)
+
+add_executable(bench_geometry bench/bench_geometry.cpp)
+target_include_directories(bench_geometry PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(bench_geometry PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
+target_link_libraries(bench_geometry PRIVATE cellplan::planning cellplan::geometry benchmark::benchmark cellplan_warnings)
+
+# The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
+function(cellplan_cli_test name expected_exit regex)
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh ${expected_exit} $<TARGET_FILE:cellplan> ${ARGN})
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+cellplan_cli_test(cli_robot_info 0 "17 configuration variables" robot info)
+cellplan_cli_test(cli_robot_fk_initial 0 "right TCP: xyz \\[0.3256" robot fk --pose initial)
+cellplan_cli_test(cli_robot_ik_solves 0 "solution\\(s\\) within joint limits" robot ik --arm left --xyz 0.3 0.2 -0.05 --rpy 180 0 180 --deg)
+cellplan_cli_test(cli_robot_ik_unreachable 1 "unreachable \\(out of reach\\)" robot ik --arm right --xyz 1.5 0 0 --rpy 0 0 0)
+cellplan_cli_test(cli_robot_check_folded 1 "CHEST_JOINT0_Link <-> RARM_JOINT1_Link" robot check --set rarm=1,-1,-2.7,0,0,0)
+cellplan_cli_test(cli_robot_check_limits 2 "RARM_JOINT2 = 0.5.* outside" robot check --set RARM_JOINT2=0.5)
+cellplan_cli_test(cli_robot_bad_urdf 2 "error: .*nonexistent.urdf" robot info --robot nonexistent.urdf)
+cellplan_cli_test(cli_robot_reach 0 "right arm reaches" robot reach)
+cellplan_cli_test(cli_usage_error 2 "exit=2" robot ik --xyz 1 2)
