@@ -221,7 +221,15 @@ int reach(const RobotOptions& o, const ReachOptions& r) {
   }
   std::cout << "both arms reach " << 100 * map.fractionAll() << "% (where a hand-over over the table can happen)\n"
             << map.ik_calls << " IK calls, " << map.collision_checks << " collision checks in " << std::setprecision(3)
-            << seconds << " s\n";
+            << seconds << " s\n\ncells reached by TCP height above the table (right / left / both):\n";
+  // How the reach grows with the grasp height: what an operator needs to know about object sizes.
+  for (double h : {0.05, 0.10, 0.15, 0.20, 0.25}) {
+    planning::ReachabilityRequest request = r.request;
+    request.grasp_height = h;
+    const planning::ReachabilityMap m = planning::computeReachability(world, r.table, seed, request);
+    std::cout << "  " << std::setprecision(2) << h << " m: " << std::setprecision(1) << 100 * m.fraction(0) << "% / "
+              << 100 * (m.arms.size() > 1 ? m.fraction(1) : 0.0) << "% / " << 100 * m.fractionAll() << "%\n";
+  }
   if (!r.json.empty()) {
     nlohmann::json j{{"format", "cellplan.reachability"}, {"version", 1}, {"xs", map.xs}, {"ys", map.ys},
                      {"table_height", r.table.height}, {"grasp_height", r.request.grasp_height}};

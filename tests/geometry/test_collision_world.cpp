@@ -184,6 +184,45 @@ TEST(CollisionWorld, BroadPhaseAgreesWithPairwiseDistancesInAClutteredCell) {
   EXPECT_LT(collisions, 290);
 }
 
+// A box as a triangle mesh: 8 corners, 12 triangles, outward winding.
+std::shared_ptr<TriangleMesh> boxMesh(const Eigen::Vector3d& size) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  for (int i = 0; i < 8; ++i) {
+    mesh->vertices.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
+                                (i & 4 ? 0.5 : -0.5) * size.z());
+  }
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) mesh->triangles.emplace_back(f[0], f[1], f[2]);
+  return mesh;
+}
+
+TEST(CollisionWorld, ConvexPolyhedronAndMeshObstaclesAnswerAsTheBoxTheyDescribe) {
+  // The same obstacle as a box primitive, a convex polyhedron and a general mesh: three FCL code
+  // paths that must agree on every configuration.
+  const Eigen::Vector3d size(0.4, 0.4, 0.008);  // a plate thinner than any link
+  Pose T = Pose::Identity();
+  T.translation() = Eigen::Vector3d(0.35, -0.15, 0.0);
+  const auto mesh = boxMesh(size);
+  const CollisionWorld as_box(hironx(), {{"obstacle", {{Box{size}, T}}}});
+  const CollisionWorld as_convex(hironx(), {{"obstacle", {{Mesh{mesh, true}, T}}}});
+  const CollisionWorld as_mesh(hironx(), {{"obstacle", {{Mesh{mesh, false}, T}}}});
+  CollisionData box_data(as_box), convex_data(as_convex), mesh_data(as_mesh);
+  CollisionRequest environment_only;
+  environment_only.self = false;
+  std::mt19937_64 rng(9);
+  int hits = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::VectorXd q = as_box.robot().randomConfiguration(rng);
+    const bool box_hit = checkCollision(as_box, box_data, q, {}, environment_only).collision;
+    EXPECT_EQ(box_hit, checkCollision(as_convex, convex_data, q, {}, environment_only).collision) << i;
+    // A mesh is a surface: a link wholly inside it would not touch it. None fits inside the plate.
+    EXPECT_EQ(box_hit, checkCollision(as_mesh, mesh_data, q, {}, environment_only).collision) << i;
+    hits += box_hit;
+  }
+  EXPECT_GT(hits, 20);
+}
+
 TEST(CollisionWorld, StoredSelfCollisionMatrixIsWhatSamplingGivesAgain) {
   const RobotModel& robot = *hironx();
   const SelfCollisionMatrix stored = readSelfCollisionMatrix(

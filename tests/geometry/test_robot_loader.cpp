@@ -153,9 +153,30 @@ std::string cubeStl() {
   return stl + "endsolid cube\n";
 }
 
-TEST_F(TempDir, MeshesLoadFromStlObjAndPlyWithScale) {
+// The same cube as COLLADA (one triangle list), the format of most published robot meshes.
+std::string cubeDae() {
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="cube" name="cube"><mesh>
+    <source id="cube-positions"><float_array id="cube-array" count="24">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1</float_array>
+      <technique_common><accessor source="#cube-array" count="8" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="cube-vertices"><input semantic="POSITION" source="#cube-positions"/></vertices>
+    <triangles count="12"><input semantic="VERTEX" source="#cube-vertices" offset="0"/>
+      <p>0 2 1 0 3 2 4 5 6 4 6 7 0 1 5 0 5 4 1 2 6 1 6 5 2 3 7 2 7 6 3 0 4 3 4 7</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="scene"><node id="cube-node">
+    <instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+
+TEST_F(TempDir, MeshesLoadFromStlObjPlyAndDaeWithScale) {
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
-           {"cube.obj", kCubeObj}, {"cube.ply", cubePly()}, {"cube.stl", cubeStl()}}) {
+           {"cube.obj", kCubeObj}, {"cube.ply", cubePly()}, {"cube.stl", cubeStl()}, {"cube.dae", cubeDae()}}) {
     const TriangleMesh mesh = loadMesh(write(name, text), Eigen::Vector3d(0.001, 0.002, 0.003));
     EXPECT_EQ(mesh.triangles.size(), 12u) << name;
     Eigen::Vector3d lo = mesh.vertices.front(), hi = mesh.vertices.front();
