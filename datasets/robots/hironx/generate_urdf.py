@@ -24,7 +24,7 @@ TCP_X = -0.07        # m along J5's axis: between the finger pads, the hand poin
 
 
 def fmt(v):
-    return " ".join(f"{x:.6g}" for x in v)
+    return " ".join(f"{x:.12g}" for x in v)
 
 
 def box(center, size):
@@ -32,11 +32,11 @@ def box(center, size):
 
 
 def sphere(center, r):
-    return ("sphere", center, (0, 0, 0), f'<sphere radius="{r:.6g}"/>')
+    return ("sphere", center, (0, 0, 0), f'<sphere radius="{r:.12g}"/>')
 
 
 def cylinder_y(center, r, length):
-    return ("cyl", center, (math.pi / 2, 0, 0), f'<cylinder radius="{r:.6g}" length="{length:.6g}"/>')
+    return ("cyl", center, (math.pi / 2, 0, 0), f'<cylinder radius="{r:.12g}" length="{length:.12g}"/>')
 
 
 def capsule(p, q, r):
@@ -47,7 +47,7 @@ def capsule(p, q, r):
     # rpy turning z onto d: pitch about y, then yaw about z.
     yaw = math.atan2(d[1], d[0])
     pitch = math.atan2(math.hypot(d[0], d[1]), d[2])
-    return [("cyl", mid, (0, pitch, yaw), f'<cylinder radius="{r:.6g}" length="{length:.6g}"/>'),
+    return [("cyl", mid, (0, pitch, yaw), f'<cylinder radius="{r:.12g}" length="{length:.12g}"/>'),
             sphere(p, r), sphere(q, r)]
 
 

@@ -52,8 +52,8 @@
     <limit lower="-1.53589" upper="1.53589" velocity="3.002" effort="100"/>
   </joint>
   <link name="RARM_JOINT1_Link">
-    <visual><origin xyz="0 -0.025 -0.11" rpy="0 2.89661 -1.5708"/><geometry><cylinder radius="0.042" length="0.123693"/></geometry></visual>
-    <collision><origin xyz="0 -0.025 -0.11" rpy="0 2.89661 -1.5708"/><geometry><cylinder radius="0.042" length="0.123693"/></geometry></collision>
+    <visual><origin xyz="0 -0.025 -0.11" rpy="0 2.89661399046 -1.57079632679"/><geometry><cylinder radius="0.042" length="0.123693168769"/></geometry></visual>
+    <collision><origin xyz="0 -0.025 -0.11" rpy="0 2.89661399046 -1.57079632679"/><geometry><cylinder radius="0.042" length="0.123693168769"/></geometry></collision>
     <visual><origin xyz="0 -0.01 -0.05" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></visual>
     <collision><origin xyz="0 -0.01 -0.05" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></collision>
     <visual><origin xyz="0 -0.04 -0.17" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></visual>
@@ -67,8 +67,8 @@
     <limit lower="-2.44346" upper="1.0472" velocity="2.321" effort="100"/>
   </joint>
   <link name="RARM_JOINT2_Link">
-    <visual><origin xyz="-0.015 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></visual>
-    <collision><origin xyz="-0.015 0 0" rpy="1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></collision>
+    <visual><origin xyz="-0.015 0 0" rpy="1.57079632679 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></visual>
+    <collision><origin xyz="-0.015 0 0" rpy="1.57079632679 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></collision>
   </link>
   <joint name="RARM_JOINT2" type="revolute">
     <parent link="RARM_JOINT1_Link"/>
@@ -78,8 +78,8 @@
     <limit lower="-2.75762" upper="0.0" velocity="3.752" effort="100"/>
   </joint>
   <link name="RARM_JOINT3_Link">
-    <visual><origin xyz="0 0 -0.135" rpy="0 3.14159 0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></visual>
-    <collision><origin xyz="0 0 -0.135" rpy="0 3.14159 0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></collision>
+    <visual><origin xyz="0 0 -0.135" rpy="0 3.14159265359 0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></visual>
+    <collision><origin xyz="0 0 -0.135" rpy="0 3.14159265359 0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></collision>
     <visual><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></visual>
     <collision><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></collision>
     <visual><origin xyz="0 0 -0.2" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></visual>
@@ -95,8 +95,8 @@
   <link name="RARM_JOINT4_Link">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry></collision>
-    <visual><origin xyz="-0.0225 0 -0.055" rpy="0 2.67795 3.14159"/><geometry><cylinder radius="0.035" length="0.0559017"/></geometry></visual>
-    <collision><origin xyz="-0.0225 0 -0.055" rpy="0 2.67795 3.14159"/><geometry><cylinder radius="0.035" length="0.0559017"/></geometry></collision>
+    <visual><origin xyz="-0.0225 0 -0.055" rpy="0 2.67794504459 3.14159265359"/><geometry><cylinder radius="0.035" length="0.0559016994375"/></geometry></visual>
+    <collision><origin xyz="-0.0225 0 -0.055" rpy="0 2.67794504459 3.14159265359"/><geometry><cylinder radius="0.035" length="0.0559016994375"/></geometry></collision>
     <visual><origin xyz="-0.01 0 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></visual>
     <collision><origin xyz="-0.01 0 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></collision>
     <visual><origin xyz="-0.035 0 -0.08" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></visual>
@@ -147,7 +147,7 @@
   <joint name="RARM_TCP_JOINT" type="fixed">
     <parent link="RARM_JOINT5_Link"/>
     <child link="RARM_TCP"/>
-    <origin xyz="-0.07 0 0" rpy="0 -1.5708 0"/>
+    <origin xyz="-0.07 0 0" rpy="0 -1.57079632679 0"/>
   </joint>
   <link name="LARM_JOINT0_Link">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></visual>
@@ -161,8 +161,8 @@
     <limit lower="-1.53589" upper="1.53589" velocity="3.002" effort="100"/>
   </joint>
   <link name="LARM_JOINT1_Link">
-    <visual><origin xyz="0 0.025 -0.11" rpy="0 2.89661 1.5708"/><geometry><cylinder radius="0.042" length="0.123693"/></geometry></visual>
-    <collision><origin xyz="0 0.025 -0.11" rpy="0 2.89661 1.5708"/><geometry><cylinder radius="0.042" length="0.123693"/></geometry></collision>
+    <visual><origin xyz="0 0.025 -0.11" rpy="0 2.89661399046 1.57079632679"/><geometry><cylinder radius="0.042" length="0.123693168769"/></geometry></visual>
+    <collision><origin xyz="0 0.025 -0.11" rpy="0 2.89661399046 1.57079632679"/><geometry><cylinder radius="0.042" length="0.123693168769"/></geometry></collision>
     <visual><origin xyz="0 0.01 -0.05" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></visual>
     <collision><origin xyz="0 0.01 -0.05" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></collision>
     <visual><origin xyz="0 0.04 -0.17" rpy="0 0 0"/><geometry><sphere radius="0.042"/></geometry></visual>
@@ -176,8 +176,8 @@
     <limit lower="-2.44346" upper="1.0472" velocity="2.321" effort="100"/>
   </joint>
   <link name="LARM_JOINT2_Link">
-    <visual><origin xyz="-0.015 0 0" rpy="-1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></visual>
-    <collision><origin xyz="-0.015 0 0" rpy="-1.5708 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></collision>
+    <visual><origin xyz="-0.015 0 0" rpy="-1.57079632679 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></visual>
+    <collision><origin xyz="-0.015 0 0" rpy="-1.57079632679 0 0"/><geometry><cylinder radius="0.045" length="0.07"/></geometry></collision>
   </link>
   <joint name="LARM_JOINT2" type="revolute">
     <parent link="LARM_JOINT1_Link"/>
@@ -187,8 +187,8 @@
     <limit lower="-2.75762" upper="0.0" velocity="3.997" effort="100"/>
   </joint>
   <link name="LARM_JOINT3_Link">
-    <visual><origin xyz="0 -0 -0.135" rpy="0 3.14159 -0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></visual>
-    <collision><origin xyz="0 -0 -0.135" rpy="0 3.14159 -0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></collision>
+    <visual><origin xyz="0 -0 -0.135" rpy="0 3.14159265359 -0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></visual>
+    <collision><origin xyz="0 -0 -0.135" rpy="0 3.14159265359 -0"/><geometry><cylinder radius="0.038" length="0.13"/></geometry></collision>
     <visual><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></visual>
     <collision><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></collision>
     <visual><origin xyz="0 0 -0.2" rpy="0 0 0"/><geometry><sphere radius="0.038"/></geometry></visual>
@@ -204,8 +204,8 @@
   <link name="LARM_JOINT4_Link">
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry></collision>
-    <visual><origin xyz="-0.0225 -0 -0.055" rpy="0 2.67795 -3.14159"/><geometry><cylinder radius="0.035" length="0.0559017"/></geometry></visual>
-    <collision><origin xyz="-0.0225 -0 -0.055" rpy="0 2.67795 -3.14159"/><geometry><cylinder radius="0.035" length="0.0559017"/></geometry></collision>
+    <visual><origin xyz="-0.0225 -0 -0.055" rpy="0 2.67794504459 -3.14159265359"/><geometry><cylinder radius="0.035" length="0.0559016994375"/></geometry></visual>
+    <collision><origin xyz="-0.0225 -0 -0.055" rpy="0 2.67794504459 -3.14159265359"/><geometry><cylinder radius="0.035" length="0.0559016994375"/></geometry></collision>
     <visual><origin xyz="-0.01 0 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></visual>
     <collision><origin xyz="-0.01 0 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></collision>
     <visual><origin xyz="-0.035 0 -0.08" rpy="0 0 0"/><geometry><sphere radius="0.035"/></geometry></visual>
@@ -256,6 +256,6 @@
   <joint name="LARM_TCP_JOINT" type="fixed">
     <parent link="LARM_JOINT5_Link"/>
     <child link="LARM_TCP"/>
-    <origin xyz="-0.07 0 0" rpy="0 -1.5708 0"/>
+    <origin xyz="-0.07 0 0" rpy="0 -1.57079632679 0"/>
   </joint>
 </robot>
