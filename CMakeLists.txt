@@ -27,6 +27,7 @@ find_package(urdfdom REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(CGAL REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(perception)

@@ -1,6 +1,7 @@
 add_executable(cellplan
   src/main.cpp
   src/configuration_input.cpp
+  src/object_commands.cpp
   src/robot_commands.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

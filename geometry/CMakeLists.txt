@@ -1,12 +1,17 @@
 add_library(cellplan_geometry
   src/arm_ik.cpp
   src/collision_world.cpp
+  src/convex_hull.cpp
   src/fcl_shapes.cpp
+  src/file_io.cpp
   src/kinematics.cpp
   src/mesh_io.cpp
+  src/mesh_properties.cpp
+  src/polygon2d.cpp
   src/pose.cpp
   src/robot_description_reader.cpp
   src/robot_model.cpp
+  src/scene.cpp
   src/self_collision.cpp
   src/shape.cpp
   src/urdf_reader.cpp
@@ -16,4 +21,4 @@ target_include_directories(cellplan_geometry PUBLIC include)
 target_include_directories(cellplan_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(cellplan_geometry
   PUBLIC Eigen3::Eigen
-  PRIVATE cellplan_warnings fcl assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} tinyxml)
+  PRIVATE cellplan_warnings CGAL::CGAL fcl assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} tinyxml)

@@ -1,6 +1,13 @@
 add_library(cellplan_planning
+  src/grasp_planner.cpp
+  src/grasp_reachability.cpp
+  src/hand_model.cpp
+  src/object_model.cpp
+  src/placement_planner.cpp
+  src/planning_io.cpp
   src/reachability.cpp
+  src/stable_poses.cpp
 )
 add_library(cellplan::planning ALIAS cellplan_planning)
 target_include_directories(cellplan_planning PUBLIC include)
-target_link_libraries(cellplan_planning PUBLIC cellplan::geometry PRIVATE cellplan_warnings)
+target_link_libraries(cellplan_planning PUBLIC cellplan::geometry PRIVATE cellplan_warnings nlohmann_json::nlohmann_json)

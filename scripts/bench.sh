@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Builds and runs the benchmarks (Google Benchmark), pinned to one core.
-# Extra arguments go to the benchmark binary, e.g. --benchmark_filter=Ik.
+# Builds and runs the benchmarks (Google Benchmark), pinned to one core: the robot model's
+# (FK, IK, collision checks), then the grasp and placement planners'.
+# Extra arguments go to each benchmark binary, e.g. --benchmark_filter=Ik.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-exec taskset -c 0 build/tests/bench_geometry --benchmark_min_time=0.5 "$@"
+for bench in bench_geometry bench_planning; do
+  taskset -c 0 "build/tests/$bench" --benchmark_min_time=0.5 "$@"
+done

@@ -8,7 +8,8 @@ packages=(
   build-essential cmake ccache pkg-config
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev
-  libassimp-dev nlohmann-json3-dev libcli11-dev libconsole-bridge-dev
+  libassimp-dev nlohmann-json3-dev libcli11-dev libconsole-bridge-dev libtinyxml-dev
+  libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -25,12 +25,20 @@ cellplan_test(test_geometry
 target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})
 
-cellplan_test(test_planning planning/test_reachability.cpp)
+cellplan_test(test_planning
+  planning/test_grasp_planner.cpp
+  planning/test_object_model.cpp
+  planning/test_placement_planner.cpp
+  planning/test_reachability.cpp
+  planning/test_stable_poses.cpp
+)
 
-add_executable(bench_geometry bench/bench_geometry.cpp)
-target_include_directories(bench_geometry PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(bench_geometry PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
-target_link_libraries(bench_geometry PRIVATE cellplan::planning cellplan::geometry benchmark::benchmark cellplan_warnings)
+foreach(bench bench_geometry bench_planning)
+  add_executable(${bench} bench/${bench}.cpp)
+  target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${bench} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
+  target_link_libraries(${bench} PRIVATE cellplan::planning cellplan::geometry benchmark::benchmark cellplan_warnings)
+endforeach()
 
 # The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
 function(cellplan_cli_test name expected_exit regex)
@@ -46,3 +54,12 @@ cellplan_cli_test(cli_robot_check_limits 2 "RARM_JOINT2 = 0.5.* outside" robot c
 cellplan_cli_test(cli_robot_bad_urdf 2 "error: .*nonexistent.urdf" robot info --robot nonexistent.urdf)
 cellplan_cli_test(cli_robot_reach 0 "right arm reaches" robot reach)
 cellplan_cli_test(cli_usage_error 2 "exit=2" robot ik --xyz 1 2)
+set(BOX ${PROJECT_SOURCE_DIR}/datasets/objects/box_5x5x10.obj)
+cellplan_cli_test(cli_grasps_box 0 "grasps from 2 opposing face pairs" grasps ${BOX} -o ${CMAKE_CURRENT_BINARY_DIR}/grasps.json)
+cellplan_cli_test(cli_grasps_millimetres 2 "give a scale of 0.001" grasps ${CMAKE_CURRENT_SOURCE_DIR}/data/box_in_millimetres.obj)
+cellplan_cli_test(cli_grasps_millimetres_scaled 0 "0.050 x 0.050 x 0.100 m" grasps ${CMAKE_CURRENT_SOURCE_DIR}/data/box_in_millimetres.obj --scale 0.001)
+cellplan_cli_test(cli_grasps_missing_file 2 "exit=2" grasps nonexistent.stl)
+cellplan_cli_test(cli_placements_default_scene 0 "left_box: [1-9]" placements ${BOX})
+cellplan_cli_test(cli_placements_target 0 "right: [1-9]" placements ${BOX} --target surface=table,x=0.30,y=-0.05 -o ${CMAKE_CURRENT_BINARY_DIR}/placements.json)
+cellplan_cli_test(cli_placements_target_off_surface 1 "no placement: .*does not fit" placements ${BOX} --target surface=table,x=0.9,y=0)
+cellplan_cli_test(cli_placements_unknown_surface 2 "no support surface 'shelf'" placements ${BOX} --target surface=shelf,x=0.3,y=0)

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "geometry/errors.h"
+#include "object_commands.h"
 #include "robot_commands.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   cellplan::app::addRobotCommands(app, exit_code);
+  cellplan::app::addObjectCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

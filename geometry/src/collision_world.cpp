@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <unordered_map>
 
 #include "fcl_shapes.h"
 
@@ -28,6 +29,14 @@ bool collide(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
   return result.isCollision();
 }
 
+// The world box of a shape from its local box (computed once, when the geometry was made).
+fcl::AABBd worldBox(const fcl::CollisionGeometryd& geometry, const fcl::Transform3d& T) {
+  fcl::AABBd box;
+  fcl::computeBV(fcl::Boxd(geometry.aabb_local.max_ - geometry.aabb_local.min_),
+                 T * Eigen::Translation3d(geometry.aabb_local.center()), box);
+  return box;
+}
+
 void place(fcl::CollisionObjectd& object, const Pose& T) {
   object.setTransform(toFcl(T));
   object.computeAABB();
@@ -40,6 +49,7 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> self_pairs;  // indices into robot_shapes
   std::vector<ObjectPtr> environment_shapes;
   std::vector<std::size_t> environment_owner;  // environment shape -> EnvironmentObject index
+  fcl::AABBd environment_box;                  // around all of them
   std::unique_ptr<fcl::BroadPhaseCollisionManagerd> environment_tree;
 };
 
@@ -47,6 +57,13 @@ struct CollisionData::Impl {
   explicit Impl(const RobotModel& model) : kinematics(model) {}
   KinematicsData kinematics;
   std::vector<ObjectPtr> robot_objects;  // one per CollisionWorld::Impl::robot_shapes entry
+  // FCL objects of movable objects' shapes, made once per shape: making one walks the whole mesh.
+  std::unordered_map<const fcl::CollisionGeometryd*, ObjectPtr> movable_objects;
+  fcl::CollisionObjectd& movable(const std::shared_ptr<fcl::CollisionGeometryd>& geometry) {
+    ObjectPtr& object = movable_objects[geometry.get()];
+    if (!object) object = std::make_unique<fcl::CollisionObjectd>(geometry);
+    return *object;
+  }
 };
 
 CollisionWorld::CollisionWorld(std::shared_ptr<const RobotModel> robot, std::vector<EnvironmentObject> environment)
@@ -78,6 +95,7 @@ CollisionWorld::CollisionWorld(std::shared_ptr<const RobotModel> robot, std::vec
     impl->environment_tree->registerObject(impl->environment_shapes[k].get());
   }
   impl->environment_tree->setup();
+  for (const auto& o : impl->environment_shapes) impl->environment_box += o->getAABB();
   impl_ = std::move(impl);
 }
 
@@ -115,8 +133,9 @@ class Query {
       const MovableObject& m = objects[o];
       const Pose T_world_object = m.attached_to ? d_.kinematics.linkPose(*m.attached_to) * m.pose : m.pose;
       for (const auto& s : m.geometry.impl().shapes) {
-        movable_.push_back({o, std::make_unique<fcl::CollisionObjectd>(s.geometry)});
-        place(*movable_.back().object, T_world_object * s.T_owner_shape);
+        fcl::CollisionObjectd& placed = d_.movable(s.geometry);
+        place(placed, T_world_object * s.T_owner_shape);
+        movable_.push_back({o, &placed});
       }
     }
   }
@@ -200,7 +219,7 @@ class Query {
  private:
   struct Placed {
     std::size_t owner;
-    ObjectPtr object;
+    fcl::CollisionObjectd* object;  // owned by CollisionData
   };
   const CollisionWorld& world_;
   const CollisionWorld::Impl& w_;
@@ -254,6 +273,46 @@ DistanceResult distance(const CollisionWorld& world, CollisionData& data, const 
     return false;
   });
   return best;
+}
+
+bool collidesWithEnvironment(const CollisionWorld& world, const MovableObject& object) {
+  auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* hit) {
+    fcl::CollisionResultd r;
+    fcl::collide(a, b, fcl::CollisionRequestd(), r);
+    *static_cast<bool*>(hit) = r.isCollision();
+    return r.isCollision();
+  };
+  for (const auto& s : object.geometry.impl().shapes) {
+    const fcl::Transform3d T = toFcl(object.pose * s.T_owner_shape);
+    const fcl::AABBd box = worldBox(*s.geometry, T);
+    // Most placements are nowhere near an obstacle: a look at the boxes settles those.
+    if (!box.overlap(world.impl().environment_box)) continue;
+    const bool near = std::any_of(world.impl().environment_shapes.begin(), world.impl().environment_shapes.end(),
+                                  [&](const ObjectPtr& o) { return o->getAABB().overlap(box); });
+    if (!near) continue;
+    fcl::CollisionObjectd placed(s.geometry, T);
+    bool hit = false;
+    world.impl().environment_tree->collide(&placed, &hit, callback);
+    if (hit) return true;
+  }
+  return false;
+}
+
+bool collide(const CollisionGeometry& a, const Pose& T_world_a, const CollisionGeometry& b, const Pose& T_world_b) {
+  // Geometry-level FCL calls: no CollisionObject, whose making walks the whole mesh each time.
+  static const fcl::CollisionRequestd request;
+  for (const auto& sa : a.impl().shapes) {
+    const fcl::Transform3d ta = toFcl(T_world_a * sa.T_owner_shape);
+    const fcl::AABBd box_a = worldBox(*sa.geometry, ta);
+    for (const auto& sb : b.impl().shapes) {
+      const fcl::Transform3d tb = toFcl(T_world_b * sb.T_owner_shape);
+      if (!box_a.overlap(worldBox(*sb.geometry, tb))) continue;
+      fcl::CollisionResultd result;
+      fcl::collide(sa.geometry.get(), ta, sb.geometry.get(), tb, request, result);
+      if (result.isCollision()) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace cellplan::geometry

@@ -46,7 +46,10 @@ std::shared_ptr<fcl::CollisionGeometryd> toFcl(const ShapeGeometry& shape) {
 
 CollisionGeometry::CollisionGeometry(const std::vector<PlacedShape>& shapes) {
   auto impl = std::make_shared<Impl>();
-  for (const auto& s : shapes) impl->shapes.push_back(FclShape{toFcl(s.geometry), s.pose});
+  for (const auto& s : shapes) {
+    impl->shapes.push_back(FclShape{toFcl(s.geometry), s.pose});
+    impl->shapes.back().geometry->computeLocalAABB();  // once: collide() reads aabb_local
+  }
   impl_ = std::move(impl);
 }
 

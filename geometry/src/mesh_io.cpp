@@ -36,7 +36,9 @@ TriangleMesh loadMesh(const std::filesystem::path& file, const Eigen::Vector3d& 
   if (!std::filesystem::is_regular_file(file)) {
     throw InputError(file.string() + ": mesh file not found");
   }
-  Assimp::Importer importer;
+  // One importer per thread: making one registers every format loader, which costs more than
+  // reading a small mesh. The scene it returns lives until its next ReadFile.
+  thread_local Assimp::Importer importer;
   // DAE files carry their own unit and up axis; assimp applies them to the node transforms.
   const aiScene* scene = importer.ReadFile(
       file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);

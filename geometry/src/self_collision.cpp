@@ -6,6 +6,7 @@
 
 #include "geometry/collision_world.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 
 namespace cellplan::geometry {
 namespace {
@@ -94,13 +95,7 @@ void writeSelfCollisionMatrix(const std::filesystem::path& file, const SelfColli
   for (const auto& p : matrix.allowed) {
     j["allowed"].push_back({{"a", p.link_a}, {"b", p.link_b}, {"reason", std::string(toString(p.reason))}});
   }
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << "\n";
-    if (!out) throw InputError(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, file);
+  writeFileAtomically(file, j.dump(1) + "\n");
 }
 
 }  // namespace cellplan::geometry

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "geometry/mesh_io.h"
 #include "geometry/robot_loader.h"
 
@@ -23,14 +24,6 @@ class CapturingHandler : public console_bridge::OutputHandler {
   }
   std::string errors;
 };
-
-std::string readText(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // urdfdom's parser is not thread-safe with a swapped console handler; one parse at a time.
 std::mutex parse_mutex;
@@ -117,7 +110,7 @@ JointType toJointType(const std::filesystem::path& file, const urdf::Joint& j) {
 }  // namespace
 
 RobotDescription readUrdf(const std::filesystem::path& urdf_file) {
-  const std::string xml = readText(urdf_file);
+  const std::string xml = readTextFile(urdf_file);
   const urdf::ModelInterfaceSharedPtr model = parse(urdf_file, xml);
   RobotDescription d;
   d.name = model->getName();
@@ -151,7 +144,7 @@ RobotDescription readUrdf(const std::filesystem::path& urdf_file) {
 
 std::string fileFingerprint(const std::filesystem::path& file) {
   // FNV-1a, 64 bit: enough to notice an edited file, not a security measure.
-  const std::string text = readText(file);
+  const std::string text = readTextFile(file);
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : text) {
     h ^= c;

@@ -9,6 +9,7 @@
 #include "geometry/arm_ik.h"
 #include "geometry/self_collision.h"
 #include "planning/reachability.h"
+#include "test_meshes.h"
 #include "test_support.h"
 
 namespace cellplan::geometry {
@@ -184,26 +185,13 @@ TEST(CollisionWorld, BroadPhaseAgreesWithPairwiseDistancesInAClutteredCell) {
   EXPECT_LT(collisions, 290);
 }
 
-// A box as a triangle mesh: 8 corners, 12 triangles, outward winding.
-std::shared_ptr<TriangleMesh> boxMesh(const Eigen::Vector3d& size) {
-  auto mesh = std::make_shared<TriangleMesh>();
-  for (int i = 0; i < 8; ++i) {
-    mesh->vertices.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
-                                (i & 4 ? 0.5 : -0.5) * size.z());
-  }
-  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& f : faces) mesh->triangles.emplace_back(f[0], f[1], f[2]);
-  return mesh;
-}
-
 TEST(CollisionWorld, ConvexPolyhedronAndMeshObstaclesAnswerAsTheBoxTheyDescribe) {
   // The same obstacle as a box primitive, a convex polyhedron and a general mesh: three FCL code
   // paths that must agree on every configuration.
   const Eigen::Vector3d size(0.4, 0.4, 0.008);  // a plate thinner than any link
   Pose T = Pose::Identity();
   T.translation() = Eigen::Vector3d(0.35, -0.15, 0.0);
-  const auto mesh = boxMesh(size);
+  const auto mesh = std::make_shared<TriangleMesh>(test::boxMesh(size));
   const CollisionWorld as_box(hironx(), {{"obstacle", {{Box{size}, T}}}});
   const CollisionWorld as_convex(hironx(), {{"obstacle", {{Mesh{mesh, true}, T}}}});
   const CollisionWorld as_mesh(hironx(), {{"obstacle", {{Mesh{mesh, false}, T}}}});

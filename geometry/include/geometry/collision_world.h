@@ -106,4 +106,10 @@ CollisionResult checkCollision(const CollisionWorld& world, CollisionData& data,
 DistanceResult distance(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& q,
                         const std::vector<MovableObject>& objects = {}, const CollisionRequest& request = {});
 
+// An object fixed in the world (attached_to empty) against the environment alone, e.g. a placement.
+bool collidesWithEnvironment(const CollisionWorld& world, const MovableObject& object);
+
+// Two shape sets, each placed in the world.
+bool collide(const CollisionGeometry& a, const Pose& T_world_a, const CollisionGeometry& b, const Pose& T_world_b);
+
 }  // namespace cellplan::geometry

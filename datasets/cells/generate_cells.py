@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Writes the ground-truth description of the project's default cells, in the scene.json format
+(DESIGN.md) with obstacle meshes beside it, in the robot's WAIST frame (metres).
+
+paper_cell: the cell of the first experiment of Harada, Tsuji and Laumond (ICRA 2014): a table in
+front of the robot, a cage on the robot's right holding the object, a box on its left. The table
+top is 0.20 m below WAIST (demo tables are 0.20-0.25 m below it).
+
+Run: python3 generate_cells.py (from this folder).
+"""
+import json
+import os
+
+TABLE_TOP = -0.20
+
+
+def box_obj(lo, hi):
+    """A closed box mesh from its min and max corners, outward winding, as OBJ text."""
+    v = [(hi[0] if i & 1 else lo[0], hi[1] if i & 2 else lo[1], hi[2] if i & 4 else lo[2]) for i in range(8)]
+    faces = [(0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
+             (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)]
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in v]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    return "\n".join(lines) + "\n"
+
+
+def surface(id_, x0, x1, y0, y1, z):
+    polygon = [[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]]  # counter-clockwise from above
+    return {"id": id_, "normal": [0, 0, 1], "offset": -z, "polygon": polygon,
+            "area_m2": round((x1 - x0) * (y1 - y0), 6), "height": z}
+
+
+def walls(prefix, x0, x1, y0, y1, z0, z1, t):
+    """Four walls of thickness t standing around the inner rectangle [x0,x1] x [y0,y1]."""
+    return [(f"{prefix}_wall_back", (x1, y0 - t, z0), (x1 + t, y1 + t, z1)),
+            (f"{prefix}_wall_front", (x0 - t, y0 - t, z0), (x0, y1 + t, z1)),
+            (f"{prefix}_wall_right", (x0, y0 - t, z0), (x1, y0, z1)),
+            (f"{prefix}_wall_left", (x0, y1, z0), (x1, y1 + t, z1))]
+
+
+def paper_cell(out):
+    os.makedirs(os.path.join(out, "meshes"), exist_ok=True)
+    obstacles = [("table", (0.15, -0.60, TABLE_TOP - 0.04), (0.75, 0.60, TABLE_TOP), "support_slab")]
+    # Cage on the right: 16 x 16 cm inside, 8 cm walls, standing on the table.
+    obstacles += [(n, lo, hi, "wall_slab") for n, lo, hi in walls("right_cage", 0.20, 0.36, -0.36, -0.20,
+                                                                  TABLE_TOP, TABLE_TOP + 0.08, 0.01)]
+    # Box on the left: 1 cm floor, 6 cm walls, 16 x 16 cm inside.
+    floor_top = TABLE_TOP + 0.01
+    obstacles.append(("left_box_floor", (0.19, 0.20, TABLE_TOP), (0.37, 0.38, floor_top), "support_slab"))
+    obstacles += [(n, lo, hi, "wall_slab") for n, lo, hi in walls("left_box", 0.20, 0.36, 0.21, 0.37,
+                                                                  floor_top, TABLE_TOP + 0.06, 0.01)]
+    scene = {
+        "format": "cellplan.scene", "version": 1, "frame": "WAIST", "up": [0, 0, 1],
+        "note": "ground truth of the paper's first experiment cell, written by generate_cells.py",
+        "support_surfaces": [surface("table", 0.15, 0.75, -0.60, 0.60, TABLE_TOP),
+                             surface("left_box", 0.20, 0.36, 0.21, 0.37, floor_top)],
+        "obstacles": [],
+    }
+    for name, lo, hi, kind in obstacles:
+        path = os.path.join("meshes", name + ".obj")
+        with open(os.path.join(out, path), "w") as f:
+            f.write(box_obj(lo, hi))
+        scene["obstacles"].append({"id": name, "mesh": path, "kind": kind})
+    with open(os.path.join(out, "scene.json"), "w") as f:
+        json.dump(scene, f, indent=1)
+        f.write("\n")
+
+
+def objects(out):
+    # The rectangular object of the experiments: 5 x 5 x 10 cm, centred, long axis z.
+    with open(os.path.join(out, "box_5x5x10.obj"), "w") as f:
+        f.write(box_obj((-0.025, -0.025, -0.05), (0.025, 0.025, 0.05)))
+
+
+if __name__ == "__main__":
+    here = os.path.dirname(os.path.abspath(__file__))
+    paper_cell(os.path.join(here, "paper_cell"))
+    objects(os.path.join(here, "..", "objects"))

@@ -1,0 +1,58 @@
+#pragma once
+// The reconstructed cell as perception writes it and the planners read it (scene.json, DESIGN.md):
+// support surfaces as polygons on planes, obstacles as meshes in files beside the scene.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/collision_world.h"
+#include "geometry/pose.h"
+#include "geometry/shape.h"
+
+namespace cellplan::geometry {
+
+struct SupportSurface {
+  std::string id;
+  Eigen::Vector3d normal;                // unit, up out of the surface; the plane is normal . p + offset = 0
+  double offset = 0.0;
+  std::vector<Eigen::Vector3d> polygon;  // on the plane, counter-clockwise seen from above
+  double area_m2 = 0.0;
+  double height = 0.0;                   // z of the plane at the polygon's centroid
+
+  // A frame on the surface: origin at `point` projected onto the plane, z along the normal,
+  // x along the world x projected onto the plane (or y when x is the normal), turned by yaw.
+  Pose frameAt(const Eigen::Vector3d& point, double yaw) const;
+  // The polygon in the coordinates of frameAt(origin, 0).
+  std::vector<Eigen::Vector2d> polygon2d() const;
+};
+
+struct Obstacle {
+  std::string id;
+  std::string kind;  // "convex" (a convex polyhedron), "support_slab", "wall_slab" (convex too), "mesh"
+  std::filesystem::path mesh_file;
+  std::shared_ptr<const TriangleMesh> mesh;
+  bool convex() const { return kind != "mesh"; }
+};
+
+struct Scene {
+  std::filesystem::path source;
+  std::string frame = "WAIST";
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  std::optional<Pose> camera_pose;
+  std::vector<SupportSurface> support_surfaces;
+  std::vector<Obstacle> obstacles;
+
+  const SupportSurface& surface(const std::string& id) const;  // throws InputError naming the ids there are
+};
+
+// Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field.
+Scene readScene(const std::filesystem::path& file);
+
+// The obstacles as the environment of a collision world.
+std::vector<EnvironmentObject> environmentOf(const Scene& scene);
+
+}  // namespace cellplan::geometry
