@@ -45,9 +45,7 @@ Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const Co
   } else if (!input.pose.empty()) {
     q = robot.namedPose(input.pose);
   } else {
-    const auto names = robot.namedPoseNames();
-    q = std::find(names.begin(), names.end(), "initial") != names.end() ? robot.namedPose("initial")
-                                                                         : robot.neutralConfiguration();
+    q = robot.defaultConfiguration();
   }
   for (const auto& assignment : input.set) {
     const auto eq = assignment.find('=');

@@ -65,9 +65,8 @@ int info(const RobotOptions& o) {
     std::cout << "\n";
   }
   const auto names = robot->namedPoseNames();
-  const bool has_initial = std::find(names.begin(), names.end(), "initial") != names.end();
-  const Eigen::VectorXd q0 = has_initial ? robot->namedPose("initial") : robot->neutralConfiguration();
-  std::cout << "\narms (TCP at the " << (has_initial ? "initial pose" : "neutral configuration") << "):\n";
+  const Eigen::VectorXd q0 = robot->defaultConfiguration();
+  std::cout << "\narms (TCP at the default configuration: the initial pose, else neutral):\n";
   for (const auto& a : robot->arms()) {
     std::cout << "  " << a.name << ": group " << robot->armGroup(a).name << ", TCP " << robot->link(a.tcp).name << " "
               << formatPose(tcpPose(*robot, a, q0)) << "\n";

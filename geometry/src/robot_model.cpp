@@ -264,6 +264,13 @@ Eigen::VectorXd RobotModel::neutralConfiguration() const {
   return Eigen::VectorXd::Zero(variableCount()).cwiseMax(lower_).cwiseMin(upper_);
 }
 
+Eigen::VectorXd RobotModel::defaultConfiguration() const {
+  for (const auto& p : description_.named_poses) {
+    if (p.name == "initial") return namedPose(p.name);
+  }
+  return neutralConfiguration();
+}
+
 std::vector<std::string> RobotModel::namedPoseNames() const {
   std::vector<std::string> names;
   for (const auto& p : description_.named_poses) names.push_back(p.name);

@@ -16,12 +16,6 @@ geometry::MovableObject heldObject(const ObjectModel& object, const geometry::Co
 
 namespace {
 
-Eigen::VectorXd defaultSeed(const geometry::RobotModel& robot) {
-  const auto names = robot.namedPoseNames();
-  return std::find(names.begin(), names.end(), "initial") != names.end() ? robot.namedPose("initial")
-                                                                         : robot.neutralConfiguration();
-}
-
 void setOpening(const geometry::RobotModel& robot, const geometry::Arm& arm, double opening, Eigen::VectorXd& q) {
   for (int v : robot.groups()[*arm.hand].variables) q[v] = std::clamp(0.5 * opening, robot.lowerLimits()[v], robot.upperLimits()[v]);
 }
@@ -36,7 +30,7 @@ std::vector<ReachableGrasp> reachableGrasps(const geometry::CollisionWorld& worl
   if (arms.empty()) {
     for (const auto& a : robot.arms()) arms.push_back(a.name);
   }
-  const Eigen::VectorXd seed = request.seed.size() ? request.seed : defaultSeed(robot);
+  const Eigen::VectorXd seed = request.seed.size() ? request.seed : robot.defaultConfiguration();
   const geometry::CollisionGeometry geometry(
       {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false}, Pose::Identity()}});
   geometry::CollisionData data(world);

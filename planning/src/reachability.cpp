@@ -42,7 +42,8 @@ std::vector<double> cellCentres(const Eigen::Vector2d& range, double step) {
   return centres;
 }
 
-// TCP pose of a top-down grasp: approach (z) straight down, closing axis (y) at `yaw`.
+}  // namespace
+
 Pose topDownGrasp(const Eigen::Vector3d& p, double yaw) {
   const Eigen::Vector3d z(0, 0, -1);
   const Eigen::Vector3d y(std::cos(yaw), std::sin(yaw), 0);
@@ -51,8 +52,6 @@ Pose topDownGrasp(const Eigen::Vector3d& p, double yaw) {
   T.translation() = p;
   return T;
 }
-
-}  // namespace
 
 ReachabilityMap computeReachability(const geometry::CollisionWorld& world, const TableTop& table,
                                     const Eigen::VectorXd& seed, const ReachabilityRequest& request) {

@@ -32,14 +32,7 @@ CollisionRequest allPairs() {
   return r;
 }
 
-// Top-down grasp pose: approach straight down, closing axis at yaw.
-Pose topDown(const Eigen::Vector3d& p, double yaw) {
-  Pose T = Pose::Identity();
-  const Eigen::Vector3d z(0, 0, -1), y(std::cos(yaw), std::sin(yaw), 0);
-  T.linear() << y.cross(z), y, z;
-  T.translation() = p;
-  return T;
-}
+using planning::topDownGrasp;
 
 class Cell : public ::testing::Test {
  protected:
@@ -85,16 +78,16 @@ TEST_F(Cell, ArmFoldedIntoTheChestIsInSelfCollision) {
 TEST_F(Cell, BothHandsAtOnePointCollideWithEachOther) {
   Eigen::VectorXd q = robot().namedPose("initial");
   const Eigen::Vector3d p(0.35, 0.0, -0.05);
-  q = armAt("right", topDown(p, 0.0), q);
-  q = armAt("left", topDown(p, M_PI / 2), q);
+  q = armAt("right", topDownGrasp(p, 0.0), q);
+  q = armAt("left", topDownGrasp(p, M_PI / 2), q);
   const CollisionResult r = checkCollision(world_, data_, q, {}, allPairs());
   EXPECT_TRUE(r.collision);
   EXPECT_TRUE(involves(r, "RHAND", "LHAND") || involves(r, "RARM_JOINT5", "LARM_JOINT5") ||
               involves(r, "RHAND", "LARM") || involves(r, "LHAND", "RARM"));
   // 15 cm apart, the same hands are clear of each other.
   Eigen::VectorXd apart = robot().namedPose("initial");
-  apart = armAt("right", topDown(p - Eigen::Vector3d(0, 0.075, 0), 0.0), apart);
-  apart = armAt("left", topDown(p + Eigen::Vector3d(0, 0.075, 0), M_PI / 2), apart);
+  apart = armAt("right", topDownGrasp(p - Eigen::Vector3d(0, 0.075, 0), 0.0), apart);
+  apart = armAt("left", topDownGrasp(p + Eigen::Vector3d(0, 0.075, 0), M_PI / 2), apart);
   EXPECT_FALSE(checkCollision(world_, data_, apart).collision);
 }
 
@@ -102,10 +95,10 @@ TEST_F(Cell, FingertipsPushedIntoTheTableCollideWithIt) {
   const planning::TableTop& table = table_;
   Eigen::VectorXd q = robot().namedPose("initial");
   // The TCP sits between the finger pads, 15 mm short of the fingertips.
-  q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + 0.005), 0.0), q);
+  q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.005), 0.0), q);
   const CollisionResult r = checkCollision(world_, data_, q, {}, allPairs());
   EXPECT_TRUE(involves(r, "table", "RHAND_FINGER"));
-  q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + 0.03), 0.0), q);
+  q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.03), 0.0), q);
   EXPECT_FALSE(checkCollision(world_, data_, q).collision);
 }
 
@@ -113,7 +106,7 @@ TEST_F(Cell, HeldObjectIsCheckedAgainstTheCellButNotAgainstTheFingersHoldingIt) 
   const Arm& arm = robot().armNamed("right");
   const planning::TableTop& table = table_;
   Eigen::VectorXd q = robot().namedPose("initial");
-  q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + 0.12), 0.0), q);
+  q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.12), 0.0), q);
   q[robot().groupNamed("rhand").variables[0]] = 0.02;  // closed on a 50 mm box: the finger pads press into it
   // A 5 x 5 x 10 cm box held between the fingers, its long axis along the approach.
   Pose T_tcp_box = Pose::Identity();
@@ -123,7 +116,7 @@ TEST_F(Cell, HeldObjectIsCheckedAgainstTheCellButNotAgainstTheFingersHoldingIt) 
                                 robot().linkNamed("RARM_JOINT5_Link")}};
   EXPECT_FALSE(checkCollision(world_, data_, q, {box}).collision);
   // Lowered 5 cm: the box's bottom (8 cm below the TCP) goes into the table; the hand does not.
-  const Eigen::VectorXd low = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + 0.07), 0.0), q);
+  const Eigen::VectorXd low = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.07), 0.0), q);
   EXPECT_FALSE(checkCollision(world_, data_, low).collision);
   const CollisionResult r = checkCollision(world_, data_, low, {box}, allPairs());
   EXPECT_TRUE(involves(r, "box", "table"));
@@ -139,7 +132,7 @@ TEST_F(Cell, ObjectRestingOnTheTableIsAnObstacleForTheArm) {
   const MovableObject box{"box", CollisionGeometry({{Box{Eigen::Vector3d(0.05, 0.05, 0.1)}, Pose::Identity()}}),
                           std::nullopt, T_world_box, {}, false};
   Eigen::VectorXd q = robot().namedPose("initial");
-  q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + 0.09), 0.0), q);  // closed hand on it
+  q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.09), 0.0), q);  // closed hand on it
   EXPECT_TRUE(involves(checkCollision(world_, data_, q, {box}, allPairs()), "box", "RHAND"));
 }
 
@@ -148,7 +141,7 @@ TEST_F(Cell, DistanceShrinksAsTheHandNearsTheTableAndIsZeroInContact) {
   Eigen::VectorXd q = robot().namedPose("initial");
   double previous = std::numeric_limits<double>::infinity();
   for (double h : {0.10, 0.06, 0.03}) {  // the hand, not the waist, is then closest to the table
-    q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height + h), 0.0), q);
+    q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + h), 0.0), q);
     CollisionRequest env_only;
     env_only.self = false;
     const DistanceResult d = distance(world_, data_, q, {}, env_only);
@@ -157,7 +150,7 @@ TEST_F(Cell, DistanceShrinksAsTheHandNearsTheTableAndIsZeroInContact) {
     EXPECT_NEAR(d.distance, h - 0.015, 0.01) << d.body_a << " <-> " << d.body_b;
     previous = d.distance;
   }
-  q = armAt("right", topDown(Eigen::Vector3d(0.28, -0.2, table.height), 0.0), q);
+  q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height), 0.0), q);
   EXPECT_LE(distance(world_, data_, q).distance, 0.0);
 }
 

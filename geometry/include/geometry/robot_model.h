@@ -166,6 +166,8 @@ class RobotModel {
 
   // Zero, moved into the limits where zero is outside them.
   Eigen::VectorXd neutralConfiguration() const;
+  // Where the robot stands unless told otherwise: the named pose "initial" if it has one, else neutral.
+  Eigen::VectorXd defaultConfiguration() const;
   std::vector<std::string> namedPoseNames() const;
   Eigen::VectorXd namedPose(std::string_view name) const;  // throws InputError if absent
   Eigen::VectorXd randomConfiguration(std::mt19937_64& rng) const;

@@ -18,6 +18,9 @@ struct TableTop {
   double thickness = 0.04;
 };
 
+// TCP pose of a top-down grasp at p: approach (z) straight down, closing axis (y) at yaw.
+geometry::Pose topDownGrasp(const Eigen::Vector3d& p, double yaw);
+
 // The table as an environment object (a slab below the top).
 geometry::EnvironmentObject tableObject(const TableTop& table);
 
