@@ -1,5 +1,11 @@
 # Trajectories, time parameterisation and the HiroNX execution interface.
-# Header-only placeholder until its sources land (issue 6); keeps the dependency graph in place.
-add_library(cellplan_execution INTERFACE)
+add_library(cellplan_execution
+  src/dry_run_controller.cpp
+  src/executor.cpp
+  src/pos_file.cpp
+  src/time_parameterization.cpp
+)
 add_library(cellplan::execution ALIAS cellplan_execution)
-target_link_libraries(cellplan_execution INTERFACE cellplan::planning)
+target_include_directories(cellplan_execution PUBLIC include)
+target_link_libraries(cellplan_execution PUBLIC cellplan::planning cellplan::geometry
+  PRIVATE cellplan_warnings nlohmann_json::nlohmann_json)

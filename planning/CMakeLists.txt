@@ -4,6 +4,7 @@ add_library(cellplan_planning
   src/hand_model.cpp
   src/object_model.cpp
   src/placement_planner.cpp
+  src/plan_io.cpp
   src/planning_io.cpp
   src/reachability.cpp
   src/stable_poses.cpp

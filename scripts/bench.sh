@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-for bench in bench_geometry bench_planning; do
+for bench in bench_geometry bench_planning bench_execution; do
   taskset -c 0 "build/tests/$bench" --benchmark_min_time=0.5 "$@"
 done

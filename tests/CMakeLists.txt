@@ -12,7 +12,8 @@ function(cellplan_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
-  target_link_libraries(${name} PRIVATE cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main cellplan_warnings)
+  target_link_libraries(${name} PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
+    cellplan_warnings)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -33,11 +34,17 @@ cellplan_test(test_planning
   planning/test_stable_poses.cpp
 )
 
-foreach(bench bench_geometry bench_planning)
+cellplan_test(test_execution
+  execution/test_executor.cpp
+  execution/test_time_parameterization.cpp
+)
+
+foreach(bench bench_geometry bench_planning bench_execution)
   add_executable(${bench} bench/${bench}.cpp)
   target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${bench} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
-  target_link_libraries(${bench} PRIVATE cellplan::planning cellplan::geometry benchmark::benchmark cellplan_warnings)
+  target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
+    cellplan_warnings)
 endforeach()
 
 # The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
@@ -63,3 +70,22 @@ cellplan_cli_test(cli_placements_default_scene 0 "left_box: [1-9]" placements ${
 cellplan_cli_test(cli_placements_target 0 "right: [1-9]" placements ${BOX} --target surface=table,x=0.30,y=-0.05 -o ${CMAKE_CURRENT_BINARY_DIR}/placements.json)
 cellplan_cli_test(cli_placements_target_off_surface 1 "no placement: .*does not fit" placements ${BOX} --target surface=table,x=0.9,y=0)
 cellplan_cli_test(cli_placements_unknown_surface 2 "no support surface 'shelf'" placements ${BOX} --target surface=shelf,x=0.3,y=0)
+
+# `cellplan execute` on the hand-built plan, written first by a fixture test.
+set(EXAMPLE_PLAN ${CMAKE_CURRENT_BINARY_DIR}/example_plan.json)
+add_test(NAME write_example_plan COMMAND test_execution --gtest_filter=ExamplePlan.*)
+set_tests_properties(write_example_plan PROPERTIES ENVIRONMENT CELLPLAN_EXAMPLE_PLAN=${EXAMPLE_PLAN}
+  FIXTURES_SETUP example_plan)
+function(cellplan_execute_test name expected_exit regex)
+  cellplan_cli_test(${name} ${expected_exit} "${regex}" ${ARGN})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED example_plan)
+endfunction()
+cellplan_execute_test(cli_execute_dry_run 0 "plan done: 8 steps" execute ${EXAMPLE_PLAN} --dry-run
+  --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log)
+cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
+cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
+  --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos)
+cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
+cellplan_execute_test(cli_execute_no_mode 2 "give one of --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
+cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute
+  ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/scene.json --dry-run)

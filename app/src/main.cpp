@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "geometry/errors.h"
+#include "execute_command.h"
 #include "object_commands.h"
 #include "robot_commands.h"
 
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   cellplan::app::addRobotCommands(app, exit_code);
   cellplan::app::addObjectCommands(app, exit_code);
+  cellplan::app::addExecuteCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,51 @@
+#pragma once
+// The execution interface, shaped like the HiroNX controller's sequencer (hrpsys SequencePlayer)
+// with its hand and servo services: commands per joint group (torso, head, rarm, larm), radians
+// and seconds. Implementations: a dry run that validates and keeps a state, and (to come) the
+// client of the simulated controller hironx-sim.
+
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cellplan::execution {
+
+// A command the controller refused or could not carry out. The code follows the simulator's
+// JSON-RPC error codes.
+class ControllerError : public std::runtime_error {
+ public:
+  ControllerError(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  int code() const { return code_; }
+
+  static constexpr int kLimit = -32001;       // a position or velocity limit would be broken
+  static constexpr int kServoOff = -32002;
+  static constexpr int kServoAlarm = -32003;
+  static constexpr int kBusy = -32004;        // another client holds control
+  static constexpr int kConnection = -32005;  // the controller went away
+  static constexpr int kCollision = -32006;
+
+ private:
+  int code_;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // Move a group to angles in tm seconds.
+  virtual void setJointAnglesOfGroup(const std::string& group, const Eigen::VectorXd& angles, double tm) = 0;
+  // A sequence: tms[i] is the duration of the segment ending at angles[i].
+  virtual void setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
+                                             const std::vector<double>& tms) = 0;
+  virtual void waitInterpolationOfGroup(const std::string& group) = 0;
+  virtual void clearOfGroup(const std::string& group, double tm) = 0;  // stop the group's motion
+  virtual void setHandWidth(const std::string& hand, double width, double tm) = 0;  // hand: rhand, lhand; m
+  virtual void servoOn() = 0;
+  virtual void servoOff() = 0;
+  virtual void goInitial(double tm) = 0;
+  virtual void goOffPose(double tm) = 0;
+  virtual Eigen::VectorXd jointAngles() = 0;  // the full configuration, robot's variable order
+  virtual bool isEmpty() = 0;                 // no motion queued in any group
+};
+
+}  // namespace cellplan::execution

@@ -1,0 +1,100 @@
+#include "execution/dry_run_controller.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "geometry/errors.h"
+
+namespace cellplan::execution {
+
+DryRunController::DryRunController(const geometry::RobotModel& robot, Eigen::VectorXd start,
+                                   std::function<void(const std::string&)> log)
+    : robot_(robot), log_(std::move(log)), q_(std::move(start)) {
+  if (q_.size() != robot.variableCount()) throw std::invalid_argument("dry run: start configuration of the wrong size");
+}
+
+const geometry::JointGroup& DryRunController::group(const std::string& name) const {
+  if (const auto* g = robot_.findGroup(name)) return *g;
+  throw ControllerError(-32602, "unknown joint group '" + name + "'");
+}
+
+void DryRunController::moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) {
+  if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
+  if (angles.size() != static_cast<Eigen::Index>(g.variables.size())) {
+    throw ControllerError(-32602, "group " + g.name + " has " + std::to_string(g.variables.size()) + " joints, got " +
+                                      std::to_string(angles.size()) + " angles");
+  }
+  if (!(tm > 0.0) || !angles.allFinite()) throw ControllerError(-32602, "group " + g.name + ": bad angles or time");
+  for (std::size_t i = 0; i < g.variables.size(); ++i) {
+    const int v = g.variables[i];
+    const double a = angles[static_cast<Eigen::Index>(i)];
+    std::ostringstream why;
+    if (a < robot_.lowerLimits()[v] - 1e-9 || a > robot_.upperLimits()[v] + 1e-9) {
+      why << robot_.variableName(v) << " = " << a << " outside [" << robot_.lowerLimits()[v] << ", "
+          << robot_.upperLimits()[v] << "]";
+      throw ControllerError(ControllerError::kLimit, why.str());
+    }
+    // Mean speed over the segment; the controller interpolates smoothly through sequence points.
+    const double speed = std::abs(a - q_[v]) / tm;
+    if (speed > robot_.velocityLimits()[v] * (1 + 1e-6)) {
+      why << robot_.variableName(v) << " at " << speed << " rad/s, limit " << robot_.velocityLimits()[v];
+      throw ControllerError(ControllerError::kLimit, why.str());
+    }
+  }
+  for (std::size_t i = 0; i < g.variables.size(); ++i) q_[g.variables[i]] = angles[static_cast<Eigen::Index>(i)];
+}
+
+void DryRunController::setJointAnglesOfGroup(const std::string& name, const Eigen::VectorXd& angles, double tm) {
+  moveGroupTo(group(name), angles, tm);
+  motion_time_ += tm;
+  if (log_) log_("setJointAnglesOfGroup " + name + " in " + std::to_string(tm) + " s");
+}
+
+void DryRunController::setJointAnglesSequenceOfGroup(const std::string& name, const std::vector<Eigen::VectorXd>& angles,
+                                                     const std::vector<double>& tms) {
+  const auto& g = group(name);
+  if (angles.size() != tms.size() || angles.empty()) throw ControllerError(-32602, "sequence: angles and times differ in count");
+  // Validate the whole sequence before anything moves, as the controller does.
+  const Eigen::VectorXd start = q_;
+  double total = 0.0;
+  try {
+    for (std::size_t k = 0; k < angles.size(); ++k) moveGroupTo(g, angles[k], tms[k]), total += tms[k];
+  } catch (...) {
+    q_ = start;
+    throw;
+  }
+  motion_time_ += total;
+  if (log_) log_("setJointAnglesSequenceOfGroup " + name + ": " + std::to_string(angles.size()) + " points, " + std::to_string(total) + " s");
+}
+
+void DryRunController::waitInterpolationOfGroup(const std::string& name) { group(name); }
+
+void DryRunController::clearOfGroup(const std::string& name, double) {
+  group(name);
+  if (log_) log_("clearOfGroup " + name);
+}
+
+void DryRunController::setHandWidth(const std::string& hand, double width, double tm) {
+  const auto& g = group(hand);
+  moveGroupTo(g, Eigen::VectorXd::Constant(static_cast<Eigen::Index>(g.variables.size()), 0.5 * width), tm);
+  if (log_) log_("setHandWidth " + hand + " " + std::to_string(width * 1000) + " mm in " + std::to_string(tm) + " s");
+}
+
+void DryRunController::servoOn() { servo_ = true; }
+void DryRunController::servoOff() { servo_ = false; }
+
+void DryRunController::goTo(const Eigen::VectorXd& q, double tm, const std::string& what) {
+  for (const char* name : {"torso", "head", "rarm", "larm"}) {
+    const auto& g = group(name);
+    Eigen::VectorXd angles(static_cast<Eigen::Index>(g.variables.size()));
+    for (std::size_t i = 0; i < g.variables.size(); ++i) angles[static_cast<Eigen::Index>(i)] = q[g.variables[i]];
+    moveGroupTo(g, angles, tm);
+  }
+  motion_time_ += tm;
+  if (log_) log_(what);
+}
+
+void DryRunController::goInitial(double tm) { goTo(robot_.namedPose("initial"), tm, "goInitial"); }
+void DryRunController::goOffPose(double tm) { goTo(robot_.namedPose("off"), tm, "goOffPose"); }
+
+}  // namespace cellplan::execution

@@ -1,0 +1,38 @@
+#pragma once
+// A manipulation plan (plan.json, DESIGN.md): the ordered steps of grasping, carrying, placing,
+// re-grasping and handing over, each a joint-space path of full robot configurations.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "geometry/robot_model.h"
+
+namespace cellplan::planning {
+
+enum class StepKind { kTransit, kTransfer, kApproach, kRetreat, kGrasp, kRelease, kHandover };
+std::string_view toString(StepKind kind);
+
+struct PlanStep {
+  StepKind kind = StepKind::kTransit;
+  std::string arm;                 // the arm that moves or acts ("right", "left"; "both" for a hand-over)
+  std::optional<int> grasp;        // grasp id held or taken
+  std::optional<int> placement;    // placement id left or reached
+  std::vector<Eigen::VectorXd> path;  // full configurations in the robot's variable order, at least one
+};
+
+struct Plan {
+  std::string style;  // right, left, handover, place-regrasp, bimanual...
+  std::vector<PlanStep> steps;
+};
+
+// Throws InputError naming the step and the problem: joints that do not match the robot,
+// a configuration of the wrong size, a value that is not finite or outside the joint limits,
+// an unknown step kind.
+Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& robot);
+void writePlan(const std::filesystem::path& file, const geometry::RobotModel& robot, const Plan& plan);
+
+}  // namespace cellplan::planning

@@ -1,0 +1,100 @@
+#include "execution/time_parameterization.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_plans.h"
+#include "test_support.h"
+
+namespace cellplan::execution {
+namespace {
+
+TimingLimits uniform(int n, double v, double a) {
+  return {Eigen::VectorXd::Constant(n, v), Eigen::VectorXd::Constant(n, a)};
+}
+
+// Sampled densely, the trajectory stays within the limits (the stretch rule checks 9 points per
+// segment; between them a quintic can exceed by a hair: 0.5% allowed).
+void expectWithinLimits(const TimedPath& path, const TimingLimits& limits) {
+  Eigen::VectorXd q, qd, qdd;
+  for (double t = 0.0; t <= path.duration(); t += path.duration() / 2000) {
+    path.evaluate(t, q, &qd, &qdd);
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      ASSERT_LE(std::abs(qd[j]), limits.velocity[j] * 1.005) << "joint " << j << " at t " << t;
+      ASSERT_LE(std::abs(qdd[j]), limits.acceleration[j] * 1.005) << "joint " << j << " at t " << t;
+    }
+  }
+}
+
+TEST(TimeParameterization, RestToRestIsTheMinimumJerkProfileAtTheBindingLimit) {
+  // Hoff-Arbib: peak velocity 1.875 d / T, peak acceleration 5.7735 d / T^2.
+  const double d = 1.0;
+  const TimedPath velocity_bound = parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 1.0, 100.0));
+  EXPECT_GE(velocity_bound.duration(), 1.875 * d / 1.0);
+  EXPECT_LE(velocity_bound.duration(), 1.875 * d / 1.0 * 1.03);
+  const TimedPath acceleration_bound = parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 100.0, 1.5));
+  EXPECT_GE(acceleration_bound.duration(), std::sqrt(5.7735 * d / 1.5) * 0.999);
+  EXPECT_LE(acceleration_bound.duration(), std::sqrt(5.7735 * d / 1.5) * 1.03);
+  Eigen::VectorXd q, qd, qdd;
+  velocity_bound.evaluate(0.5 * velocity_bound.duration(), q, &qd, &qdd);
+  EXPECT_NEAR(q[0], 0.5, 1e-12);  // symmetric
+  EXPECT_NEAR(qdd[0], 0.0, 1e-9);
+}
+
+TEST(TimeParameterization, HundredWaypointPathPassesEveryWaypointWithinLimitsAtRestAtBothEnds) {
+  const auto& robot = *test::hironx();
+  const TimingLimits limits = timingLimits(robot);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> step(0.0, 0.03);
+  std::vector<Eigen::VectorXd> path{robot.namedPose("initial")};
+  while (path.size() < 100) {
+    Eigen::VectorXd q = path.back();
+    for (int v : robot.groupNamed("rarm").variables) q[v] += step(rng);
+    for (int v : robot.groupNamed("larm").variables) q[v] += step(rng);
+    path.push_back(q.cwiseMax(robot.lowerLimits()).cwiseMin(robot.upperLimits()));
+  }
+  const TimedPath timed = parameterize(path, limits);
+  expectWithinLimits(timed, limits);
+  Eigen::VectorXd q, qd, qdd;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    timed.evaluate(timed.waypointTimes()[i], q);
+    EXPECT_LT((q - path[i]).cwiseAbs().maxCoeff(), 1e-12) << i;
+  }
+  for (double t : {0.0, timed.duration()}) {
+    timed.evaluate(t, q, &qd, &qdd);
+    EXPECT_LT(qd.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(qdd.cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(TimeParameterization, DefaultLimitsAreTheConservativeOnesAndScaleWithTheSafetyFactor) {
+  const auto& robot = *test::hironx();
+  const TimingLimits limits = timingLimits(robot);
+  const int j0 = robot.groupNamed("rarm").variables.front();
+  EXPECT_EQ(limits.velocity[j0], 1.0);  // real 3.002 rad/s, capped at the conservative 1.0
+  EXPECT_EQ(limits.acceleration[j0], 1.5);
+  TimingOptions slow;
+  slow.safety_factor = 0.2;
+  EXPECT_NEAR(timingLimits(robot, slow).velocity[j0], 0.2 * 3.002, 1e-12);
+  const int finger = robot.groupNamed("rhand").variables.front();
+  EXPECT_EQ(limits.velocity[finger], 0.1);  // m/s, the URDF's
+}
+
+TEST(TimeParameterization, TwoArmStepMovesBothArmsOnOneTimeLine) {
+  const auto& robot = *test::hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  Eigen::VectorXd a = robot.namedPose("initial"), b = a;
+  for (int v : robot.groupNamed("rarm").variables) b[v] += 0.3;
+  for (int v : robot.groupNamed("larm").variables) b[v] -= 0.1;
+  const TimedPath timed = parameterize({a, b}, timingLimits(robot));
+  Eigen::VectorXd q;
+  timed.evaluate(0.5 * timed.duration(), q);
+  // Half way in time both arms are half way: the same profile scaled per joint.
+  for (int v : robot.groupNamed("larm").variables) EXPECT_NEAR(q[v], a[v] - 0.05, 1e-12);
+  for (int v : robot.groupNamed("rarm").variables) EXPECT_NEAR(q[v], a[v] + 0.15, 1e-12);
+  EXPECT_FALSE(plan.steps.empty());
+}
+
+}  // namespace
+}  // namespace cellplan::execution

@@ -1,0 +1,52 @@
+#pragma once
+// Plans built by hand (IK on the HiroNX model) until the manipulation planner writes them.
+
+#include <stdexcept>
+
+#include "geometry/arm_ik.h"
+#include "planning/plan.h"
+#include "planning/reachability.h"
+
+namespace cellplan::test {
+
+// The right hand picks an object at (0.30, -0.25) on a table 0.20 m below WAIST and puts it
+// down at (0.30, -0.10): transit, approach, grasp, retreat, transfer, approach, release, retreat.
+inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot) {
+  const geometry::ArmIkSolver solver(robot, "right");
+  const int hand = robot.groupNamed("rhand").variables.front();
+  auto at = [&](const Eigen::Vector3d& p, const Eigen::VectorXd& seed) {
+    const auto r = solver.solve(planning::topDownGrasp(p, 0.0), {seed});
+    if (!r.solved()) throw std::runtime_error("test plan: " + r.reason);
+    Eigen::VectorXd q = r.solutions.front();
+    q[hand] = seed[hand];
+    return q;
+  };
+  const double z = -0.20 + 0.05;  // grasp height: TCP 5 cm above the table
+  Eigen::VectorXd q = robot.namedPose("initial");
+  q[hand] = 0.04;  // open, 80 mm
+  const Eigen::VectorXd start = q;
+  const Eigen::VectorXd above_pick = at({0.30, -0.25, z + 0.08}, q);
+  const Eigen::VectorXd pick = at({0.30, -0.25, z}, above_pick);
+  Eigen::VectorXd picked = pick;
+  picked[hand] = 0.025;  // closed on a 50 mm object
+  const Eigen::VectorXd lifted = at({0.30, -0.25, z + 0.08}, picked);
+  const Eigen::VectorXd above_place = at({0.30, -0.10, z + 0.08}, lifted);
+  const Eigen::VectorXd place = at({0.30, -0.10, z}, above_place);
+  Eigen::VectorXd released = place;
+  released[hand] = 0.04;
+  const Eigen::VectorXd away = at({0.30, -0.10, z + 0.08}, released);
+  using planning::StepKind;
+  planning::Plan plan;
+  plan.style = "right";
+  plan.steps = {{StepKind::kTransit, "right", std::nullopt, std::nullopt, {start, 0.5 * (start + above_pick), above_pick}},
+                {StepKind::kApproach, "right", 0, 0, {above_pick, pick}},
+                {StepKind::kGrasp, "right", 0, 0, {pick, picked}},
+                {StepKind::kRetreat, "right", 0, std::nullopt, {picked, lifted}},
+                {StepKind::kTransfer, "right", 0, std::nullopt, {lifted, above_place}},
+                {StepKind::kApproach, "right", 0, 1, {above_place, place}},
+                {StepKind::kRelease, "right", 0, 1, {place, released}},
+                {StepKind::kRetreat, "right", std::nullopt, 1, {released, away}}};
+  return plan;
+}
+
+}  // namespace cellplan::test
