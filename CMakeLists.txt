@@ -28,6 +28,7 @@ find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(perception)

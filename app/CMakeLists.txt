@@ -1,9 +1,19 @@
+# What the command-line programs share: default paths, configurations as typed.
+add_library(cellplan_cli STATIC src/configuration_input.cpp)
+target_include_directories(cellplan_cli PUBLIC src)
+target_compile_definitions(cellplan_cli PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+target_link_libraries(cellplan_cli PUBLIC cellplan::geometry PRIVATE cellplan_warnings)
+
 add_executable(cellplan
   src/main.cpp
-  src/configuration_input.cpp
   src/execute_command.cpp
   src/object_commands.cpp
   src/robot_commands.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_link_libraries(cellplan PRIVATE cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11 nlohmann_json::nlohmann_json cellplan_warnings)
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+  nlohmann_json::nlohmann_json cellplan_warnings)
+
+# The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).
+add_executable(hironx-sim src/hironx_sim_main.cpp)
+target_link_libraries(hironx-sim PRIVATE cellplan_cli cellplan::execution cellplan::geometry CLI11::CLI11 cellplan_warnings)

@@ -39,6 +39,12 @@ cellplan_test(test_execution
   execution/test_time_parameterization.cpp
 )
 
+# hironx-sim as a subprocess: the tests start it themselves.
+cellplan_test(test_simulator execution/test_simulator.cpp)
+target_compile_definitions(test_simulator PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
+target_link_libraries(test_simulator PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_simulator hironx-sim)
+
 foreach(bench bench_geometry bench_planning bench_execution)
   add_executable(${bench} bench/${bench}.cpp)
   target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -46,6 +52,8 @@ foreach(bench bench_geometry bench_planning bench_execution)
   target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
     cellplan_warnings)
 endforeach()
+target_compile_definitions(bench_execution PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
+add_dependencies(bench_execution hironx-sim)
 
 # The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
 function(cellplan_cli_test name expected_exit regex)
@@ -80,12 +88,13 @@ function(cellplan_execute_test name expected_exit regex)
   cellplan_cli_test(${name} ${expected_exit} "${regex}" ${ARGN})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED example_plan)
 endfunction()
-cellplan_execute_test(cli_execute_dry_run 0 "plan done: 8 steps" execute ${EXAMPLE_PLAN} --dry-run
-  --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log)
+cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 steps" execute ${EXAMPLE_PLAN} --dry-run
+  --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory.json)
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
-cellplan_execute_test(cli_execute_no_mode 2 "give one of --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
+cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
+cellplan_execute_test(cli_execute_no_controller 1 "no controller at 127.0.0.1:1" execute ${EXAMPLE_PLAN} --controller 127.0.0.1:1)
 cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute
   ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/scene.json --dry-run)

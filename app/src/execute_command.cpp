@@ -9,6 +9,8 @@
 #include "execution/dry_run_controller.h"
 #include "execution/executor.h"
 #include "execution/pos_file.h"
+#include "execution/simulator_client.h"
+#include "execution/trajectory_io.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/robot_loader.h"
@@ -21,8 +23,10 @@ struct ExecuteInput {
   std::string plan;
   std::string robot = defaultRobotPath();
   bool dry_run = false;
+  std::string controller;
   std::string export_pos;
   std::string log;
+  std::string trajectory;
   std::size_t resume_from = 0;
   double safety_factor = 1.0;
   double max_velocity = 1.0;
@@ -60,7 +64,9 @@ int exportPos(const geometry::RobotModel& robot, const planning::Plan& plan, con
 }
 
 int execute(const ExecuteInput& in) {
-  if (in.dry_run == !in.export_pos.empty()) throw geometry::InputError("give one of --dry-run or --export-pos DIR");
+  if (int(in.dry_run) + int(!in.export_pos.empty()) + int(!in.controller.empty()) != 1) {
+    throw geometry::InputError("give one of --controller HOST:PORT, --dry-run or --export-pos DIR");
+  }
   const auto robot = geometry::loadRobot(in.robot);
   const planning::Plan plan = planning::readPlan(in.plan, *robot);
   if (in.resume_from >= plan.steps.size()) {
@@ -73,7 +79,15 @@ int execute(const ExecuteInput& in) {
   options.timing.max_acceleration = in.max_acceleration;
   options.resume_from = in.resume_from;
   const execution::TimingLimits limits = execution::timingLimits(*robot, options.timing);
-  if (!in.export_pos.empty()) return exportPos(*robot, plan, in, limits);
+  if (!in.trajectory.empty()) {
+    execution::writeTrajectory(in.trajectory, *robot, plan, limits);
+    std::cout << "trajectory written to " << in.trajectory << "\n";
+  }
+  if (!in.export_pos.empty()) {
+    std::filesystem::create_directories(in.export_pos);
+    execution::writeTrajectory(std::filesystem::path(in.export_pos) / "trajectory.json", *robot, plan, limits);
+    return exportPos(*robot, plan, in, limits);
+  }
 
   std::ofstream log_file;
   if (!in.log.empty()) {
@@ -81,8 +95,18 @@ int execute(const ExecuteInput& in) {
     if (!log_file) throw geometry::InputError(in.log + ": cannot open the log");
   }
   // Dry run: the controller starts where the step to run does, as a robot sent there would.
-  execution::DryRunController controller(*robot, plan.steps[in.resume_from].path.front());
-  const auto result = execution::executePlan(*robot, plan, controller, options, [&](const std::string& line) {
+  std::unique_ptr<execution::Controller> controller;
+  if (in.dry_run) {
+    controller = std::make_unique<execution::DryRunController>(*robot, plan.steps[in.resume_from].path.front());
+  } else {
+    try {
+      controller = std::make_unique<execution::SimulatorClient>(*robot, in.controller);
+    } catch (const execution::ControllerError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  const auto result = execution::executePlan(*robot, plan, *controller, options, [&](const std::string& line) {
     std::cout << line << "\n";
     if (log_file) log_file << line << std::endl;  // flushed per step: nothing is lost
   });
@@ -92,7 +116,7 @@ int execute(const ExecuteInput& in) {
     return 1;
   }
   std::cout << "plan done: " << result.steps_done - in.resume_from << " steps, " << std::fixed << std::setprecision(2)
-            << result.motion_time << " s of motion (dry run)\n";
+            << result.motion_time << " s of motion" << (in.dry_run ? " (dry run)" : "") << "\n";
   return 0;
 }
 
@@ -103,8 +127,10 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("execute", "Run a plan: dry run, or export .pos files for the real controller");
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
+  cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
   cmd->add_flag("--dry-run", in->dry_run, "Validate every command against the limits and log, without a controller");
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
+  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here");
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
   cmd->add_option("--resume-from", in->resume_from, "First step to run (after a fault)");
   cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")

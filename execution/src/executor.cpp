@@ -1,6 +1,8 @@
 #include "execution/executor.h"
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -57,15 +59,53 @@ double runStep(const geometry::RobotModel& robot, const TimedPath& timed, Contro
     if (!angles.empty()) controller.setJointAnglesSequenceOfGroup(g->name, angles, tms);
   }
   // Hands: open or close to the step's last width over the step's duration.
+  std::vector<std::string> hands;
   for (const auto& arm : robot.arms()) {
     if (!arm.hand) continue;
     const auto& hand = robot.groups()[*arm.hand];
     if (!groupMoves(hand, timed.waypoints())) continue;
     const double width = 2.0 * timed.waypoints().back()[hand.variables.front()];
     controller.setHandWidth(hand.name, width, std::max(timed.duration(), 1e-3));
+    hands.push_back(hand.name);
   }
   for (const auto* g : moving) controller.waitInterpolationOfGroup(g->name);
+  for (const auto& h : hands) controller.waitInterpolationOfGroup(h);
   return timed.duration();
+}
+
+// Sets the hands to the widths a step starts with, when only they differ (e.g. the plan starts
+// with the hand open and the robot has it closed). Returns the time it took.
+double handsToStart(const geometry::RobotModel& robot, const Eigen::VectorXd& here, const Eigen::VectorXd& start,
+                    Controller& controller, const TimingLimits& limits, double tolerance) {
+  double longest = 0.0;
+  for (const auto& arm : robot.arms()) {
+    if (!arm.hand) continue;
+    const auto& hand = robot.groups()[*arm.hand];
+    const int v = hand.variables.front();
+    if (std::abs(here[v] - start[v]) <= tolerance) continue;
+    const double tm = std::max(0.1, 2.0 * std::abs(here[v] - start[v]) / limits.velocity[v]);
+    controller.setHandWidth(hand.name, 2.0 * start[v], tm);
+    controller.waitInterpolationOfGroup(hand.name);
+    longest = std::max(longest, tm);
+  }
+  return longest;
+}
+
+bool handsDiffer(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tolerance,
+                 bool& body_differs) {
+  bool hands = false;
+  body_differs = false;
+  std::vector<bool> is_hand(static_cast<std::size_t>(robot.variableCount()), false);
+  for (const auto& arm : robot.arms()) {
+    if (arm.hand) {
+      for (int v : robot.groups()[*arm.hand].variables) is_hand[static_cast<std::size_t>(v)] = true;
+    }
+  }
+  for (int v = 0; v < robot.variableCount(); ++v) {
+    if (std::abs(a[v] - b[v]) <= tolerance) continue;
+    (is_hand[static_cast<std::size_t>(v)] ? hands : body_differs) = true;
+  }
+  return hands;
 }
 
 }  // namespace
@@ -100,7 +140,14 @@ ExecutionResult executePlan(const geometry::RobotModel& robot, const planning::P
       const TimedPath timed = parameterize(step.path, limits);
       // Start from where the robot is: the end of the previous step, or somewhere on this one
       // when resuming after a fault.
-      const Eigen::VectorXd here = controller.jointAngles();
+      // After a fault the robot may still be finishing what it had received: let it settle.
+      for (int k = 0; k < 6000 && !controller.isEmpty(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      Eigen::VectorXd here = controller.jointAngles();
+      bool body_off = false;
+      if (handsDiffer(robot, here, step.path.front(), options.tolerance, body_off) && !body_off) {
+        result.motion_time += handsToStart(robot, here, step.path.front(), controller, limits, options.tolerance);
+        here = controller.jointAngles();
+      }
       const bool on_start = (here - step.path.front()).cwiseAbs().maxCoeff() <= options.tolerance;
       TimedPath to_run = timed;
       if (!on_start) {

@@ -7,7 +7,12 @@
 
 #include "execution/time_parameterization.h"
 #include "geometry/robot_loader.h"
+#include "execution/simulator_client.h"
+#include "sim_process.h"
 #include "test_plans.h"
+
+#include <algorithm>
+#include <chrono>
 
 namespace {
 
@@ -55,6 +60,38 @@ void BM_PlanMotionTime(benchmark::State& state) {
   state.counters["motion_s_at_0_5_rad_s"] = t_slow;
 }
 BENCHMARK(BM_PlanMotionTime)->Unit(benchmark::kMicrosecond);
+
+// A request and its answer through hironx-sim on loopback: reading the joint state, and a small
+// motion command (validated, queued). Median and 90th percentile over 1,000 each.
+void BM_SimulatorCommandRoundTrip(benchmark::State& state) {
+  test::SimProcess sim({"--time-scale", "1000"});
+  execution::SimulatorClient client(*robot(), sim.address());
+  const auto& rarm = robot()->groupNamed("rarm");
+  Eigen::VectorXd angles(6);
+  const Eigen::VectorXd q = client.jointAngles();
+  for (int i = 0; i < 6; ++i) angles[i] = q[rarm.variables[static_cast<std::size_t>(i)]];
+  std::vector<double> read_us, move_us;
+  for (auto _ : state) {
+    read_us.clear(), move_us.clear();
+    for (int k = 0; k < 1000; ++k) {
+      auto t0 = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(client.jointAngles());
+      auto t1 = std::chrono::steady_clock::now();
+      angles[5] += (k % 2 ? -1 : 1) * 1e-3;
+      client.setJointAnglesOfGroup("rarm", angles, 0.01);
+      auto t2 = std::chrono::steady_clock::now();
+      read_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      move_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    }
+  }
+  std::sort(read_us.begin(), read_us.end());
+  std::sort(move_us.begin(), move_us.end());
+  state.counters["read_median_us"] = read_us[500];
+  state.counters["read_p90_us"] = read_us[900];
+  state.counters["command_median_us"] = move_us[500];
+  state.counters["command_p90_us"] = move_us[900];
+}
+BENCHMARK(BM_SimulatorCommandRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

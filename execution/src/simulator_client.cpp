@@ -1,0 +1,143 @@
+#include "execution/simulator_client.h"
+
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+namespace cellplan::execution {
+
+using nlohmann::json;
+
+struct SimulatorClient::Impl {
+  Impl(const geometry::RobotModel& r, std::string a, double t) : robot(r), address(std::move(a)), timeout_s(t) {}
+  const geometry::RobotModel& robot;
+  std::string address;
+  double timeout_s;
+  int fd = -1;
+  std::string buffer;
+  long next_id = 1;
+
+  [[noreturn]] void lost(const std::string& what) {
+    if (fd >= 0) ::close(fd), fd = -1;
+    throw ControllerError(ControllerError::kConnection, "controller " + address + ": " + what);
+  }
+
+  std::string readLine() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    char chunk[65536];
+    for (;;) {
+      const auto nl = buffer.find('\n');
+      if (nl != std::string::npos) {
+        std::string line = buffer.substr(0, nl);
+        buffer.erase(0, nl + 1);
+        return line;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) lost("no answer within " + std::to_string(timeout_s) + " s");
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
+      if (n <= 0) lost("connection lost");
+      buffer.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+
+  json call(const std::string& method, const json& params) {
+    if (fd < 0) lost("not connected");
+    const long id = next_id++;
+    const std::string line = json{{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}}.dump() + "\n";
+    for (std::size_t sent = 0; sent < line.size();) {
+      const ssize_t n = ::send(fd, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) lost("connection lost");
+      sent += static_cast<std::size_t>(n);
+    }
+    for (;;) {
+      const json response = json::parse(readLine(), nullptr, false);
+      if (response.is_discarded()) lost("answer is not JSON");
+      if (response.contains("method")) continue;  // a notification (joint states), not our answer
+      if (response.value("id", json()) != json(id)) continue;
+      if (response.contains("error")) {
+        throw ControllerError(response["error"].value("code", -32603), response["error"].value("message", "error"));
+      }
+      return response.value("result", json());
+    }
+  }
+
+  json groupAngles(const Eigen::VectorXd& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
+};
+
+SimulatorClient::SimulatorClient(const geometry::RobotModel& robot, const std::string& address, double timeout_s)
+    : impl_(std::make_unique<Impl>(robot, address, timeout_s)) {
+  const auto colon = address.rfind(':');
+  if (colon == std::string::npos) throw ControllerError(ControllerError::kConnection, "controller address '" + address + "': expected HOST:PORT");
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (::getaddrinfo(address.substr(0, colon).c_str(), address.substr(colon + 1).c_str(), &hints, &found) != 0 || !found) {
+    throw ControllerError(ControllerError::kConnection, "controller address '" + address + "' cannot be resolved");
+  }
+  const int fd = ::socket(found->ai_family, found->ai_socktype, found->ai_protocol);
+  const bool ok = fd >= 0 && ::connect(fd, found->ai_addr, found->ai_addrlen) == 0;
+  ::freeaddrinfo(found);
+  if (!ok) {
+    if (fd >= 0) ::close(fd);
+    throw ControllerError(ControllerError::kConnection, "no controller at " + address + " (is hironx-sim running?)");
+  }
+  const int yes = 1;
+  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
+  impl_->fd = fd;
+}
+
+SimulatorClient::~SimulatorClient() {
+  if (impl_->fd >= 0) ::close(impl_->fd);
+}
+
+std::string SimulatorClient::call(const std::string& method, const std::string& params_json) {
+  return impl_->call(method, json::parse(params_json)).dump();
+}
+
+void SimulatorClient::setJointAnglesOfGroup(const std::string& group, const Eigen::VectorXd& angles, double tm) {
+  impl_->call("setJointAnglesOfGroup", {{"group", group}, {"angles", impl_->groupAngles(angles)}, {"tm", tm}});
+}
+
+void SimulatorClient::setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
+                                                    const std::vector<double>& tms) {
+  json points = json::array();
+  for (const auto& a : angles) points.push_back(impl_->groupAngles(a));
+  impl_->call("setJointAnglesSequenceOfGroup", {{"group", group}, {"angles", points}, {"tms", tms}});
+}
+
+void SimulatorClient::waitInterpolationOfGroup(const std::string& group) {
+  impl_->call("waitInterpolationOfGroup", {{"group", group}});
+}
+void SimulatorClient::clearOfGroup(const std::string& group, double tm) {
+  impl_->call("clearOfGroup", {{"group", group}, {"tm", tm}});
+}
+void SimulatorClient::setHandWidth(const std::string& hand, double width, double tm) {
+  impl_->call("setHandWidth", {{"hand", hand}, {"width", width}, {"tm", tm}});
+}
+void SimulatorClient::servoOn() { impl_->call("servoOn", json::object()); }
+void SimulatorClient::servoOff() { impl_->call("servoOff", json::object()); }
+void SimulatorClient::goInitial(double tm) { impl_->call("goInitial", {{"tm", tm}}); }
+void SimulatorClient::goOffPose(double tm) { impl_->call("goOffPose", {{"tm", tm}}); }
+bool SimulatorClient::isEmpty() { return impl_->call("isEmpty", json::object()).get<bool>(); }
+
+Eigen::VectorXd SimulatorClient::jointAngles() {
+  const json state = impl_->call("getJointAngles", json::object());
+  const auto angles = state.at("angles").get<std::vector<double>>();
+  if (static_cast<int>(angles.size()) != impl_->robot.variableCount()) {
+    throw ControllerError(-32603, "the controller reports " + std::to_string(angles.size()) + " joints, the robot has " +
+                                      std::to_string(impl_->robot.variableCount()));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(angles.data(), static_cast<Eigen::Index>(angles.size()));
+}
+
+}  // namespace cellplan::execution

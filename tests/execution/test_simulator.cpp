@@ -1,0 +1,257 @@
+// hironx-sim as a real subprocess on loopback, driven through the client and through raw sockets.
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <numbers>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "execution/executor.h"
+#include "execution/simulator_client.h"
+#include "sim_process.h"
+#include "test_plans.h"
+#include "test_support.h"
+
+namespace cellplan::execution {
+namespace {
+
+using nlohmann::json;
+using test::hironx;
+using test::SimProcess;
+
+// A raw line-based connection, to send what a well-behaved client would not.
+class RawSocket {
+ public:
+  explicit RawSocket(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect");
+    timeval tv{5, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~RawSocket() { ::close(fd_); }
+  void send(const std::string& bytes) { ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL); }
+  json readJson() {
+    std::string line;
+    char c;
+    while (::recv(fd_, &c, 1, 0) == 1 && c != '\n') line += c;
+    return json::parse(line, nullptr, false);
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+TEST(Simulator, PlanExecutesAndTheFinalJointStateMatches) {
+  SimProcess sim({"--time-scale", "50"});
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  SimulatorClient client(robot, sim.address());
+  const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_LT((client.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Simulator, TrajectoryBreakingALimitIsRefusedBeforeAnythingMoves) {
+  SimProcess sim({"--time-scale", "50"});
+  const auto& robot = *hironx();
+  SimulatorClient client(robot, sim.address());
+  const Eigen::VectorXd before = client.jointAngles();
+  Eigen::VectorXd a(6);
+  const auto& rarm = robot.groupNamed("rarm");
+  for (int i = 0; i < 6; ++i) a[i] = before[rarm.variables[static_cast<std::size_t>(i)]];
+  Eigen::VectorXd b = a;
+  b[0] += 1.0;  // 1 rad in 0.1 s
+  try {
+    client.setJointAnglesSequenceOfGroup("rarm", {a, b}, {1.0, 0.1});
+    FAIL() << "accepted";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kLimit);
+    EXPECT_NE(std::string(e.what()).find("RARM_JOINT0"), std::string::npos) << e.what();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(client.jointAngles(), before);
+}
+
+TEST(Simulator, MotionIntoTheCellIsRefusedWithTheCollidingPair) {
+  // A cell with one block whose top is 6 cm below the right hand's initial TCP; the hand is sent 8 cm down.
+  const auto dir = std::filesystem::temp_directory_path() / ("cellplan_sim_scene_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream obj(dir / "block.obj");
+    for (int i = 0; i < 8; ++i) {
+      obj << "v " << (i & 1 ? 0.38 : 0.28) << " " << (i & 2 ? -0.13 : -0.23) << " " << (i & 4 ? -0.06 : -0.16) << "\n";
+    }
+    for (const char* f : {"1 3 2", "2 3 4", "5 6 7", "6 8 7", "1 2 5", "2 6 5", "3 7 4", "4 7 8", "1 5 3", "3 5 7", "2 4 6", "4 8 6"}) {
+      obj << "f " << f << "\n";
+    }
+    std::ofstream(dir / "scene.json") << R"({"format": "cellplan.scene", "version": 1, "support_surfaces": [],
+      "obstacles": [{"id": "block", "mesh": "block.obj", "kind": "convex"}]})";
+  }
+  SimProcess sim({"--time-scale", "50", "--scene", (dir / "scene.json").string()});
+  const auto& robot = *hironx();
+  SimulatorClient client(robot, sim.address());
+  const geometry::ArmIkSolver solver(robot, "right");
+  geometry::Pose target = geometry::tcpPose(robot, solver.arm(), robot.defaultConfiguration());
+  target.translation().z() -= 0.08;
+  const auto r = solver.solve(target, {robot.defaultConfiguration()});
+  ASSERT_TRUE(r.solved()) << r.reason;
+  Eigen::VectorXd down(6);
+  for (int i = 0; i < 6; ++i) down[i] = r.solutions.front()[robot.groupNamed("rarm").variables[static_cast<std::size_t>(i)]];
+  try {
+    client.setJointAnglesOfGroup("rarm", down, 4.0);
+    FAIL() << "accepted";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kCollision);
+    EXPECT_NE(std::string(e.what()).find("block"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Simulator, DroppedConnectionIsReportedWithTheStepAndResumeFinishesThePlan) {
+  SimProcess sim({"--time-scale", "50", "--drop-after", "3"});
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  std::optional<std::size_t> failed;
+  {
+    SimulatorClient client(robot, sim.address());
+    const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+    ASSERT_FALSE(r.ok);
+    failed = r.failed_step;
+    EXPECT_NE(r.reason.find("connection lost"), std::string::npos) << r.reason;
+  }
+  ASSERT_TRUE(failed.has_value());
+  // The same simulator, a new connection: it was dropped, not killed. Each connection gets 3
+  // motion commands, so resume step by step until the plan is done.
+  std::size_t from = *failed;
+  for (int attempt = 0; attempt < 10 && from < plan.steps.size(); ++attempt) {
+    SimulatorClient client(robot, sim.address());
+    ExecutionOptions resume;
+    resume.resume_from = from;
+    const ExecutionResult r = executePlan(robot, plan, client, resume, {});
+    if (r.ok) {
+      from = plan.steps.size();
+      EXPECT_LT((client.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
+    } else {
+      ASSERT_TRUE(r.failed_step.has_value());
+      ASSERT_GE(*r.failed_step, from) << r.reason;
+      from = *r.failed_step;
+    }
+  }
+  EXPECT_EQ(from, plan.steps.size());
+}
+
+TEST(Simulator, KilledServerIsReportedWithTheStep) {
+  auto sim = std::make_unique<SimProcess>(std::vector<std::string>{"--time-scale", "1"});
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  SimulatorClient client(robot, sim->address(), 10.0);
+  std::thread killer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));  // inside the 2.7 s first step
+    sim->kill();
+  });
+  const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+  killer.join();
+  EXPECT_FALSE(r.ok);
+  ASSERT_TRUE(r.failed_step.has_value());
+  EXPECT_EQ(*r.failed_step, 0u);
+  EXPECT_NE(r.reason.find("connection lost"), std::string::npos) << r.reason;
+}
+
+TEST(Simulator, SecondClientCannotTakeControlWhileOneHoldsIt) {
+  SimProcess sim({"--time-scale", "50"});
+  const auto& robot = *hironx();
+  SimulatorClient first(robot, sim.address()), second(robot, sim.address());
+  first.servoOn();  // takes control
+  try {
+    second.servoOff();
+    FAIL() << "a second client commanded the robot";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kBusy);
+  }
+  EXPECT_EQ(second.jointAngles().size(), robot.variableCount());  // it may still watch
+  first.call("releaseControl", "{}");
+  EXPECT_NO_THROW(second.servoOn());
+}
+
+TEST(Simulator, MalformedTruncatedAndOversizedRequestsGetErrorsAndServingGoesOn) {
+  SimProcess sim({});
+  RawSocket s(sim.port());
+  s.send("{this is not json\n");
+  EXPECT_EQ(s.readJson()["error"]["code"], -32700);
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 1}\n");
+  EXPECT_EQ(s.readJson()["error"]["code"], -32600);
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 2, \"method\": \"getJointAng\n");  // truncated
+  EXPECT_EQ(s.readJson()["error"]["code"], -32700);
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 3, \"method\": \"dance\"}\n");
+  EXPECT_EQ(s.readJson()["error"]["code"], -32601);
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 4, \"method\": \"setJointAnglesOfGroup\", \"params\": {\"group\": \"rarm\"}}\n");
+  EXPECT_EQ(s.readJson()["error"]["code"], -32602);
+  s.send(std::string(2 << 20, 'x') + "\n");  // 2 MiB
+  EXPECT_EQ(s.readJson()["error"]["code"], -32600);
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 5, \"method\": \"getJointAngles\"}\n");
+  const json ok = s.readJson();
+  EXPECT_EQ(ok["id"], 5);
+  EXPECT_EQ(ok["result"]["angles"].size(), static_cast<std::size_t>(hironx()->variableCount()));
+}
+
+TEST(Simulator, JointStatesStreamToASubscriber) {
+  SimProcess sim({"--time-scale", "10"});
+  RawSocket s(sim.port());
+  s.send("{\"jsonrpc\": \"2.0\", \"id\": 1, \"method\": \"subscribe\", \"params\": {\"period\": 0.05}}\n");
+  EXPECT_EQ(s.readJson()["result"], true);
+  int states = 0;
+  for (int i = 0; i < 5; ++i) states += s.readJson().value("method", "") == "jointState";
+  EXPECT_EQ(states, 5);
+}
+
+TEST(Simulator, BoundedFuzzOfRandomBytesAndRandomJsonNeverBringsItDown) {
+  SimProcess sim({"--time-scale", "50"});
+  const double seconds = std::getenv("CELLPLAN_FUZZ_SECONDS") ? std::atof(std::getenv("CELLPLAN_FUZZ_SECONDS")) : 10.0;
+  std::mt19937_64 rng(17);
+  const std::vector<std::string> methods{"setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup", "clearOfGroup",
+                                         "setHandWidth", "getJointAngles", "servoOn", "servoOff", "isEmpty", "goInitial",
+                                         "subscribe", "emergencyStop", "releaseControl", "waitInterpolationOfGroup"};
+  const std::vector<json> values{nullptr, true, 1, -1e308, 3.5, "rarm", "lhand", json::array({1, 2, 3}),
+                                 json::array({json::array({0, 0, 0, 0, 0, 0})}), json::object({{"a", 1}}), ""};
+  auto random_value = [&] { return values[rng() % values.size()]; };
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int requests = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    RawSocket s(sim.port());
+    for (int i = 0; i < 50; ++i, ++requests) {
+      if (rng() % 3 == 0) {
+        std::string bytes(rng() % 200, '\0');
+        for (auto& b : bytes) b = static_cast<char>(rng() % 256);
+        s.send(bytes + "\n");
+      } else {
+        json params = json::object();
+        for (const char* key : {"group", "angles", "tm", "tms", "hand", "width", "period"}) {
+          if (rng() % 2) params[key] = random_value();
+        }
+        s.send(json{{"jsonrpc", "2.0"}, {"id", i}, {"method", methods[rng() % methods.size()]}, {"params", params}}.dump() + "\n");
+      }
+    }
+  }
+  ASSERT_TRUE(sim.alive()) << "the simulator died after " << requests << " requests";
+  SimulatorClient client(*hironx(), sim.address());
+  EXPECT_EQ(client.jointAngles().size(), hironx()->variableCount());
+  std::cout << requests << " fuzz requests in " << seconds << " s\n";
+}
+
+}  // namespace
+}  // namespace cellplan::execution
