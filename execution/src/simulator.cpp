@@ -409,7 +409,7 @@ int runSimulator(const SimulatorOptions& options) {
 
   std::mutex connections_mutex;
   std::vector<std::shared_ptr<Connection>> connections;
-  std::vector<std::thread> threads;
+  std::vector<std::pair<std::shared_ptr<Connection>, std::thread>> threads;
   std::thread interpolator([&] {
     auto next = std::chrono::steady_clock::now();
     while (!stop_requested) {
@@ -438,6 +438,15 @@ int runSimulator(const SimulatorOptions& options) {
     std::lock_guard lock(connections_mutex);
     connections.erase(std::remove_if(connections.begin(), connections.end(), [](const auto& c) { return !c->open; }),
                       connections.end());
+    // Threads of clients that have gone are finished (or finishing): join them, keep the rest.
+    for (auto it = threads.begin(); it != threads.end();) {
+      if (it->first->open) {
+        ++it;
+      } else {
+        it->second.join();
+        it = threads.erase(it);
+      }
+    }
     if (connections.size() >= options.max_clients) {
       const std::string busy = dump(errorResponse(nullptr, ControllerError::kBusy, "too many clients")) + "\n";
       ::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL);
@@ -448,11 +457,11 @@ int runSimulator(const SimulatorOptions& options) {
     c->fd = fd;
     c->id = next_id++;
     connections.push_back(c);
-    threads.emplace_back([&sim, c] { serve(sim, *c); });
+    threads.emplace_back(c, std::thread([&sim, c] { serve(sim, *c); }));
   }
   ::close(listener);
   interpolator.join();
-  for (auto& t : threads) t.join();
+  for (auto& [c, t] : threads) t.join();
   return 0;
 }
 

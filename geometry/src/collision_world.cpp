@@ -58,11 +58,12 @@ struct CollisionData::Impl {
   KinematicsData kinematics;
   std::vector<ObjectPtr> robot_objects;  // one per CollisionWorld::Impl::robot_shapes entry
   // FCL objects of movable objects' shapes, made once per shape: making one walks the whole mesh.
-  std::unordered_map<const fcl::CollisionGeometryd*, ObjectPtr> movable_objects;
-  fcl::CollisionObjectd& movable(const std::shared_ptr<fcl::CollisionGeometryd>& geometry) {
-    ObjectPtr& object = movable_objects[geometry.get()];
-    if (!object) object = std::make_unique<fcl::CollisionObjectd>(geometry);
-    return *object;
+  // A shape used twice in one query (the same object held and resting) gets one object per use.
+  std::unordered_map<const fcl::CollisionGeometryd*, std::vector<ObjectPtr>> movable_objects;
+  fcl::CollisionObjectd& movable(const std::shared_ptr<fcl::CollisionGeometryd>& geometry, std::size_t use) {
+    auto& objects = movable_objects[geometry.get()];
+    while (objects.size() <= use) objects.push_back(std::make_unique<fcl::CollisionObjectd>(geometry));
+    return *objects[use];
   }
 };
 
@@ -129,11 +130,12 @@ class Query {
       const RobotShape& s = w_.robot_shapes[i];
       place(*d_.robot_objects[i], d_.kinematics.linkPose(s.link) * s.shape.T_owner_shape);
     }
+    std::unordered_map<const fcl::CollisionGeometryd*, std::size_t> uses;
     for (std::size_t o = 0; o < objects.size(); ++o) {
       const MovableObject& m = objects[o];
       const Pose T_world_object = m.attached_to ? d_.kinematics.linkPose(*m.attached_to) * m.pose : m.pose;
       for (const auto& s : m.geometry.impl().shapes) {
-        fcl::CollisionObjectd& placed = d_.movable(s.geometry);
+        fcl::CollisionObjectd& placed = d_.movable(s.geometry, uses[s.geometry.get()]++);
         place(placed, T_world_object * s.T_owner_shape);
         movable_.push_back({o, &placed});
       }
