@@ -29,6 +29,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ompl REQUIRED)
+# OMPL's config lists Boost's development libraries too, which its Debian package does not need
+# at link time (libompl.so carries its own dependencies): link the library alone.
+find_library(CELLPLAN_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(perception)

@@ -2,6 +2,7 @@ add_library(cellplan_planning
   src/grasp_planner.cpp
   src/grasp_reachability.cpp
   src/hand_model.cpp
+  src/motion_planner.cpp
   src/object_model.cpp
   src/placement_planner.cpp
   src/plan_io.cpp
@@ -11,4 +12,6 @@ add_library(cellplan_planning
 )
 add_library(cellplan::planning ALIAS cellplan_planning)
 target_include_directories(cellplan_planning PUBLIC include)
-target_link_libraries(cellplan_planning PUBLIC cellplan::geometry PRIVATE cellplan_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(cellplan_planning PUBLIC cellplan::geometry PRIVATE cellplan_warnings nlohmann_json::nlohmann_json ${CELLPLAN_OMPL_LIBRARY})
+# OMPL's config defines no target; its headers are SYSTEM so its warnings are not ours.
+target_include_directories(cellplan_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

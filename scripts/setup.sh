@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev
   libassimp-dev nlohmann-json3-dev libcli11-dev libconsole-bridge-dev libtinyxml-dev
-  libcgal-dev
+  libcgal-dev libompl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

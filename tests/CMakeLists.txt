@@ -28,6 +28,7 @@ target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})
 
 cellplan_test(test_planning
   planning/test_grasp_planner.cpp
+  planning/test_motion_planner.cpp
   planning/test_object_model.cpp
   planning/test_placement_planner.cpp
   planning/test_reachability.cpp
