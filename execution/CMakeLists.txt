@@ -1,5 +1,6 @@
 # Trajectories, time parameterisation and the HiroNX execution interface.
 add_library(cellplan_execution
+  src/command_check.cpp
   src/dry_run_controller.cpp
   src/executor.cpp
   src/pos_file.cpp

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "execution/command_check.h"
 #include "geometry/errors.h"
 
 namespace cellplan::execution {
@@ -15,32 +16,14 @@ DryRunController::DryRunController(const geometry::RobotModel& robot, Eigen::Vec
 
 const geometry::JointGroup& DryRunController::group(const std::string& name) const {
   if (const auto* g = robot_.findGroup(name)) return *g;
-  throw ControllerError(-32602, "unknown joint group '" + name + "'");
+  throw ControllerError(kInvalidParams, "unknown joint group '" + name + "'");
 }
 
 void DryRunController::moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) {
   if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
-  if (angles.size() != static_cast<Eigen::Index>(g.variables.size())) {
-    throw ControllerError(-32602, "group " + g.name + " has " + std::to_string(g.variables.size()) + " joints, got " +
-                                      std::to_string(angles.size()) + " angles");
-  }
-  if (!(tm > 0.0) || !angles.allFinite()) throw ControllerError(-32602, "group " + g.name + ": bad angles or time");
-  for (std::size_t i = 0; i < g.variables.size(); ++i) {
-    const int v = g.variables[i];
-    const double a = angles[static_cast<Eigen::Index>(i)];
-    std::ostringstream why;
-    if (a < robot_.lowerLimits()[v] - 1e-9 || a > robot_.upperLimits()[v] + 1e-9) {
-      why << robot_.variableName(v) << " = " << a << " outside [" << robot_.lowerLimits()[v] << ", "
-          << robot_.upperLimits()[v] << "]";
-      throw ControllerError(ControllerError::kLimit, why.str());
-    }
-    // Mean speed over the segment; the controller interpolates smoothly through sequence points.
-    const double speed = std::abs(a - q_[v]) / tm;
-    if (speed > robot_.velocityLimits()[v] * (1 + 1e-6)) {
-      why << robot_.variableName(v) << " at " << speed << " rad/s, limit " << robot_.velocityLimits()[v];
-      throw ControllerError(ControllerError::kLimit, why.str());
-    }
-  }
+  Eigen::VectorXd from(static_cast<Eigen::Index>(g.variables.size()));
+  for (std::size_t i = 0; i < g.variables.size(); ++i) from[static_cast<Eigen::Index>(i)] = q_[g.variables[i]];
+  checkGroupPoint(robot_, g, from, angles, tm, 0);
   for (std::size_t i = 0; i < g.variables.size(); ++i) q_[g.variables[i]] = angles[static_cast<Eigen::Index>(i)];
 }
 
@@ -53,7 +36,7 @@ void DryRunController::setJointAnglesOfGroup(const std::string& name, const Eige
 void DryRunController::setJointAnglesSequenceOfGroup(const std::string& name, const std::vector<Eigen::VectorXd>& angles,
                                                      const std::vector<double>& tms) {
   const auto& g = group(name);
-  if (angles.size() != tms.size() || angles.empty()) throw ControllerError(-32602, "sequence: angles and times differ in count");
+  if (angles.size() != tms.size() || angles.empty()) throw ControllerError(kInvalidParams, "sequence: angles and times differ in count");
   // Validate the whole sequence before anything moves, as the controller does.
   const Eigen::VectorXd start = q_;
   double total = 0.0;

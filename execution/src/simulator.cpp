@@ -21,6 +21,7 @@
 #include <sstream>
 #include <thread>
 
+#include "execution/command_check.h"
 #include "execution/controller.h"
 #include "geometry/collision_world.h"
 #include "geometry/robot_loader.h"
@@ -35,11 +36,6 @@ constexpr double kTickSeconds = 0.005;     // real time between interpolation st
 
 std::atomic<bool> stop_requested{false};
 void onSignal(int) { stop_requested = true; }
-
-struct RpcError {
-  int code;
-  std::string message;
-};
 
 // One connected client: its socket and whether it wants joint states.
 struct Connection {
@@ -181,7 +177,7 @@ class Simulator {
       }
       return true;
     }
-    throw RpcError{-32601, "unknown method '" + method + "'"};
+    throw ControllerError(-32601, "unknown method '" + method + "'");
   }
 
   json jointState() {
@@ -213,7 +209,7 @@ class Simulator {
 
   const geometry::JointGroup& group(const std::string& name) const {
     if (const auto* g = robot_->findGroup(name)) return *g;
-    throw RpcError{-32602, "unknown joint group '" + name + "'"};
+    throw ControllerError(kInvalidParams, "unknown joint group '" + name + "'");
   }
 
   Eigen::VectorXd values(const geometry::JointGroup& g) const {
@@ -233,7 +229,7 @@ class Simulator {
   void take(const Connection& c) {
     std::lock_guard lock(mutex_);
     if (controller_ != 0 && controller_ != c.id) {
-      throw RpcError{ControllerError::kBusy, "another client holds control of the robot"};
+      throw ControllerError(ControllerError::kBusy, "another client holds control of the robot");
     }
     controller_ = c.id;
   }
@@ -246,9 +242,9 @@ class Simulator {
   // Validates the whole command, then queues it: nothing moves when any part is refused.
   void command(const geometry::JointGroup& g, const std::vector<Eigen::VectorXd>& angles, const std::vector<double>& tms) {
     std::lock_guard lock(mutex_);
-    if (alarm_) throw RpcError{ControllerError::kServoAlarm, "servo alarm: call servoOn to reset"};
-    if (!servo_) throw RpcError{ControllerError::kServoOff, "servo is off"};
-    if (angles.empty() || angles.size() != tms.size()) throw RpcError{-32602, "angles and tms differ in count or are empty"};
+    if (alarm_) throw ControllerError(ControllerError::kServoAlarm, "servo alarm: call servoOn to reset");
+    if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
+    if (angles.empty() || angles.size() != tms.size()) throw ControllerError(kInvalidParams, "angles and tms differ in count or are empty");
     auto& state = groups_.at(g.name);
     // Where the group will be when this command starts: the end of what is queued.
     Eigen::VectorXd from = state.queue.empty() ? values(g) : state.queue.back().target;
@@ -261,25 +257,7 @@ class Simulator {
     }
     for (std::size_t k = 0; k < angles.size(); ++k) {
       const Eigen::VectorXd& a = angles[k];
-      if (a.size() != static_cast<Eigen::Index>(g.variables.size()) || !a.allFinite() || !(tms[k] > 0.0)) {
-        throw RpcError{-32602, g.name + ": point " + std::to_string(k) + " has the wrong size, a bad value or time"};
-      }
-      for (std::size_t i = 0; i < g.variables.size(); ++i) {
-        const int v = g.variables[i];
-        const double x = a[static_cast<Eigen::Index>(i)];
-        std::ostringstream why;
-        if (x < robot_->lowerLimits()[v] - 1e-9 || x > robot_->upperLimits()[v] + 1e-9) {
-          why << robot_->variableName(v) << " = " << x << " outside [" << robot_->lowerLimits()[v] << ", "
-              << robot_->upperLimits()[v] << "] at point " << k;
-          throw RpcError{ControllerError::kLimit, why.str()};
-        }
-        const double speed = std::abs(x - from[static_cast<Eigen::Index>(i)]) / tms[k];
-        if (speed > robot_->velocityLimits()[v] * (1 + 1e-6)) {
-          why << robot_->variableName(v) << " at " << speed << " rad/s over its limit " << robot_->velocityLimits()[v]
-              << " at point " << k;
-          throw RpcError{ControllerError::kLimit, why.str()};
-        }
-      }
+      checkGroupPoint(*robot_, g, from, a, tms[k], k);
       if (world_) checkMotion(g, from, a, q_check);
       from = a;
     }
@@ -294,8 +272,8 @@ class Simulator {
       for (std::size_t i = 0; i < g.variables.size(); ++i) q[g.variables[i]] = x[static_cast<Eigen::Index>(i)];
       const auto r = geometry::checkCollision(*world_, *collision_data_, q);
       if (r.collision) {
-        throw RpcError{ControllerError::kCollision, "the motion of " + g.name + " collides: " + r.pairs.front().body_a +
-                                                        " <-> " + r.pairs.front().body_b};
+        throw ControllerError(ControllerError::kCollision, "the motion of " + g.name + " collides: " + r.pairs.front().body_a +
+                                                        " <-> " + r.pairs.front().body_b);
       }
     }
   }
@@ -358,9 +336,9 @@ void serve(Simulator& sim, Connection& c) {
       } catch (const json::parse_error& e) {
         response = errorResponse(nullptr, -32700, std::string("parse error: ") + e.what());
       } catch (const json::exception& e) {
-        response = errorResponse(id, -32602, std::string("invalid params: ") + e.what());
-      } catch (const RpcError& e) {
-        response = errorResponse(id, e.code, e.message);
+        response = errorResponse(id, kInvalidParams, std::string("invalid params: ") + e.what());
+      } catch (const ControllerError& e) {
+        response = errorResponse(id, e.code(), e.what());
       } catch (const std::exception& e) {
         response = errorResponse(id, -32603, std::string("internal error: ") + e.what());
       }
