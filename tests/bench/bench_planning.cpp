@@ -4,10 +4,15 @@
 
 #include <benchmark/benchmark.h>
 
+#include <numbers>
+
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
 #include "planning/grasp_planner.h"
+#include "geometry/arm_ik.h"
 #include "planning/grasp_reachability.h"
+#include "planning/motion_planner.h"
+#include "planning/reachability.h"
 #include "planning/placement_planner.h"
 #include "test_meshes.h"
 
@@ -69,6 +74,28 @@ void BM_ReachableGraspsAtATarget(benchmark::State& state) {
   state.counters["reachable_triples"] = static_cast<double>(reachable);
 }
 BENCHMARK(BM_ReachableGraspsAtATarget)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One edge of the manipulation graph in the default cell: the right hand from inside its cage,
+// over the cage wall, to the middle of the table (straight line collides; SBL and shortcuts).
+void BM_MotionPlanOverTheCageWall(benchmark::State& state) {
+  const DefaultCell cell;
+  const auto& robot_model = *robot();
+  const geometry::ArmIkSolver solver(robot_model, "right");
+  auto handAt = [&](const Eigen::Vector3d& p) {
+    return solver.solve(planning::topDownGrasp(p, std::numbers::pi / 2), {robot_model.defaultConfiguration()}).solutions.front();
+  };
+  const Eigen::VectorXd start = handAt({0.28, -0.28, -0.12}), goal = handAt({0.30, -0.05, -0.12});
+  planning::SblMotionPlanner planner(cell.world);
+  planning::MotionRequest request;
+  request.variables = robot_model.groupNamed("rarm").variables;
+  request.time_limit = 5.0;
+  planning::MotionResult r;
+  for (auto _ : state) r = planner.plan(start, goal, request);
+  state.counters["waypoints"] = static_cast<double>(r.path.size());
+  state.counters["collision_checks"] = r.collision_checks;
+  state.counters["planned"] = r.status == planning::MotionStatus::kPlanned;
+}
+BENCHMARK(BM_MotionPlanOverTheCageWall)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
