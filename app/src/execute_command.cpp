@@ -124,7 +124,8 @@ int execute(const ExecuteInput& in) {
 
 void addExecuteCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<ExecuteInput>();
-  CLI::App* cmd = app.add_subcommand("execute", "Run a plan: dry run, or export .pos files for the real controller");
+  CLI::App* cmd = app.add_subcommand(
+      "execute", "Run a plan on a controller (hironx-sim) or as a dry run, or export .pos files for the real one");
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
