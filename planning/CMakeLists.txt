@@ -9,6 +9,7 @@ add_library(cellplan_planning
   src/planning_io.cpp
   src/reachability.cpp
   src/stable_poses.cpp
+  src/task_io.cpp
 )
 add_library(cellplan::planning ALIAS cellplan_planning)
 target_include_directories(cellplan_planning PUBLIC include)

@@ -33,6 +33,7 @@ cellplan_test(test_planning
   planning/test_placement_planner.cpp
   planning/test_reachability.cpp
   planning/test_stable_poses.cpp
+  planning/test_tasks.cpp
 )
 
 cellplan_test(test_execution

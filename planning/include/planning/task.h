@@ -1,0 +1,39 @@
+#pragma once
+// A manipulation task (task.json, DESIGN.md): the cell, the robot, the object and where it is,
+// and where it must go, as an exact pose or as an operator gives it (a point on a surface, with
+// optionally a yaw and the face down); planner options. Paths are relative to the task file.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/pose.h"
+#include "planning/object_model.h"
+#include "planning/placement_planner.h"
+
+namespace cellplan::planning {
+
+struct PlannerOptions {
+  std::uint64_t seed = 1;
+  double time_limit = 10.0;             // s for the whole plan
+  std::vector<std::string> styles;      // allowed styles (right, left, handover, place-regrasp); empty: all
+};
+
+struct Task {
+  std::filesystem::path source;
+  std::string name;
+  std::filesystem::path scene;
+  std::filesystem::path robot;
+  std::filesystem::path object_mesh;
+  ObjectOptions object;
+  geometry::Pose initial_pose;                  // T_world_object
+  std::optional<geometry::Pose> target_pose;    // an exact target...
+  std::optional<PlacementTarget> target;        // ...or an operator's
+  PlannerOptions options;
+};
+
+// Throws InputError naming the file and the field.
+Task readTask(const std::filesystem::path& file);
+
+}  // namespace cellplan::planning
