@@ -21,10 +21,8 @@ const geometry::JointGroup& DryRunController::group(const std::string& name) con
 
 void DryRunController::moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) {
   if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
-  Eigen::VectorXd from(static_cast<Eigen::Index>(g.variables.size()));
-  for (std::size_t i = 0; i < g.variables.size(); ++i) from[static_cast<Eigen::Index>(i)] = q_[g.variables[i]];
-  checkGroupPoint(robot_, g, from, angles, tm, 0);
-  for (std::size_t i = 0; i < g.variables.size(); ++i) q_[g.variables[i]] = angles[static_cast<Eigen::Index>(i)];
+  checkGroupPoint(robot_, g, geometry::groupValues(g, q_), angles, tm, 0);
+  geometry::setGroupValues(g, angles, q_);
 }
 
 void DryRunController::setJointAnglesOfGroup(const std::string& name, const Eigen::VectorXd& angles, double tm) {
@@ -69,9 +67,7 @@ void DryRunController::servoOff() { servo_ = false; }
 void DryRunController::goTo(const Eigen::VectorXd& q, double tm, const std::string& what) {
   for (const char* name : {"torso", "head", "rarm", "larm"}) {
     const auto& g = group(name);
-    Eigen::VectorXd angles(static_cast<Eigen::Index>(g.variables.size()));
-    for (std::size_t i = 0; i < g.variables.size(); ++i) angles[static_cast<Eigen::Index>(i)] = q[g.variables[i]];
-    moveGroupTo(g, angles, tm);
+    moveGroupTo(g, geometry::groupValues(g, q), tm);
   }
   motion_time_ += tm;
   if (log_) log_(what);

@@ -11,15 +11,10 @@
 namespace cellplan::execution {
 namespace {
 
+using geometry::groupValues;
 using nlohmann::json;
 
 const char* const kBodyGroups[] = {"torso", "head", "rarm", "larm"};
-
-Eigen::VectorXd groupValues(const geometry::JointGroup& g, const Eigen::VectorXd& q) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(g.variables.size()));
-  for (std::size_t i = 0; i < g.variables.size(); ++i) out[static_cast<Eigen::Index>(i)] = q[g.variables[i]];
-  return out;
-}
 
 bool groupMoves(const geometry::JointGroup& g, const std::vector<Eigen::VectorXd>& path) {
   for (const auto& q : path) {

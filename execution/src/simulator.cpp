@@ -87,15 +87,12 @@ class Simulator {
       double left = dt;
       while (left > 0 && !state.queue.empty()) {
         Segment& s = state.queue.front();
-        if (state.elapsed == 0.0) state.from = values(g);
+        if (state.elapsed == 0.0) state.from = geometry::groupValues(g, q_);
         const double step = std::min(left, s.duration - state.elapsed);
         state.elapsed += step;
         left -= step;
         const double a = minimumJerk(std::clamp(state.elapsed / s.duration, 0.0, 1.0));
-        for (std::size_t i = 0; i < g.variables.size(); ++i) {
-          q_[g.variables[i]] = state.from[static_cast<Eigen::Index>(i)] +
-                               a * (s.target[static_cast<Eigen::Index>(i)] - state.from[static_cast<Eigen::Index>(i)]);
-        }
+        geometry::setGroupValues(g, state.from + a * (s.target - state.from), q_);
         if (state.elapsed >= s.duration - 1e-12) state.queue.pop_front(), state.elapsed = 0.0;
       }
     }
@@ -171,9 +168,7 @@ class Simulator {
       const double tm = params.value("tm", 5.0);
       for (const char* name : {"torso", "head", "rarm", "larm"}) {
         const auto& g = robot_->groupNamed(name);
-        Eigen::VectorXd a(static_cast<Eigen::Index>(g.variables.size()));
-        for (std::size_t i = 0; i < g.variables.size(); ++i) a[static_cast<Eigen::Index>(i)] = target[g.variables[i]];
-        command(g, {a}, {tm});
+        command(g, {geometry::groupValues(g, target)}, {tm});
       }
       return true;
     }
@@ -212,11 +207,6 @@ class Simulator {
     throw ControllerError(kInvalidParams, "unknown joint group '" + name + "'");
   }
 
-  Eigen::VectorXd values(const geometry::JointGroup& g) const {
-    Eigen::VectorXd v(static_cast<Eigen::Index>(g.variables.size()));
-    for (std::size_t i = 0; i < g.variables.size(); ++i) v[static_cast<Eigen::Index>(i)] = q_[g.variables[i]];
-    return v;
-  }
 
   bool isEmpty() {
     std::lock_guard lock(mutex_);
@@ -247,13 +237,10 @@ class Simulator {
     if (angles.empty() || angles.size() != tms.size()) throw ControllerError(kInvalidParams, "angles and tms differ in count or are empty");
     auto& state = groups_.at(g.name);
     // Where the group will be when this command starts: the end of what is queued.
-    Eigen::VectorXd from = state.queue.empty() ? values(g) : state.queue.back().target;
+    Eigen::VectorXd from = state.queue.empty() ? geometry::groupValues(g, q_) : state.queue.back().target;
     Eigen::VectorXd q_check = q_;
     for (const auto& [name, other] : groups_) {
-      const auto& og = robot_->groupNamed(name);
-      if (!other.queue.empty()) {
-        for (std::size_t i = 0; i < og.variables.size(); ++i) q_check[og.variables[i]] = other.queue.back().target[static_cast<Eigen::Index>(i)];
-      }
+      if (!other.queue.empty()) geometry::setGroupValues(robot_->groupNamed(name), other.queue.back().target, q_check);
     }
     for (std::size_t k = 0; k < angles.size(); ++k) {
       const Eigen::VectorXd& a = angles[k];
@@ -269,7 +256,7 @@ class Simulator {
     const int samples = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.02)));
     for (int s = 1; s <= samples; ++s) {
       const Eigen::VectorXd x = a + (b - a) * (double(s) / samples);
-      for (std::size_t i = 0; i < g.variables.size(); ++i) q[g.variables[i]] = x[static_cast<Eigen::Index>(i)];
+      geometry::setGroupValues(g, x, q);
       const auto r = geometry::checkCollision(*world_, *collision_data_, q);
       if (r.collision) {
         throw ControllerError(ControllerError::kCollision, "the motion of " + g.name + " collides: " + r.pairs.front().body_a +

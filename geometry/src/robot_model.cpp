@@ -200,6 +200,16 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
   }
 }
 
+Eigen::VectorXd groupValues(const JointGroup& group, const Eigen::VectorXd& q) {
+  Eigen::VectorXd values(static_cast<Eigen::Index>(group.variables.size()));
+  for (std::size_t i = 0; i < group.variables.size(); ++i) values[static_cast<Eigen::Index>(i)] = q[group.variables[i]];
+  return values;
+}
+
+void setGroupValues(const JointGroup& group, const Eigen::VectorXd& values, Eigen::VectorXd& q) {
+  for (std::size_t i = 0; i < group.variables.size(); ++i) q[group.variables[i]] = values[static_cast<Eigen::Index>(i)];
+}
+
 std::optional<LinkId> RobotModel::findLink(std::string_view name) const {
   for (std::size_t i = 0; i < links_.size(); ++i) {
     if (links_[i].name == name) return LinkId(static_cast<std::uint32_t>(i));

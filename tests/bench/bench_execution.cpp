@@ -66,10 +66,7 @@ BENCHMARK(BM_PlanMotionTime)->Unit(benchmark::kMicrosecond);
 void BM_SimulatorCommandRoundTrip(benchmark::State& state) {
   test::SimProcess sim({"--time-scale", "1000"});
   execution::SimulatorClient client(*robot(), sim.address());
-  const auto& rarm = robot()->groupNamed("rarm");
-  Eigen::VectorXd angles(6);
-  const Eigen::VectorXd q = client.jointAngles();
-  for (int i = 0; i < 6; ++i) angles[i] = q[rarm.variables[static_cast<std::size_t>(i)]];
+  Eigen::VectorXd angles = geometry::groupValues(robot()->groupNamed("rarm"), client.jointAngles());
   std::vector<double> read_us, move_us;
   for (auto _ : state) {
     read_us.clear(), move_us.clear();

@@ -95,10 +95,7 @@ TEST(DryRunController, SequenceBreakingALimitIsRefusedBeforeAnythingMoves) {
   const auto& robot = *hironx();
   const Eigen::VectorXd start = robot.namedPose("initial");
   DryRunController controller(robot, start);
-  const auto& rarm = robot.groupNamed("rarm");
-  Eigen::VectorXd a(6), b(6);
-  for (int i = 0; i < 6; ++i) a[i] = start[rarm.variables[static_cast<std::size_t>(i)]];
-  b = a;
+  Eigen::VectorXd a = geometry::groupValues(robot.groupNamed("rarm"), start), b = a;
   a[0] += 0.01;
   b[0] += 1.0;  // 0.99 rad in 0.1 s: 9.9 rad/s, over J0's 3.002
   try {

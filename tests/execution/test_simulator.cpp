@@ -71,9 +71,7 @@ TEST(Simulator, TrajectoryBreakingALimitIsRefusedBeforeAnythingMoves) {
   const auto& robot = *hironx();
   SimulatorClient client(robot, sim.address());
   const Eigen::VectorXd before = client.jointAngles();
-  Eigen::VectorXd a(6);
-  const auto& rarm = robot.groupNamed("rarm");
-  for (int i = 0; i < 6; ++i) a[i] = before[rarm.variables[static_cast<std::size_t>(i)]];
+  const Eigen::VectorXd a = geometry::groupValues(robot.groupNamed("rarm"), before);
   Eigen::VectorXd b = a;
   b[0] += 1.0;  // 1 rad in 0.1 s
   try {
@@ -110,8 +108,7 @@ TEST(Simulator, MotionIntoTheCellIsRefusedWithTheCollidingPair) {
   target.translation().z() -= 0.08;
   const auto r = solver.solve(target, {robot.defaultConfiguration()});
   ASSERT_TRUE(r.solved()) << r.reason;
-  Eigen::VectorXd down(6);
-  for (int i = 0; i < 6; ++i) down[i] = r.solutions.front()[robot.groupNamed("rarm").variables[static_cast<std::size_t>(i)]];
+  const Eigen::VectorXd down = geometry::groupValues(robot.groupNamed("rarm"), r.solutions.front());
   try {
     client.setJointAnglesOfGroup("rarm", down, 4.0);
     FAIL() << "accepted";

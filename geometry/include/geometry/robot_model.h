@@ -124,6 +124,10 @@ struct Arm {
   std::vector<int> base_variables;   // moving joints on the chain before the arm's own (the chest)
 };
 
+// A group's values out of a full configuration, and back into one.
+Eigen::VectorXd groupValues(const JointGroup& group, const Eigen::VectorXd& q);
+void setGroupValues(const JointGroup& group, const Eigen::VectorXd& values, Eigen::VectorXd& q);
+
 class RobotModel {
  public:
   // Validates the description; throws InputError naming the source file and the element.
