@@ -162,10 +162,8 @@ bool sameGrasp(const Grasp& a, const Pose& T, double width) {
 GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const GraspRequest& request) {
   const geometry::TriangleMesh& mesh = *object.mesh;
   const std::vector<geometry::Facet> patches = geometry::planarFacets(mesh, request.patch_angle, 2e-3);
-  const geometry::CollisionGeometry object_geometry(
-      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false}, Pose::Identity()}});
-  const geometry::CollisionGeometry hull_geometry(
-      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.hull), true}, Pose::Identity()}});
+  const geometry::CollisionGeometry object_geometry = collisionGeometry(object);
+  const geometry::CollisionGeometry hull_geometry = hullGeometry(object);
   // Clear of the convex hull is clear of the object, and for a hull of few vertices that test is
   // the fast one (GJK walks every vertex); only where the hull is hit does the mesh decide.
   const bool hull_first = object.hull.vertices.size() <= 64;

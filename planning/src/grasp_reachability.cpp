@@ -31,8 +31,7 @@ std::vector<ReachableGrasp> reachableGrasps(const geometry::CollisionWorld& worl
     for (const auto& a : robot.arms()) arms.push_back(a.name);
   }
   const Eigen::VectorXd seed = request.seed.size() ? request.seed : robot.defaultConfiguration();
-  const geometry::CollisionGeometry geometry(
-      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false}, Pose::Identity()}});
+  const geometry::CollisionGeometry geometry = collisionGeometry(object);
   geometry::CollisionData data(world);
   std::vector<ReachableGrasp> out;
   for (const auto& arm_name : arms) {

@@ -62,6 +62,17 @@ ObjectModel makeObject(std::string name, geometry::TriangleMesh mesh, const Obje
   return object;
 }
 
+geometry::CollisionGeometry collisionGeometry(const ObjectModel& object) {
+  // Not known to be convex: checked through its bounding-volume tree.
+  return geometry::CollisionGeometry(
+      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false}, geometry::Pose::Identity()}});
+}
+
+geometry::CollisionGeometry hullGeometry(const ObjectModel& object) {
+  return geometry::CollisionGeometry(
+      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.hull), true}, geometry::Pose::Identity()}});
+}
+
 ObjectModel loadObject(const std::filesystem::path& file, const ObjectOptions& options) {
   try {
     return makeObject(file.stem().string(), geometry::loadMesh(file), options);

@@ -16,8 +16,7 @@ PlacementPlanner::PlacementPlanner(const ObjectModel& object, std::vector<Stable
       stable_poses_(std::move(stable_poses)),
       scene_(scene),
       world_(world),
-      // The hull: convex, so fast, and conservative for a placement.
-      hull_({{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.hull), true}, Pose::Identity()}}) {}
+      hull_(hullGeometry(object)) {}
 
 PlacementPlanner::Fit PlacementPlanner::tryPlacement(const geometry::SupportSurface& surface,
                                                      const geometry::Polygon2d& polygon, const StablePose& pose,

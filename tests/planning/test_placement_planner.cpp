@@ -46,8 +46,7 @@ TEST_F(PaperCell, SceneIsReadWithItsSurfacesAndObstacles) {
 TEST_F(PaperCell, PlacementsInsideTheBoxRestOnItsFloorAndNeverTouchItsWalls) {
   const auto placements = planner_.onSurface(scene_.surface("left_box"));
   ASSERT_FALSE(placements.empty());
-  const geometry::CollisionGeometry hull({{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(box_.hull), true},
-                                           geometry::Pose::Identity()}});
+  const geometry::CollisionGeometry hull = hullGeometry(box_);
   for (const auto& p : placements) {
     EXPECT_NEAR(heightAbove(box_, p, scene_.surface("left_box")), 0.0, 1e-9);
     // Lifted 1 mm off the floor, the object touches nothing: no wall, no other obstacle.

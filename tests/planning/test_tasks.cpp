@@ -54,8 +54,7 @@ TEST_P(EveryTask, ObjectStartsRestingOnASupportSurfaceClearOfTheCell) {
   bool on_a_surface = false;
   for (const auto& s : cell.scene.support_surfaces) on_a_surface = on_a_surface || std::abs(lowest - s.height) < 1e-6;
   EXPECT_TRUE(on_a_surface) << "lowest point at z = " << lowest;
-  const geometry::CollisionGeometry hull({{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(cell.object.hull), true},
-                                           geometry::Pose::Identity()}});
+  const geometry::CollisionGeometry hull = hullGeometry(cell.object);
   geometry::Pose lifted = cell.task.initial_pose;
   lifted.translation().z() += 0.001;
   EXPECT_FALSE(geometry::collidesWithEnvironment(cell.world, {"object", hull, std::nullopt, lifted, {}, true}));

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/collision_world.h"
 #include "geometry/mesh_properties.h"
 #include "geometry/shape.h"
 
@@ -37,5 +38,10 @@ struct ObjectModel {
 // back to its convex hull, with a warning in ObjectModel::warnings.
 ObjectModel makeObject(std::string name, geometry::TriangleMesh mesh, const ObjectOptions& options = {});
 ObjectModel loadObject(const std::filesystem::path& file, const ObjectOptions& options = {});
+
+// The object's shapes for collision checks, in its frame: its collision mesh (exact), and its
+// convex hull (fast, conservative: for placements and as a first test).
+geometry::CollisionGeometry collisionGeometry(const ObjectModel& object);
+geometry::CollisionGeometry hullGeometry(const ObjectModel& object);
 
 }  // namespace cellplan::planning
