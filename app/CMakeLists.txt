@@ -4,6 +4,12 @@ target_include_directories(cellplan_cli PUBLIC src)
 target_compile_definitions(cellplan_cli PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_link_libraries(cellplan_cli PUBLIC cellplan::geometry PRIVATE cellplan_warnings)
 
+# The cell job's stages and settings, shared by `cellplan run` and the operator console.
+add_library(cellplan_cell STATIC src/cell_config.cpp src/cell_stages.cpp)
+target_include_directories(cellplan_cell PUBLIC src)
+target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::geometry
+  PRIVATE yaml-cpp cellplan_warnings)
+
 # The run's report (pictures with OpenCV): a library so the tests can check what it draws.
 add_library(cellplan_report STATIC src/report.cpp)
 target_include_directories(cellplan_report PUBLIC src)
@@ -23,7 +29,7 @@ add_executable(cellplan
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_include_directories(cellplan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_report yaml-cpp cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).

@@ -1,0 +1,176 @@
+#include "cell_stages.h"
+
+#include <algorithm>
+#include <chrono>
+#include <set>
+#include <sstream>
+
+#include "geometry/collision_world.h"
+#include "geometry/errors.h"
+#include "geometry/robot_loader.h"
+#include "planning/grasp_reachability.h"
+#include "planning/stable_poses.h"
+
+namespace cellplan::app {
+namespace {
+
+// The perceived cell sees the object to be moved as an obstacle (and its top as a surface):
+// what lies mostly (half its box or more) within the box of the object's hull at its initial
+// pose, grown by 2 cm for the reconstruction's margins and noise, is the object and is dropped.
+int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, const geometry::Pose& pose) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : object.hull.vertices) box.extend(pose * v);
+  box.min() -= Eigen::Vector3d::Constant(0.02);
+  box.max() += Eigen::Vector3d::Constant(0.02);
+  const auto mostlyInside = [&](const std::vector<Eigen::Vector3d>& points) {
+    Eigen::AlignedBox3d own;
+    for (const auto& p : points) own.extend(p);
+    const Eigen::AlignedBox3d common = own.intersection(box);
+    // Flat things (a surface's polygon) are measured by area, in x and y.
+    const auto measure = [](const Eigen::AlignedBox3d& b) {
+      if (b.isEmpty()) return 0.0;
+      const Eigen::Vector3d d = b.sizes().cwiseMax(1e-3);
+      return d.x() * d.y() * d.z();
+    };
+    return measure(own) > 0 && measure(common) >= 0.5 * measure(own);
+  };
+  const std::size_t before = scene.obstacles.size() + scene.support_surfaces.size();
+  std::erase_if(scene.obstacles, [&](const geometry::Obstacle& o) { return mostlyInside(o.mesh->vertices); });
+  std::erase_if(scene.support_surfaces, [&](const geometry::SupportSurface& s) { return mostlyInside(s.polygon); });
+  return static_cast<int>(before - scene.obstacles.size() - scene.support_surfaces.size());
+}
+
+// Where a virtual HiroNX stands at a table seen by a camera of unknown pose: facing the largest
+// support surface from the camera's side, WAIST 0.22 m above its top and 0.15 m back from its
+// near edge (as in the paper's cell). T_waist_scene.
+geometry::Pose robotAtTable(const geometry::Scene& scene) {
+  if (scene.support_surfaces.empty()) throw geometry::InputError("--robot-at auto: no support surface to stand the robot at");
+  const auto& table = *std::max_element(scene.support_surfaces.begin(), scene.support_surfaces.end(),
+                                        [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
+  const Eigen::Vector3d up = table.normal.normalized();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& v : table.polygon) centre += v;
+  centre /= static_cast<double>(table.polygon.size());
+  const Eigen::Vector3d camera = Eigen::Vector3d::Zero();  // the scene is in the camera frame
+  Eigen::Vector3d forward = centre - camera;
+  forward -= forward.dot(up) * up;
+  if (forward.norm() < 1e-6) forward = up.unitOrthogonal();
+  forward.normalize();
+  double reach_back = 0;
+  for (const auto& v : table.polygon) reach_back = std::max(reach_back, (centre - v).dot(forward));
+  const Eigen::Vector3d waist = centre - (reach_back + 0.15) * forward + 0.22 * up;
+  geometry::Pose T_scene_waist = geometry::Pose::Identity();
+  T_scene_waist.linear() << forward, up.cross(forward), up;
+  T_scene_waist.translation() = waist;
+  return T_scene_waist.inverse();
+}
+
+void moveCell(perception::PerceivedCell& cell, const geometry::Pose& T) {
+  geometry::Scene& scene = cell.scene;
+  for (auto& s : scene.support_surfaces) {
+    for (auto& p : s.polygon) p = T * p;
+    s.normal = T.linear() * s.normal;
+    s.offset = -s.normal.dot(s.polygon.front());
+    s.height = 0;
+    for (const auto& p : s.polygon) s.height += p.z() / static_cast<double>(s.polygon.size());
+  }
+  for (auto& o : scene.obstacles) {
+    geometry::TriangleMesh m = *o.mesh;
+    for (auto& v : m.vertices) v = T * v;
+    o.mesh = std::make_shared<const geometry::TriangleMesh>(std::move(m));
+  }
+  scene.up = T.linear() * scene.up;
+  scene.camera_pose = T;  // of the camera, whose frame the scene was in
+  scene.frame = "WAIST";
+  const Eigen::Affine3f Tf = T.cast<float>();
+  for (auto& p : cell.cloud.points) p = Tf * p;
+  for (auto& n : cell.cloud.normals) n = Tf.linear() * n;
+}
+
+// Two free spots on the table for a demonstration task: where the object stands for the right
+// hand to take, and, at least 15 cm away, where either hand can put it.
+void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
+  auto robot = geometry::loadRobot(task.robot);
+  geometry::CollisionWorld world(robot, geometry::environmentOf(scene));
+  const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
+  const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world);
+  const auto& table = *std::max_element(scene.support_surfaces.begin(), scene.support_surfaces.end(),
+                                        [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
+  std::vector<planning::Placement> spots = planner.onSurface(table);
+  for (std::size_t i = 0; i < spots.size(); ++i) spots[i].id = static_cast<int>(i);
+  planning::GraspReachRequest reach;
+  reach.seed = robot->defaultConfiguration();
+  std::vector<planning::Grasp> grasps = planning::planGrasps(object, planning::handModel(*robot, robot->arms().front())).grasps;
+  if (grasps.size() > 16) grasps.resize(16);
+  std::vector<std::set<std::string>> arms(spots.size());
+  for (const auto& r : planning::reachableGrasps(world, object, grasps, spots, reach)) arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
+  const planning::Placement* from = nullptr;
+  for (std::size_t i = 0; i < spots.size() && !from; ++i)
+    if (arms[i].count("right")) from = &spots[i];
+  if (!from) throw geometry::InputError("--robot-at auto: the right hand reaches no free spot on the table for the object");
+  const planning::Placement* to = nullptr;
+  double best = 0;
+  for (std::size_t i = 0; i < spots.size(); ++i) {
+    const double d = (spots[i].T_world_object.translation() - from->T_world_object.translation()).head<2>().norm();
+    if (!arms[i].empty() && d >= 0.15 && (!to || d < best)) to = &spots[i], best = d;
+  }
+  if (!to) throw geometry::InputError("--robot-at auto: no second free spot within reach 15 cm or more from the first");
+  task.name = "demo: the box from one free spot of the table to another";
+  task.initial_pose = from->T_world_object;
+  task.target_pose = to->T_world_object;
+  task.target.reset();
+}
+
+}  // namespace
+
+PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
+                              const perception::Progress& progress) {
+  PerceivedTask out;
+  out.cell = perception::perceive(dataset, {}, progress);
+  if (out.cell.scene.frame != "WAIST") {
+    if (robot_at != "auto")
+      throw geometry::InputError(dataset.source.string() + ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
+    moveCell(out.cell, robotAtTable(out.cell.scene));
+    // A real recording has no box of ours in it: it is put on a free spot and moved to another.
+    chooseDemoTask(out.cell.scene, task);
+    out.robot_placed = true;
+  } else {
+    const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
+    out.object_pieces = dropTheObject(out.cell.scene, object, task.initial_pose);
+  }
+  if (task.target) nameTargetSurface(out.cell.scene, *task.target);
+  out.task = std::move(task);
+  return out;
+}
+
+void nameTargetSurface(const geometry::Scene& scene, planning::PlacementTarget& target) {
+  for (const auto& s : scene.support_surfaces)
+    if (s.id == target.surface) return;
+  const geometry::SupportSurface* best = nullptr;
+  for (const auto& s : scene.support_surfaces) {
+    if (s.covers({target.point.x(), target.point.y(), s.height}) && (!best || s.height > best->height)) best = &s;
+  }
+  if (!best) {
+    std::ostringstream msg;
+    msg << "target (" << target.point.x() << ", " << target.point.y() << ") is on no perceived support surface";
+    throw geometry::InputError(msg.str());
+  }
+  target.surface = best->id;
+}
+
+PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uint64_t seed, double time_limit) {
+  const auto start = std::chrono::steady_clock::now();
+  PlannedTask out{planning::setUpTask(task, std::move(scene)), {}, 0.0};
+  if (out.setup.problem.targets.empty()) {
+    out.result.reason = "the target has no placement: " + out.setup.no_target_reason;
+  } else {
+    planning::ManipulationOptions options;
+    options.seed = seed;
+    options.time_limit = time_limit;
+    out.result = planning::planManipulation(out.setup.problem, options);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace cellplan::app
