@@ -34,6 +34,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Only the PCL components perception uses: the full set drags in VTK's visualisation stack.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters search kdtree features segmentation sample_consensus)
 find_package(ompl REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # OMPL's config lists Boost's development libraries too, which its Debian package does not need
 # at link time (libompl.so carries its own dependencies): link the library alone.
 find_library(CELLPLAN_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
@@ -43,6 +45,7 @@ add_subdirectory(perception)
 add_subdirectory(planning)
 add_subdirectory(execution)
 add_subdirectory(app)
+add_subdirectory(console)
 add_subdirectory(datasets/recorder)
 
 include(CTest)

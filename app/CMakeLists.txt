@@ -26,10 +26,11 @@ add_executable(cellplan
   src/run_command.cpp
   src/bench_command.cpp
   src/robot_commands.cpp
+  src/ui_command.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_include_directories(cellplan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).

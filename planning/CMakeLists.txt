@@ -4,6 +4,7 @@ add_library(cellplan_planning
   src/hand_model.cpp
   src/manipulation_graph.cpp
   src/motion_planner.cpp
+  src/object_carry.cpp
   src/object_model.cpp
   src/placement_planner.cpp
   src/plan_io.cpp

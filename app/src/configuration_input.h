@@ -16,6 +16,7 @@ std::string defaultRobotPath();
 // the source tree's datasets/.
 std::string defaultRecordingPath();
 std::string defaultTaskPath();
+std::string defaultCellConfigPath();  // the default cell's cell.yaml
 
 // Another of the project's programs (hironx-sim) beside the running one.
 std::string siblingProgram(const std::string& name);

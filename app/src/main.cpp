@@ -13,6 +13,7 @@
 #include "run_command.h"
 #include "bench_command.h"
 #include "robot_commands.h"
+#include "ui_command.h"
 
 int main(int argc, char** argv) {
   // Depth frames and clouds are megabytes each and made and freed frame after frame: kept in the
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   cellplan::app::addRunCommand(app, exit_code);
   cellplan::app::addBenchCommand(app, exit_code);
   cellplan::app::addExecuteCommand(app, exit_code);
+  cellplan::app::addUiCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

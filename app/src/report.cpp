@@ -8,6 +8,7 @@
 
 #include "geometry/file_io.h"
 #include "geometry/kinematics.h"
+#include "planning/object_carry.h"
 
 namespace cellplan::app {
 namespace {
@@ -81,34 +82,13 @@ cv::Mat drawCell(const View& view, const ReportInput& in, bool robot_too) {
 
 std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const planning::Plan& plan, const geometry::Pose& initial,
                                         geometry::Pose* final_pose) {
-  geometry::KinematicsData kin(robot);
-  const auto tcp = [&](const Eigen::VectorXd& q, const std::string& arm) {
-    geometry::forwardKinematics(robot, q, kin);
-    return kin.linkPose(robot.armNamed(arm).tcp);
-  };
-  geometry::Pose object = initial, T_tcp_object = geometry::Pose::Identity();
-  std::optional<std::string> holder, second;
+  planning::ObjectCarry carry(robot, initial);
   std::vector<Eigen::Vector3d> path;
   for (const auto& step : plan.steps) {
-    for (const auto& q : step.path) {
-      if (holder) object = tcp(q, *holder) * T_tcp_object;
-      path.push_back(object.translation());
-    }
-    const Eigen::VectorXd& last = step.path.back();
-    if (step.kind == planning::StepKind::kGrasp) {
-      holder = step.arm;
-      T_tcp_object = tcp(last, *holder).inverse() * object;
-    } else if (step.kind == planning::StepKind::kHandover) {
-      for (const auto& a : robot.arms())
-        if (a.name != *holder) second = a.name;
-    } else if (step.kind == planning::StepKind::kRelease && holder) {
-      object = tcp(last, *holder) * T_tcp_object;
-      holder = second;
-      second.reset();
-      if (holder) T_tcp_object = tcp(last, *holder).inverse() * object;
-    }
+    for (const auto& q : step.path) path.push_back(carry.at(q).translation());
+    carry.finish(step);
   }
-  if (final_pose) *final_pose = object;
+  if (final_pose) *final_pose = carry.pose();
   return path;
 }
 

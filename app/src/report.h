@@ -27,7 +27,7 @@ struct ReportInput {
 // Writes top.png, front.png, keyframes.png and report.html into dir.
 void writeReport(const std::filesystem::path& dir, const ReportInput& input);
 
-// Where the object is at every waypoint of the plan: resting until a hand closes on it, then
+// Where the object is at every waypoint of the plan (planning::ObjectCarry): resting until a hand closes on it, then
 // carried by that hand (T_tcp_object fixed at the grasp), handed over when the holder lets go
 // while the other hand has closed on it.
 std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const planning::Plan& plan,

@@ -14,7 +14,12 @@ SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::s
   if (::pipe(out) != 0) throw ControllerError(ControllerError::kConnection, "cannot make a pipe for hironx-sim");
   pid_ = ::fork();
   if (pid_ == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the process that started it
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the process (strictly: the thread) that started it
+    // A parent that takes its signals on a thread of its own blocks them; the simulator must not
+    // inherit that, or SIGINT and SIGTERM would not stop it.
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
     ::dup2(out[1], STDOUT_FILENO);
     ::close(out[0]);
     std::vector<std::string> all{binary, "--port", "0"};

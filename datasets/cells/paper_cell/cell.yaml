@@ -11,3 +11,9 @@ planner:
 limits:
   safety_factor: 1.0                      # on the HiroNX's velocity limits
   max_velocity: 1.0                       # rad/s
+# The operator console (`cellplan ui`): the folder its recordings are picked from, and the task
+# (robot, object, the object's initial pose) of each recording; others get the task above.
+datasets: ../../recordings
+tasks:
+  paper_cell: ../../tasks/task1_right_cage_to_table.json
+  tray_cell: ../../tasks/task3_tray_to_box_upside_down.json

@@ -1,0 +1,407 @@
+#include "cell_session.h"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "cell_stages.h"
+#include "cell_views.h"
+#include "execution/executor.h"
+#include "execution/simulator_client.h"
+#include "execution/simulator_process.h"
+#include "execution/time_parameterization.h"
+#include "execution/trajectory_io.h"
+#include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/robot_loader.h"
+#include "planning/object_carry.h"
+#include "planning/planning_io.h"
+
+namespace cellplan::console {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr std::size_t kDisplayPoints = 60000;  // what a browser turns around smoothly
+constexpr double kTimelineStep = 0.1;          // s between the timeline's frames
+}  // namespace
+
+struct CellSession::Cell {
+  std::string dataset;
+  app::PerceivedTask perceived;
+  std::shared_ptr<const geometry::RobotModel> robot;
+  std::string scene_json, cloud;
+};
+
+struct CellSession::PlanView {
+  app::PlannedTask planned;
+  geometry::Pose initial;  // the object's
+  std::string json, graph_svg;
+};
+
+struct CellSession::Execution {
+  std::optional<execution::SimulatorProcess> simulator;
+  std::mutex watch_mutex;
+  std::unique_ptr<execution::SimulatorClient> watch;  // reads joint angles and stops; never commands
+  std::atomic<bool> stop_requested{false};
+  // Under the session's mutex:
+  std::string state = "idle", message;
+  std::size_t step = 0, steps = 0, resume_from = 0;
+  std::vector<double> links, object;
+};
+
+CellSession::CellSession(const ConsoleOptions& options)
+    : options_(options), folder_(options.datasets), execution_(std::make_unique<Execution>()) {
+  fs::create_directories(options_.out);
+  worker_ = std::thread([this] { work(); });
+}
+
+CellSession::~CellSession() {
+  stop();
+  {
+    std::lock_guard lock(mutex_);
+    quit_ = true;
+  }
+  wake_.notify_all();
+  worker_.join();
+}
+
+void CellSession::start(const std::string& kind, std::function<void()> work) {
+  {
+    std::lock_guard lock(mutex_);
+    if (job_.state == "running") throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
+    job_ = Job{kind, "running", "starting", "", 0, 0, 0};
+    pending_ = std::move(work);
+  }
+  wake_.notify_all();
+}
+
+// One thread for the session's life runs the jobs: hironx-sim, started by a job, dies with the
+// thread that started it (PR_SET_PDEATHSIG), so that thread must outlive the job.
+void CellSession::work() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return quit_ || pending_; });
+    if (quit_) return;
+    const std::function<void()> job = std::move(pending_);
+    pending_ = nullptr;
+    lock.unlock();
+    const auto t = Clock::now();
+    std::string error;
+    try {
+      job();
+    } catch (const geometry::InputError& e) {
+      error = e.what();
+    } catch (const execution::ControllerError& e) {
+      error = std::string("controller: ") + e.what();
+    } catch (const std::exception& e) {
+      error = std::string("internal error: ") + e.what();
+    }
+    lock.lock();
+    job_.state = error.empty() ? "done" : "failed";
+    job_.error = error;
+    job_.seconds = std::chrono::duration<double>(Clock::now() - t).count();
+    wake_.notify_all();
+  }
+}
+
+void CellSession::progress(const std::string& stage, std::size_t done, std::size_t total) {
+  std::lock_guard lock(mutex_);
+  job_.stage = stage, job_.done = done, job_.total = total;
+}
+
+void CellSession::waitForJob() {
+  std::unique_lock lock(mutex_);
+  wake_.wait(lock, [this] { return job_.state != "running"; });
+}
+
+// ---- perception -------------------------------------------------------------------------
+
+void CellSession::perceive(const std::string& dataset) {
+  const fs::path path = folder_.resolve(dataset);
+  start("perception", [this, dataset, path] { runPerception(dataset, path); });
+}
+
+void CellSession::runPerception(const std::string& name, const fs::path& path) {
+  const auto task_of = options_.tasks.find(name);
+  const fs::path task_file = task_of != options_.tasks.end() ? task_of->second : options_.task;
+  progress("reading " + name);
+  const perception::Dataset dataset = perception::openDataset(path);
+  planning::Task task = planning::readTask(task_file);
+  auto cell = std::make_shared<Cell>();
+  cell->dataset = name;
+  cell->perceived = app::perceiveForTask(dataset, std::move(task), options_.robot_at,
+                                         [this](const std::string& stage, std::size_t done, std::size_t total) {
+                                           progress(stage, done, total);
+                                         });
+  progress("writing the cell");
+  perception::writePerceivedCell(cell->perceived.cell, options_.out / "cell");
+  cell->robot = geometry::loadRobot(cell->perceived.task.robot);
+  const planning::ObjectModel object = planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
+  json view = sceneView(cell->perceived.cell.scene, object, cell->perceived.task.initial_pose);
+  view["dataset"] = name;
+  view["task"] = cell->perceived.task.name;
+  view["notes"] = cell->perceived.cell.notes;
+  if (cell->perceived.robot_placed) view["notes"].push_back("no camera pose: a virtual HiroNX stands at the largest table");
+  view["stats"] = {{"frames", cell->perceived.cell.stats.frames}, {"points", cell->perceived.cell.stats.points_kept},
+                   {"object_pieces_dropped", cell->perceived.object_pieces}};
+  cell->scene_json = view.dump();
+  cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
+  json robot = robotView(*cell->robot);
+  robot["rest"] = linkPoses(*cell->robot, cell->robot->defaultConfiguration());
+  const std::string robot_json = robot.dump();
+
+  auto fresh = std::make_unique<Execution>();  // a new cell: the simulator of the old one goes
+  std::lock_guard lock(mutex_);
+  cell_ = std::move(cell);
+  robot_json_ = robot_json;
+  plan_.reset();
+  execution_.swap(fresh);
+  ++scene_version_, ++plan_version_;
+}
+
+// ---- planning ---------------------------------------------------------------------------
+
+void CellSession::plan(planning::PlacementTarget target) {
+  std::shared_ptr<const Cell> cell;
+  {
+    std::lock_guard lock(mutex_);
+    cell = cell_;
+  }
+  if (!cell) throw Conflict("there is no perceived cell yet: pick a recording first");
+  app::nameTargetSurface(cell->perceived.cell.scene, target);  // a point on no surface is refused here
+  start("planning", [this, target, cell] { runPlanning(target, cell); });
+}
+
+void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<const Cell> cell) {
+  planning::Task task = cell->perceived.task;
+  task.target = target;
+  task.target_pose.reset();
+  progress("grasps, placements and the manipulation graph");
+  auto view = std::make_shared<PlanView>();
+  view->initial = task.initial_pose;
+  view->planned = app::planTask(task, geometry::readScene(options_.out / "cell/scene.json"), options_.seed.value_or(task.options.seed),
+                                options_.time_limit.value_or(task.options.time_limit));
+  const planning::ManipulationResult& result = view->planned.result;
+  const geometry::RobotModel& robot = *view->planned.setup.robot;
+  if (!result.graphviz.empty()) {
+    geometry::writeFileAtomically(options_.out / "graph.dot", result.graphviz);
+    const fs::path svg = options_.out / "graph.svg";
+    fs::remove(svg);
+    if (std::system(("dot -Tsvg '" + (options_.out / "graph.dot").string() + "' -o '" + svg.string() + "' 2>/dev/null").c_str()) == 0)
+      view->graph_svg = geometry::readTextFile(svg);
+  }
+  if (!result.found) throw geometry::InputError("no plan: " + result.reason);
+  progress("timing the trajectory");
+  planning::writePlan(options_.out / "plan.json", robot, result.plan);
+  execution::TimingOptions timing;
+  timing.safety_factor = options_.safety_factor;
+  timing.max_velocity = options_.max_velocity;
+  const execution::TimingLimits limits = execution::timingLimits(robot, timing);
+  execution::writeTrajectory(options_.out / "trajectory.json", robot, result.plan, limits);
+
+  // The timeline: the robot's links and the object every kTimelineStep, step after step.
+  json steps = json::array(), links = json::array(), object = json::array();
+  planning::ObjectCarry carry(robot, task.initial_pose);
+  double t0 = 0;
+  for (const auto& step : result.plan.steps) {
+    const execution::TimedPath timed = execution::parameterize(step.path, limits);
+    steps.push_back({{"kind", planning::toString(step.kind)}, {"arm", step.arm}, {"start", t0}, {"duration", timed.duration()},
+                     {"frame", links.size()}});
+    for (const auto& [t, q] : timed.sample(kTimelineStep)) {
+      links.push_back(linkPoses(robot, q));
+      object.push_back(poseArray(carry.at(q)));
+    }
+    carry.finish(step);
+    t0 += timed.duration();
+  }
+  json plan{{"style", result.plan.style},
+            {"regrasps", result.stats.regrasps},
+            {"path", result.path},
+            {"steps", steps},
+            {"duration", t0},
+            {"frames", {{"links", links}, {"object", object}}},
+            {"target", poseArray(result.placed.T_world_object)},
+            {"seconds", view->planned.seconds},
+            {"graph", !view->graph_svg.empty()}};
+  view->json = plan.dump();
+  std::lock_guard lock(mutex_);
+  if (cell_ != cell) throw geometry::InputError("the cell was perceived again while planning: plan again");
+  plan_ = std::move(view);
+  ++plan_version_;
+  execution_->state = "idle", execution_->message.clear(), execution_->resume_from = 0;
+}
+
+// ---- execution --------------------------------------------------------------------------
+
+void CellSession::execute(bool resume) {
+  std::shared_ptr<const PlanView> plan;
+  {
+    std::lock_guard lock(mutex_);
+    plan = plan_;
+    if (resume && execution_->state != "stopped" && execution_->state != "failed")
+      throw Conflict("there is nothing to resume: the plan has not been stopped");
+  }
+  if (!plan) throw Conflict("there is no plan yet: set a target and press Plan");
+  start("execution", [this, resume, plan] { runExecution(resume, plan); });
+}
+
+void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view) {
+  const geometry::RobotModel& robot = *view->planned.setup.robot;
+  const planning::Plan& plan = view->planned.result.plan;
+  Execution& ex = *execution_;  // replaced only by perception, which cannot run meanwhile
+  std::size_t first = 0;
+  {
+    std::lock_guard lock(mutex_);
+    first = resume ? ex.resume_from : 0;
+    ex.state = "running", ex.message.clear(), ex.step = first, ex.steps = plan.steps.size();
+  }
+  ex.stop_requested = false;
+  if (!resume || !ex.simulator || !ex.simulator->alive()) {
+    // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
+    progress("starting hironx-sim");
+    {
+      std::lock_guard watch(ex.watch_mutex);
+      ex.watch.reset();
+    }
+    ex.simulator.reset();
+    std::ostringstream scale;
+    scale << options_.time_scale;
+    ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
+                                                                       (options_.out / "cell/scene.json").string()});
+    std::lock_guard watch(ex.watch_mutex);
+    ex.watch = std::make_unique<execution::SimulatorClient>(robot, ex.simulator->address());
+    first = 0;
+  }
+  execution::SimulatorClient controller(robot, ex.simulator->address());
+  if (resume) controller.servoOn();  // the emergency stop turned the servos off
+
+  // Where the object is: carried along the steps already done.
+  planning::ObjectCarry carry(robot, view->initial);
+  for (std::size_t i = 0; i < first; ++i) carry.at(plan.steps[i].path.back()), carry.finish(plan.steps[i]);
+  std::mutex carry_mutex;
+  std::atomic<bool> running{true};
+  std::thread monitor([&] {
+    while (running) {
+      Eigen::VectorXd q;
+      try {
+        std::lock_guard watch(ex.watch_mutex);
+        q = ex.watch->jointAngles();
+      } catch (const execution::ControllerError&) {
+        break;  // the simulator went away: the executor reports it
+      }
+      std::vector<double> links = linkPoses(robot, q), object;
+      {
+        std::lock_guard c(carry_mutex);
+        object = poseArray(carry.at(q));
+      }
+      {
+        std::lock_guard lock(mutex_);
+        ex.links = std::move(links), ex.object = std::move(object);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  progress("executing");
+  std::ofstream log(options_.out / "execution.log", std::ios::app);
+  execution::ExecutionOptions options;
+  options.timing.safety_factor = options_.safety_factor;
+  options.timing.max_velocity = options_.max_velocity;
+  options.resume_from = first;
+  execution::ExecutionResult done;
+  try {
+    done = execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
+      log << line << std::endl;
+      const json j = json::parse(line);
+      if (j.value("status", "") != "done") return;
+      const std::size_t i = j.at("step").get<std::size_t>();
+      {
+        std::lock_guard c(carry_mutex);
+        carry.finish(plan.steps[i]);
+      }
+      std::lock_guard lock(mutex_);
+      ex.step = i + 1;
+    });
+  } catch (...) {
+    running = false;
+    monitor.join();
+    throw;
+  }
+  running = false;
+  monitor.join();
+  std::lock_guard lock(mutex_);
+  if (done.ok) {
+    ex.state = "done", ex.message = "the plan ran to its end";
+  } else {
+    ex.resume_from = *done.failed_step;
+    ex.state = ex.stop_requested ? "stopped" : "failed";
+    ex.message = ex.stop_requested ? "stopped by the operator at step " + std::to_string(*done.failed_step + 1)
+                                   : "execution stopped at step " + std::to_string(*done.failed_step + 1) + ": " + done.reason;
+  }
+  if (!done.ok && !ex.stop_requested) throw execution::ControllerError(0, ex.message);
+}
+
+bool CellSession::stop() {
+  Execution* ex = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    if (!execution_ || execution_->state != "running") return false;
+    ex = execution_.get();
+  }
+  ex->stop_requested = true;
+  std::lock_guard watch(ex->watch_mutex);
+  if (!ex->watch) return false;
+  ex->watch->call("emergencyStop", "{}");
+  return true;
+}
+
+// ---- views ------------------------------------------------------------------------------
+
+json CellSession::status() const {
+  std::lock_guard lock(mutex_);
+  json job = nullptr;
+  if (!job_.kind.empty())
+    job = {{"kind", job_.kind}, {"state", job_.state}, {"stage", job_.stage}, {"done", job_.done}, {"total", job_.total},
+           {"error", job_.error}, {"seconds", job_.seconds}};
+  const Execution& ex = *execution_;
+  json execution{{"state", ex.state}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
+  if (!ex.links.empty()) execution["links"] = ex.links, execution["object"] = ex.object;
+  return {{"job", job},
+          {"dataset", cell_ ? cell_->dataset : ""},
+          {"scene_version", scene_version_},
+          {"plan_version", plan_version_},
+          {"has_plan", plan_ != nullptr},
+          {"execution", execution}};
+}
+
+json CellSession::datasets() const {
+  json list = json::array();
+  for (const auto& d : folder_.list()) list.push_back({{"name", d.name}, {"kind", d.kind}});
+  std::lock_guard lock(mutex_);
+  return {{"folder", folder_.root().string()}, {"datasets", list}, {"current", cell_ ? cell_->dataset : ""}};
+}
+
+std::string CellSession::sceneJson() const {
+  std::lock_guard lock(mutex_);
+  return cell_ ? cell_->scene_json : "";
+}
+std::string CellSession::cloudBytes() const {
+  std::lock_guard lock(mutex_);
+  return cell_ ? cell_->cloud : "";
+}
+std::string CellSession::robotJson() const {
+  std::lock_guard lock(mutex_);
+  return robot_json_;
+}
+std::string CellSession::planJson() const {
+  std::lock_guard lock(mutex_);
+  return plan_ ? plan_->json : "";
+}
+std::string CellSession::graphSvg() const {
+  std::lock_guard lock(mutex_);
+  return plan_ ? plan_->graph_svg : "";
+}
+
+}  // namespace cellplan::console

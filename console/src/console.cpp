@@ -1,0 +1,203 @@
+#include "console/console.h"
+
+#include <signal.h>
+
+#include <iostream>
+#include <random>
+#include <thread>
+
+#include "cell_session.h"
+#include "execution/controller.h"
+#include "geometry/errors.h"
+#include "operator_seat.h"
+
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
+#include <httplib.h>
+
+namespace cellplan::console {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void reply(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void refuse(httplib::Response& res, int status, const std::string& why) { reply(res, status, {{"error", why}}); }
+
+std::string sessionOf(const httplib::Request& req) { return req.get_header_value("X-Cellplan-Session"); }
+
+json bodyOf(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  json body = json::parse(req.body, nullptr, false);
+  if (body.is_discarded() || !body.is_object()) throw geometry::InputError("the request body is not a JSON object");
+  return body;
+}
+
+// The operator's target: the point on a support surface, the yaw and the face down, checked as
+// the planner's own target syntax checks them.
+planning::PlacementTarget targetOf(const json& body) {
+  const json& t = body.contains("target") ? body.at("target") : json();
+  if (!t.is_object()) throw geometry::InputError("expected {\"target\": {\"surface\", \"x\", \"y\", \"yaw_deg\"?, \"down\"?}}");
+  const auto number = [&](const char* key) {
+    if (!t.contains(key) || !t.at(key).is_number()) throw geometry::InputError(std::string("target: '") + key + "' must be a number");
+    const double v = t.at(key).get<double>();
+    if (!std::isfinite(v) || std::abs(v) > 100) throw geometry::InputError(std::string("target: '") + key + "' is out of range");
+    return v;
+  };
+  std::string surface = t.value("surface", std::string("table"));
+  for (const char c : surface)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
+      throw geometry::InputError("target: surface '" + surface.substr(0, 64) + "' is not a surface id");
+  std::ostringstream spec;
+  spec.precision(17);
+  spec << "surface=" << surface << ",x=" << number("x") << ",y=" << number("y");
+  if (t.contains("yaw_deg") && !t.at("yaw_deg").is_null()) spec << ",yaw=" << number("yaw_deg");
+  if (t.contains("down") && !t.at("down").is_null()) {
+    if (!t.at("down").is_string()) throw geometry::InputError("target: 'down' must be one of +x -x +y -y +z -z");
+    const std::string down = t.at("down").get<std::string>();
+    if (down.size() > 2) throw geometry::InputError("target: 'down' must be one of +x -x +y -y +z -z");
+    spec << ",down=" << down;
+  }
+  return planning::parsePlacementTarget(spec.str());
+}
+
+std::string newSessionId() {
+  std::random_device device;
+  std::ostringstream s;
+  for (int i = 0; i < 4; ++i) s << std::hex << device();
+  return s.str();
+}
+
+}  // namespace
+
+int runConsole(const ConsoleOptions& options) {
+  if (!fs::exists(options.web / "index.html") || !fs::exists(options.web / "app.js"))
+    throw geometry::InputError(options.web.string() + ": the console's page is not built (scripts/setup.sh installs its npm "
+                               "packages, the build bundles it)");
+  CellSession session(options);
+  OperatorSeat seat;
+
+  // SIGINT and SIGTERM end the server: taken by a thread of ours, not by a handler that could
+  // interrupt the server anywhere.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::cerr << "cellplan ui: perceiving " << options.dataset << "\n";
+  session.perceive(options.dataset);
+  session.waitForJob();
+  const json first = session.status();
+  if (first.at("job").at("state") == "failed")
+    throw geometry::InputError(options.dataset + ": " + first.at("job").at("error").get<std::string>());
+
+  httplib::Server server;
+  server.set_payload_max_length(options.max_body);
+  server.set_file_extension_and_mimetype_mapping("js", "text/javascript");
+  server.set_mount_point("/", options.web.string());
+  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const geometry::InputError& e) {
+      refuse(res, 400, e.what());
+    } catch (const Conflict& e) {
+      refuse(res, 409, e.what());
+    } catch (const execution::ControllerError& e) {
+      refuse(res, 502, std::string("controller: ") + e.what());
+    } catch (const std::exception& e) {
+      refuse(res, 500, std::string("internal error: ") + e.what());
+    }
+  });
+  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    if (res.status == 413) return refuse(res, 413, "the request body is too large");
+    if (res.status == 404) return refuse(res, 404, "no such page or API: " + req.path.substr(0, 200));
+    refuse(res, res.status, "the request was refused");
+  });
+  // Everything that changes the cell needs the controls.
+  const auto operatorOnly = [&](httplib::Server::Handler handler) {
+    return [&seat, handler](const httplib::Request& req, httplib::Response& res) {
+      if (!seat.holds(sessionOf(req)))
+        return refuse(res, 403, "another operator holds the controls: you are watching (take them when they are free)");
+      handler(req, res);
+    };
+  };
+
+  server.Post("/api/hello", [](const httplib::Request&, httplib::Response& res) { reply(res, 200, {{"session", newSessionId()}}); });
+  server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
+    if (!seat.take(sessionOf(req))) return refuse(res, 409, "another operator holds the controls");
+    reply(res, 200, {{"operator", true}});
+  });
+  server.Delete("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
+    seat.leave(sessionOf(req));
+    reply(res, 200, {{"operator", false}});
+  });
+  server.Get("/api/status", [&](const httplib::Request& req, httplib::Response& res) {
+    json status = session.status();
+    const bool you = seat.holds(sessionOf(req));
+    status["operator"] = {{"you", you}, {"held", you || seat.held()}};
+    reply(res, 200, status);
+  });
+  server.Get("/api/datasets", [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, session.datasets()); });
+  server.Get("/api/scene", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(session.sceneJson(), "application/json");
+  });
+  server.Get("/api/cloud", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(session.cloudBytes(), "application/octet-stream");
+  });
+  server.Get("/api/robot", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(session.robotJson(), "application/json");
+  });
+  server.Get("/api/plan", [&](const httplib::Request&, httplib::Response& res) {
+    const std::string plan = session.planJson();
+    if (plan.empty()) return refuse(res, 404, "there is no plan yet");
+    res.set_content(plan, "application/json");
+  });
+  server.Get("/api/graph.svg", [&](const httplib::Request&, httplib::Response& res) {
+    const std::string svg = session.graphSvg();
+    if (svg.empty()) return refuse(res, 404, "there is no graph picture (no plan yet, or graphviz missing)");
+    res.set_content(svg, "image/svg+xml");
+  });
+  server.Post("/api/perceive", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+                const json body = bodyOf(req);
+                if (!body.contains("dataset") || !body.at("dataset").is_string())
+                  throw geometry::InputError("expected {\"dataset\": NAME} with a name from /api/datasets");
+                session.perceive(body.at("dataset").get<std::string>());
+                reply(res, 202, {{"started", "perception"}});
+              }));
+  server.Post("/api/plan", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+                session.plan(targetOf(bodyOf(req)));
+                reply(res, 202, {{"started", "planning"}});
+              }));
+  server.Post("/api/execute", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+                const json body = bodyOf(req);
+                session.execute(body.value("resume", false));
+                reply(res, 202, {{"started", "execution"}});
+              }));
+  // Anyone watching may stop the robot.
+  server.Post("/api/stop", [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, {{"stopped", session.stop()}}); });
+
+  int port = options.port;
+  if (port == 0) {
+    port = server.bind_to_any_port(options.host);
+    if (port <= 0) throw geometry::InputError("cannot listen on " + options.host);
+  } else if (!server.bind_to_port(options.host, port)) {
+    throw geometry::InputError("cannot listen on " + options.host + ":" + std::to_string(port) + " (in use?)");
+  }
+  std::thread listener([&] { server.listen_after_bind(); });
+  std::cout << "cellplan ui: serving http://" << options.host << ":" << port << "/" << std::endl;
+  int signal = 0;
+  sigwait(&signals, &signal);
+  std::cerr << "cellplan ui: stopping\n";
+  session.stop();
+  server.stop();
+  listener.join();
+  return 0;
+}
+
+}  // namespace cellplan::console

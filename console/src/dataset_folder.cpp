@@ -1,0 +1,85 @@
+#include "console/dataset_folder.h"
+
+#include <algorithm>
+
+#include "geometry/errors.h"
+
+namespace cellplan::console {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// What kind of recording a path is, or empty when it is none.
+std::string kindOf(const fs::path& p) {
+  std::error_code ec;
+  if (fs::is_regular_file(p, ec)) {
+    const std::string ext = p.extension().string();
+    if (ext == ".pcd") return "pcd";
+    if (ext == ".png") return "png";
+    return "";
+  }
+  if (!fs::is_directory(p, ec)) return "";
+  if (fs::exists(p / "depth.txt", ec)) return "tum";
+  // PCD files without poses are separate recordings (each offered by itself), not one.
+  if (fs::exists(p / "poses.txt", ec)) return "pcd-folder";
+  return "";
+}
+
+bool within(const fs::path& root, const fs::path& p) {
+  const auto [r, _] = std::mismatch(root.begin(), root.end(), p.begin(), p.end());
+  return r == root.end();
+}
+
+}  // namespace
+
+DatasetFolder::DatasetFolder(const fs::path& root) {
+  std::error_code ec;
+  root_ = fs::canonical(root, ec);
+  if (ec || !fs::is_directory(root_)) throw geometry::InputError(root.string() + ": the datasets folder is not a folder");
+}
+
+std::vector<DatasetEntry> DatasetFolder::list() const {
+  std::vector<DatasetEntry> out;
+  const auto visit = [&](const fs::path& p) {
+    const std::string kind = kindOf(p);
+    if (kind.empty()) return false;
+    std::error_code ec;
+    const fs::path real = fs::canonical(p, ec);
+    if (ec || !within(root_, real)) return true;  // a link out of the folder is not offered
+    out.push_back({fs::relative(p, root_).generic_string(), kind});
+    return true;
+  };
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(root_, ec)) {
+    if (e.path().filename().string().front() == '.') continue;
+    // A folder that is no recording itself may hold some (a folder of PCD files is one).
+    if (visit(e.path()) || !e.is_directory()) continue;
+    for (const auto& f : fs::directory_iterator(e.path(), ec))
+      if (f.path().filename().string().front() != '.') visit(f.path());
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return out;
+}
+
+fs::path DatasetFolder::resolve(const std::string& name) const {
+  const auto refuse = [&](const std::string& why) { return geometry::InputError("dataset '" + name + "': " + why); };
+  if (name.empty() || name.size() > 512) throw refuse("a name of 1 to 512 characters is expected");
+  if (name.find('\0') != std::string::npos || name.find('\\') != std::string::npos) throw refuse("not a plain name");
+  const fs::path relative(name);
+  if (relative.is_absolute() || relative.has_root_name() || relative.has_root_directory())
+    throw refuse("absolute paths are refused: name a recording under the datasets folder");
+  for (const auto& part : relative) {
+    const std::string s = part.string();
+    if (s.empty() || s == "." || s == ".." || s.front() == '.')
+      throw refuse("'" + s + "' is refused: name a recording under the datasets folder");
+  }
+  std::error_code ec;
+  const fs::path real = fs::canonical(root_ / relative, ec);
+  if (ec) throw refuse("no such recording in the datasets folder");
+  if (!within(root_, real)) throw refuse("it leads out of the datasets folder (a link)");
+  if (kindOf(real).empty()) throw refuse("not a recording (a TUM RGB-D folder, a PCD file or folder, a depth PNG)");
+  return real;
+}
+
+}  // namespace cellplan::console

@@ -1,0 +1,269 @@
+// The operator console's page: the cell from /api/scene, the operator's target, the plan's
+// timeline, the execution's live joint states. The server does the work; the page shows it.
+import { CellView } from './view.js';
+
+const $ = (id) => document.getElementById(id);
+const view = new CellView($('view'));
+const state = { session: null, operator: false, sceneVersion: -1, planVersion: -1, plan: null, frame: 0, playing: false,
+  target: null, executing: false, scene: null };
+// What tests and tools read: when the page was ready, and how long that took.
+window.cellplan = { ready: false, loadMs: null, view, state };
+
+function showError(message) {
+  const e = $('error');
+  e.hidden = !message;
+  e.textContent = message || '';
+}
+
+async function api(method, path, body) {
+  const response = await fetch(path, {
+    method,
+    headers: { 'Content-Type': 'application/json', 'X-Cellplan-Session': state.session || '' },
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  if (!response.ok) {
+    let message = `${method} ${path}: HTTP ${response.status}`;
+    try { message = (await response.json()).error || message; } catch (_) { /* not JSON */ }
+    throw new Error(message);
+  }
+  return response;
+}
+const json = async (method, path, body) => (await api(method, path, body)).json();
+
+// Runs an operator's action; whatever goes wrong is said in the page.
+async function act(f) {
+  try {
+    showError(null);
+    await f();
+  } catch (e) {
+    showError(e.message);
+  }
+}
+
+// ---- the cell ------------------------------------------------------------------------------
+
+async function loadDatasets() {
+  const list = await json('GET', '/api/datasets');
+  const select = $('dataset');
+  select.replaceChildren(...list.datasets.map((d) => new Option(`${d.name} (${d.kind})`, d.name)));
+  select.value = list.current;
+}
+
+async function loadCell() {
+  const [scene, cloud, robot] = await Promise.all([json('GET', '/api/scene'), api('GET', '/api/cloud').then((r) => r.arrayBuffer()),
+    json('GET', '/api/robot')]);
+  state.scene = scene;
+  state.target = null;
+  view.setCell(scene, cloud);
+  view.setRobot(robot);
+  state.rest = robot.rest;
+  const surfaces = scene.support_surfaces.map((s) => `${s.id} (${s.height.toFixed(3)} m, ${s.area_m2.toFixed(3)} m²)`).join(', ');
+  $('cell-info').textContent = `${scene.dataset}: ${scene.stats.points} points, ${scene.obstacles.length} obstacles, ` +
+    `support surfaces ${surfaces}.\nTask: ${scene.task}` + (scene.notes.length ? `\n${scene.notes.join('\n')}` : '');
+  $('face').replaceChildren(new Option('any stable face', ''), ...scene.object.faces.map((f) =>
+    new Option(`${f.down} down${f.less_stable ? ' (less stable)' : ''}`, f.down)));
+  $('target-info').textContent = 'Click a point on a green support surface.';
+  updateButtons();
+}
+
+// ---- the target ----------------------------------------------------------------------------
+
+function yaw() { return $('yaw-any').checked ? null : Number($('yaw').value); }
+
+function setTarget(pick) {
+  state.target = { surface: pick.surface, x: pick.point.x, y: pick.point.y, z: pick.point.z };
+  $('target-info').textContent = `Target on ${pick.surface} at x ${pick.point.x.toFixed(3)}, y ${pick.point.y.toFixed(3)} m`;
+  view.showTarget(pick.point, yaw());
+  updateButtons();
+}
+
+// A click (not a drag of the view) on a surface sets the target.
+let pressed = null;
+$('view').addEventListener('pointerdown', (e) => { pressed = { x: e.clientX, y: e.clientY }; });
+$('view').addEventListener('pointerup', (e) => {
+  if (!pressed || Math.hypot(e.clientX - pressed.x, e.clientY - pressed.y) > 4) return;
+  const pick = view.pick(e.clientX, e.clientY);
+  if (pick) setTarget(pick);
+});
+function yawChanged() {
+  $('yaw-value').textContent = yaw() === null ? 'any' : `${yaw()}°`;
+  if (state.target) view.showTarget(state.target, yaw());
+}
+$('yaw').addEventListener('input', () => { $('yaw-any').checked = false; yawChanged(); });
+$('yaw-any').addEventListener('change', yawChanged);
+
+// ---- the plan and its timeline ------------------------------------------------------------
+
+function stepAt(frame) {
+  if (!state.plan) return -1;
+  let i = 0;
+  while (i + 1 < state.plan.steps.length && state.plan.steps[i + 1].frame <= frame) ++i;
+  return i;
+}
+
+function stepName(s) { return `${s.kind} (${s.arm})`; }
+
+function showFrame(frame) {
+  const plan = state.plan;
+  if (!plan) return;
+  state.frame = Math.max(0, Math.min(frame, plan.frames.links.length - 1));
+  $('scrub').value = state.frame;
+  if (!state.executing) {
+    view.setRobotPose(plan.frames.links[state.frame]);
+    view.setObjectPose(plan.frames.object[state.frame]);
+  }
+  const i = stepAt(state.frame);
+  const step = plan.steps[i];
+  const t = step.start + Math.min((state.frame - step.frame) * 0.1, step.duration);
+  $('time').textContent = `${t.toFixed(1)} / ${plan.duration.toFixed(1)} s`;
+  $('step-now').textContent = `step ${i + 1} of ${plan.steps.length}: ${stepName(step)}`;
+  document.querySelectorAll('#steps li').forEach((li, k) => li.classList.toggle('now', k === i));
+}
+
+async function loadPlan() {
+  state.plan = null;
+  state.playing = false;
+  $('steps').replaceChildren();
+  $('plan-info').textContent = '';
+  view.showTargetPlacement(null);
+  let plan;
+  try {
+    plan = await json('GET', '/api/plan');
+  } catch (_) {
+    $('scrub').disabled = $('play').disabled = true;
+    if (state.rest) view.setRobotPose(state.rest);
+    if (state.scene) view.setObjectPose(state.scene.object.pose);
+    return;  // no plan (yet)
+  }
+  state.plan = plan;
+  $('plan-info').textContent = `${plan.style}, ${plan.regrasps} re-grasp(s), ${plan.steps.length} steps, ` +
+    `${plan.duration.toFixed(1)} s of motion; planned in ${plan.seconds.toFixed(2)} s\n` +
+    `Graph path: ${plan.path.join(' → ')}` + (plan.graph ? '' : '');
+  if (plan.graph) {
+    const a = document.createElement('a');
+    a.href = '/api/graph.svg';
+    a.target = '_blank';
+    a.textContent = ' (manipulation graph)';
+    $('plan-info').append(a);
+  }
+  $('steps').replaceChildren(...plan.steps.map((s, i) => {
+    const li = document.createElement('li');
+    li.textContent = `${stepName(s)} ${s.duration.toFixed(1)} s`;
+    li.addEventListener('click', () => { state.playing = false; showFrame(s.frame); });
+    return li;
+  }));
+  $('scrub').max = plan.frames.links.length - 1;
+  $('scrub').disabled = $('play').disabled = false;
+  view.showTargetPlacement(plan.target);
+  showFrame(0);
+}
+
+$('scrub').addEventListener('input', () => { state.playing = false; showFrame(Number($('scrub').value)); });
+$('play').addEventListener('click', () => {
+  if (!state.plan) return;
+  if (state.frame >= state.plan.frames.links.length - 1) showFrame(0);
+  state.playing = !state.playing;
+  $('play').textContent = state.playing ? '❚❚' : '▶';
+  let last = performance.now(), carry = 0;
+  const tick = (now) => {
+    if (!state.playing || !state.plan) return;
+    carry += (now - last) / 100;  // frames are 0.1 s apart: real time
+    last = now;
+    if (carry >= 1) { showFrame(state.frame + Math.floor(carry)); carry -= Math.floor(carry); }
+    if (state.frame >= state.plan.frames.links.length - 1) { state.playing = false; $('play').textContent = '▶'; return; }
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+});
+
+// ---- actions -------------------------------------------------------------------------------
+
+$('perceive').addEventListener('click', () => act(() => json('POST', '/api/perceive', { dataset: $('dataset').value })));
+$('plan').addEventListener('click', () => act(async () => {
+  if (!state.target) throw new Error('Set a target first: click a point on a green support surface.');
+  const down = $('face').value || null;
+  await json('POST', '/api/plan', { target: { surface: state.target.surface, x: state.target.x, y: state.target.y, yaw_deg: yaw(), down } });
+}));
+$('execute').addEventListener('click', () => act(() => json('POST', '/api/execute', { resume: state.canResume })));
+$('stop').addEventListener('click', () => act(() => json('POST', '/api/stop')));
+$('take-control').addEventListener('click', () => act(takeControl));
+
+async function takeControl() {
+  await json('POST', '/api/control');
+  state.operator = true;
+  updateButtons();
+}
+
+function updateButtons() {
+  const busy = state.job && state.job.state === 'running';
+  const mine = state.operator;
+  $('perceive').disabled = !mine || busy;
+  $('plan').disabled = !mine || busy || !state.target;
+  $('execute').disabled = !mine || busy || !state.plan;
+  $('execute').textContent = state.canResume ? 'Resume' : 'Execute';
+  $('dataset').disabled = !mine || busy;
+}
+
+// ---- the server's state ---------------------------------------------------------------------
+
+function showJob(job) {
+  if (!job) return;
+  const progress = job.total ? ` ${job.done}/${job.total}` : '';
+  $('job').textContent = job.state === 'running' ? `${job.kind}: ${job.stage}${progress}…`
+    : `${job.kind} ${job.state} in ${job.seconds.toFixed(2)} s`;
+  const failed = job.state === 'failed' ? `${job.kind} failed: ${job.error}` : null;
+  if (failed && state.lastError !== failed) showError(failed);
+  state.lastError = failed;
+}
+
+function showExecution(ex) {
+  state.executing = ex.state === 'running' || ((ex.state === 'stopped' || ex.state === 'failed' || ex.state === 'done') && !!ex.links);
+  state.canResume = ex.state === 'stopped' || ex.state === 'failed';
+  const words = { idle: 'Not started.', running: 'Running', stopped: 'Stopped', done: 'Done', failed: 'Failed' };
+  $('execution-info').textContent = `${words[ex.state] || ex.state}${ex.steps ? `: step ${Math.min(ex.step + 1, ex.steps)} of ${ex.steps}` : ''}` +
+    (ex.message ? `\n${ex.message}` : '');
+  if (ex.links && state.executing) {
+    view.setRobotPose(ex.links);
+    view.setObjectPose(ex.object);
+  }
+}
+
+async function poll() {
+  try {
+    const s = await json('GET', '/api/status');
+    state.job = s.job;
+    state.operator = s.operator.you;
+    $('role').textContent = s.operator.you ? 'You are the operator' : 'Watching: another operator holds the controls';
+    if (!s.operator.held) $('role').textContent = 'Watching: the controls are free';
+    $('role').classList.toggle('operator', s.operator.you);
+    $('take-control').hidden = s.operator.you || s.operator.held;
+    if (s.scene_version !== state.sceneVersion) {
+      state.sceneVersion = s.scene_version;
+      await loadCell();
+      await loadDatasets();
+    }
+    if (s.plan_version !== state.planVersion) {
+      state.planVersion = s.plan_version;
+      await loadPlan();
+    }
+    showJob(s.job);
+    showExecution(s.execution);
+    updateButtons();
+    if (!window.cellplan.ready) {
+      view.render();
+      window.cellplan.loadMs = performance.now();
+      window.cellplan.ready = true;
+      $('footer').textContent = `Page ready in ${(window.cellplan.loadMs / 1000).toFixed(2)} s. ` +
+        'Drag to turn the view, scroll to zoom, right-drag to pan; click a green surface to set the target.';
+    }
+  } catch (e) {
+    showError(`The console's server does not answer: ${e.message}`);
+  }
+  setTimeout(poll, 200);
+}
+
+act(async () => {
+  state.session = (await json('POST', '/api/hello')).session;
+  try { await takeControl(); } catch (_) { /* another operator has them: watch */ }
+  await poll();
+});

@@ -1,0 +1,37 @@
+#pragma once
+// Where the object is as a plan runs: resting until a hand closes on it (a grasp step), then
+// carried by that hand with the grasp's fixed TCP-to-object transform, handed to the other hand
+// when the holder lets go (release) after a hand-over step closed the other hand on it, and
+// resting again where it was let go. What the report draws and the console animates.
+
+#include <optional>
+#include <string>
+
+#include "geometry/kinematics.h"
+#include "geometry/robot_model.h"
+#include "planning/plan.h"
+
+namespace cellplan::planning {
+
+class ObjectCarry {
+ public:
+  ObjectCarry(const geometry::RobotModel& robot, const geometry::Pose& initial);
+
+  // The object's pose with the robot at q during the current step.
+  const geometry::Pose& at(const Eigen::VectorXd& q);
+  // After a step has run (its last configuration reached): who holds the object from now on.
+  void finish(const PlanStep& step);
+
+  const geometry::Pose& pose() const { return object_; }
+  const std::optional<std::string>& holder() const { return holder_; }
+
+ private:
+  geometry::Pose tcp(const Eigen::VectorXd& q, const std::string& arm);
+
+  const geometry::RobotModel& robot_;
+  geometry::KinematicsData kinematics_;
+  geometry::Pose object_, T_tcp_object_ = geometry::Pose::Identity();
+  std::optional<std::string> holder_, second_;
+};
+
+}  // namespace cellplan::planning
