@@ -12,6 +12,7 @@ packages=(
   libcgal-dev libompl-dev
   libpcl-dev libopencv-dev libyaml-cpp-dev
   graphviz
+  libcpp-httplib-dev chromium fonts-liberation libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
@@ -20,14 +21,26 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#packages[@]} packages present"
-  exit 0
-fi
+# Node.js and npm build the console's page; a machine without them gets Debian's.
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 
-echo "setup: installing ${missing[*]}"
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+else
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# The console's npm packages (three.js for the page, esbuild to bundle it, playwright-core for its
+# browser test), exactly as the lock file has them; again only when they are not there yet.
+web="$(dirname "$0")/../console/web"
+if [ ! -f "$web/node_modules/.package-lock.json" ] || [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+  echo "setup: installing the console's npm packages"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+else
+  echo "setup: the console's npm packages are present"
+fi

@@ -159,3 +159,10 @@ cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT,
 cellplan_execute_test(cli_execute_no_controller 1 "no controller at 127.0.0.1:1" execute ${EXAMPLE_PLAN} --controller 127.0.0.1:1)
 cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute
   ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/scene.json --dry-run)
+
+# The operator console's HTTP API against a running `cellplan ui`, and its page in a headless
+# Chromium driven by playwright-core (both installed by scripts/setup.sh).
+cellplan_test(test_console_api console/test_console_api.cpp)
+target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
+target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+add_dependencies(test_console_api cellplan hironx-sim)

@@ -144,11 +144,12 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
 }
 
 void nameTargetSurface(const geometry::Scene& scene, planning::PlacementTarget& target) {
+  const auto under = [&](const geometry::SupportSurface& s) { return s.covers({target.point.x(), target.point.y(), s.height}); };
   for (const auto& s : scene.support_surfaces)
-    if (s.id == target.surface) return;
+    if (s.id == target.surface && under(s)) return;
   const geometry::SupportSurface* best = nullptr;
   for (const auto& s : scene.support_surfaces) {
-    if (s.covers({target.point.x(), target.point.y(), s.height}) && (!best || s.height > best->height)) best = &s;
+    if (under(s) && (!best || s.height > best->height)) best = &s;
   }
   if (!best) {
     std::ostringstream msg;

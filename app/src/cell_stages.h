@@ -26,8 +26,8 @@ struct PerceivedTask {
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
                               const perception::Progress& progress = {});
 
-// A target's surface as the perceived scene names it: the one given if it is there, else the
-// highest surface under the target point (what an operator clicking that point means).
+// A target's surface as the perceived scene names it: the one given if it is there under the
+// target point, else the highest surface under the point (what an operator clicking it means).
 // Throws InputError when no surface is under the point.
 void nameTargetSurface(const geometry::Scene& scene, planning::PlacementTarget& target);
 

@@ -9,9 +9,9 @@
 
 namespace cellplan::execution {
 
-SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::string> args) {
+ServerProcess::ServerProcess(const std::string& binary, const std::vector<std::string>& args) {
   int out[2];
-  if (::pipe(out) != 0) throw ControllerError(ControllerError::kConnection, "cannot make a pipe for hironx-sim");
+  if (::pipe(out) != 0) throw ControllerError(ControllerError::kConnection, "cannot make a pipe for " + binary);
   pid_ = ::fork();
   if (pid_ == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the process (strictly: the thread) that started it
@@ -22,7 +22,7 @@ SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::s
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
     ::dup2(out[1], STDOUT_FILENO);
     ::close(out[0]);
-    std::vector<std::string> all{binary, "--port", "0"};
+    std::vector<std::string> all{binary};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : all) argv.push_back(a.data());
@@ -43,15 +43,21 @@ SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::s
   port_ = std::stoi(line.substr(colon + 1));
 }
 
-SimulatorProcess::~SimulatorProcess() { kill(); }
+ServerProcess::~ServerProcess() { kill(); }
 
-void SimulatorProcess::kill() {
+void ServerProcess::kill() {
   if (pid_ <= 0) return;
   ::kill(pid_, SIGKILL);
   ::waitpid(pid_, nullptr, 0);
   pid_ = -1;
 }
 
-bool SimulatorProcess::alive() const { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+bool ServerProcess::alive() const { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+
+SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::string> args)
+    : ServerProcess(binary, [&] {
+        args.insert(args.begin(), {"--port", "0"});
+        return args;
+      }()) {}
 
 }  // namespace cellplan::execution

@@ -1,18 +1,21 @@
 #pragma once
-// hironx-sim started as a child process on a free loopback port (the port it reports on its first
-// line), stopped when this goes out of scope: what `cellplan run` and the tests use.
+// Server programs started as child processes, stopped when they go out of scope: hironx-sim on a
+// free loopback port (what `cellplan run` and the console execute on), and for tests the console.
 #include <string>
 #include <vector>
 
 namespace cellplan::execution {
 
-class SimulatorProcess {
+// A server program run as a child process that says where it listens on its first line of
+// output ("... HOST:PORT", as hironx-sim and `cellplan ui` do).
+class ServerProcess {
  public:
-  // Throws ControllerError (connection) when the binary does not start or report its port.
-  SimulatorProcess(const std::string& binary, std::vector<std::string> args);
-  ~SimulatorProcess();
-  SimulatorProcess(const SimulatorProcess&) = delete;
-  SimulatorProcess& operator=(const SimulatorProcess&) = delete;
+  // args: everything after the binary. Throws ControllerError (connection) when the binary does
+  // not start or report its port.
+  ServerProcess(const std::string& binary, const std::vector<std::string>& args);
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
 
   void kill();
   bool alive() const;
@@ -22,6 +25,12 @@ class SimulatorProcess {
  private:
   int pid_ = -1;
   int port_ = 0;
+};
+
+// hironx-sim on a free port.
+class SimulatorProcess : public ServerProcess {
+ public:
+  SimulatorProcess(const std::string& binary, std::vector<std::string> args);
 };
 
 }  // namespace cellplan::execution

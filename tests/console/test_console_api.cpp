@@ -1,0 +1,290 @@
+// The operator console's HTTP API, against a running `cellplan ui` on a free port: the page is
+// served, recordings are read only under the datasets folder, bodies are limited, only the
+// operator holding the controls changes the cell, and a plan is made, animated, executed and
+// stopped on hironx-sim.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "execution/simulator_process.h"
+#include "test_support.h"
+
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
+#include <httplib.h>
+
+namespace cellplan::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class ConsoleApi : public ::testing::Test {
+ protected:
+  // One server for the suite: perceiving the start recording takes a second.
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("cellplan-console-" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    const fs::path datasets = root_ / "datasets";
+    fs::create_directories(datasets);
+    fs::copy(datasetsDir() / "recordings/paper_cell", datasets / "paper_cell", fs::copy_options::recursive);
+    // A link out of the folder, and a folder above it with a recording: neither may be read.
+    fs::copy(datasetsDir() / "recordings/tray_cell", root_ / "outside", fs::copy_options::recursive);
+    fs::create_directory_symlink(root_ / "outside", datasets / "escape");
+    fs::create_directories(datasets / ".hidden");
+    server_ = std::make_unique<execution::ServerProcess>(
+        CELLPLAN_BINARY, std::vector<std::string>{"ui", "--port", "0", "--config", "", "--datasets", datasets.string(), "--dataset",
+                                                  "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "10"});
+  }
+  static void TearDownTestSuite() {
+    server_.reset();
+    fs::remove_all(root_);
+  }
+
+  static httplib::Client client() {
+    httplib::Client c("127.0.0.1", server_->port());
+    c.set_read_timeout(30, 0);
+    return c;
+  }
+  static std::string newSession() {
+    auto res = client().Post("/api/hello", "", "application/json");
+    EXPECT_TRUE(res && res->status == 200);
+    return json::parse(res->body).at("session").get<std::string>();
+  }
+  static httplib::Result post(const std::string& path, const json& body, const std::string& session) {
+    return client().Post(path.c_str(), {{"X-Cellplan-Session", session}}, body.dump(), "application/json");
+  }
+  static json status(const std::string& session = "") {
+    auto res = client().Get("/api/status", {{"X-Cellplan-Session", session}});
+    EXPECT_TRUE(res && res->status == 200);
+    return json::parse(res->body);
+  }
+  // Waits for the job to end; its final state.
+  static json waitForJob(const std::string& session) {
+    for (int i = 0; i < 600; ++i) {
+      const json s = status(session);
+      if (!s.at("job").is_null() && s.at("job").at("state") != "running") return s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ADD_FAILURE() << "the job did not end in 60 s";
+    return status(session);
+  }
+  static std::string errorOf(const httplib::Result& res) {
+    if (!res) return "no answer";
+    const json j = json::parse(res->body, nullptr, false);
+    return j.is_object() && j.contains("error") ? j.at("error").get<std::string>() : "(no error field: " + res->body + ")";
+  }
+  // The operator's session, holding the controls.
+  static std::string operatorSession() {
+    static const std::string session = [] {
+      const std::string s = newSession();
+      EXPECT_EQ(post("/api/control", json::object(), s)->status, 200);
+      return s;
+    }();
+    EXPECT_EQ(post("/api/control", json::object(), session)->status, 200);  // still ours
+    return session;
+  }
+
+  static inline fs::path root_;
+  static inline std::unique_ptr<execution::ServerProcess> server_;
+};
+
+TEST_F(ConsoleApi, ServesThePageWithEverythingItNeeds) {
+  auto page = client().Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("<script type=\"module\" src=\"app.js\">"), std::string::npos);
+  // Nothing from the internet: the page's script and style are served here.
+  EXPECT_EQ(page->body.find("http://"), std::string::npos);
+  EXPECT_EQ(page->body.find("https://"), std::string::npos);
+  auto script = client().Get("/app.js");
+  ASSERT_TRUE(script);
+  EXPECT_EQ(script->status, 200);
+  EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript");
+  EXPECT_GT(script->body.size(), 300'000u) << "three.js is bundled into app.js";
+  auto missing = client().Get("/api/nothing-here");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_NE(errorOf(missing).find("no such"), std::string::npos);
+}
+
+TEST_F(ConsoleApi, ShowsThePerceivedCellAndTheRobot) {
+  const json scene = json::parse(client().Get("/api/scene")->body);
+  EXPECT_EQ(scene.at("frame"), "WAIST");
+  EXPECT_EQ(scene.at("dataset"), "paper_cell");
+  bool table = false;
+  for (const auto& s : scene.at("support_surfaces")) table |= s.at("area_m2").get<double>() > 0.3;
+  EXPECT_TRUE(table) << "the table is among the support surfaces";
+  EXPECT_GE(scene.at("obstacles").size(), 5u) << "cages, box and table slabs";
+  EXPECT_EQ(scene.at("object").at("pose").size(), 7u);
+  EXPECT_FALSE(scene.at("object").at("faces").empty());
+  // The cloud is downsampled for display: at most 60k points of 12 bytes.
+  const std::string cloud = client().Get("/api/cloud")->body;
+  EXPECT_EQ(cloud.size() % 12, 0u);
+  EXPECT_GT(cloud.size(), 12u * 10000);
+  EXPECT_LE(cloud.size(), 12u * 60000);
+  const json robot = json::parse(client().Get("/api/robot")->body);
+  EXPECT_GE(robot.at("links").size(), 15u);
+  EXPECT_EQ(robot.at("rest").size(), 7 * robot.at("links").size());
+}
+
+TEST_F(ConsoleApi, ListsOnlyRecordingsInsideTheDatasetsFolder) {
+  const json list = json::parse(client().Get("/api/datasets")->body);
+  std::vector<std::string> names;
+  for (const auto& d : list.at("datasets")) names.push_back(d.at("name"));
+  EXPECT_EQ(names, std::vector<std::string>{"paper_cell"}) << "not the link out of the folder, not the hidden folder";
+}
+
+TEST_F(ConsoleApi, RefusesDatasetNamesThatLeaveTheFolder) {
+  const std::string session = operatorSession();
+  const int version = status(session).at("scene_version");
+  const std::vector<std::string> names{"../outside", "/etc", (root_ / "outside").string(), "escape", "paper_cell/../../outside",
+                                       ".hidden", "", "paper_cell/depth/../../..", "nothing-here"};
+  for (const std::string& name : names) {
+    auto res = post("/api/perceive", {{"dataset", name}}, session);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 400) << name;
+    EXPECT_NE(errorOf(res).find("dataset '" + name + "'"), std::string::npos) << errorOf(res);
+  }
+  auto not_a_name = post("/api/perceive", {{"dataset", 42}}, session);
+  EXPECT_EQ(not_a_name->status, 400);
+  EXPECT_EQ(status(session).at("scene_version"), version) << "nothing was perceived";
+}
+
+TEST_F(ConsoleApi, RefusesBodiesOverTheLimitAndBadRequests) {
+  const std::string session = operatorSession();
+  const std::string big(100 * 1024, ' ');
+  auto res = client().Post("/api/plan", {{"X-Cellplan-Session", session}}, "{\"target\": {}, \"pad\": \"" + big + "\"}",
+                           "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 413);
+  EXPECT_NE(errorOf(res).find("too large"), std::string::npos);
+  res = client().Post("/api/plan", {{"X-Cellplan-Session", session}}, "not json", "application/json");
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("not a JSON object"), std::string::npos);
+  res = post("/api/plan", {{"target", {{"x", "far"}, {"y", 0}}}}, session);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("'x'"), std::string::npos);
+  res = post("/api/plan", {{"target", {{"x", 0.3}, {"y", 0}, {"down", "sideways"}}}}, session);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("+x -x"), std::string::npos) << errorOf(res);
+  res = post("/api/plan", {{"target", {{"surface", "table; rm"}, {"x", 0.3}, {"y", 0}}}}, session);
+  EXPECT_EQ(res->status, 400);
+  res = post("/api/plan", {{"target", {{"x", 5.0}, {"y", 5.0}}}}, session);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("on no perceived support surface"), std::string::npos) << errorOf(res);
+  res = post("/api/execute", {{"resume", true}}, session);
+  EXPECT_EQ(res->status, 409) << "nothing to resume";
+}
+
+TEST_F(ConsoleApi, OneOperatorHoldsTheControlsOthersWatch) {
+  const std::string holder = operatorSession();
+  const std::string watcher = newSession();
+  auto res = post("/api/control", json::object(), watcher);
+  EXPECT_EQ(res->status, 409);
+  for (const char* path : {"/api/plan", "/api/execute", "/api/perceive"}) {
+    res = post(path, {{"target", {{"x", 0.3}, {"y", -0.05}}}, {"dataset", "paper_cell"}}, watcher);
+    EXPECT_EQ(res->status, 403) << path;
+    EXPECT_NE(errorOf(res).find("you are watching"), std::string::npos);
+  }
+  res = post("/api/plan", {{"target", {{"x", 0.3}, {"y", -0.05}}}}, "");
+  EXPECT_EQ(res->status, 403) << "no session, no controls";
+  const json seen = status(watcher);
+  EXPECT_FALSE(seen.at("operator").at("you").get<bool>());
+  EXPECT_TRUE(seen.at("operator").at("held").get<bool>());
+  // Stopping is for everyone.
+  res = post("/api/stop", json::object(), watcher);
+  EXPECT_EQ(res->status, 200);
+  // When the operator gives the controls up, another can take them, and give them back.
+  ASSERT_EQ(client().Delete("/api/control", {{"X-Cellplan-Session", holder}})->status, 200);
+  EXPECT_EQ(post("/api/control", json::object(), watcher)->status, 200);
+  EXPECT_EQ(post("/api/control", json::object(), holder)->status, 409);
+  ASSERT_EQ(client().Delete("/api/control", {{"X-Cellplan-Session", watcher}})->status, 200);
+  EXPECT_EQ(post("/api/control", json::object(), holder)->status, 200);
+}
+
+TEST_F(ConsoleApi, PlansAnimatesExecutesAndStops) {
+  const std::string session = operatorSession();
+  auto res = post("/api/plan", {{"target", {{"surface", "table"}, {"x", 0.30}, {"y", -0.05}}}}, session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  // One job at a time.
+  EXPECT_EQ(post("/api/plan", {{"target", {{"x", 0.30}, {"y", -0.05}}}}, session)->status, 409);
+  json s = waitForJob(session);
+  ASSERT_EQ(s.at("job").at("state"), "done") << s.dump();
+  ASSERT_TRUE(s.at("has_plan").get<bool>());
+  const json plan = json::parse(client().Get("/api/plan")->body);
+  EXPECT_EQ(plan.at("regrasps"), 0);
+  ASSERT_GE(plan.at("steps").size(), 5u);
+  EXPECT_EQ(plan.at("steps").front().at("kind"), "transit");
+  EXPECT_FALSE(plan.at("path").empty());
+  const json& links = plan.at("frames").at("links");
+  ASSERT_GE(links.size(), 20u);
+  EXPECT_EQ(links.size(), plan.at("frames").at("object").size());
+  // The robot moves along the timeline, and the object with it.
+  double moved = 0;
+  for (std::size_t i = 0; i < links.front().size(); ++i)
+    moved = std::max(moved, std::abs(links.front()[i].get<double>() - links[links.size() / 2][i].get<double>()));
+  EXPECT_GT(moved, 0.05);
+  const auto objectAt = [&](std::size_t i) { return plan.at("frames").at("object")[i]; };
+  EXPECT_NE(objectAt(0), objectAt(links.size() - 1));
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(objectAt(links.size() - 1)[k].get<double>(), plan.at("target")[k].get<double>(), 1e-3);
+  EXPECT_EQ(client().Get("/api/graph.svg")->status, 200);
+  EXPECT_TRUE(fs::exists(root_ / "out/plan.json"));
+  EXPECT_TRUE(fs::exists(root_ / "out/trajectory.json"));
+
+  // Execute, stop both arms while they move, resume to the end.
+  res = post("/api/execute", json::object(), session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  for (int i = 0; i < 100 && status(session).at("execution").at("state") != "running"; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const json moving = status(session).at("execution");
+  ASSERT_EQ(moving.at("state"), "running");
+  ASSERT_EQ(moving.at("links").size(), links.front().size()) << "live link poses while it runs";
+  res = post("/api/stop", json::object(), "");
+  ASSERT_EQ(res->status, 200);
+  EXPECT_TRUE(json::parse(res->body).at("stopped").get<bool>());
+  s = waitForJob(session);
+  const json stopped = s.at("execution");
+  EXPECT_EQ(stopped.at("state"), "stopped");
+  EXPECT_NE(stopped.at("message").get<std::string>().find("stopped by the operator"), std::string::npos);
+  // The arms stay where they stopped.
+  const json halted = status(session).at("execution").at("links");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(status(session).at("execution").at("links"), halted);
+  res = post("/api/execute", {{"resume", true}}, session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  s = waitForJob(session);
+  EXPECT_EQ(s.at("job").at("state"), "done") << s.dump();
+  EXPECT_EQ(s.at("execution").at("state"), "done");
+  EXPECT_EQ(s.at("execution").at("step"), plan.at("steps").size());
+  std::ifstream log(root_ / "out/execution.log");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_GT(lines, static_cast<int>(plan.at("steps").size())) << "every step's line, the stop's fault included";
+}
+
+TEST_F(ConsoleApi, SaysWhyInWordsWhenThereIsNoPlan) {
+  const std::string session = operatorSession();
+  // The far end of the table, out of both arms' reach.
+  const json scene = json::parse(client().Get("/api/scene")->body);
+  const json* table = nullptr;
+  for (const auto& s : scene.at("support_surfaces"))
+    if (!table || s.at("area_m2") > table->at("area_m2")) table = &s;
+  ASSERT_NE(table, nullptr);
+  double far_x = -1, y = 0;
+  for (const auto& p : table->at("polygon"))
+    if (p[0].get<double>() > far_x) far_x = p[0], y = p[1];
+  auto res = post("/api/plan", {{"target", {{"surface", table->at("id")}, {"x", far_x - 0.04}, {"y", y * 0.5}}}}, session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  const json s = waitForJob(session);
+  EXPECT_EQ(s.at("job").at("state"), "failed");
+  EXPECT_NE(s.at("job").at("error").get<std::string>().find("no plan"), std::string::npos) << s.dump();
+}
+
+}  // namespace
+}  // namespace cellplan::test
