@@ -166,3 +166,11 @@ cellplan_test(test_console_api console/test_console_api.cpp)
 target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME console_browser COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/browser_test.mjs
+    --cellplan $<TARGET_FILE:cellplan> --out ${CMAKE_CURRENT_BINARY_DIR}/console-screenshots)
+  # 77: no Chromium on this machine (the test says so). Alone, so that the load time it prints is
+  # the page's and not the other tests'.
+  set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

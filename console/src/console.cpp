@@ -3,12 +3,14 @@
 #include <signal.h>
 
 #include <iostream>
+#include <tuple>
 #include <random>
 #include <thread>
 
 #include "cell_session.h"
 #include "execution/controller.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "operator_seat.h"
 
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
@@ -27,6 +29,16 @@ void reply(httplib::Response& res, int status, const json& body) {
 }
 
 void refuse(httplib::Response& res, int status, const std::string& why) { reply(res, status, {{"error", why}}); }
+
+// Sent as it is. The Debian build of cpp-httplib brotli-compresses set_content bodies at quality
+// 11, which took 3.6 s for the page's 600 kB script (measured); a sized content provider is not
+// compressed, and on a loopback or cell network there is nothing to gain from compressing.
+void sendPlain(httplib::Response& res, std::string body, const std::string& type) {
+  auto data = std::make_shared<const std::string>(std::move(body));
+  res.set_content_provider(data->size(), type, [data](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+    return sink.write(data->data() + offset, length);
+  });
+}
 
 std::string sessionOf(const httplib::Request& req) { return req.get_header_value("X-Cellplan-Session"); }
 
@@ -98,8 +110,14 @@ int runConsole(const ConsoleOptions& options) {
 
   httplib::Server server;
   server.set_payload_max_length(options.max_body);
-  server.set_file_extension_and_mimetype_mapping("js", "text/javascript");
-  server.set_mount_point("/", options.web.string());
+  // The page's three files, read once: nothing else on disk is served.
+  for (const auto& [path, file, type] : {std::tuple{"/", "index.html", "text/html"}, std::tuple{"/index.html", "index.html", "text/html"},
+                                         std::tuple{"/app.js", "app.js", "text/javascript"}, std::tuple{"/style.css", "style.css", "text/css"}}) {
+    server.Get(path, [body = geometry::readTextFile(options.web / file), type = std::string(type)](const httplib::Request&,
+                                                                                                    httplib::Response& res) {
+      sendPlain(res, body, type);
+    });
+  }
   server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
     try {
       std::rethrow_exception(error);
@@ -145,23 +163,23 @@ int runConsole(const ConsoleOptions& options) {
   });
   server.Get("/api/datasets", [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, session.datasets()); });
   server.Get("/api/scene", [&](const httplib::Request&, httplib::Response& res) {
-    res.set_content(session.sceneJson(), "application/json");
+    sendPlain(res, session.sceneJson(), "application/json");
   });
   server.Get("/api/cloud", [&](const httplib::Request&, httplib::Response& res) {
-    res.set_content(session.cloudBytes(), "application/octet-stream");
+    sendPlain(res, session.cloudBytes(), "application/octet-stream");
   });
   server.Get("/api/robot", [&](const httplib::Request&, httplib::Response& res) {
-    res.set_content(session.robotJson(), "application/json");
+    sendPlain(res, session.robotJson(), "application/json");
   });
   server.Get("/api/plan", [&](const httplib::Request&, httplib::Response& res) {
     const std::string plan = session.planJson();
     if (plan.empty()) return refuse(res, 404, "there is no plan yet");
-    res.set_content(plan, "application/json");
+    sendPlain(res, plan, "application/json");
   });
   server.Get("/api/graph.svg", [&](const httplib::Request&, httplib::Response& res) {
     const std::string svg = session.graphSvg();
     if (svg.empty()) return refuse(res, 404, "there is no graph picture (no plan yet, or graphviz missing)");
-    res.set_content(svg, "image/svg+xml");
+    sendPlain(res, svg, "image/svg+xml");
   });
   server.Post("/api/perceive", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
                 const json body = bodyOf(req);

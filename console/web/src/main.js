@@ -3,6 +3,9 @@
 import { CellView } from './view.js';
 
 const $ = (id) => document.getElementById(id);
+// The cell's data is asked for before the 3D view is made: making its WebGL context takes a few
+// hundred milliseconds without a GPU, and the answers arrive meanwhile.
+const early = { scene: fetch('/api/scene'), cloud: fetch('/api/cloud'), robot: fetch('/api/robot') };
 const view = new CellView($('view'));
 const state = { session: null, operator: false, sceneVersion: -1, planVersion: -1, plan: null, frame: 0, playing: false,
   target: null, executing: false, scene: null };
@@ -50,8 +53,13 @@ async function loadDatasets() {
 }
 
 async function loadCell() {
-  const [scene, cloud, robot] = await Promise.all([json('GET', '/api/scene'), api('GET', '/api/cloud').then((r) => r.arrayBuffer()),
-    json('GET', '/api/robot')]);
+  const get = (what) => {
+    const asked = early[what];
+    early[what] = null;  // only the first load takes what was asked for early
+    return asked ? asked.then((r) => (r.ok ? r : api('GET', `/api/${what}`))) : api('GET', `/api/${what}`);
+  };
+  const [scene, cloud, robot] = await Promise.all([get('scene').then((r) => r.json()), get('cloud').then((r) => r.arrayBuffer()),
+    get('robot').then((r) => r.json())]);
   state.scene = scene;
   state.target = null;
   view.setCell(scene, cloud);
@@ -120,25 +128,23 @@ function showFrame(frame) {
   document.querySelectorAll('#steps li').forEach((li, k) => li.classList.toggle('now', k === i));
 }
 
-async function loadPlan() {
+async function loadPlan(hasPlan) {
   state.plan = null;
   state.playing = false;
   $('steps').replaceChildren();
   $('plan-info').textContent = '';
   view.showTargetPlacement(null);
-  let plan;
-  try {
-    plan = await json('GET', '/api/plan');
-  } catch (_) {
+  if (!hasPlan) {
     $('scrub').disabled = $('play').disabled = true;
     if (state.rest) view.setRobotPose(state.rest);
     if (state.scene) view.setObjectPose(state.scene.object.pose);
-    return;  // no plan (yet)
+    return;
   }
+  const plan = await json('GET', '/api/plan');
   state.plan = plan;
   $('plan-info').textContent = `${plan.style}, ${plan.regrasps} re-grasp(s), ${plan.steps.length} steps, ` +
     `${plan.duration.toFixed(1)} s of motion; planned in ${plan.seconds.toFixed(2)} s\n` +
-    `Graph path: ${plan.path.join(' → ')}` + (plan.graph ? '' : '');
+    `Graph path: ${plan.path.join(' → ')}`;
   if (plan.graph) {
     const a = document.createElement('a');
     a.href = '/api/graph.svg';
@@ -239,18 +245,18 @@ async function poll() {
     $('take-control').hidden = s.operator.you || s.operator.held;
     if (s.scene_version !== state.sceneVersion) {
       state.sceneVersion = s.scene_version;
-      await loadCell();
-      await loadDatasets();
+      await Promise.all([loadCell(), loadDatasets()]);
     }
     if (s.plan_version !== state.planVersion) {
       state.planVersion = s.plan_version;
-      await loadPlan();
+      await loadPlan(s.has_plan);
     }
     showJob(s.job);
     showExecution(s.execution);
     updateButtons();
     if (!window.cellplan.ready) {
-      view.render();
+      // Ready once the cell is on the screen: the frame the view asked for has been drawn.
+      await new Promise((drawn) => requestAnimationFrame(drawn));
       window.cellplan.loadMs = performance.now();
       window.cellplan.ready = true;
       $('footer').textContent = `Page ready in ${(window.cellplan.loadMs / 1000).toFixed(2)} s. ` +
@@ -263,7 +269,9 @@ async function poll() {
 }
 
 act(async () => {
-  state.session = (await json('POST', '/api/hello')).session;
+  // The tab keeps its session over a reload, and with it the controls it held.
+  state.session = sessionStorage.getItem('cellplan-session') || (await json('POST', '/api/hello')).session;
+  sessionStorage.setItem('cellplan-session', state.session);
   try { await takeControl(); } catch (_) { /* another operator has them: watch */ }
   await poll();
 });

@@ -39,22 +39,23 @@ function shapeMesh(shape, material) {
 export class CellView {
   constructor(canvas) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // No multisampling: a machine without a GPU renders in software (SwiftShader), where it
+    // costs more than the whole page's load.
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xdfe5ec);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.02, 20);
     // Across the table from the robot, looking at it and down onto the table.
-    this.camera.position.set(1.7, -0.35, 0.85);
+    this.camera.position.set(2.0, -0.75, 1.05);
     this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.target.set(0.35, 0, -0.15);
+    this.controls.target.set(0.25, 0, 0.0);
     this.controls.update();
     this.controls.addEventListener('change', () => this.render());
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8090a0, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 1.4);
     sun.position.set(1, -1, 2);
     this.scene.add(sun);
-    this.scene.add(new THREE.AxesHelper(0.1));
     this.cell = new THREE.Group();
     this.robot = new THREE.Group();
     this.scene.add(this.cell, this.robot);
@@ -71,10 +72,19 @@ export class CellView {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
-    this.render();
+    if (this.cloud) this.render();
   }
 
-  render() { this.renderer.render(this.scene, this.camera); }
+  // Draws once at the next animation frame, however many changes ask for it before then.
+  render() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame(() => {
+      this.pending = false;
+      this.renderer.render(this.scene, this.camera);
+      this.drawn = (this.drawn || 0) + 1;
+    });
+  }
 
   clearCell() {
     for (const c of [...this.cell.children]) {
@@ -103,8 +113,10 @@ export class CellView {
     this.cloud = new THREE.Points(cloud, new THREE.PointsMaterial({ size: 0.004, vertexColors: true }));
     this.cell.add(this.cloud);
 
-    const obstacleMaterial = new THREE.MeshStandardMaterial({ color: 0x8a96a8, transparent: true, opacity: 0.35, depthWrite: false,
-      flatShading: true, side: THREE.DoubleSide });
+    // Few kinds of material (points, Lambert, lines): each is a shader program to compile, and
+    // without a GPU (SwiftShader) the first compile of each is what the page's load waits for.
+    const obstacleMaterial = new THREE.MeshLambertMaterial({ color: 0x8a96a8, transparent: true, opacity: 0.35, depthWrite: false,
+      side: THREE.DoubleSide });
     const edgeMaterial = new THREE.LineBasicMaterial({ color: 0x4a5566, transparent: true, opacity: 0.6 });
     for (const o of scene.obstacles) {
       const g = meshGeometry(o.mesh);
@@ -112,7 +124,7 @@ export class CellView {
       m.userData = { obstacle: o.id };
       this.cell.add(m, new THREE.LineSegments(new THREE.EdgesGeometry(g, 20), edgeMaterial));
     }
-    const surfaceMaterial = new THREE.MeshStandardMaterial({ color: 0x35b05a, transparent: true, opacity: 0.55, side: THREE.DoubleSide,
+    const surfaceMaterial = new THREE.MeshLambertMaterial({ color: 0x35b05a, transparent: true, opacity: 0.55, side: THREE.DoubleSide,
       depthWrite: false });
     for (const s of scene.support_surfaces) {
       const shape = new THREE.Shape(s.polygon.map((p) => new THREE.Vector2(p[0], p[1])));
@@ -123,15 +135,16 @@ export class CellView {
       this.cell.add(m);
     }
     const objectGeometry = meshGeometry(scene.object.mesh);
-    this.object = new THREE.Mesh(objectGeometry, new THREE.MeshStandardMaterial({ color: 0xd0342c }));
+    this.object = new THREE.Mesh(objectGeometry, new THREE.MeshLambertMaterial({ color: 0xd0342c }));
     applyPose(this.object, scene.object.pose);
-    this.targetGhost = new THREE.Mesh(objectGeometry, new THREE.MeshStandardMaterial({ color: 0xd0342c, transparent: true,
+    this.targetGhost = new THREE.Mesh(objectGeometry, new THREE.MeshLambertMaterial({ color: 0xd0342c, transparent: true,
       opacity: 0.3, depthWrite: false }));
     this.targetGhost.visible = false;
+    // The target: a cone on the clicked point, and a bar along the yaw (hidden for any yaw).
+    const markerMaterial = new THREE.MeshLambertMaterial({ color: 0xf2a900 });
     this.marker = new THREE.Group();
-    this.marker.add(new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.0, 0.04, 16).rotateX(Math.PI / 2).translate(0, 0, 0.02),
-      new THREE.MeshStandardMaterial({ color: 0xf2a900 })));
-    this.yawArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 0, 0.003), 0.08, 0xf2a900, 0.025, 0.015);
+    this.marker.add(new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.0, 0.04, 16).rotateX(Math.PI / 2).translate(0, 0, 0.02), markerMaterial));
+    this.yawArrow = new THREE.Mesh(new THREE.BoxGeometry(0.08, 0.006, 0.004).translate(0.04, 0, 0.003), markerMaterial);
     this.marker.add(this.yawArrow);
     this.marker.visible = false;
     this.cell.add(this.object, this.targetGhost, this.marker);
@@ -140,7 +153,7 @@ export class CellView {
 
   setRobot(robot) {
     for (const c of [...this.robot.children]) this.robot.remove(c);
-    const material = new THREE.MeshStandardMaterial({ color: 0xc9d2de, roughness: 0.6, metalness: 0.1 });
+    const material = new THREE.MeshLambertMaterial({ color: 0xc9d2de });
     this.links = robot.links.map((link) => {
       const g = new THREE.Group();
       g.name = link.name;
@@ -171,7 +184,7 @@ export class CellView {
     this.marker.visible = true;
     this.marker.position.set(point.x, point.y, point.z);
     this.yawArrow.visible = yawDeg !== null;
-    if (yawDeg !== null) this.yawArrow.setDirection(new THREE.Vector3(Math.cos(yawDeg * Math.PI / 180), Math.sin(yawDeg * Math.PI / 180), 0));
+    if (yawDeg !== null) this.yawArrow.rotation.set(0, 0, yawDeg * Math.PI / 180);
     this.render();
   }
 
