@@ -138,7 +138,15 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return finish(MotionStatus::kTimeout);
 
   auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-  og::PathSimplifier(si).shortcutPath(path);
+  // The sampler's path wanders; shortened until a round gains under 5 % (one shortcut pass left
+  // task 1's carry out of the cage at 10 rad of joint travel).
+  og::PathSimplifier simplifier(si);
+  for (int round = 0; round < 6; ++round) {
+    const double before = path.length();
+    simplifier.reduceVertices(path);
+    simplifier.shortcutPath(path);
+    if (path.length() > 0.95 * before) break;
+  }
   std::vector<Eigen::VectorXd> waypoints;
   for (std::size_t k = 0; k < path.getStateCount(); ++k) {
     waypoints.push_back(withMoving(start, request.variables, path.getState(k)->as<ob::RealVectorStateSpace::StateType>()->values));
