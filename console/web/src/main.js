@@ -215,8 +215,10 @@ function updateButtons() {
 function showJob(job) {
   if (!job) return;
   const progress = job.total ? ` ${job.done}/${job.total}` : '';
+  // An execution's outcome is the execution's state (stopped, done), shown below it.
+  const ended = job.kind === 'execution' && job.state === 'done' ? 'ended' : job.state;
   $('job').textContent = job.state === 'running' ? `${job.kind}: ${job.stage}${progress}…`
-    : `${job.kind} ${job.state} in ${job.seconds.toFixed(2)} s`;
+    : `${job.kind} ${ended} after ${job.seconds.toFixed(2)} s`;
   const failed = job.state === 'failed' ? `${job.kind} failed: ${job.error}` : null;
   if (failed && state.lastError !== failed) showError(failed);
   state.lastError = failed;
