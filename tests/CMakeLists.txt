@@ -162,6 +162,9 @@ cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"
 
 # The operator console's HTTP API against a running `cellplan ui`, and its page in a headless
 # Chromium driven by playwright-core (both installed by scripts/setup.sh).
+cellplan_test(test_console console/test_operator_seat.cpp)
+target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
+target_link_libraries(test_console PRIVATE cellplan_console)
 cellplan_test(test_console_api console/test_console_api.cpp)
 target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
