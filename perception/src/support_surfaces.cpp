@@ -8,6 +8,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -39,6 +41,138 @@ PlaneFit fitPlane(const PointCloud& cloud, const std::vector<std::size_t>& idx, 
   f.u = eig.eigenvectors().col(2);
   f.v = f.normal.cross(f.u);
   return f;
+}
+
+// The occupancy grid a plane's regions are traced on: cells on the plane's (u, v) axes from
+// (umin, vmin), less a pad of empty cells around the plane's points.
+struct PlaneGrid {
+  const PlaneFit& plane;
+  double umin, vmin, cell;
+  int pad, cols, rows;
+  cv::Point cellOf(const Eigen::Vector2d& p) const {
+    return {static_cast<int>((p.x() - umin) / cell) + pad, static_cast<int>((p.y() - vmin) / cell) + pad};
+  }
+  Eigen::Vector2d uvOf(const cv::Point& c) const { return {umin + (c.x - pad + 0.5) * cell, vmin + (c.y - pad + 0.5) * cell}; }
+  Eigen::Vector3d pointOf(const cv::Point& c) const {
+    const Eigen::Vector2d q = uvOf(c);
+    return plane.centroid + q.x() * plane.u + q.y() * plane.v;
+  }
+  bool contains(const cv::Point& c) const { return c.x >= 0 && c.y >= 0 && c.x < cols && c.y < rows; }
+};
+
+// What the cloud holds in the column over each cell of a plane's grid: whether anything was seen
+// on or above the plane there, and where on the plane the points clear of it stand.
+class Columns {
+ public:
+  Columns(const PointCloud& cloud, const PlaneGrid& grid, double tolerance) : grid_(grid), seen_(cv::Mat::zeros(grid.rows, grid.cols, CV_8U)) {
+    // The points clear of the plane, by cell (a counting sort: start_[cell] .. start_[cell + 1]).
+    std::vector<std::pair<int, Eigen::Vector2d>> clear;
+    for (const Eigen::Vector3f& point : cloud.points) {
+      if (!point.allFinite()) continue;
+      const Eigen::Vector3d d = point.cast<double>() - grid.plane.centroid;
+      const double h = grid.plane.normal.dot(d);
+      if (h < -tolerance) continue;
+      const Eigen::Vector2d uv(grid.plane.u.dot(d), grid.plane.v.dot(d));
+      const cv::Point cell = grid.cellOf(uv);
+      if (!grid.contains(cell)) continue;
+      seen_.at<std::uint8_t>(cell) = 1;
+      if (h > tolerance) clear.emplace_back(cell.y * grid.cols + cell.x, uv);
+    }
+    start_.assign(static_cast<std::size_t>(grid.rows) * grid.cols + 1, 0);
+    for (const auto& [cell, uv] : clear) ++start_[cell + 1];
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    std::vector<int> next(start_.begin(), start_.end() - 1);
+    standing_.resize(clear.size());
+    for (const auto& [cell, uv] : clear) standing_[next[cell]++] = uv;
+  }
+  bool seen(const cv::Point& c) const { return seen_.at<std::uint8_t>(c) != 0; }
+  // Something was seen standing over the cell.
+  bool occupied(const cv::Point& c) const { return start_[index(c)] != start_[index(c) + 1]; }
+  // Something was seen standing within `radius` of the column through the cell's centre.
+  bool occupiedNearCentre(const cv::Point& c, double radius) const {
+    const Eigen::Vector2d centre = grid_.uvOf(c);
+    for (int k = start_[index(c)]; k < start_[index(c) + 1]; ++k)
+      if ((standing_[k] - centre).norm() <= radius) return true;
+    return false;
+  }
+
+ private:
+  std::size_t index(const cv::Point& c) const { return static_cast<std::size_t>(c.y) * grid_.cols + c.x; }
+  const PlaneGrid& grid_;
+  cv::Mat seen_;
+  std::vector<int> start_;
+  std::vector<Eigen::Vector2d> standing_;
+};
+
+// Beyond the hull of what was seen of a plane, walls hide strips of it (a box's floor along the
+// walls between it and the camera). A cell outside `mask` is such a strip's when it was hidden in
+// every view and nothing was seen standing over it: a wall's foot has the wall's top and faces
+// above it, the strip beside it only empty or unseen space up to the line of sight. A strip next
+// to the region is taken when what bounds it was seen: the region, or things standing on the
+// plane. One that runs into space seen through or not seen at all (or off the grid) is the shadow
+// of something over a plane that may end under it: left out. A taken strip reaches the foot of
+// what hid it: the hidden cells beside it whose centre is clear of what stands there (its points
+// sit half a voxel, `edge_allowance`, inside its faces) are the plane's too, as a seen edge's cell
+// is. Returns the number of cells added to `mask`.
+int fillHiddenStrips(const PlaneGrid& grid, const Columns& columns, const HiddenTest& hidden, double edge_allowance, cv::Mat& mask) {
+  // A cell beside the region: hidden with nothing over it (a strip's), hidden under something
+  // standing there, not hidden and something was seen there, or nothing was; kTaken: a taken strip's.
+  enum Kind : std::uint8_t { kUnknown, kRegion, kStrip, kUnderSomething, kSeen, kOpen, kTaken };
+  cv::Mat kind = cv::Mat::zeros(grid.rows, grid.cols, CV_8U);
+  const auto kindOf = [&](const cv::Point& c) {
+    std::uint8_t& k = kind.at<std::uint8_t>(c);
+    if (k != kUnknown) return static_cast<Kind>(k);
+    if (mask.at<std::uint8_t>(c)) k = kRegion;
+    else if (hidden(grid.pointOf(c))) k = columns.occupied(c) ? kUnderSomething : kStrip;
+    else k = columns.seen(c) ? kSeen : kOpen;
+    return static_cast<Kind>(k);
+  };
+  const cv::Point steps[] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};  // 4-connected: no slipping between a wall's diagonal cells
+  const auto besideKind = [&](const cv::Point& c, Kind k) {
+    return std::any_of(std::begin(steps), std::end(steps), [&](const cv::Point& s) { return kind.at<std::uint8_t>(c + s) == k; });
+  };
+  const auto interior = [&](const cv::Point& c) { return c.x > 0 && c.y > 0 && c.x + 1 < grid.cols && c.y + 1 < grid.rows; };
+  std::vector<cv::Point> strip, queue, feet;
+  for (int r = 1; r + 1 < grid.rows; ++r)
+    for (int col = 1; col + 1 < grid.cols; ++col) {
+      const cv::Point seed(col, r);
+      const bool beside_region = std::any_of(std::begin(steps), std::end(steps), [&](const cv::Point& s) { return mask.at<std::uint8_t>(seed + s) != 0; });
+      if (!beside_region || kindOf(seed) != kStrip) continue;  // a taken or left strip's cells are no longer kStrip
+      strip.clear(), queue.assign(1, seed);
+      kind.at<std::uint8_t>(seed) = kTaken;  // for now: marks it visited
+      bool bounded = true;
+      while (!queue.empty()) {
+        const cv::Point c = queue.back();
+        queue.pop_back();
+        strip.push_back(c);
+        for (const cv::Point& s : steps) {
+          const cv::Point n = c + s;
+          if (!interior(n)) {
+            bounded = false;
+            continue;
+          }
+          const Kind k = kindOf(n);
+          if (k == kOpen) bounded = false;
+          if (k != kStrip) continue;
+          kind.at<std::uint8_t>(n) = kTaken;
+          queue.push_back(n);
+        }
+      }
+      if (!bounded)
+        for (const cv::Point& c : strip) kind.at<std::uint8_t>(c) = kOpen;  // its cells bound no other strip
+    }
+  int added = 0;
+  for (int r = 1; r + 1 < grid.rows; ++r)
+    for (int col = 1; col + 1 < grid.cols; ++col) {
+      const cv::Point c(col, r);
+      if (kind.at<std::uint8_t>(c) == kTaken) {
+        mask.at<std::uint8_t>(c) = 255, ++added;
+      } else if (kind.at<std::uint8_t>(c) == kUnderSomething && besideKind(c, kTaken) && !columns.occupiedNearCentre(c, edge_allowance)) {
+        feet.push_back(c);
+      }
+    }
+  for (const cv::Point& c : feet) mask.at<std::uint8_t>(c) = 255;
+  return added + static_cast<int>(feet.size());
 }
 
 }  // namespace
@@ -165,15 +299,14 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
       umin = std::min(umin, uv[k].x()), umax = std::max(umax, uv[k].x());
       vmin = std::min(vmin, uv[k].y()), vmax = std::max(vmax, uv[k].y());
     }
-    const int pad = o.close_cells + 2;
-    const int cols = static_cast<int>((umax - umin) / o.cell) + 1 + 2 * pad;
-    const int rows = static_cast<int>((vmax - vmin) / o.cell) + 1 + 2 * pad;
-    const auto cellOf = [&](const Eigen::Vector2d& p) {
-      return cv::Point(static_cast<int>((p.x() - umin) / o.cell) + pad, static_cast<int>((p.y() - vmin) / o.cell) + pad);
-    };
-    const auto uvOf = [&](const cv::Point& c) {
-      return Eigen::Vector2d(umin + (c.x - pad + 0.5) * o.cell, vmin + (c.y - pad + 0.5) * o.cell);
-    };
+    // The pad holds the closing's reach and, with views, the hidden strips beyond the points.
+    const int pad = o.close_cells + 2 + (hidden ? static_cast<int>(std::ceil(o.hidden_reach / o.cell)) : 0);
+    const PlaneGrid grid{plane, umin, vmin, o.cell, pad, static_cast<int>((umax - umin) / o.cell) + 1 + 2 * pad,
+                         static_cast<int>((vmax - vmin) / o.cell) + 1 + 2 * pad};
+    const int rows = grid.rows, cols = grid.cols;
+    const auto cellOf = [&](const Eigen::Vector2d& p) { return grid.cellOf(p); };
+    const auto uvOf = [&](const cv::Point& c) { return grid.uvOf(c); };
+    std::optional<Columns> columns;  // of this plane, once a region needs them
     cv::Mat occupancy = cv::Mat::zeros(rows, cols, CV_8U);
     for (const Eigen::Vector2d& p : uv) occupancy.at<std::uint8_t>(cellOf(p)) = 255;
     if (o.close_cells > 0) {
@@ -197,7 +330,7 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
       std::vector<cv::Point> outline = contours[c];
       if (hidden) {
         // Within the hull of the region, the cells hidden behind what stands on the plane are
-        // the plane too.
+        // the plane too; beyond it, the strips the walls standing on it hide.
         std::vector<cv::Point> hull;
         cv::convexHull(contours[c], hull);
         cv::Mat mask = cv::Mat::zeros(rows, cols, CV_8U);
@@ -209,9 +342,10 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
         for (int r = 0; r < rows; ++r)
           for (int col = 0; col < cols; ++col) {
             if (!in_hull.at<std::uint8_t>(r, col) || mask.at<std::uint8_t>(r, col)) continue;
-            const Eigen::Vector2d q = uvOf({col, r});
-            if (hidden(plane.centroid + q.x() * plane.u + q.y() * plane.v)) mask.at<std::uint8_t>(r, col) = 255, ++added;
+            if (hidden(grid.pointOf({col, r}))) mask.at<std::uint8_t>(r, col) = 255, ++added;
           }
+        if (!columns) columns.emplace(cloud, grid, o.plane_tolerance);
+        added += fillHiddenStrips(grid, *columns, hidden, o.edge_allowance, mask);
         // More hidden than seen is no longer "the plane goes on under what stands on it": keep
         // what was seen.
         if (added > 0 && added <= seen_cells) {

@@ -21,6 +21,9 @@ struct SupportSurfaceOptions {
   // Fused points are voxel centroids, which sit half a voxel inside the edge they sample: the
   // outline is pushed out by this much (perceive sets it to half its voxel).
   double edge_allowance = 0.0025;
+  // With views, a strip of a plane hidden beyond what was seen of it is followed this far: the
+  // strip a 10 cm wall hides 50 cm off the axis of an overhead camera 1 m up.
+  double hidden_reach = 0.05;
 };
 
 struct FoundSurface {
@@ -38,7 +41,9 @@ using HiddenTest = std::function<bool(const Eigen::Vector3d& point)>;
 // of their height histogram, refitted by least squares, split into connected regions on the
 // plane; each region's outer boundary is its polygon. With `hidden`, the cells of a plane that
 // lie within the hull of what was seen of it and were hidden (under and behind the things that
-// stand on it) count as the plane: a table goes on under a box standing on it.
+// stand on it) count as the plane: a table goes on under a box standing on it. Beyond that hull,
+// so do the strips of it that walls hide, where nothing was seen over them and what was seen
+// bounds them: a box's floor goes on to its walls.
 std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eigen::Vector3d& up,
                                               const SupportSurfaceOptions& options = {},
                                               const HiddenTest& hidden = {});
