@@ -142,17 +142,19 @@ TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
       if (v > best_iou) best_iou = v, best = &s;
     }
     ASSERT_NE(best, nullptr) << GetParam() << ": true surface " << t.id << " not found";
-    std::printf("[ %-10s ] %-10s -> %-10s height error %.1f mm, IoU %.3f, area %.4f vs %.4f m2, tilt %.2f deg\n", GetParam(),
+    std::printf("[ %-10s ] %-10s -> %-10s height error %.1f mm, IoU %.4f, area %.4f vs %.4f m2, tilt %.2f deg\n", GetParam(),
                 t.id.c_str(), best->id.c_str(), (best->height - t.height) * 1000, best_iou, best->area_m2, t.area_m2,
                 angleDeg(best->normal, t.normal));
     EXPECT_LT(std::abs(best->height - t.height), 0.005) << t.id;
-    EXPECT_GE(best_iou, 0.85) << t.id;
+    EXPECT_GE(best_iou, 0.9) << t.id;  // issue 3
     // Placements trust the polygon: no corner of it may lie more than two of its 1 cm cells past
     // the true edge (where a thin wall stands on the edge, its foot may join the outline).
     const geometry::Polygon2d truth_polygon = xy(t.polygon);
-    for (const auto& v : xy(best->polygon))
-      if (!geometry::contains(truth_polygon, v))
+    for (const auto& v : xy(best->polygon)) {
+      if (!geometry::contains(truth_polygon, v)) {
         EXPECT_LE(geometry::distanceToBoundary(truth_polygon, v), 0.02) << t.id << ": a corner past the true edge";
+      }
+    }
   }
 }
 
