@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <functional>
 #include <iostream>
 #include <tuple>
 #include <random>
@@ -110,11 +111,21 @@ int runConsole(const ConsoleOptions& options) {
 
   httplib::Server server;
   server.set_payload_max_length(options.max_body);
-  // The page's three files, read once: nothing else on disk is served.
+  // The page's three files, read once: nothing else on disk is served. Tagged by their content,
+  // so a browser revalidates its copy and keeps its compiled script (a new tab then loads faster).
   for (const auto& [path, file, type] : {std::tuple{"/", "index.html", "text/html"}, std::tuple{"/index.html", "index.html", "text/html"},
                                          std::tuple{"/app.js", "app.js", "text/javascript"}, std::tuple{"/style.css", "style.css", "text/css"}}) {
-    server.Get(path, [body = geometry::readTextFile(options.web / file), type = std::string(type)](const httplib::Request&,
-                                                                                                    httplib::Response& res) {
+    std::string body = geometry::readTextFile(options.web / file);
+    std::ostringstream tag_text;
+    tag_text << '"' << std::hash<std::string>{}(body) << '"';
+    const std::string tag = tag_text.str();
+    server.Get(path, [body = std::move(body), tag, type = std::string(type)](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("ETag", tag);
+      res.set_header("Cache-Control", "no-cache");
+      if (req.get_header_value("If-None-Match") == tag) {
+        res.status = 304;
+        return;
+      }
       sendPlain(res, body, type);
     });
   }

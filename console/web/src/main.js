@@ -271,9 +271,16 @@ async function poll() {
 }
 
 act(async () => {
-  // The tab keeps its session over a reload, and with it the controls it held.
-  state.session = sessionStorage.getItem('cellplan-session') || (await json('POST', '/api/hello')).session;
-  sessionStorage.setItem('cellplan-session', state.session);
-  try { await takeControl(); } catch (_) { /* another operator has them: watch */ }
+  // The cell is drawn while the session is set up: neither waits for the other. The status read
+  // first tells which scene version that cell is (a newer one is loaded by the next poll).
+  const firstStatus = json('GET', '/api/status');
+  const session = (async () => {
+    // The tab keeps its session over a reload, and with it the controls it held.
+    state.session = sessionStorage.getItem('cellplan-session') || (await json('POST', '/api/hello')).session;
+    sessionStorage.setItem('cellplan-session', state.session);
+    try { await takeControl(); } catch (_) { /* another operator has them: watch */ }
+  })();
+  const [s] = await Promise.all([firstStatus, loadCell(), loadDatasets(), session]);
+  state.sceneVersion = s.scene_version;
   await poll();
 });

@@ -64,8 +64,13 @@ try {
   };
   const coldMs = await load(() => page.goto(url));
   const warmMs = await load(() => page.reload());
-  console.log(`page ready in ${(coldMs / 1000).toFixed(2)} s in a browser just started, ${(warmMs / 1000).toFixed(2)} s reloaded ` +
-    '(navigation to the cell, cloud and robot drawn)');
+  const tab = await browser.newPage({ viewport: { width: 1400, height: 850 } });
+  await tab.goto(url);
+  await tab.waitForFunction(() => window.cellplan && window.cellplan.ready, null, { timeout: 20000 });
+  const tabMs = await tab.evaluate(() => window.cellplan.loadMs);
+  await tab.close();
+  console.log(`page ready in ${(coldMs / 1000).toFixed(2)} s in a browser just started, ${(tabMs / 1000).toFixed(2)} s in a new tab, ` +
+    `${(warmMs / 1000).toFixed(2)} s reloaded (navigation to the cell, cloud and robot drawn)`);
   if (args.loads) {
     const times = [];
     for (let i = 0; i < Number(args.loads); ++i) times.push(await load(() => page.reload()));
