@@ -7,6 +7,7 @@
 
 #include "geometry/collision_world.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "geometry/robot_loader.h"
 #include "planning/grasp_reachability.h"
 #include "planning/stable_poses.h"
@@ -172,6 +173,22 @@ PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uin
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+std::optional<std::filesystem::path> writeGraph(const std::filesystem::path& dot, const std::string& graphviz) {
+  geometry::writeFileAtomically(dot, graphviz);
+  std::filesystem::path svg = dot;
+  svg.replace_extension(".svg");
+  std::error_code ec;
+  std::filesystem::remove(svg, ec);
+  const auto quoted = [](const std::filesystem::path& p) {
+    std::string q = "'";
+    for (const char c : p.string()) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  if (std::system("command -v dot >/dev/null 2>&1") != 0) return std::nullopt;
+  if (std::system(("dot -Tsvg " + quoted(dot) + " -o " + quoted(svg) + " 2>/dev/null").c_str()) != 0) return std::nullopt;
+  return svg;
 }
 
 }  // namespace cellplan::app

@@ -4,6 +4,8 @@
 // dropped, the target named on what was perceived), and the task planned in it.
 
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <string>
 
 #include "perception/perceive.h"
@@ -38,5 +40,10 @@ struct PlannedTask {
 };
 
 PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uint64_t seed, double time_limit);
+
+// The manipulation graph's picture: the Graphviz text written to `dot`, rendered to SVG beside
+// it (same name, .svg) where Graphviz is installed. The SVG's path when it was made (an older
+// one is removed first); the .dot is the record either way.
+std::optional<std::filesystem::path> writeGraph(const std::filesystem::path& dot, const std::string& graphviz);
 
 }  // namespace cellplan::app

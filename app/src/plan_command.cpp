@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "cell_stages.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "planning/task_planner.h"
@@ -71,12 +72,9 @@ int plan(const PlanInput& in) {
     std::cout << "written to " << in.out << "\n";
     if (in.explain) {
       const std::string dot = in.out + ".graph.dot";
-      geometry::writeFileAtomically(dot, result.graphviz);
+      const auto svg = writeGraph(dot, result.graphviz);
       std::cout << "graph written to " << dot;
-      // Rendered where Graphviz is installed; the .dot is the record either way.
-      if (std::system("command -v dot >/dev/null 2>&1") == 0 &&
-          std::system(("dot -Tsvg '" + dot + "' -o '" + in.out + ".graph.svg'").c_str()) == 0)
-        std::cout << " and " << in.out << ".graph.svg";
+      if (svg) std::cout << " and " << svg->string();
       std::cout << "\n";
     }
   }

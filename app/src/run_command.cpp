@@ -117,11 +117,7 @@ int run(const RunInput& in) {
     const planning::TaskSetup& setup = planned.setup;
     const planning::ManipulationResult& result = planned.result;
     const double plan_s = since(t);
-    geometry::writeFileAtomically(work / "graph.dot", result.graphviz);
-    std::string graph_file = "graph.dot";
-    if (std::system("command -v dot >/dev/null 2>&1") == 0 &&
-        std::system(("dot -Tsvg '" + (work / "graph.dot").string() + "' -o '" + (work / "graph.svg").string() + "'").c_str()) == 0)
-      graph_file = "graph.svg";
+    const std::string graph_file = writeGraph(work / "graph.dot", result.graphviz) ? "graph.svg" : "graph.dot";
     if (!result.found) return fail(1, "no plan: " + result.reason);
     planning::writePlan(work / "plan.json", *setup.robot, result.plan);
     std::string path;

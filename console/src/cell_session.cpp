@@ -187,11 +187,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   const planning::ManipulationResult& result = view->planned.result;
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   if (!result.graphviz.empty()) {
-    geometry::writeFileAtomically(options_.out / "graph.dot", result.graphviz);
-    const fs::path svg = options_.out / "graph.svg";
-    fs::remove(svg);
-    if (std::system(("dot -Tsvg '" + (options_.out / "graph.dot").string() + "' -o '" + svg.string() + "' 2>/dev/null").c_str()) == 0)
-      view->graph_svg = geometry::readTextFile(svg);
+    if (const auto svg = app::writeGraph(options_.out / "graph.dot", result.graphviz)) view->graph_svg = geometry::readTextFile(*svg);
   }
   if (!result.found) throw geometry::InputError("no plan: " + result.reason);
   progress("timing the trajectory");
