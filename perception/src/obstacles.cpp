@@ -293,8 +293,12 @@ std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<
   for (const FoundSurface& s : surfaces) {
     for (std::size_t i : s.inliers) on_surface[i] = 1;
     int piece = 0;
-    for (TriangleMesh& slab : surfaceSlabs(s.surface, o.slab_thickness, o.slab_margin))
-      out.push_back(obstacle(s.surface.id + "_slab" + (piece++ ? "_" + std::to_string(piece - 1) : ""), "support_slab", std::move(slab)));
+    for (TriangleMesh& slab : surfaceSlabs(s.surface, o.slab_thickness, o.slab_margin)) {
+      std::string name = s.surface.id + "_slab";  // table_slab, table_slab_1, ...
+      if (piece > 0) name += "_" + std::to_string(piece);
+      ++piece;
+      out.push_back(obstacle(name, "support_slab", std::move(slab)));
+    }
   }
   Index rest;
   for (std::size_t i = 0; i < cloud.size(); ++i)

@@ -84,7 +84,7 @@ struct Replay {
         destination_z = putDownHeight(plan, k, *holder, T_tcp_object);
       } else if (step.kind == StepKind::kHandover) {
         for (std::size_t a = 0; a < robot.arms().size(); ++a)
-          if (a != *holder) second = a;
+          if (holder && a != *holder) second = a;
       } else if (step.kind == StepKind::kRelease) {
         T_world_object = tcp(last, *holder) * T_tcp_object;
         if (second) {  // the other hand has it now
