@@ -295,7 +295,7 @@ std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<
     int piece = 0;
     for (TriangleMesh& slab : surfaceSlabs(s.surface, o.slab_thickness, o.slab_margin)) {
       std::string name = s.surface.id + "_slab";  // table_slab, table_slab_1, ...
-      if (piece > 0) name += "_" + std::to_string(piece);
+      if (piece > 0) name += '_', name += std::to_string(piece);
       ++piece;
       out.push_back(obstacle(name, "support_slab", std::move(slab)));
     }

@@ -83,8 +83,9 @@ struct Replay {
         T_tcp_object = tcp(last, *holder).inverse() * T_world_object;
         destination_z = putDownHeight(plan, k, *holder, T_tcp_object);
       } else if (step.kind == StepKind::kHandover) {
+        const std::size_t giving = holder.value_or(robot.arms().size());
         for (std::size_t a = 0; a < robot.arms().size(); ++a)
-          if (holder && a != *holder) second = a;
+          if (a != giving) second = a;
       } else if (step.kind == StepKind::kRelease) {
         T_world_object = tcp(last, *holder) * T_tcp_object;
         if (second) {  // the other hand has it now
