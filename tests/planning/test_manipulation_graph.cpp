@@ -87,6 +87,7 @@ struct Replay {
         for (std::size_t a = 0; a < robot.arms().size(); ++a)
           if (a != giving) second = a;
       } else if (step.kind == StepKind::kRelease) {
+        if (!holder) return fail(k, step, "a release with nothing held");
         T_world_object = tcp(last, *holder) * T_tcp_object;
         if (second) {  // the other hand has it now
           holder = second;
