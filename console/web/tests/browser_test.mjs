@@ -45,8 +45,11 @@ function startConsole() {
 }
 
 const { server, url } = await startConsole();
+// No GPU here: WebGL on Mesa's llvmpipe (libgl1-mesa-dri) through ANGLE's EGL back end. Measured
+// on this 2-core machine, a new tab drew the cell in 1.1-1.5 s with it against 1.2-2.0 s on
+// Chromium's own SwiftShader (first page of a fresh browser 1.5 s against 2.6 s).
 const browser = await chromium.launch({ executablePath: chromiumPath, headless: true,
-  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'] });
+  args: ['--no-sandbox', '--ignore-gpu-blocklist', '--use-gl=angle', '--use-angle=gl-egl'] });
 let failed = false;
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
