@@ -1,7 +1,8 @@
 #include "cell_config.h"
 
-#include <set>
 #include <yaml-cpp/yaml.h>
+
+#include <set>
 
 #include "geometry/errors.h"
 
@@ -17,13 +18,16 @@ CellSettings readCellSettings(const fs::path& file) {
     throw geometry::InputError(file.string() + ": not valid YAML (" + std::string(e.what()) + ")");
   }
   if (!root.IsMap()) throw geometry::InputError(file.string() + ": expected a map of settings");
-  static const std::set<std::string> known{"dataset", "task", "datasets", "tasks", "target", "out", "time_scale", "seed",
-                                           "robot_at", "controller", "planner", "limits", "format", "version", "note"};
+  static const std::set<std::string> known{"dataset", "task",       "datasets", "tasks",    "target",
+                                           "out",     "time_scale", "seed",     "robot_at", "controller",
+                                           "planner", "limits",     "format",   "version",  "note"};
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (!known.count(key)) throw geometry::InputError(file.string() + ": unknown setting '" + key + "'");
   }
-  const auto path = [&](const YAML::Node& n) { return (file.parent_path() / n.as<std::string>()).lexically_normal().string(); };
+  const auto path = [&](const YAML::Node& n) {
+    return (file.parent_path() / n.as<std::string>()).lexically_normal().string();
+  };
   CellSettings s;
   try {
     if (root["dataset"]) s.dataset = path(root["dataset"]);

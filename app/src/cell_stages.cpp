@@ -45,7 +45,8 @@ int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, c
 // support surface from the camera's side, WAIST 0.22 m above its top and 0.15 m back from its
 // near edge (as in the paper's cell). T_waist_scene.
 geometry::Pose robotAtTable(const geometry::Scene& scene) {
-  if (scene.support_surfaces.empty()) throw geometry::InputError("--robot-at auto: no support surface to stand the robot at");
+  if (scene.support_surfaces.empty())
+    throw geometry::InputError("--robot-at auto: no support surface to stand the robot at");
   const auto& table = *std::max_element(scene.support_surfaces.begin(), scene.support_surfaces.end(),
                                         [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
   const Eigen::Vector3d up = table.normal.normalized();
@@ -101,14 +102,17 @@ void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
   for (std::size_t i = 0; i < spots.size(); ++i) spots[i].id = static_cast<int>(i);
   planning::GraspReachRequest reach;
   reach.seed = robot->defaultConfiguration();
-  std::vector<planning::Grasp> grasps = planning::planGrasps(object, planning::handModel(*robot, robot->arms().front())).grasps;
+  std::vector<planning::Grasp> grasps =
+      planning::planGrasps(object, planning::handModel(*robot, robot->arms().front())).grasps;
   if (grasps.size() > 16) grasps.resize(16);
   std::vector<std::set<std::string>> arms(spots.size());
-  for (const auto& r : planning::reachableGrasps(world, object, grasps, spots, reach)) arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
+  for (const auto& r : planning::reachableGrasps(world, object, grasps, spots, reach))
+    arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
   const planning::Placement* from = nullptr;
   for (std::size_t i = 0; i < spots.size() && !from; ++i)
     if (arms[i].count("right")) from = &spots[i];
-  if (!from) throw geometry::InputError("--robot-at auto: the right hand reaches no free spot on the table for the object");
+  if (!from)
+    throw geometry::InputError("--robot-at auto: the right hand reaches no free spot on the table for the object");
   const planning::Placement* to = nullptr;
   double best = 0;
   for (std::size_t i = 0; i < spots.size(); ++i) {
@@ -130,7 +134,8 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
   out.cell = perception::perceive(dataset, {}, progress);
   if (out.cell.scene.frame != "WAIST") {
     if (robot_at != "auto")
-      throw geometry::InputError(dataset.source.string() + ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
+      throw geometry::InputError(dataset.source.string() +
+                                 ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
     moveCell(out.cell, robotAtTable(out.cell.scene));
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
     chooseDemoTask(out.cell.scene, task);
@@ -145,7 +150,9 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
 }
 
 void nameTargetSurface(const geometry::Scene& scene, planning::PlacementTarget& target) {
-  const auto under = [&](const geometry::SupportSurface& s) { return s.covers({target.point.x(), target.point.y(), s.height}); };
+  const auto under = [&](const geometry::SupportSurface& s) {
+    return s.covers({target.point.x(), target.point.y(), s.height});
+  };
   for (const auto& s : scene.support_surfaces)
     if (s.id == target.surface && under(s)) return;
   const geometry::SupportSurface* best = nullptr;
@@ -187,7 +194,8 @@ std::optional<std::filesystem::path> writeGraph(const std::filesystem::path& dot
     return q + "'";
   };
   if (std::system("command -v dot >/dev/null 2>&1") != 0) return std::nullopt;
-  if (std::system(("dot -Tsvg " + quoted(dot) + " -o " + quoted(svg) + " 2>/dev/null").c_str()) != 0) return std::nullopt;
+  if (std::system(("dot -Tsvg " + quoted(dot) + " -o " + quoted(svg) + " 2>/dev/null").c_str()) != 0)
+    return std::nullopt;
   return svg;
 }
 

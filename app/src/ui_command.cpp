@@ -24,7 +24,8 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
   console::ConsoleOptions o;
   o.host = in.host;
   o.port = in.port;
-  o.datasets = !in.datasets.empty() ? in.datasets : s.datasets.value_or(fs::path(defaultRecordingPath()).parent_path().string());
+  o.datasets =
+      !in.datasets.empty() ? in.datasets : s.datasets.value_or(fs::path(defaultRecordingPath()).parent_path().string());
   // The recording to start with, by its name under the datasets folder.
   const std::string start = !in.dataset.empty() ? in.dataset : s.dataset.value_or(defaultRecordingPath());
   if (fs::path(start).is_absolute() || fs::exists(start)) {
@@ -55,12 +56,17 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
 
 void addUiCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<UiInput>();
-  CLI::App* cmd = app.add_subcommand("ui", "The operator console: a local web page to see the cell, pick a target, plan, watch and execute");
-  cmd->add_option("--config", in->config, "cell.yaml: datasets folder, start recording, tasks, time scale, planner, limits (\"\": none)")
+  CLI::App* cmd = app.add_subcommand(
+      "ui", "The operator console: a local web page to see the cell, pick a target, plan, watch and execute");
+  cmd->add_option("--config", in->config,
+                  "cell.yaml: datasets folder, start recording, tasks, time scale, planner, limits (\"\": none)")
       ->capture_default_str();
   cmd->add_option("--host", in->host, "address to listen on (loopback unless told otherwise)")->capture_default_str();
-  cmd->add_option("--port", in->port, "port (0: any free one, printed)")->capture_default_str()->check(CLI::Range(0, 65535));
-  cmd->add_option("--datasets", in->datasets, "the folder the operator picks recordings from (default: the config's, else datasets/recordings)");
+  cmd->add_option("--port", in->port, "port (0: any free one, printed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--datasets", in->datasets,
+                  "the folder the operator picks recordings from (default: the config's, else datasets/recordings)");
   cmd->add_option("--dataset", in->dataset, "the recording perceived at start, by its name in the datasets folder");
   cmd->add_option("--out", in->out, "where every perception, plan and execution log is kept")->capture_default_str();
   cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up (default: the config's, else 1)");

@@ -132,20 +132,22 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   planning::Task task = planning::readTask(task_file);
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
-  cell->perceived = app::perceiveForTask(dataset, std::move(task), options_.robot_at,
-                                         [this](const std::string& stage, std::size_t done, std::size_t total) {
-                                           progress(stage, done, total);
-                                         });
+  cell->perceived = app::perceiveForTask(
+      dataset, std::move(task), options_.robot_at,
+      [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
   progress("writing the cell");
   perception::writePerceivedCell(cell->perceived.cell, options_.out / "cell");
   cell->robot = geometry::loadRobot(cell->perceived.task.robot);
-  const planning::ObjectModel object = planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
+  const planning::ObjectModel object =
+      planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
   json view = sceneView(cell->perceived.cell.scene, object, cell->perceived.task.initial_pose);
   view["dataset"] = name;
   view["task"] = cell->perceived.task.name;
   view["notes"] = cell->perceived.cell.notes;
-  if (cell->perceived.robot_placed) view["notes"].push_back("no camera pose: a virtual HiroNX stands at the largest table");
-  view["stats"] = {{"frames", cell->perceived.cell.stats.frames}, {"points", cell->perceived.cell.stats.points_kept},
+  if (cell->perceived.robot_placed)
+    view["notes"].push_back("no camera pose: a virtual HiroNX stands at the largest table");
+  view["stats"] = {{"frames", cell->perceived.cell.stats.frames},
+                   {"points", cell->perceived.cell.stats.points_kept},
                    {"object_pieces_dropped", cell->perceived.object_pieces}};
   cell->scene_json = view.dump();
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
@@ -182,12 +184,14 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   progress("grasps, placements and the manipulation graph");
   auto view = std::make_shared<PlanView>();
   view->initial = task.initial_pose;
-  view->planned = app::planTask(task, geometry::readScene(options_.out / "cell/scene.json"), options_.seed.value_or(task.options.seed),
-                                options_.time_limit.value_or(task.options.time_limit));
+  view->planned =
+      app::planTask(task, geometry::readScene(options_.out / "cell/scene.json"),
+                    options_.seed.value_or(task.options.seed), options_.time_limit.value_or(task.options.time_limit));
   const planning::ManipulationResult& result = view->planned.result;
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   if (!result.graphviz.empty()) {
-    if (const auto svg = app::writeGraph(options_.out / "graph.dot", result.graphviz)) view->graph_svg = geometry::readTextFile(*svg);
+    if (const auto svg = app::writeGraph(options_.out / "graph.dot", result.graphviz))
+      view->graph_svg = geometry::readTextFile(*svg);
   }
   if (!result.found) throw geometry::InputError("no plan: " + result.reason);
   progress("timing the trajectory");
@@ -204,7 +208,10 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   double t0 = 0;
   for (const auto& step : result.plan.steps) {
     const execution::TimedPath timed = execution::parameterize(step.path, limits);
-    steps.push_back({{"kind", planning::toString(step.kind)}, {"arm", step.arm}, {"start", t0}, {"duration", timed.duration()},
+    steps.push_back({{"kind", planning::toString(step.kind)},
+                     {"arm", step.arm},
+                     {"start", t0},
+                     {"duration", timed.duration()},
                      {"frame", links.size()}});
     for (const auto& [t, q] : timed.sample(kTimelineStep)) {
       links.push_back(linkPoses(robot, q));
@@ -254,89 +261,98 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     first = resume ? ex.resume_from : 0;
     ex.state = "running", ex.message.clear(), ex.step = first, ex.steps = plan.steps.size();
   }
-  ex.stop_requested = false;
-  if (!resume || !ex.simulator || !ex.simulator->alive()) {
-    // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
-    progress("starting hironx-sim");
-    {
-      std::lock_guard watch(ex.watch_mutex);
-      ex.watch.reset();
-    }
-    ex.simulator.reset();
-    std::ostringstream scale;
-    scale << options_.time_scale;
-    ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
-                                                                       (options_.out / "cell/scene.json").string()});
-    std::lock_guard watch(ex.watch_mutex);
-    ex.watch = std::make_unique<execution::SimulatorClient>(robot, ex.simulator->address());
-    first = 0;
-  }
-  execution::SimulatorClient controller(robot, ex.simulator->address());
-  if (resume) controller.servoOn();  // the emergency stop turned the servos off
-
-  // Where the object is: carried along the steps already done.
-  planning::ObjectCarry carry(robot, view->initial);
-  for (std::size_t i = 0; i < first; ++i) carry.at(plan.steps[i].path.back()), carry.finish(plan.steps[i]);
-  std::mutex carry_mutex;
-  std::atomic<bool> running{true};
-  std::thread monitor([&] {
-    while (running) {
-      Eigen::VectorXd q;
-      try {
-        std::lock_guard watch(ex.watch_mutex);
-        q = ex.watch->jointAngles();
-      } catch (const execution::ControllerError&) {
-        break;  // the simulator went away: the executor reports it
-      }
-      std::vector<double> links = linkPoses(robot, q), object;
-      {
-        std::lock_guard c(carry_mutex);
-        object = poseArray(carry.at(q));
-      }
-      {
-        std::lock_guard lock(mutex_);
-        ex.links = std::move(links), ex.object = std::move(object);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
-  progress("executing");
-  std::ofstream log(options_.out / "execution.log", std::ios::app);
-  execution::ExecutionOptions options;
-  options.timing.safety_factor = options_.safety_factor;
-  options.timing.max_velocity = options_.max_velocity;
-  options.resume_from = first;
-  execution::ExecutionResult done;
+  // Whatever ends the run early (hironx-sim not starting, its connection lost) leaves it failed,
+  // with the reason, rather than running.
   try {
-    done = execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
-      log << line << std::endl;
-      const json j = json::parse(line);
-      if (j.value("status", "") != "done") return;
-      const std::size_t i = j.at("step").get<std::size_t>();
+    ex.stop_requested = false;
+    if (!resume || !ex.simulator || !ex.simulator->alive()) {
+      // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
+      progress("starting hironx-sim");
       {
-        std::lock_guard c(carry_mutex);
-        carry.finish(plan.steps[i]);
+        std::lock_guard watch(ex.watch_mutex);
+        ex.watch.reset();
       }
-      std::lock_guard lock(mutex_);
-      ex.step = i + 1;
+      ex.simulator.reset();
+      std::ostringstream scale;
+      scale << options_.time_scale;
+      ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
+                                                                        (options_.out / "cell/scene.json").string()});
+      std::lock_guard watch(ex.watch_mutex);
+      ex.watch = std::make_unique<execution::SimulatorClient>(robot, ex.simulator->address());
+      first = 0;
+    }
+    execution::SimulatorClient controller(robot, ex.simulator->address());
+    if (resume) controller.servoOn();  // the emergency stop turned the servos off
+
+    // Where the object is: carried along the steps already done.
+    planning::ObjectCarry carry(robot, view->initial);
+    for (std::size_t i = 0; i < first; ++i) carry.at(plan.steps[i].path.back()), carry.finish(plan.steps[i]);
+    std::mutex carry_mutex;
+    std::atomic<bool> running{true};
+    std::thread monitor([&] {
+      while (running) {
+        Eigen::VectorXd q;
+        try {
+          std::lock_guard watch(ex.watch_mutex);
+          q = ex.watch->jointAngles();
+        } catch (const execution::ControllerError&) {
+          break;  // the simulator went away: the executor reports it
+        }
+        std::vector<double> links = linkPoses(robot, q), object;
+        {
+          std::lock_guard c(carry_mutex);
+          object = poseArray(carry.at(q));
+        }
+        {
+          std::lock_guard lock(mutex_);
+          ex.links = std::move(links), ex.object = std::move(object);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
     });
-  } catch (...) {
+    progress("executing");
+    std::ofstream log(options_.out / "execution.log", std::ios::app);
+    execution::ExecutionOptions options;
+    options.timing.safety_factor = options_.safety_factor;
+    options.timing.max_velocity = options_.max_velocity;
+    options.resume_from = first;
+    execution::ExecutionResult done;
+    try {
+      done = execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
+        log << line << std::endl;
+        const json j = json::parse(line);
+        if (j.value("status", "") != "done") return;
+        const std::size_t i = j.at("step").get<std::size_t>();
+        {
+          std::lock_guard c(carry_mutex);
+          carry.finish(plan.steps[i]);
+        }
+        std::lock_guard lock(mutex_);
+        ex.step = i + 1;
+      });
+    } catch (...) {
+      running = false;
+      monitor.join();
+      throw;
+    }
     running = false;
     monitor.join();
+    std::lock_guard lock(mutex_);
+    if (done.ok) {
+      ex.state = "done", ex.message = "the plan ran to its end";
+    } else {
+      ex.resume_from = *done.failed_step;
+      ex.state = ex.stop_requested ? "stopped" : "failed";
+      ex.message = ex.stop_requested
+                       ? "stopped by the operator at step " + std::to_string(*done.failed_step + 1)
+                       : "execution stopped at step " + std::to_string(*done.failed_step + 1) + ": " + done.reason;
+    }
+    if (!done.ok && !ex.stop_requested) throw execution::ControllerError(0, ex.message);
+  } catch (const std::exception& e) {
+    std::lock_guard lock(mutex_);
+    if (ex.state == "running") ex.state = "failed", ex.message = e.what();
     throw;
   }
-  running = false;
-  monitor.join();
-  std::lock_guard lock(mutex_);
-  if (done.ok) {
-    ex.state = "done", ex.message = "the plan ran to its end";
-  } else {
-    ex.resume_from = *done.failed_step;
-    ex.state = ex.stop_requested ? "stopped" : "failed";
-    ex.message = ex.stop_requested ? "stopped by the operator at step " + std::to_string(*done.failed_step + 1)
-                                   : "execution stopped at step " + std::to_string(*done.failed_step + 1) + ": " + done.reason;
-  }
-  if (!done.ok && !ex.stop_requested) throw execution::ControllerError(0, ex.message);
 }
 
 bool CellSession::stop() {
@@ -359,8 +375,8 @@ json CellSession::status() const {
   std::lock_guard lock(mutex_);
   json job = nullptr;
   if (!job_.kind.empty())
-    job = {{"kind", job_.kind}, {"state", job_.state}, {"stage", job_.stage}, {"done", job_.done}, {"total", job_.total},
-           {"error", job_.error}, {"seconds", job_.seconds}};
+    job = {{"kind", job_.kind},   {"state", job_.state}, {"stage", job_.stage},    {"done", job_.done},
+           {"total", job_.total}, {"error", job_.error}, {"seconds", job_.seconds}};
   const Execution& ex = *execution_;
   json execution{{"state", ex.state}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
   if (!ex.links.empty()) execution["links"] = ex.links, execution["object"] = ex.object;

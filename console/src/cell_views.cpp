@@ -37,9 +37,9 @@ std::vector<double> point(const Eigen::Vector3d& p) { return {round4(p.x()), rou
 json faceChoices(const planning::ObjectModel& object) {
   const std::vector<planning::StablePose> poses = planning::stablePoses(object);
   json faces = json::array();
-  const std::pair<const char*, Eigen::Vector3d> axes[] = {{"-z", -Eigen::Vector3d::UnitZ()}, {"+z", Eigen::Vector3d::UnitZ()},
-                                                          {"-x", -Eigen::Vector3d::UnitX()}, {"+x", Eigen::Vector3d::UnitX()},
-                                                          {"-y", -Eigen::Vector3d::UnitY()}, {"+y", Eigen::Vector3d::UnitY()}};
+  const std::pair<const char*, Eigen::Vector3d> axes[] = {
+      {"-z", -Eigen::Vector3d::UnitZ()}, {"+z", Eigen::Vector3d::UnitZ()},  {"-x", -Eigen::Vector3d::UnitX()},
+      {"+x", Eigen::Vector3d::UnitX()},  {"-y", -Eigen::Vector3d::UnitY()}, {"+y", Eigen::Vector3d::UnitY()}};
   for (const auto& [name, axis] : axes) {
     for (const auto& p : poses) {
       // The planner's own tolerance between a requested face and a stable pose's (PlacementTarget).
@@ -65,16 +65,24 @@ json sceneView(const geometry::Scene& scene, const planning::ObjectModel& object
   for (const auto& s : scene.support_surfaces) {
     json polygon = json::array();
     for (const auto& p : s.polygon) polygon.push_back(point(p));
-    surfaces.push_back({{"id", s.id}, {"height", round4(s.height)}, {"area_m2", round4(s.area_m2)}, {"normal", point(s.normal)},
+    surfaces.push_back({{"id", s.id},
+                        {"height", round4(s.height)},
+                        {"area_m2", round4(s.area_m2)},
+                        {"normal", point(s.normal)},
                         {"polygon", polygon}});
   }
   json obstacles = json::array();
-  for (const auto& o : scene.obstacles) obstacles.push_back({{"id", o.id}, {"kind", o.kind}, {"mesh", meshView(*o.mesh)}});
+  for (const auto& o : scene.obstacles)
+    obstacles.push_back({{"id", o.id}, {"kind", o.kind}, {"mesh", meshView(*o.mesh)}});
   return {{"frame", scene.frame},
           {"up", point(scene.up)},
           {"support_surfaces", surfaces},
           {"obstacles", obstacles},
-          {"object", {{"name", object.name}, {"mesh", meshView(*object.mesh)}, {"pose", poseArray(initial)}, {"faces", faceChoices(object)}}}};
+          {"object",
+           {{"name", object.name},
+            {"mesh", meshView(*object.mesh)},
+            {"pose", poseArray(initial)},
+            {"faces", faceChoices(object)}}}};
 }
 
 std::string displayCloud(const perception::PointCloud& cloud, std::size_t max_points) {
@@ -89,7 +97,9 @@ std::string displayCloud(const perception::PointCloud& cloud, std::size_t max_po
     seen.reserve(valid.size());
     kept.clear();
     for (const auto& p : valid) {
-      const auto key = [&](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) & 0x1fffff); };
+      const auto key = [&](float v) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) & 0x1fffff);
+      };
       const std::uint64_t k = key(p.x()) | key(p.y()) << 21 | key(p.z()) << 42;
       if (seen.emplace(k, kept.size()).second) kept.push_back(p);
     }
@@ -111,8 +121,10 @@ json robotView(const geometry::RobotModel& robot) {
             using G = std::decay_t<decltype(g)>;
             if constexpr (std::is_same_v<G, geometry::Box>) s["type"] = "box", s["size"] = point(g.size);
             if constexpr (std::is_same_v<G, geometry::Sphere>) s["type"] = "sphere", s["radius"] = g.radius;
-            if constexpr (std::is_same_v<G, geometry::Cylinder>) s["type"] = "cylinder", s["radius"] = g.radius, s["length"] = g.length;
-            if constexpr (std::is_same_v<G, geometry::Capsule>) s["type"] = "capsule", s["radius"] = g.radius, s["length"] = g.length;
+            if constexpr (std::is_same_v<G, geometry::Cylinder>)
+              s["type"] = "cylinder", s["radius"] = g.radius, s["length"] = g.length;
+            if constexpr (std::is_same_v<G, geometry::Capsule>)
+              s["type"] = "capsule", s["radius"] = g.radius, s["length"] = g.length;
             if constexpr (std::is_same_v<G, geometry::Mesh>) s["type"] = "mesh", s["mesh"] = meshView(*g.mesh);
           },
           shape.geometry);

@@ -15,7 +15,8 @@ namespace cellplan::console {
 
 // Support surfaces (polygons), obstacles (meshes), the object (mesh, initial pose) and which
 // faces it can stand on.
-nlohmann::json sceneView(const geometry::Scene& scene, const planning::ObjectModel& object, const geometry::Pose& initial);
+nlohmann::json sceneView(const geometry::Scene& scene, const planning::ObjectModel& object,
+                         const geometry::Pose& initial);
 
 // The cloud for display: one point per cell of a grid coarse enough for at most max_points
 // points (the planner works on the full cloud; the page only has to stay interactive).

@@ -4,9 +4,9 @@
 
 #include <functional>
 #include <iostream>
-#include <tuple>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "cell_session.h"
 #include "execution/controller.h"
@@ -54,11 +54,14 @@ json bodyOf(const httplib::Request& req) {
 // the planner's own target syntax checks them.
 planning::PlacementTarget targetOf(const json& body) {
   const json& t = body.contains("target") ? body.at("target") : json();
-  if (!t.is_object()) throw geometry::InputError("expected {\"target\": {\"surface\", \"x\", \"y\", \"yaw_deg\"?, \"down\"?}}");
+  if (!t.is_object())
+    throw geometry::InputError("expected {\"target\": {\"surface\", \"x\", \"y\", \"yaw_deg\"?, \"down\"?}}");
   const auto number = [&](const char* key) {
-    if (!t.contains(key) || !t.at(key).is_number()) throw geometry::InputError(std::string("target: '") + key + "' must be a number");
+    if (!t.contains(key) || !t.at(key).is_number())
+      throw geometry::InputError(std::string("target: '") + key + "' must be a number");
     const double v = t.at(key).get<double>();
-    if (!std::isfinite(v) || std::abs(v) > 100) throw geometry::InputError(std::string("target: '") + key + "' is out of range");
+    if (!std::isfinite(v) || std::abs(v) > 100)
+      throw geometry::InputError(std::string("target: '") + key + "' is out of range");
     return v;
   };
   std::string surface = t.value("surface", std::string("table"));
@@ -89,18 +92,19 @@ std::string newSessionId() {
 
 int runConsole(const ConsoleOptions& options) {
   if (!fs::exists(options.web / "index.html") || !fs::exists(options.web / "app.js"))
-    throw geometry::InputError(options.web.string() + ": the console's page is not built (scripts/setup.sh installs its npm "
+    throw geometry::InputError(options.web.string() +
+                               ": the console's page is not built (scripts/setup.sh installs its npm "
                                "packages, the build bundles it)");
-  CellSession session(options);
-  OperatorSeat seat;
-
-  // SIGINT and SIGTERM end the server: taken by a thread of ours, not by a handler that could
-  // interrupt the server anywhere.
+  // SIGINT and SIGTERM end the server: taken by this thread (blocked before any other thread
+  // starts, so that all inherit the mask), not by a handler that could interrupt it anywhere.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  CellSession session(options);
+  OperatorSeat seat;
 
   std::cerr << "cellplan ui: perceiving " << options.dataset << "\n";
   session.perceive(options.dataset);
@@ -113,13 +117,15 @@ int runConsole(const ConsoleOptions& options) {
   server.set_payload_max_length(options.max_body);
   // The page's three files, read once: nothing else on disk is served. Tagged by their content,
   // so a browser revalidates its copy and keeps its compiled script (a new tab then loads faster).
-  for (const auto& [path, file, type] : {std::tuple{"/", "index.html", "text/html"}, std::tuple{"/index.html", "index.html", "text/html"},
-                                         std::tuple{"/app.js", "app.js", "text/javascript"}, std::tuple{"/style.css", "style.css", "text/css"}}) {
+  for (const auto& [path, file, type] :
+       {std::tuple{"/", "index.html", "text/html"}, std::tuple{"/index.html", "index.html", "text/html"},
+        std::tuple{"/app.js", "app.js", "text/javascript"}, std::tuple{"/style.css", "style.css", "text/css"}}) {
     std::string body = geometry::readTextFile(options.web / file);
     std::ostringstream tag_text;
     tag_text << '"' << std::hash<std::string>{}(body) << '"';
     const std::string tag = tag_text.str();
-    server.Get(path, [body = std::move(body), tag, type = std::string(type)](const httplib::Request& req, httplib::Response& res) {
+    server.Get(path, [body = std::move(body), tag, type = std::string(type)](const httplib::Request& req,
+                                                                             httplib::Response& res) {
       res.set_header("ETag", tag);
       res.set_header("Cache-Control", "no-cache");
       if (req.get_header_value("If-None-Match") == tag) {
@@ -157,7 +163,9 @@ int runConsole(const ConsoleOptions& options) {
     };
   };
 
-  server.Post("/api/hello", [](const httplib::Request&, httplib::Response& res) { reply(res, 200, {{"session", newSessionId()}}); });
+  server.Post("/api/hello", [](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"session", newSessionId()}});
+  });
   server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
     if (!seat.take(sessionOf(req))) return refuse(res, 409, "another operator holds the controls");
     reply(res, 200, {{"operator", true}});
@@ -172,7 +180,8 @@ int runConsole(const ConsoleOptions& options) {
     status["operator"] = {{"you", you}, {"held", you || seat.held()}};
     reply(res, 200, status);
   });
-  server.Get("/api/datasets", [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, session.datasets()); });
+  server.Get("/api/datasets",
+             [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, session.datasets()); });
   server.Get("/api/scene", [&](const httplib::Request&, httplib::Response& res) {
     sendPlain(res, session.sceneJson(), "application/json");
   });
@@ -209,7 +218,9 @@ int runConsole(const ConsoleOptions& options) {
                 reply(res, 202, {{"started", "execution"}});
               }));
   // Anyone watching may stop the robot.
-  server.Post("/api/stop", [&](const httplib::Request&, httplib::Response& res) { reply(res, 200, {{"stopped", session.stop()}}); });
+  server.Post("/api/stop", [&](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"stopped", session.stop()}});
+  });
 
   int port = options.port;
   if (port == 0) {

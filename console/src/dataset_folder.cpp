@@ -36,7 +36,8 @@ bool within(const fs::path& root, const fs::path& p) {
 DatasetFolder::DatasetFolder(const fs::path& root) {
   std::error_code ec;
   root_ = fs::canonical(root, ec);
-  if (ec || !fs::is_directory(root_)) throw geometry::InputError(root.string() + ": the datasets folder is not a folder");
+  if (ec || !fs::is_directory(root_))
+    throw geometry::InputError(root.string() + ": the datasets folder is not a folder");
 }
 
 std::vector<DatasetEntry> DatasetFolder::list() const {

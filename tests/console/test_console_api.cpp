@@ -37,8 +37,9 @@ class ConsoleApi : public ::testing::Test {
     fs::create_directory_symlink(root_ / "outside", datasets / "escape");
     fs::create_directories(datasets / ".hidden");
     server_ = std::make_unique<execution::ServerProcess>(
-        CELLPLAN_BINARY, std::vector<std::string>{"ui", "--port", "0", "--config", "", "--datasets", datasets.string(), "--dataset",
-                                                  "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "10"});
+        CELLPLAN_BINARY,
+        std::vector<std::string>{"ui", "--port", "0", "--config", "", "--datasets", datasets.string(), "--dataset",
+                                 "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "10"});
   }
   static void TearDownTestSuite() {
     server_.reset();
@@ -76,7 +77,8 @@ class ConsoleApi : public ::testing::Test {
   static std::string errorOf(const httplib::Result& res) {
     if (!res) return "no answer";
     const json j = json::parse(res->body, nullptr, false);
-    return j.is_object() && j.contains("error") ? j.at("error").get<std::string>() : "(no error field: " + res->body + ")";
+    return j.is_object() && j.contains("error") ? j.at("error").get<std::string>()
+                                                : "(no error field: " + res->body + ")";
   }
   // The operator's session, holding the controls.
   static std::string operatorSession() {
@@ -142,8 +144,9 @@ TEST_F(ConsoleApi, ListsOnlyRecordingsInsideTheDatasetsFolder) {
 TEST_F(ConsoleApi, RefusesDatasetNamesThatLeaveTheFolder) {
   const std::string session = operatorSession();
   const int version = status(session).at("scene_version");
-  const std::vector<std::string> names{"../outside", "/etc", (root_ / "outside").string(), "escape", "paper_cell/../../outside",
-                                       ".hidden", "", "paper_cell/depth/../../..", "nothing-here"};
+  const std::vector<std::string> names{
+      "../outside", "/etc", (root_ / "outside").string(), "escape",      "paper_cell/../../outside",
+      ".hidden",    "",     "paper_cell/depth/../../..",  "nothing-here"};
   for (const std::string& name : names) {
     auto res = post("/api/perceive", {{"dataset", name}}, session);
     ASSERT_TRUE(res);
@@ -231,7 +234,8 @@ TEST_F(ConsoleApi, PlansAnimatesExecutesAndStops) {
   EXPECT_GT(moved, 0.05);
   const auto objectAt = [&](std::size_t i) { return plan.at("frames").at("object")[i]; };
   EXPECT_NE(objectAt(0), objectAt(links.size() - 1));
-  for (int k = 0; k < 2; ++k) EXPECT_NEAR(objectAt(links.size() - 1)[k].get<double>(), plan.at("target")[k].get<double>(), 1e-3);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(objectAt(links.size() - 1)[k].get<double>(), plan.at("target")[k].get<double>(), 1e-3);
   EXPECT_EQ(client().Get("/api/graph.svg")->status, 200);
   EXPECT_TRUE(fs::exists(root_ / "out/plan.json"));
   EXPECT_TRUE(fs::exists(root_ / "out/trajectory.json"));
@@ -279,7 +283,8 @@ TEST_F(ConsoleApi, SaysWhyInWordsWhenThereIsNoPlan) {
   double far_x = -1, y = 0;
   for (const auto& p : table->at("polygon"))
     if (p[0].get<double>() > far_x) far_x = p[0], y = p[1];
-  auto res = post("/api/plan", {{"target", {{"surface", table->at("id")}, {"x", far_x - 0.04}, {"y", y * 0.5}}}}, session);
+  auto res =
+      post("/api/plan", {{"target", {{"surface", table->at("id")}, {"x", far_x - 0.04}, {"y", y * 0.5}}}}, session);
   ASSERT_EQ(res->status, 202) << errorOf(res);
   const json s = waitForJob(session);
   EXPECT_EQ(s.at("job").at("state"), "failed");

@@ -22,28 +22,28 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
-#include <map>
 
 namespace cellplan::console {
 
 struct ConsoleOptions {
-  std::string host = "127.0.0.1";          // loopback unless told otherwise
-  int port = 8080;                         // 0: any free port
-  std::filesystem::path datasets;          // the only folder recordings are read from
-  std::string dataset;                     // the recording perceived at start (a name under datasets)
-  std::filesystem::path task;              // robot, object, its initial pose: the default task
+  std::string host = "127.0.0.1";                      // loopback unless told otherwise
+  int port = 8080;                                     // 0: any free port
+  std::filesystem::path datasets;                      // the only folder recordings are read from
+  std::string dataset;                                 // the recording perceived at start (a name under datasets)
+  std::filesystem::path task;                          // robot, object, its initial pose: the default task
   std::map<std::string, std::filesystem::path> tasks;  // recording name -> its task
-  std::filesystem::path out = "out/ui";    // every perception, plan and execution log is kept here
-  std::filesystem::path web;               // the built page (index.html, app.js)
-  std::string robot_at;                    // "auto" for recordings without a camera pose
-  double time_scale = 1.0;                 // hironx-sim's speed-up
-  std::optional<std::uint64_t> seed;       // planner seed; default the task's
-  std::optional<double> time_limit;        // planner seconds; default the task's
+  std::filesystem::path out = "out/ui";                // every perception, plan and execution log is kept here
+  std::filesystem::path web;                           // the built page (index.html, app.js)
+  std::string robot_at;                                // "auto" for recordings without a camera pose
+  double time_scale = 1.0;                             // hironx-sim's speed-up
+  std::optional<std::uint64_t> seed;                   // planner seed; default the task's
+  std::optional<double> time_limit;                    // planner seconds; default the task's
   double safety_factor = 1.0, max_velocity = 1.0;
-  std::size_t max_body = 64 * 1024;        // bytes a request body may have
-  std::string simulator;                   // the hironx-sim binary
+  std::size_t max_body = 64 * 1024;  // bytes a request body may have
+  std::string simulator;             // the hironx-sim binary
 };
 
 // Perceives the start recording, then serves until SIGINT or SIGTERM. Prints
