@@ -49,7 +49,7 @@ struct CellSession::Execution {
   // Under the session's mutex:
   std::string state = "idle", message;
   std::size_t step = 0, steps = 0, resume_from = 0;
-  std::vector<double> links, object;
+  std::vector<double> links, object, angles;  // the robot's links and the object, and the joint angles (rad)
 };
 
 CellSession::CellSession(const ConsoleOptions& options)
@@ -153,6 +153,9 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
   json robot = robotView(*cell->robot);
   robot["rest"] = linkPoses(*cell->robot, cell->robot->defaultConfiguration());
+  json joints = json::array();
+  for (int v = 0; v < cell->robot->variableCount(); ++v) joints.push_back(cell->robot->variableName(v));
+  robot["joints"] = joints;  // the order of the execution's live joint angles
   const std::string robot_json = robot.dump();
 
   auto fresh = std::make_unique<Execution>();  // a new cell: the simulator of the old one goes
@@ -306,6 +309,7 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
         {
           std::lock_guard lock(mutex_);
           ex.links = std::move(links), ex.object = std::move(object);
+          ex.angles.assign(q.data(), q.data() + q.size());
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
@@ -379,7 +383,7 @@ json CellSession::status() const {
            {"total", job_.total}, {"error", job_.error}, {"seconds", job_.seconds}};
   const Execution& ex = *execution_;
   json execution{{"state", ex.state}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
-  if (!ex.links.empty()) execution["links"] = ex.links, execution["object"] = ex.object;
+  if (!ex.links.empty()) execution["links"] = ex.links, execution["object"] = ex.object, execution["angles"] = ex.angles;
   return {{"job", job},
           {"dataset", cell_ ? cell_->dataset : ""},
           {"scene_version", scene_version_},

@@ -39,7 +39,7 @@ class ConsoleApi : public ::testing::Test {
     server_ = std::make_unique<execution::ServerProcess>(
         CELLPLAN_BINARY,
         std::vector<std::string>{"ui", "--port", "0", "--config", "", "--datasets", datasets.string(), "--dataset",
-                                 "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "10"});
+                                 "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "4"});
   }
   static void TearDownTestSuite() {
     server_.reset();

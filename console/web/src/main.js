@@ -65,6 +65,7 @@ async function loadCell() {
   view.setCell(scene, cloud);
   view.setRobot(robot);
   state.rest = robot.rest;
+  state.jointNames = robot.joints;
   const surfaces = scene.support_surfaces.map((s) => `${s.id} (${s.height.toFixed(3)} m, ${s.area_m2.toFixed(3)} m²)`).join(', ');
   $('cell-info').textContent = `${scene.dataset}: ${scene.stats.points} points, ${scene.obstacles.length} obstacles, ` +
     `support surfaces ${surfaces}.\nTask: ${scene.task}` + (scene.notes.length ? `\n${scene.notes.join('\n')}` : '');
@@ -233,6 +234,16 @@ function showExecution(ex) {
   if (ex.links && state.executing) {
     view.setRobotPose(ex.links);
     view.setObjectPose(ex.object);
+  }
+  if (ex.angles && state.jointNames) {
+    $('joints').replaceChildren(...ex.angles.map((a, i) => {
+      const tr = document.createElement('tr');
+      const name = tr.insertCell(), angle = tr.insertCell();
+      name.textContent = state.jointNames[i];
+      angle.textContent = `${(a * 180 / Math.PI).toFixed(1)}°`;
+      angle.className = 'angle';
+      return tr;
+    }));
   }
 }
 

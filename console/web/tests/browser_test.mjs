@@ -32,7 +32,7 @@ function require(condition, what) {
 // The console, on a free port, with its own output folder.
 function startConsole() {
   return new Promise((resolve, reject) => {
-    const server = spawn(args.cellplan, ['ui', '--port', '0', '--out', join(out, 'ui-out'), '--time-scale', '10'],
+    const server = spawn(args.cellplan, ['ui', '--port', '0', '--out', join(out, 'ui-out'), '--time-scale', '2'],
       { stdio: ['ignore', 'pipe', 'inherit'] });
     let text = '';
     server.stdout.on('data', (d) => {
@@ -130,6 +130,13 @@ try {
   await page.click('#execute');
   await page.waitForFunction(() => document.querySelector('#execution-info').textContent.startsWith('Running'), null, { timeout: 20000 });
   await page.waitForTimeout(500);
+  await page.click('#joints-box summary');
+  const angleText = await page.textContent('#joints');
+  check(/RARM_JOINT0\S*-?\d+\.\d°/.test(angleText), 'the live joint angles are shown');
+  const liveBefore = await page.evaluate(() => Array.from(window.cellplan.view.robotPose));
+  await page.waitForTimeout(300);
+  const liveAfter = await page.evaluate(() => Array.from(window.cellplan.view.robotPose));
+  check(Math.max(...liveBefore.map((v, i) => Math.abs(v - liveAfter[i]))) > 1e-3, 'the robot moves in the page as it executes');
   await shot('04-executing.png');
   await page.click('#stop');
   await page.waitForFunction(() => document.querySelector('#execution-info').textContent.startsWith('Stopped'), null, { timeout: 20000 });
