@@ -235,6 +235,11 @@ function showExecution(ex) {
     view.setRobotPose(ex.links);
     view.setObjectPose(ex.object);
   }
+  // While it runs, the step list follows the robot rather than the timeline.
+  if (ex.state === 'running' && state.plan && ex.step < state.plan.steps.length) {
+    document.querySelectorAll('#steps li').forEach((li, k) => li.classList.toggle('now', k === ex.step));
+    $('step-now').textContent = `executing step ${ex.step + 1} of ${ex.steps}: ${stepName(state.plan.steps[ex.step])}`;
+  }
   if (ex.angles && state.jointNames) {
     $('joints').replaceChildren(...ex.angles.map((a, i) => {
       const tr = document.createElement('tr');
