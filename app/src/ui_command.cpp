@@ -16,6 +16,7 @@ struct UiInput {
   int port = 8080;
   std::string datasets, dataset, out = "out/ui", web;
   std::optional<double> time_scale;
+  std::string controller;
   std::size_t max_body = 64 * 1024;
 };
 
@@ -49,6 +50,7 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
   o.max_velocity = s.max_velocity.value_or(1.0);
   o.max_body = in.max_body;
   o.simulator = siblingProgram("hironx-sim");
+  o.controller = !in.controller.empty() ? in.controller : s.controller.value_or("");
   return o;
 }
 
@@ -71,6 +73,8 @@ void addUiCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", in->out, "where every perception, plan and execution log is kept")->capture_default_str();
   cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up (default: the config's, else 1)");
   cmd->add_option("--max-body", in->max_body, "bytes a request body may have")->capture_default_str();
+  cmd->add_option("--controller", in->controller,
+                  "HOST:PORT of a running controller to execute on (default: the config's, else a hironx-sim of its own)");
   cmd->add_option("--web", in->web, "the built page's folder (default: web/ beside this program)");
   cmd->callback([in, &exit_code] { exit_code = console::runConsole(consoleOptions(*in)); });
 }

@@ -268,7 +268,13 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
   // with the reason, rather than running.
   try {
     ex.stop_requested = false;
-    if (!resume || !ex.simulator || !ex.simulator->alive()) {
+    std::string address = options_.controller;
+    if (!options_.controller.empty()) {
+      // A controller of the cell's own: the robot is wherever it is; the executor refuses a step
+      // the robot is not on.
+      std::lock_guard watch(ex.watch_mutex);
+      if (!ex.watch) ex.watch = std::make_unique<execution::SimulatorClient>(robot, address);
+    } else if (!resume || !ex.simulator || !ex.simulator->alive()) {
       // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
       progress("starting hironx-sim");
       {
@@ -284,7 +290,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
       ex.watch = std::make_unique<execution::SimulatorClient>(robot, ex.simulator->address());
       first = 0;
     }
-    execution::SimulatorClient controller(robot, ex.simulator->address());
+    if (address.empty()) address = ex.simulator->address();
+    execution::SimulatorClient controller(robot, address);
     if (resume) controller.servoOn();  // the emergency stop turned the servos off
 
     // Where the object is: carried along the steps already done.

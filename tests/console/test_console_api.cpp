@@ -26,7 +26,8 @@ using nlohmann::json;
 class ConsoleApi : public ::testing::Test {
  protected:
   // One server for the suite: perceiving the start recording takes a second.
-  static void SetUpTestSuite() {
+  static void SetUpTestSuite() { startConsole({}); }
+  static void startConsole(const std::vector<std::string>& extra) {
     root_ = fs::temp_directory_path() / ("cellplan-console-" + std::to_string(::getpid()));
     fs::remove_all(root_);
     const fs::path datasets = root_ / "datasets";
@@ -36,13 +37,25 @@ class ConsoleApi : public ::testing::Test {
     fs::copy(datasetsDir() / "recordings/tray_cell", root_ / "outside", fs::copy_options::recursive);
     fs::create_directory_symlink(root_ / "outside", datasets / "escape");
     fs::create_directories(datasets / ".hidden");
-    server_ = std::make_unique<execution::ServerProcess>(
-        CELLPLAN_BINARY,
-        std::vector<std::string>{"ui", "--port", "0", "--config", "", "--datasets", datasets.string(), "--dataset",
-                                 "paper_cell", "--out", (root_ / "out").string(), "--time-scale", "4"});
+    std::vector<std::string> args{"ui",
+                                  "--port",
+                                  "0",
+                                  "--config",
+                                  "",
+                                  "--datasets",
+                                  datasets.string(),
+                                  "--dataset",
+                                  "paper_cell",
+                                  "--out",
+                                  (root_ / "out").string(),
+                                  "--time-scale",
+                                  "4"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = std::make_unique<execution::ServerProcess>(CELLPLAN_BINARY, args);
   }
   static void TearDownTestSuite() {
     server_.reset();
+    controller_.reset();
     fs::remove_all(root_);
   }
 
@@ -93,6 +106,7 @@ class ConsoleApi : public ::testing::Test {
 
   static inline fs::path root_;
   static inline std::unique_ptr<execution::ServerProcess> server_;
+  static inline std::unique_ptr<execution::SimulatorProcess> controller_;  // the cell's own, when it has one
 };
 
 TEST_F(ConsoleApi, ServesThePageWithEverythingItNeeds) {
@@ -289,6 +303,60 @@ TEST_F(ConsoleApi, SaysWhyInWordsWhenThereIsNoPlan) {
   const json s = waitForJob(session);
   EXPECT_EQ(s.at("job").at("state"), "failed");
   EXPECT_NE(s.at("job").at("error").get<std::string>().find("no plan"), std::string::npos) << s.dump();
+}
+
+// On a controller of the cell's own (`--controller`), here a hironx-sim that raises a servo alarm
+// after its second motion command: the page is told why the execution stopped.
+class ConsoleOnItsController : public ConsoleApi {
+ protected:
+  static void SetUpTestSuite() {
+    controller_ = std::make_unique<execution::SimulatorProcess>(
+        CELLPLAN_SIM_BINARY, std::vector<std::string>{"--alarm-after", "2", "--time-scale", "20"});
+    startConsole({"--controller", controller_->address()});
+  }
+};
+
+TEST_F(ConsoleOnItsController, AFaultIsSaidInWords) {
+  const std::string session = operatorSession();
+  auto res = post("/api/plan", {{"target", {{"surface", "table"}, {"x", 0.30}, {"y", -0.05}}}}, session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  ASSERT_EQ(waitForJob(session).at("job").at("state"), "done");
+  res = post("/api/execute", json::object(), session);
+  ASSERT_EQ(res->status, 202) << errorOf(res);
+  const json s = waitForJob(session);
+  EXPECT_EQ(s.at("job").at("state"), "failed");
+  EXPECT_NE(s.at("job").at("error").get<std::string>().find("servo alarm"), std::string::npos) << s.dump();
+  EXPECT_EQ(s.at("execution").at("state"), "failed");
+  EXPECT_NE(s.at("execution").at("message").get<std::string>().find("servo alarm"), std::string::npos);
+  EXPECT_LT(s.at("execution").at("step").get<int>(), 3) << "it stopped where the alarm came";
+}
+
+TEST(ConsoleWithoutItsController, SaysSoWhenExecuting) {
+  // Port 1 on loopback: nothing listens there.
+  const fs::path out = fs::temp_directory_path() / ("cellplan-console-none-" + std::to_string(::getpid()));
+  execution::ServerProcess server(
+      CELLPLAN_BINARY, {"ui", "--port", "0", "--config", "", "--out", out.string(), "--controller", "127.0.0.1:1"});
+  httplib::Client c("127.0.0.1", server.port());
+  const std::string session = json::parse(c.Post("/api/hello", "", "application/json")->body).at("session");
+  const httplib::Headers h{{"X-Cellplan-Session", session}};
+  ASSERT_EQ(c.Post("/api/control", h, "{}", "application/json")->status, 200);
+  ASSERT_EQ(c.Post("/api/plan", h, R"({"target": {"x": 0.30, "y": -0.05}})", "application/json")->status, 202);
+  json s;
+  const auto settle = [&] {
+    for (int i = 0; i < 300; ++i) {
+      s = json::parse(c.Get("/api/status", h)->body);
+      if (s.at("job").at("state") != "running") return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  };
+  settle();
+  ASSERT_EQ(s.at("job").at("state"), "done") << s.dump();
+  ASSERT_EQ(c.Post("/api/execute", h, "{}", "application/json")->status, 202);
+  settle();
+  EXPECT_EQ(s.at("job").at("state"), "failed");
+  EXPECT_NE(s.at("job").at("error").get<std::string>().find("127.0.0.1:1"), std::string::npos) << s.dump();
+  EXPECT_EQ(s.at("execution").at("state"), "failed");
+  fs::remove_all(out);
 }
 
 }  // namespace

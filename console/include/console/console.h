@@ -44,6 +44,7 @@ struct ConsoleOptions {
   double safety_factor = 1.0, max_velocity = 1.0;
   std::size_t max_body = 64 * 1024;  // bytes a request body may have
   std::string simulator;             // the hironx-sim binary
+  std::string controller;            // HOST:PORT of a running controller; empty: a hironx-sim of its own
 };
 
 // Perceives the start recording, then serves until SIGINT or SIGTERM. Prints
