@@ -134,6 +134,7 @@ async function loadPlan(hasPlan) {
   state.playing = false;
   $('steps').replaceChildren();
   $('plan-info').textContent = '';
+  $('graph-box').hidden = true;
   view.showTargetPlacement(null);
   if (!hasPlan) {
     $('scrub').disabled = $('play').disabled = true;
@@ -146,12 +147,11 @@ async function loadPlan(hasPlan) {
   $('plan-info').textContent = `${plan.style}, ${plan.regrasps} re-grasp(s), ${plan.steps.length} steps, ` +
     `${plan.duration.toFixed(1)} s of motion; planned in ${plan.seconds.toFixed(2)} s\n` +
     `Graph path: ${plan.path.join(' → ')}`;
+  // The component graph with the plan's path highlighted: folded under the plan, full size a click away.
+  $('graph-box').hidden = !plan.graph;
   if (plan.graph) {
-    const a = document.createElement('a');
-    a.href = '/api/graph.svg';
-    a.target = '_blank';
-    a.textContent = ' (manipulation graph)';
-    $('plan-info').append(a);
+    $('graph').src = `/api/graph.svg?plan=${state.planVersion}`;
+    $('graph-link').href = $('graph').src;
   }
   $('steps').replaceChildren(...plan.steps.map((s, i) => {
     const li = document.createElement('li');

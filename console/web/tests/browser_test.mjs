@@ -113,6 +113,9 @@ try {
   const planText = await page.textContent('#plan-info');
   console.log(`plan: ${planText.replace(/\n/g, ' | ')}`);
   check(/re-grasp/.test(planText) && planText.includes('Graph path'), 'the plan shows its re-grasps and graph path');
+  await page.click('#graph-box summary');
+  await page.waitForFunction(() => document.querySelector('#graph').complete, null, { timeout: 10000 });
+  check(await page.evaluate(() => document.querySelector('#graph').naturalWidth > 100), 'the manipulation graph is drawn in the page');
   const poseAt = async (frame) => {
     await page.$eval('#scrub', (e, v) => { e.value = v; e.dispatchEvent(new Event('input')); }, frame);
     return page.evaluate(() => Array.from(window.cellplan.view.robotPose));
