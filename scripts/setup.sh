@@ -12,7 +12,9 @@ packages=(
   libcgal-dev libompl-dev
   libpcl-dev libopencv-dev libyaml-cpp-dev
   graphviz
-  libcpp-httplib-dev chromium fonts-liberation libgl1-mesa-dri
+  # The console: its HTTP server; Chromium for its browser test, with fonts, and Mesa's EGL and
+  # llvmpipe for WebGL without a GPU.
+  libcpp-httplib-dev chromium fonts-liberation libgl1-mesa-dri libegl1 libegl-mesa0
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
