@@ -52,7 +52,12 @@ void ServerProcess::kill() {
   pid_ = -1;
 }
 
-bool ServerProcess::alive() const { return pid_ > 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+bool ServerProcess::alive() {
+  if (pid_ <= 0) return false;
+  if (::waitpid(pid_, nullptr, WNOHANG) == 0) return true;
+  pid_ = -1;  // reaped: its pid may be another process's from now on
+  return false;
+}
 
 SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::string> args)
     : ServerProcess(binary, [&] {

@@ -18,7 +18,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   void kill();
-  bool alive() const;
+  bool alive();  // reaps the child when it has ended
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
 
