@@ -32,6 +32,7 @@ struct CellSession::Cell {
   std::string dataset;
   app::PerceivedTask perceived;
   std::shared_ptr<const geometry::RobotModel> robot;
+  geometry::Scene planning_scene;  // scene.json as written
   std::string scene_json, cloud;
 };
 
@@ -42,24 +43,27 @@ struct CellSession::PlanView {
 };
 
 struct CellSession::Execution {
-  std::optional<execution::SimulatorProcess> simulator;
-  std::mutex watch_mutex;
-  std::unique_ptr<execution::SimulatorClient> watch;  // reads joint angles and stops; never commands
-  std::atomic<bool> stop_requested{false};
+  std::optional<execution::SimulatorProcess> simulator;  // the console's own, unless it has a controller
   // Under the session's mutex:
+  bool stop_requested = false;
+  std::string address;  // of the controller the run is on, once it is connected
   std::string state = "idle", message;
   std::size_t step = 0, steps = 0, resume_from = 0;
   std::vector<double> links, object, angles;  // the robot's links and the object, and the joint angles (rad)
 };
 
 CellSession::CellSession(const ConsoleOptions& options)
-    : options_(options), folder_(options.datasets), execution_(std::make_unique<Execution>()) {
+    : options_(options), folder_(options.datasets), execution_(std::make_shared<Execution>()) {
   fs::create_directories(options_.out);
   worker_ = std::thread([this] { work(); });
 }
 
 CellSession::~CellSession() {
-  stop();
+  try {
+    stop();
+  } catch (const std::exception&) {
+    // The controller is gone: nothing is moving on it.
+  }
   {
     std::lock_guard lock(mutex_);
     quit_ = true;
@@ -135,8 +139,6 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   cell->perceived = app::perceiveForTask(
       dataset, std::move(task), options_.robot_at,
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
-  progress("writing the cell");
-  perception::writePerceivedCell(cell->perceived.cell, options_.out / "cell");
   cell->robot = geometry::loadRobot(cell->perceived.task.robot);
   const planning::ObjectModel object =
       planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
@@ -157,8 +159,13 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   for (int v = 0; v < cell->robot->variableCount(); ++v) joints.push_back(cell->robot->variableName(v));
   robot["joints"] = joints;  // the order of the execution's live joint angles
   const std::string robot_json = robot.dump();
+  // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
+  // cell in memory. Planned in the scene as written, as `run` plans.
+  progress("writing the cell");
+  perception::writePerceivedCell(cell->perceived.cell, options_.out / "cell");
+  cell->planning_scene = geometry::readScene(options_.out / "cell/scene.json");
 
-  auto fresh = std::make_unique<Execution>();  // a new cell: the simulator of the old one goes
+  auto fresh = std::make_shared<Execution>();  // a new cell: the simulator of the old one goes
   std::lock_guard lock(mutex_);
   cell_ = std::move(cell);
   robot_json_ = robot_json;
@@ -181,15 +188,22 @@ void CellSession::plan(planning::PlacementTarget target) {
 }
 
 void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<const Cell> cell) {
+  {
+    // The plan to the previous target goes: Execute must never run a plan the operator has
+    // asked to replace, even when the new one fails.
+    std::lock_guard lock(mutex_);
+    plan_.reset();
+    ++plan_version_;
+    execution_->state = "idle", execution_->message.clear(), execution_->resume_from = 0;
+  }
   planning::Task task = cell->perceived.task;
   task.target = target;
   task.target_pose.reset();
   progress("grasps, placements and the manipulation graph");
   auto view = std::make_shared<PlanView>();
   view->initial = task.initial_pose;
-  view->planned =
-      app::planTask(task, geometry::readScene(options_.out / "cell/scene.json"),
-                    options_.seed.value_or(task.options.seed), options_.time_limit.value_or(task.options.time_limit));
+  view->planned = app::planTask(task, cell->planning_scene, options_.seed.value_or(task.options.seed),
+                                options_.time_limit.value_or(task.options.time_limit));
   const planning::ManipulationResult& result = view->planned.result;
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   if (!result.graphviz.empty()) {
@@ -228,13 +242,12 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
             {"path", result.path},
             {"steps", steps},
             {"duration", t0},
-            {"frames", {{"links", links}, {"object", object}}},
+            {"frames", {{"step", kTimelineStep}, {"links", links}, {"object", object}}},
             {"target", poseArray(result.placed.T_world_object)},
             {"seconds", view->planned.seconds},
             {"graph", !view->graph_svg.empty()}};
   view->json = plan.dump();
-  std::lock_guard lock(mutex_);
-  if (cell_ != cell) throw geometry::InputError("the cell was perceived again while planning: plan again");
+  std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);
   ++plan_version_;
   execution_->state = "idle", execution_->message.clear(), execution_->resume_from = 0;
@@ -257,41 +270,46 @@ void CellSession::execute(bool resume) {
 void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view) {
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   const planning::Plan& plan = view->planned.result.plan;
-  Execution& ex = *execution_;  // replaced only by perception, which cannot run meanwhile
+  std::shared_ptr<Execution> run;  // its own hold on it: stop() may read it from another thread
   std::size_t first = 0;
   {
     std::lock_guard lock(mutex_);
-    first = resume ? ex.resume_from : 0;
-    ex.state = "running", ex.message.clear(), ex.step = first, ex.steps = plan.steps.size();
+    run = execution_;
+    first = resume ? run->resume_from : 0;
+    run->state = "running", run->message.clear(), run->step = first, run->steps = plan.steps.size();
+    run->stop_requested = false, run->address.clear();
   }
+  Execution& ex = *run;
   // Whatever ends the run early (hironx-sim not starting, its connection lost) leaves it failed,
   // with the reason, rather than running.
   try {
-    ex.stop_requested = false;
     std::string address = options_.controller;
-    if (!options_.controller.empty()) {
-      // A controller of the cell's own: the robot is wherever it is; the executor refuses a step
-      // the robot is not on.
-      std::lock_guard watch(ex.watch_mutex);
-      if (!ex.watch) ex.watch = std::make_unique<execution::SimulatorClient>(robot, address);
-    } else if (!resume || !ex.simulator || !ex.simulator->alive()) {
-      // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
-      progress("starting hironx-sim");
-      {
-        std::lock_guard watch(ex.watch_mutex);
-        ex.watch.reset();
+    if (address.empty()) {
+      if (!resume || !ex.simulator || !ex.simulator->alive()) {
+        // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
+        progress("starting hironx-sim");
+        ex.simulator.reset();
+        std::ostringstream scale;
+        scale << options_.time_scale;
+        ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
+                                                                          (options_.out / "cell/scene.json").string()});
+        first = 0;
       }
-      ex.simulator.reset();
-      std::ostringstream scale;
-      scale << options_.time_scale;
-      ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
-                                                                        (options_.out / "cell/scene.json").string()});
-      std::lock_guard watch(ex.watch_mutex);
-      ex.watch = std::make_unique<execution::SimulatorClient>(robot, ex.simulator->address());
-      first = 0;
+      address = ex.simulator->address();
     }
-    if (address.empty()) address = ex.simulator->address();
+    // A controller of the cell's own: the robot is wherever it is; the executor refuses a step the
+    // robot is not on.
     execution::SimulatorClient controller(robot, address);
+    // The page's view of the robot: its own connection, which only reads, with a short timeout.
+    execution::SimulatorClient watch(robot, address, 2.0);
+    {
+      std::lock_guard lock(mutex_);
+      ex.address = address;
+      if (ex.stop_requested) {  // Stop came while connecting: nothing has moved
+        ex.state = "stopped", ex.message = "stopped by the operator before it moved", ex.resume_from = first;
+        return;
+      }
+    }
     if (resume) controller.servoOn();  // the emergency stop turned the servos off
 
     // Where the object is: carried along the steps already done.
@@ -301,64 +319,65 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     std::atomic<bool> running{true};
     std::thread monitor([&] {
       while (running) {
-        Eigen::VectorXd q;
         try {
-          std::lock_guard watch(ex.watch_mutex);
-          q = ex.watch->jointAngles();
-        } catch (const execution::ControllerError&) {
-          break;  // the simulator went away: the executor reports it
-        }
-        std::vector<double> links = linkPoses(robot, q), object;
-        {
-          std::lock_guard c(carry_mutex);
-          object = poseArray(carry.at(q));
-        }
-        {
+          const Eigen::VectorXd q = watch.jointAngles();
+          std::vector<double> links = linkPoses(robot, q), object;
+          {
+            std::lock_guard c(carry_mutex);
+            object = poseArray(carry.at(q));
+          }
           std::lock_guard lock(mutex_);
           ex.links = std::move(links), ex.object = std::move(object);
           ex.angles.assign(q.data(), q.data() + q.size());
+        } catch (const std::exception&) {
+          return;  // the controller went away: the executor reports it
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
     });
+    // However the run ends, the monitor ends with it.
+    struct Joined {
+      std::atomic<bool>& running;
+      std::thread& thread;
+      ~Joined() {
+        running = false;
+        thread.join();
+      }
+    } joined{running, monitor};
+
     progress("executing");
     std::ofstream log(options_.out / "execution.log", std::ios::app);
     execution::ExecutionOptions options;
     options.timing.safety_factor = options_.safety_factor;
     options.timing.max_velocity = options_.max_velocity;
     options.resume_from = first;
-    execution::ExecutionResult done;
-    try {
-      done = execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
-        log << line << std::endl;
-        const json j = json::parse(line);
-        if (j.value("status", "") != "done") return;
-        const std::size_t i = j.at("step").get<std::size_t>();
-        {
-          std::lock_guard c(carry_mutex);
-          carry.finish(plan.steps[i]);
-        }
-        std::lock_guard lock(mutex_);
-        ex.step = i + 1;
-      });
-    } catch (...) {
-      running = false;
-      monitor.join();
-      throw;
-    }
-    running = false;
-    monitor.join();
+    const execution::ExecutionResult done =
+        execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
+          log << line << std::endl;
+          const json j = json::parse(line);
+          if (j.value("status", "") != "done") return;
+          const std::size_t i = j.at("step").get<std::size_t>();
+          {
+            std::lock_guard c(carry_mutex);
+            carry.finish(plan.steps[i]);
+          }
+          std::lock_guard lock(mutex_);
+          ex.step = i + 1;
+        });
     std::lock_guard lock(mutex_);
     if (done.ok) {
       ex.state = "done", ex.message = "the plan ran to its end";
-    } else {
-      ex.resume_from = *done.failed_step;
-      ex.state = ex.stop_requested ? "stopped" : "failed";
-      ex.message = ex.stop_requested
-                       ? "stopped by the operator at step " + std::to_string(*done.failed_step + 1)
-                       : "execution stopped at step " + std::to_string(*done.failed_step + 1) + ": " + done.reason;
+      return;
     }
-    if (!done.ok && !ex.stop_requested) throw execution::ControllerError(0, ex.message);
+    ex.resume_from = *done.failed_step;
+    const std::string where = "step " + std::to_string(*done.failed_step + 1) + " (" +
+                              std::string(planning::toString(plan.steps[*done.failed_step].kind)) + ")";
+    if (ex.stop_requested) {
+      ex.state = "stopped", ex.message = "stopped by the operator at " + where;
+      return;
+    }
+    ex.state = "failed", ex.message = "execution stopped at " + where + ": " + done.reason;
+    throw execution::ControllerError(0, ex.message);
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
     if (ex.state == "running") ex.state = "failed", ex.message = e.what();
@@ -367,16 +386,17 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
 }
 
 bool CellSession::stop() {
-  Execution* ex = nullptr;
+  std::string address;
+  std::shared_ptr<const geometry::RobotModel> robot;
   {
     std::lock_guard lock(mutex_);
-    if (!execution_ || execution_->state != "running") return false;
-    ex = execution_.get();
+    if (execution_->state != "running") return false;
+    execution_->stop_requested = true;  // a run still connecting sees it before it moves
+    address = execution_->address;
+    robot = cell_->robot;
   }
-  ex->stop_requested = true;
-  std::lock_guard watch(ex->watch_mutex);
-  if (!ex->watch) return false;
-  ex->watch->call("emergencyStop", "{}");
+  // A connection of its own, so that a Stop never waits behind the page's view of the robot.
+  if (!address.empty()) execution::SimulatorClient(*robot, address, 2.0).call("emergencyStop", "{}");
   return true;
 }
 
@@ -390,7 +410,8 @@ json CellSession::status() const {
            {"total", job_.total}, {"error", job_.error}, {"seconds", job_.seconds}};
   const Execution& ex = *execution_;
   json execution{{"state", ex.state}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
-  if (!ex.links.empty()) execution["links"] = ex.links, execution["object"] = ex.object, execution["angles"] = ex.angles;
+  if (!ex.links.empty())
+    execution["links"] = ex.links, execution["object"] = ex.object, execution["angles"] = ex.angles;
   return {{"job", job},
           {"dataset", cell_ ? cell_->dataset : ""},
           {"scene_version", scene_version_},

@@ -39,7 +39,9 @@ class CellSession {
   void perceive(const std::string& dataset);
   void plan(planning::PlacementTarget target);
   void execute(bool resume);
-  // Stops both arms at once (hironx-sim's emergency stop). False when nothing was moving.
+  // Stops both arms at once (the controller's emergency stop); a run still connecting does not
+  // start moving. False when no execution was running. Throws ControllerError when the
+  // controller cannot be told.
   bool stop();
   void waitForJob();
 
@@ -80,7 +82,7 @@ class CellSession {
   std::thread worker_;
   std::shared_ptr<const Cell> cell_;
   std::shared_ptr<const PlanView> plan_;
-  std::unique_ptr<Execution> execution_;
+  std::shared_ptr<Execution> execution_;  // a run holds its own reference: perception replaces it
   int scene_version_ = 0, plan_version_ = 0;
 };
 
