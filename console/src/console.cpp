@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <functional>
 #include <iostream>
 #include <random>
@@ -56,22 +57,25 @@ planning::PlacementTarget targetOf(const json& body) {
   const json& t = body.contains("target") ? body.at("target") : json();
   if (!t.is_object())
     throw geometry::InputError("expected {\"target\": {\"surface\", \"x\", \"y\", \"yaw_deg\"?, \"down\"?}}");
-  const auto number = [&](const char* key) {
+  // limit: metres for x and y (a cell is not 100 m across), degrees for the yaw.
+  const auto number = [&](const char* key, double limit) {
     if (!t.contains(key) || !t.at(key).is_number())
       throw geometry::InputError(std::string("target: '") + key + "' must be a number");
     const double v = t.at(key).get<double>();
-    if (!std::isfinite(v) || std::abs(v) > 100)
+    if (!std::isfinite(v) || std::abs(v) > limit)
       throw geometry::InputError(std::string("target: '") + key + "' is out of range");
     return v;
   };
-  std::string surface = t.value("surface", std::string("table"));
+  if (t.contains("surface") && !t.at("surface").is_string())
+    throw geometry::InputError("target: 'surface' must be a surface id (a string)");
+  const std::string surface = t.value("surface", std::string("table"));
   for (const char c : surface)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
       throw geometry::InputError("target: surface '" + surface.substr(0, 64) + "' is not a surface id");
   std::ostringstream spec;
   spec.precision(17);
-  spec << "surface=" << surface << ",x=" << number("x") << ",y=" << number("y");
-  if (t.contains("yaw_deg") && !t.at("yaw_deg").is_null()) spec << ",yaw=" << number("yaw_deg");
+  spec << "surface=" << surface << ",x=" << number("x", 100) << ",y=" << number("y", 100);
+  if (t.contains("yaw_deg") && !t.at("yaw_deg").is_null()) spec << ",yaw=" << number("yaw_deg", 360);
   if (t.contains("down") && !t.at("down").is_null()) {
     if (!t.at("down").is_string()) throw geometry::InputError("target: 'down' must be one of +x -x +y -y +z -z");
     const std::string down = t.at("down").get<std::string>();
@@ -154,6 +158,29 @@ int runConsole(const ConsoleOptions& options) {
     if (res.status == 404) return refuse(res, 404, "no such page or API: " + req.path.substr(0, 200));
     refuse(res, res.status, "the request was refused");
   });
+  // Only requests addressed to this server by a name it answers to: a page elsewhere that gets a
+  // browser to send here (DNS rebinding, a cross-site form) is refused, as is a POST from another
+  // origin.
+  int port = options.port;
+  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    std::string suffix = std::to_string(port);
+    suffix.insert(0, 1, ':');
+    const auto ours = [&](const std::string& host) {
+      const std::string names[] = {"127.0.0.1", "localhost", "[::1]", options.host};
+      return std::any_of(std::begin(names), std::end(names),
+                         [&](const std::string& name) { return host == name + suffix; });
+    };
+    if (!ours(req.get_header_value("Host"))) {
+      refuse(res, 403, "this server answers only as http://" + options.host + suffix + "/");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const std::string origin = req.get_header_value("Origin");
+    if (req.method != "GET" && !origin.empty() && (origin.rfind("http://", 0) != 0 || !ours(origin.substr(7)))) {
+      refuse(res, 403, "requests from another site's page are refused");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
   // Everything that changes the cell needs the controls.
   const auto operatorOnly = [&](httplib::Server::Handler handler) {
     return [&seat, handler](const httplib::Request& req, httplib::Response& res) {
@@ -214,6 +241,8 @@ int runConsole(const ConsoleOptions& options) {
               }));
   server.Post("/api/execute", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
                 const json body = bodyOf(req);
+                if (body.contains("resume") && !body.at("resume").is_boolean())
+                  throw geometry::InputError("'resume' must be true or false");
                 session.execute(body.value("resume", false));
                 reply(res, 202, {{"started", "execution"}});
               }));
@@ -222,7 +251,6 @@ int runConsole(const ConsoleOptions& options) {
     reply(res, 200, {{"stopped", session.stop()}});
   });
 
-  int port = options.port;
   if (port == 0) {
     port = server.bind_to_any_port(options.host);
     if (port <= 0) throw geometry::InputError("cannot listen on " + options.host);
@@ -234,7 +262,11 @@ int runConsole(const ConsoleOptions& options) {
   int signal = 0;
   sigwait(&signals, &signal);
   std::cerr << "cellplan ui: stopping\n";
-  session.stop();
+  try {
+    session.stop();
+  } catch (const std::exception& e) {
+    std::cerr << "cellplan ui: could not stop the robot: " << e.what() << "\n";
+  }
   server.stop();
   listener.join();
   return 0;
