@@ -123,15 +123,20 @@ function showFrame(frame) {
   }
   const i = stepAt(state.frame);
   const step = plan.steps[i];
-  const t = step.start + Math.min((state.frame - step.frame) * 0.1, step.duration);
+  const t = step.start + Math.min((state.frame - step.frame) * plan.frames.step, step.duration);
   $('time').textContent = `${t.toFixed(1)} / ${plan.duration.toFixed(1)} s`;
   $('step-now').textContent = `step ${i + 1} of ${plan.steps.length}: ${stepName(step)}`;
   document.querySelectorAll('#steps li').forEach((li, k) => li.classList.toggle('now', k === i));
 }
 
-async function loadPlan(hasPlan) {
+function setPlaying(on) {
+  state.playing = on;
+  $('play').textContent = on ? '❚❚' : '▶';
+}
+
+async function loadPlan(hasPlan, version) {
   state.plan = null;
-  state.playing = false;
+  setPlaying(false);
   $('steps').replaceChildren();
   $('plan-info').textContent = '';
   $('graph-box').hidden = true;
@@ -150,13 +155,13 @@ async function loadPlan(hasPlan) {
   // The component graph with the plan's path highlighted: folded under the plan, full size a click away.
   $('graph-box').hidden = !plan.graph;
   if (plan.graph) {
-    $('graph').src = `/api/graph.svg?plan=${state.planVersion}`;
+    $('graph').src = `/api/graph.svg?plan=${version}`;
     $('graph-link').href = $('graph').src;
   }
   $('steps').replaceChildren(...plan.steps.map((s, i) => {
     const li = document.createElement('li');
     li.textContent = `${stepName(s)} ${s.duration.toFixed(1)} s`;
-    li.addEventListener('click', () => { state.playing = false; showFrame(s.frame); });
+    li.addEventListener('click', () => { setPlaying(false); showFrame(s.frame); });
     return li;
   }));
   $('scrub').max = plan.frames.links.length - 1;
@@ -165,19 +170,18 @@ async function loadPlan(hasPlan) {
   showFrame(0);
 }
 
-$('scrub').addEventListener('input', () => { state.playing = false; showFrame(Number($('scrub').value)); });
+$('scrub').addEventListener('input', () => { setPlaying(false); showFrame(Number($('scrub').value)); });
 $('play').addEventListener('click', () => {
   if (!state.plan) return;
   if (state.frame >= state.plan.frames.links.length - 1) showFrame(0);
-  state.playing = !state.playing;
-  $('play').textContent = state.playing ? '❚❚' : '▶';
+  setPlaying(!state.playing);
   let last = performance.now(), carry = 0;
   const tick = (now) => {
     if (!state.playing || !state.plan) return;
-    carry += (now - last) / 100;  // frames are 0.1 s apart: real time
+    carry += (now - last) / (1000 * state.plan.frames.step);  // in real time
     last = now;
     if (carry >= 1) { showFrame(state.frame + Math.floor(carry)); carry -= Math.floor(carry); }
-    if (state.frame >= state.plan.frames.links.length - 1) { state.playing = false; $('play').textContent = '▶'; return; }
+    if (state.frame >= state.plan.frames.links.length - 1) { setPlaying(false); return; }
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);
@@ -226,14 +230,21 @@ function showJob(job) {
 }
 
 function showExecution(ex) {
-  state.executing = ex.state === 'running' || ((ex.state === 'stopped' || ex.state === 'failed' || ex.state === 'done') && !!ex.links);
+  // The robot follows the live joint states while it runs, and is left where it ended (once) when
+  // the run ends; the timeline moves it again from then on.
+  const ended = ex.state !== state.execState;
+  state.execState = ex.state;
+  state.executing = ex.state === 'running';
   state.canResume = ex.state === 'stopped' || ex.state === 'failed';
   const words = { idle: 'Not started.', running: 'Running', stopped: 'Stopped', done: 'Done', failed: 'Failed' };
   $('execution-info').textContent = `${words[ex.state] || ex.state}${ex.steps ? `: step ${Math.min(ex.step + 1, ex.steps)} of ${ex.steps}` : ''}` +
     (ex.message ? `\n${ex.message}` : '');
-  if (ex.links && state.executing) {
+  if (ex.links && (state.executing || (ended && ex.state !== 'idle'))) {
     view.setRobotPose(ex.links);
     view.setObjectPose(ex.object);
+  }
+  if (ended && ex.state !== 'running' && ex.state !== 'idle' && state.plan) {
+    $('step-now').textContent = `${words[ex.state]} at step ${Math.min(ex.step + 1, ex.steps)} of ${ex.steps}`;
   }
   // While it runs, the step list follows the robot rather than the timeline.
   if (ex.state === 'running' && state.plan && ex.step < state.plan.steps.length) {
@@ -261,13 +272,14 @@ async function poll() {
     if (!s.operator.held) $('role').textContent = 'Watching: the controls are free';
     $('role').classList.toggle('operator', s.operator.you);
     $('take-control').hidden = s.operator.you || s.operator.held;
+    // A version is taken once what it names has loaded: a failed load is tried again.
     if (s.scene_version !== state.sceneVersion) {
-      state.sceneVersion = s.scene_version;
       await Promise.all([loadCell(), loadDatasets()]);
+      state.sceneVersion = s.scene_version;
     }
     if (s.plan_version !== state.planVersion) {
+      await loadPlan(s.has_plan, s.plan_version);
       state.planVersion = s.plan_version;
-      await loadPlan(s.has_plan);
     }
     showJob(s.job);
     showExecution(s.execution);
@@ -280,8 +292,13 @@ async function poll() {
       $('footer').textContent = `Page ready in ${(window.cellplan.loadMs / 1000).toFixed(2)} s. ` +
         'Drag to turn the view, scroll to zoom, right-drag to pan; click a green surface to set the target.';
     }
+    if (state.pollError) showError(null);  // the trouble below has passed
+    state.pollError = null;
   } catch (e) {
-    showError(`The console's server does not answer: ${e.message}`);
+    // fetch fails with a TypeError when the server cannot be reached at all.
+    state.pollError = e instanceof TypeError ? `Lost touch with the console's server (${e.message}): retrying.`
+      : `The page could not show the console's state: ${e.message}`;
+    showError(state.pollError);
   }
   setTimeout(poll, 200);
 }

@@ -19,6 +19,14 @@ export function applyPose(object, pose, offset = 0) {
   object.quaternion.set(pose[offset + 3], pose[offset + 4], pose[offset + 5], pose[offset + 6]);
 }
 
+// The GPU buffers of what is taken out of the view: a re-perceived cell replaces all of it.
+function dispose(object) {
+  object.traverse((o) => {
+    if (o.geometry) o.geometry.dispose();
+    for (const m of [].concat(o.material || [])) m.dispose();
+  });
+}
+
 function shapeMesh(shape, material) {
   let geometry;
   // three's cylinders and capsules stand along y; ours along z.
@@ -89,7 +97,7 @@ export class CellView {
   clearCell() {
     for (const c of [...this.cell.children]) {
       this.cell.remove(c);
-      c.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
+      dispose(c);
     }
     this.surfaces = [];
     this.object = this.targetGhost = this.marker = null;
@@ -152,7 +160,10 @@ export class CellView {
   }
 
   setRobot(robot) {
-    for (const c of [...this.robot.children]) this.robot.remove(c);
+    for (const c of [...this.robot.children]) {
+      this.robot.remove(c);
+      dispose(c);
+    }
     const material = new THREE.MeshLambertMaterial({ color: 0xc9d2de });
     this.links = robot.links.map((link) => {
       const g = new THREE.Group();

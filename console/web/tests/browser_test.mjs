@@ -148,13 +148,26 @@ try {
   check((await page.textContent('#execute')) === 'Resume', 'the plan can be resumed from where it stopped');
   await shot('05-stopped.png');
 
-  // 5. An error is said in words: a plan from a second page, which only watches.
+  // 5. A second page watches: it sees the robot but cannot execute.
   const watcher = await browser.newPage({ viewport: { width: 1400, height: 850 } });
   await watcher.goto(url);
   await watcher.waitForFunction(() => window.cellplan && window.cellplan.ready, null, { timeout: 20000 });
   check((await watcher.textContent('#role')).includes('Watching'), 'a second page watches');
   check(await watcher.isDisabled('#execute'), 'and cannot execute');
   await watcher.screenshot({ path: join(out, '06-watcher.png') });
+
+  // 6. An error is said in words: a target at the far end of the table, out of both arms' reach.
+  const far = await page.evaluate(() => {
+    const s = window.cellplan.state.scene.support_surfaces.reduce((a, b) => (b.area_m2 > a.area_m2 ? b : a));
+    const p = s.polygon.reduce((a, b) => (b[0] > a[0] ? b : a));
+    return window.cellplan.view.toScreen(p[0] - 0.04, p[1] * 0.5, s.height);
+  });
+  await page.mouse.click(far.x, far.y);
+  await page.click('#plan');
+  await page.waitForFunction(() => !document.querySelector('#error').hidden, null, { timeout: 60000 });
+  const errorText = await page.textContent('#error');
+  check(/planning failed: no plan/.test(errorText), `the reason is said in the page: "${errorText.slice(0, 120)}"`);
+  await shot('07-no-plan.png');
   check(problems.length === 0, `no script errors in the page${problems.length ? `: ${problems.join('; ')}` : ''}`);
 } catch (e) {
   if (e.message !== 'done') {
