@@ -186,6 +186,11 @@ TEST_F(ConsoleApi, RefusesBodiesOverTheLimitAndBadRequests) {
   res = post("/api/plan", {{"target", {{"x", "far"}, {"y", 0}}}}, session);
   EXPECT_EQ(res->status, 400);
   EXPECT_NE(errorOf(res).find("'x'"), std::string::npos);
+  res = post("/api/plan", {{"target", {{"x", 0.3}, {"y", 0}, {"yaw_deg", 400}}}}, session);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("'yaw_deg' is out of range"), std::string::npos) << errorOf(res);
+  res = post("/api/plan", {{"target", {{"surface", 7}, {"x", 0.3}, {"y", 0}}}}, session);
+  EXPECT_EQ(res->status, 400) << "a surface id is a string";
   res = post("/api/plan", {{"target", {{"x", 0.3}, {"y", 0}, {"down", "sideways"}}}}, session);
   EXPECT_EQ(res->status, 400);
   EXPECT_NE(errorOf(res).find("+x -x"), std::string::npos) << errorOf(res);
@@ -257,33 +262,59 @@ TEST_F(ConsoleApi, PlansAnimatesExecutesAndStops) {
   // Execute, stop both arms while they move, resume to the end.
   res = post("/api/execute", json::object(), session);
   ASSERT_EQ(res->status, 202) << errorOf(res);
-  for (int i = 0; i < 100 && status(session).at("execution").at("state") != "running"; ++i)
+  // Stop once the page sees the arms moving (live link poses that change).
+  json moving, seen;
+  for (int i = 0; i < 300; ++i) {
+    moving = status(session).at("execution");
+    if (moving.contains("links") && !seen.is_null() && moving.at("links") != seen) break;
+    if (moving.contains("links")) seen = moving.at("links");
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  const json moving = status(session).at("execution");
-  ASSERT_EQ(moving.at("state"), "running");
+  }
+  ASSERT_EQ(moving.at("state"), "running") << moving.dump();
   ASSERT_EQ(moving.at("links").size(), links.front().size()) << "live link poses while it runs";
+  ASSERT_EQ(moving.at("angles").size(), json::parse(client().Get("/api/robot")->body).at("joints").size());
   res = post("/api/stop", json::object(), "");
-  ASSERT_EQ(res->status, 200);
+  ASSERT_EQ(res->status, 200) << errorOf(res);
   EXPECT_TRUE(json::parse(res->body).at("stopped").get<bool>());
   s = waitForJob(session);
   const json stopped = s.at("execution");
   EXPECT_EQ(stopped.at("state"), "stopped");
-  EXPECT_NE(stopped.at("message").get<std::string>().find("stopped by the operator"), std::string::npos);
-  // The arms stay where they stopped.
-  const json halted = status(session).at("execution").at("links");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(status(session).at("execution").at("links"), halted);
+  EXPECT_NE(stopped.at("message").get<std::string>().find("stopped by the operator at step"), std::string::npos);
+  EXPECT_LT(stopped.at("step").get<std::size_t>(), plan.at("steps").size());
+  EXPECT_EQ(post("/api/execute", {{"resume", "yes"}}, session)->status, 400);
   res = post("/api/execute", {{"resume", true}}, session);
   ASSERT_EQ(res->status, 202) << errorOf(res);
   s = waitForJob(session);
   EXPECT_EQ(s.at("job").at("state"), "done") << s.dump();
   EXPECT_EQ(s.at("execution").at("state"), "done");
   EXPECT_EQ(s.at("execution").at("step"), plan.at("steps").size());
+  // The log has every step, the fault the stop made, and the step taken up again from where the
+  // arms had stopped on it (not from its start).
   std::ifstream log(root_ / "out/execution.log");
-  int lines = 0;
-  for (std::string line; std::getline(log, line);) ++lines;
-  EXPECT_GT(lines, static_cast<int>(plan.at("steps").size())) << "every step's line, the stop's fault included";
+  int done = 0, faults = 0, resumed = 0;
+  for (std::string line; std::getline(log, line);) {
+    const json j = json::parse(line);
+    done += j.at("status") == "done";
+    faults += j.at("status") == "fault";
+    resumed += j.value("resumed", false);
+  }
+  EXPECT_EQ(done, static_cast<int>(plan.at("steps").size()));
+  EXPECT_EQ(faults, 1);
+  EXPECT_EQ(resumed, 1);
+}
+
+TEST_F(ConsoleApi, AnswersOnlyToItsOwnAddress) {
+  // A page of another site that got the browser here (DNS rebinding) names another host.
+  auto res = client().Get("/api/status", {{"Host", "evil.example:" + std::to_string(server_->port())}});
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 403);
+  res = client().Post("/api/stop", {{"Origin", "http://evil.example"}}, "{}", "application/json");
+  EXPECT_EQ(res->status, 403);
+  EXPECT_NE(errorOf(res).find("another site"), std::string::npos);
+  res = client().Post("/api/stop", {{"Origin", "http://127.0.0.1:" + std::to_string(server_->port())}}, "{}",
+                      "application/json");
+  EXPECT_EQ(res->status, 200) << "its own page";
+  EXPECT_EQ(client().Get("/api/status", {{"Host", "localhost:" + std::to_string(server_->port())}})->status, 200);
 }
 
 TEST_F(ConsoleApi, SaysWhyInWordsWhenThereIsNoPlan) {
