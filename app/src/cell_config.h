@@ -1,7 +1,8 @@
 #pragma once
-// cell.yaml: a cell's settings in one file, read by `cellplan run` and `cellplan ui` (each of
-// their flags can also be given there; a flag on the command line wins). Paths in it are
-// relative to the file; an unknown setting is refused by name.
+// cell.yaml: a cell's settings in one file, read by `cellplan run` and `cellplan ui` (a flag on
+// the command line wins over the file). `out` and `target` are run's: the console keeps its
+// records in its own --out and takes the target from the operator. Paths in it are relative to
+// the file; an unknown setting is refused by name.
 //
 //   dataset: ../../recordings/paper_cell     # the recording to perceive
 //   task: ../../tasks/task1.json             # robot, object, its initial pose, the target
