@@ -68,7 +68,7 @@ int bench(const BenchInput& in) {
     for (const auto& step : result.plan.steps) motion += execution::parameterize(step.path, limits).duration();
     seconds["time parameterisation"].push_back(since(t));
     t = Clock::now();
-    execution::SimulatorProcess sim(siblingProgram("hironx-sim"), {"--time-scale", std::to_string(in.time_scale)});
+    execution::SimulatorProcess sim(siblingProgram("hironx-sim"), in.time_scale, "");
     execution::SimulatorClient controller(*setup.robot, sim.address());
     const auto done = execution::executePlan(*setup.robot, result.plan, controller, {}, {});
     seconds["execution (scaled)"].push_back(since(t));

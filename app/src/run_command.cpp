@@ -38,8 +38,7 @@ struct RunInput {
   std::string controller;  // HOST:PORT of a controller already running; empty: start hironx-sim
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string config;      // cell.yaml
-  double safety_factor = 1.0;
-  double max_velocity = 1.0;
+  execution::TimingOptions timing;  // --safety-factor, --max-velocity
   std::optional<double> time_limit;
 };
 
@@ -59,8 +58,8 @@ void applyCellConfig(CLI::App& cmd, RunInput& in) {
   take("--robot-at", s.robot_at, in.robot_at);
   take("--controller", s.controller, in.controller);
   take("--time-limit", s.time_limit, in.time_limit);
-  take("--safety-factor", s.safety_factor, in.safety_factor);
-  take("--max-velocity", s.max_velocity, in.max_velocity);
+  take("--safety-factor", s.safety_factor, in.timing.safety_factor);
+  take("--max-velocity", s.max_velocity, in.timing.max_velocity);
 }
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -130,14 +129,12 @@ int run(const RunInput& in) {
     std::cerr << "[3/4] executing on hironx-sim (time x" << in.time_scale << ")\n";
     t = Clock::now();
     execution::ExecutionOptions exec;
-    exec.timing.safety_factor = in.safety_factor;
-    exec.timing.max_velocity = in.max_velocity;
+    exec.timing = in.timing;
     const execution::TimingLimits limits = execution::timingLimits(*setup.robot, exec.timing);
     execution::writeTrajectory(work / "trajectory.json", *setup.robot, result.plan, limits);
     std::optional<execution::SimulatorProcess> sim;
     if (in.controller.empty())
-      sim.emplace(siblingProgram("hironx-sim"),
-                  std::vector<std::string>{"--time-scale", fixed(in.time_scale, 3), "--scene", (work / "cell/scene.json").string()});
+      sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string());
     execution::SimulatorClient controller(*setup.robot, sim ? sim->address() : in.controller);
     std::ofstream log(work / "execution.log");
     const execution::ExecutionResult done = execution::executePlan(*setup.robot, result.plan, controller, exec,
@@ -195,8 +192,8 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
   cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)");
-  cmd->add_option("--safety-factor", in->safety_factor, "on the robot's velocity limits")->capture_default_str();
-  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for the arms")->capture_default_str();
+  cmd->add_option("--safety-factor", in->timing.safety_factor, "on the robot's velocity limits")->capture_default_str();
+  cmd->add_option("--max-velocity", in->timing.max_velocity, "rad/s cap for the arms")->capture_default_str();
   cmd->callback([cmd, in, &exit_code] {
     applyCellConfig(*cmd, *in);
     exit_code = run(*in);

@@ -46,8 +46,8 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
   o.time_scale = in.time_scale.value_or(s.time_scale.value_or(1.0));
   o.seed = s.seed;
   o.time_limit = s.time_limit;
-  o.safety_factor = s.safety_factor.value_or(1.0);
-  o.max_velocity = s.max_velocity.value_or(1.0);
+  o.timing.safety_factor = s.safety_factor.value_or(o.timing.safety_factor);
+  o.timing.max_velocity = s.max_velocity.value_or(o.timing.max_velocity);
   o.max_body = in.max_body;
   o.simulator = siblingProgram("hironx-sim");
   o.controller = !in.controller.empty() ? in.controller : s.controller.value_or("");
@@ -73,8 +73,9 @@ void addUiCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", in->out, "where every perception, plan and execution log is kept")->capture_default_str();
   cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up (default: the config's, else 1)");
   cmd->add_option("--max-body", in->max_body, "bytes a request body may have")->capture_default_str();
-  cmd->add_option("--controller", in->controller,
-                  "HOST:PORT of a running controller to execute on (default: the config's, else a hironx-sim of its own)");
+  cmd->add_option(
+      "--controller", in->controller,
+      "HOST:PORT of a running controller to execute on (default: the config's, else a hironx-sim of its own)");
   cmd->add_option("--web", in->web, "the built page's folder (default: web/ beside this program)");
   cmd->callback([in, &exit_code] { exit_code = console::runConsole(consoleOptions(*in)); });
 }

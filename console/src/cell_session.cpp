@@ -213,10 +213,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   if (!result.found) throw geometry::InputError("no plan: " + result.reason);
   progress("timing the trajectory");
   planning::writePlan(options_.out / "plan.json", robot, result.plan);
-  execution::TimingOptions timing;
-  timing.safety_factor = options_.safety_factor;
-  timing.max_velocity = options_.max_velocity;
-  const execution::TimingLimits limits = execution::timingLimits(robot, timing);
+  const execution::TimingLimits limits = execution::timingLimits(robot, options_.timing);
   execution::writeTrajectory(options_.out / "trajectory.json", robot, result.plan, limits);
 
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
@@ -289,10 +286,7 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
         // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
         progress("starting hironx-sim");
         ex.simulator.reset();
-        std::ostringstream scale;
-        scale << options_.time_scale;
-        ex.simulator.emplace(options_.simulator, std::vector<std::string>{"--time-scale", scale.str(), "--scene",
-                                                                          (options_.out / "cell/scene.json").string()});
+        ex.simulator.emplace(options_.simulator, options_.time_scale, (options_.out / "cell/scene.json").string());
         first = 0;
       }
       address = ex.simulator->address();
@@ -348,8 +342,7 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     progress("executing");
     std::ofstream log(options_.out / "execution.log", std::ios::app);
     execution::ExecutionOptions options;
-    options.timing.safety_factor = options_.safety_factor;
-    options.timing.max_velocity = options_.max_velocity;
+    options.timing = options_.timing;
     options.resume_from = first;
     const execution::ExecutionResult done =
         execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {

@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <sstream>
+
 #include "execution/controller.h"
 
 namespace cellplan::execution {
@@ -62,6 +64,15 @@ bool ServerProcess::alive() {
 SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::string> args)
     : ServerProcess(binary, [&] {
         args.insert(args.begin(), {"--port", "0"});
+        return args;
+      }()) {}
+
+SimulatorProcess::SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene)
+    : SimulatorProcess(binary, [&] {
+        std::ostringstream scale;
+        scale << time_scale;
+        std::vector<std::string> args{"--time-scale", scale.str()};
+        if (!scene.empty()) args.insert(args.end(), {"--scene", scene});
         return args;
       }()) {}
 

@@ -26,6 +26,8 @@
 #include <optional>
 #include <string>
 
+#include "execution/time_parameterization.h"
+
 namespace cellplan::console {
 
 struct ConsoleOptions {
@@ -41,10 +43,10 @@ struct ConsoleOptions {
   double time_scale = 1.0;                             // hironx-sim's speed-up
   std::optional<std::uint64_t> seed;                   // planner seed; default the task's
   std::optional<double> time_limit;                    // planner seconds; default the task's
-  double safety_factor = 1.0, max_velocity = 1.0;
-  std::size_t max_body = 64 * 1024;  // bytes a request body may have
-  std::string simulator;             // the hironx-sim binary
-  std::string controller;            // HOST:PORT of a running controller; empty: a hironx-sim of its own
+  execution::TimingOptions timing;                     // the limits the trajectories are timed within
+  std::size_t max_body = 64 * 1024;                    // bytes a request body may have
+  std::string simulator;                               // the hironx-sim binary
+  std::string controller;  // HOST:PORT of a running controller; empty: a hironx-sim of its own
 };
 
 // Perceives the start recording, then serves until SIGINT or SIGTERM. Prints

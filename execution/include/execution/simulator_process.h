@@ -31,6 +31,9 @@ class ServerProcess {
 class SimulatorProcess : public ServerProcess {
  public:
   SimulatorProcess(const std::string& binary, std::vector<std::string> args);
+  // Running time_scale times faster than real time, checking commanded motion against a scene
+  // (scene.json; empty: none): what a cell's execution runs on.
+  SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene);
 };
 
 }  // namespace cellplan::execution
