@@ -51,13 +51,20 @@ std::vector<DatasetEntry> DatasetFolder::list() const {
     out.push_back({fs::relative(p, root_).generic_string(), kind});
     return true;
   };
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(root_, ec)) {
-    if (e.path().filename().string().front() == '.') continue;
+  // The entries of a folder, hidden ones left out; a folder that cannot be read lists nothing
+  // rather than failing the whole list.
+  const auto entries = [](const fs::path& dir) {
+    std::vector<fs::path> paths;
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().filename().string().front() != '.') paths.push_back(it->path());
+    return paths;
+  };
+  for (const fs::path& p : entries(root_)) {
+    std::error_code ec;
     // A folder that is no recording itself may hold some (a folder of PCD files is one).
-    if (visit(e.path()) || !e.is_directory()) continue;
-    for (const auto& f : fs::directory_iterator(e.path(), ec))
-      if (f.path().filename().string().front() != '.') visit(f.path());
+    if (visit(p) || !fs::is_directory(p, ec)) continue;
+    for (const fs::path& f : entries(p)) visit(f);
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   return out;
