@@ -83,8 +83,10 @@ add_dependencies(bench_execution hironx-sim)
 
 # The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
 function(cellplan_cli_test name expected_exit regex)
-  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh ${expected_exit} $<TARGET_FILE:cellplan> ${ARGN})
-  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
+  # The script checks both the exit code and the output (a PASS_REGULAR_EXPRESSION alone would
+  # let ctest ignore the exit code).
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh ${expected_exit} "${regex}"
+    $<TARGET_FILE:cellplan> ${ARGN})
 endfunction()
 cellplan_cli_test(cli_robot_info 0 "17 configuration variables" robot info)
 cellplan_cli_test(cli_robot_fk_initial 0 "right TCP: xyz \\[0.3256" robot fk --pose initial)
@@ -127,6 +129,9 @@ cellplan_cli_test(cli_run_bad_config 2 "error: .*unknown setting 'surface'" run 
 cellplan_cli_test(cli_bench 0 "graph planning +[0-9.]+.*all stages" bench --repeats 1)
 cellplan_cli_test(cli_run_bad_dataset 2 "error: .*no such file or folder" run --dataset ${CMAKE_CURRENT_BINARY_DIR}/no_dataset
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
+cellplan_cli_test(cli_ui_bad_datasets 2 "error: /nonexistent-datasets: the datasets folder is not a folder" ui
+  --datasets /nonexistent-datasets --port 0)
+cellplan_cli_test(cli_ui_dataset_out_of_folder 2 "error: dataset '\\.\\./etc': '\\.\\.' is refused" ui --dataset ../etc --port 0)
 cellplan_cli_test(cli_run_target_off_surfaces 2 "error: target \\(2, 2\\) is on no perceived support surface" run
   --target surface=shelf,x=2,y=2 --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
 cellplan_cli_test(cli_run_no_controller 1 "run failed: controller: .*not written" run --controller 127.0.0.1:1

@@ -27,6 +27,8 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
   o.port = in.port;
   o.datasets =
       !in.datasets.empty() ? in.datasets : s.datasets.value_or(fs::path(defaultRecordingPath()).parent_path().string());
+  if (!fs::is_directory(o.datasets))
+    throw geometry::InputError(o.datasets.string() + ": the datasets folder is not a folder");
   // The recording to start with, by its name under the datasets folder.
   const std::string start = !in.dataset.empty() ? in.dataset : s.dataset.value_or(defaultRecordingPath());
   if (fs::path(start).is_absolute() || fs::exists(start)) {
