@@ -196,7 +196,7 @@ $('plan').addEventListener('click', () => act(async () => {
   await json('POST', '/api/plan', { target: { surface: state.target.surface, x: state.target.x, y: state.target.y, yaw_deg: yaw(), down } });
 }));
 $('execute').addEventListener('click', () => act(() => json('POST', '/api/execute', { resume: state.canResume })));
-$('stop').addEventListener('click', () => act(() => json('POST', '/api/stop')));
+for (const id of ['stop', 'stop-all']) $(id).addEventListener('click', () => act(() => json('POST', '/api/stop')));
 $('take-control').addEventListener('click', () => act(takeControl));
 
 async function takeControl() {

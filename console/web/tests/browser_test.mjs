@@ -141,7 +141,7 @@ try {
   const liveAfter = await page.evaluate(() => Array.from(window.cellplan.view.robotPose));
   check(Math.max(...liveBefore.map((v, i) => Math.abs(v - liveAfter[i]))) > 1e-3, 'the robot moves in the page as it executes');
   await shot('04-executing.png');
-  await page.click('#stop');
+  await page.click('#stop-all');  // the header's, always in sight
   await page.waitForFunction(() => document.querySelector('#execution-info').textContent.startsWith('Stopped'), null, { timeout: 20000 });
   const stoppedText = await page.textContent('#execution-info');
   check(stoppedText.includes('stopped by the operator'), `stopped: "${stoppedText.replace(/\n/g, ' | ')}"`);
