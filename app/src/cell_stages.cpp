@@ -45,10 +45,9 @@ int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, c
 // support surface from the camera's side, WAIST 0.22 m above its top and 0.15 m back from its
 // near edge (as in the paper's cell). T_waist_scene.
 geometry::Pose robotAtTable(const geometry::Scene& scene) {
-  if (scene.support_surfaces.empty())
-    throw geometry::InputError("--robot-at auto: no support surface to stand the robot at");
-  const auto& table = *std::max_element(scene.support_surfaces.begin(), scene.support_surfaces.end(),
-                                        [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
+  const geometry::SupportSurface* largest = scene.largestSurface();
+  if (!largest) throw geometry::InputError("--robot-at auto: no support surface to stand the robot at");
+  const geometry::SupportSurface& table = *largest;
   const Eigen::Vector3d up = table.normal.normalized();
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& v : table.polygon) centre += v;
@@ -96,9 +95,8 @@ void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
   geometry::CollisionWorld world(robot, geometry::environmentOf(scene));
   const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
   const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world);
-  const auto& table = *std::max_element(scene.support_surfaces.begin(), scene.support_surfaces.end(),
-                                        [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
-  std::vector<planning::Placement> spots = planner.onSurface(table);
+  // robotAtTable has checked there is a table.
+  std::vector<planning::Placement> spots = planner.onSurface(*scene.largestSurface());
   for (std::size_t i = 0; i < spots.size(); ++i) spots[i].id = static_cast<int>(i);
   planning::GraspReachRequest reach;
   reach.seed = robot->defaultConfiguration();

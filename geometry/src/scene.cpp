@@ -1,5 +1,6 @@
 #include "geometry/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -42,6 +43,12 @@ std::vector<Eigen::Vector2d> SupportSurface::polygon2d() const {
 
 bool SupportSurface::covers(const Eigen::Vector3d& p) const {
   return contains(polygon2d(), (frameAt(Eigen::Vector3d::Zero(), 0.0).inverse() * p).head<2>());
+}
+
+const SupportSurface* Scene::largestSurface() const {
+  const auto largest = std::max_element(support_surfaces.begin(), support_surfaces.end(),
+                                        [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
+  return largest == support_surfaces.end() ? nullptr : &*largest;
 }
 
 const SupportSurface& Scene::surface(const std::string& id) const {

@@ -64,12 +64,7 @@ TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOpti
   p.intermediates = spread(both, o.max_intermediates);
 
   // Hand-overs in front of the chest, above the largest surface, in four orientations.
-  if (!s.scene.support_surfaces.empty()) {
-    const auto largest = std::max_element(s.scene.support_surfaces.begin(), s.scene.support_surfaces.end(),
-                                          [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (const auto& v : largest->polygon) centre += v;
-    centre /= static_cast<double>(largest->polygon.size());
+  if (const geometry::SupportSurface* largest = s.scene.largestSurface()) {
     // Between the arms (y = 0), as near the robot as the surface allows: where both reach.
     double near_x = 1e9;
     for (const auto& v : largest->polygon) near_x = std::min(near_x, v.x());

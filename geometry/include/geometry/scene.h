@@ -51,6 +51,7 @@ struct Scene {
   std::filesystem::path environment_mesh;  // every obstacle in one file (for viewers), relative; may be empty
 
   const SupportSurface& surface(const std::string& id) const;  // throws InputError naming the ids there are
+  const SupportSurface* largestSurface() const;                 // by area (the table); nullptr when there is none
 };
 
 // Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field.
