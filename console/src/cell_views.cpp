@@ -1,5 +1,6 @@
 #include "cell_views.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
@@ -37,17 +38,11 @@ std::vector<double> point(const Eigen::Vector3d& p) { return {round4(p.x()), rou
 json faceChoices(const planning::ObjectModel& object) {
   const std::vector<planning::StablePose> poses = planning::stablePoses(object);
   json faces = json::array();
-  const std::pair<const char*, Eigen::Vector3d> axes[] = {
-      {"-z", -Eigen::Vector3d::UnitZ()}, {"+z", Eigen::Vector3d::UnitZ()},  {"-x", -Eigen::Vector3d::UnitX()},
-      {"+x", Eigen::Vector3d::UnitX()},  {"-y", -Eigen::Vector3d::UnitY()}, {"+y", Eigen::Vector3d::UnitY()}};
-  for (const auto& [name, axis] : axes) {
-    for (const auto& p : poses) {
-      // The planner's own tolerance between a requested face and a stable pose's (PlacementTarget).
-      if (std::acos(std::clamp(p.face_normal.dot(axis), -1.0, 1.0)) <= planning::PlacementTarget{}.face_tolerance) {
-        faces.push_back({{"down", name}, {"less_stable", p.less_stable}});
-        break;
-      }
-    }
+  for (const planning::NamedFace& face : planning::namedFaces()) {
+    planning::PlacementTarget target;  // the planner's own test of a face, with its tolerance
+    target.face_down = face.down;
+    const auto pose = std::find_if(poses.begin(), poses.end(), [&](const auto& p) { return target.wantsFaceOf(p); });
+    if (pose != poses.end()) faces.push_back({{"down", face.name}, {"less_stable", pose->less_stable}});
   }
   return faces;
 }

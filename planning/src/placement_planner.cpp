@@ -72,14 +72,22 @@ std::vector<Placement> PlacementPlanner::everywhere(const PlacementRequest& requ
   return all;
 }
 
+bool PlacementTarget::wantsFaceOf(const StablePose& pose) const {
+  return !face_down || std::acos(std::clamp(pose.face_normal.dot(face_down->normalized()), -1.0, 1.0)) <= face_tolerance;
+}
+
+const std::vector<NamedFace>& namedFaces() {
+  // The object standing on its base (-z) first, as an operator's list shows them.
+  static const std::vector<NamedFace> faces{{"-z", -Eigen::Vector3d::UnitZ()}, {"+z", Eigen::Vector3d::UnitZ()},
+                                            {"-x", -Eigen::Vector3d::UnitX()}, {"+x", Eigen::Vector3d::UnitX()},
+                                            {"-y", -Eigen::Vector3d::UnitY()}, {"+y", Eigen::Vector3d::UnitY()}};
+  return faces;
+}
+
 std::vector<const StablePose*> PlacementPlanner::posesWithFaceDown(const PlacementTarget& target) const {
   std::vector<const StablePose*> poses;
-  for (const auto& p : stable_poses_) {
-    if (!target.face_down ||
-        std::acos(std::clamp(p.face_normal.dot(target.face_down->normalized()), -1.0, 1.0)) <= target.face_tolerance) {
-      poses.push_back(&p);
-    }
-  }
+  for (const auto& p : stable_poses_)
+    if (target.wantsFaceOf(p)) poses.push_back(&p);
   return poses;
 }
 
@@ -161,12 +169,10 @@ PlacementTarget parsePlacementTarget(const std::string& spec) {
     } else if (key == "yaw") {
       target.yaw = number() * std::numbers::pi / 180.0;
     } else if (key == "down") {
-      static const std::pair<const char*, Eigen::Vector3d> axes[] = {
-          {"+x", Eigen::Vector3d::UnitX()},  {"-x", -Eigen::Vector3d::UnitX()}, {"+y", Eigen::Vector3d::UnitY()},
-          {"-y", -Eigen::Vector3d::UnitY()}, {"+z", Eigen::Vector3d::UnitZ()},  {"-z", -Eigen::Vector3d::UnitZ()}};
-      const auto* axis = std::find_if(std::begin(axes), std::end(axes), [&](const auto& a) { return value == a.first; });
-      if (axis == std::end(axes)) throw geometry::InputError("target '" + spec + "': down = '" + value + "': use +x -x +y -y +z -z");
-      target.face_down = axis->second;
+      const auto& faces = namedFaces();
+      const auto face = std::find_if(faces.begin(), faces.end(), [&](const NamedFace& f) { return value == f.name; });
+      if (face == faces.end()) throw geometry::InputError("target '" + spec + "': down = '" + value + "': use +x -x +y -y +z -z");
+      target.face_down = face->down;
     } else {
       throw geometry::InputError("target '" + spec + "': unknown field '" + key + "' (surface, x, y, yaw, down)");
     }

@@ -35,7 +35,17 @@ struct PlacementTarget {
   std::optional<double> yaw;              // rad; every sampled yaw when absent
   std::optional<Eigen::Vector3d> face_down;  // object-frame direction that points down (e.g. +z: upside down)
   double face_tolerance = 0.35;           // rad between face_down and a stable pose's face normal
+
+  // Whether the object resting in `pose` has this target's face down (any pose when none is asked for).
+  bool wantsFaceOf(const StablePose& pose) const;
 };
+
+// The faces as an operator names them: the object-frame axis that points down.
+struct NamedFace {
+  const char* name;  // +x -x +y -y +z -z
+  Eigen::Vector3d down;
+};
+const std::vector<NamedFace>& namedFaces();
 
 class PlacementPlanner {
  public:
