@@ -37,8 +37,7 @@ struct CellSession::Cell {
 };
 
 struct CellSession::PlanView {
-  app::PlannedTask planned;
-  geometry::Pose initial;  // the object's
+  app::PlannedTask planned;  // its setup's task has the object's initial pose
   std::string json, graph_svg;
 };
 
@@ -201,7 +200,6 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   task.target_pose.reset();
   progress("grasps, placements and the manipulation graph");
   auto view = std::make_shared<PlanView>();
-  view->initial = task.initial_pose;
   view->planned = app::planTask(task, cell->planning_scene, options_.seed.value_or(task.options.seed),
                                 options_.time_limit.value_or(task.options.time_limit));
   const planning::ManipulationResult& result = view->planned.result;
@@ -307,7 +305,7 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     if (resume) controller.servoOn();  // the emergency stop turned the servos off
 
     // Where the object is: carried along the steps already done.
-    planning::ObjectCarry carry(robot, view->initial);
+    planning::ObjectCarry carry(robot, view->planned.setup.task.initial_pose);
     for (std::size_t i = 0; i < first; ++i) carry.at(plan.steps[i].path.back()), carry.finish(plan.steps[i]);
     std::mutex carry_mutex;
     std::atomic<bool> running{true};
