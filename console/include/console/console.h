@@ -18,7 +18,8 @@
 //   POST /api/stop                  stop both arms at once
 //
 // Mutating requests other than stop need the controls (403 otherwise); while a job runs, others
-// get 409. Bodies over max_body bytes get 413.
+// get 409. Bodies over max_body bytes get 413. A request that names another host than this server
+// (127.0.0.1, localhost, [::1] or `host`, with the port), or a POST from another origin, gets 403.
 
 #include <cstddef>
 #include <filesystem>
