@@ -39,7 +39,8 @@ int plan(const PlanInput& in) {
     std::cout << "no plan: the target has no placement: " << setup.no_target_reason << "\n";
     return 1;
   }
-  const planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
+  planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
+  result.plan.scene = setup.scene.source;
   const auto& st = result.stats;
   std::cout << std::fixed << std::setprecision(3);
   if (in.explain || !result.found) {

@@ -60,6 +60,12 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
     }
     Plan plan;
     plan.style = j.value("style", "");
+    if (j.contains("scene") && !j["scene"].is_null()) {
+      const std::filesystem::path scene = j["scene"].get<std::string>();
+      plan.scene = scene.is_absolute() ? scene : (file.parent_path() / scene).lexically_normal();
+      if (!std::filesystem::is_regular_file(plan.scene))
+        throw InputError("its scene " + plan.scene.string() + " is not there (the plan is checked against it)");
+    }
     const json stats = j.value("stats", json::object());  // a named copy: items() refers into it
     for (const auto& [name, value] : stats.items())
       if (value.is_number()) plan.stats[name] = value.get<double>();
@@ -105,6 +111,13 @@ void writePlan(const std::filesystem::path& file, const geometry::RobotModel& ro
     step["placement"] = s.placement ? json(*s.placement) : json(nullptr);
     for (const auto& q : s.path) step["path"].push_back(std::vector<double>(q.data(), q.data() + q.size()));
     j["steps"].push_back(std::move(step));
+  }
+  if (!plan.scene.empty()) {
+    // Relative when the scene lies beside or below the plan, so that the folder can be moved whole.
+    const auto folder = std::filesystem::absolute(file).parent_path();
+    const auto relative = std::filesystem::absolute(plan.scene).lexically_relative(folder);
+    const bool below = !relative.empty() && *relative.begin() != "..";
+    j["scene"] = below ? relative.generic_string() : std::filesystem::absolute(plan.scene).string();
   }
   j["stats"] = json::object();
   for (const auto& [name, value] : plan.stats) j["stats"][name] = value;

@@ -28,12 +28,17 @@ struct PlanStep {
 struct Plan {
   std::string style;  // right, left, handover, place-regrasp, bimanual...
   std::vector<PlanStep> steps;
+  // The cell the plan was made in (scene.json), so that every route to a robot checks its motion
+  // against the same obstacles. Absolute in memory; in plan.json relative to the plan's folder
+  // when it lies below it. Empty: not known (a plan made by hand): then only the robot's own
+  // limits and self-collision can be checked, and the tools say so.
+  std::filesystem::path scene;
   std::map<std::string, double> stats;  // time per phase (s), graph sizes, re-grasps, collision checks
 };
 
 // Throws InputError naming the step and the problem: joints that do not match the robot,
 // a configuration of the wrong size, a value that is not finite or outside the joint limits,
-// an unknown step kind.
+// an unknown step kind, a scene that is named but not there.
 Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& robot);
 void writePlan(const std::filesystem::path& file, const geometry::RobotModel& robot, const Plan& plan);
 
