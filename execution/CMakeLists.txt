@@ -3,6 +3,7 @@ add_library(cellplan_execution
   src/command_check.cpp
   src/dry_run_controller.cpp
   src/executor.cpp
+  src/motion_check.cpp
   src/pos_file.cpp
   src/simulator.cpp
   src/simulator_client.cpp

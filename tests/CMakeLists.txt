@@ -158,8 +158,23 @@ cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 st
   --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory.json)
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
-  --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos)
+  --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
+cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
+  --dry-run --resume-from 4x)
+cellplan_execute_test(cli_execute_resume_auto 0 "resuming from step 0, where the robot is.*plan done: 8 steps" execute
+  ${EXAMPLE_PLAN} --dry-run --resume-from auto)
+# Every route to a robot checks the motion: a plan into the robot's own chest, and the example
+# plan in a cell with a crate where it picks, are refused by the dry run and the .pos export.
+set(SELF_COLLIDING_PLAN ${CMAKE_CURRENT_BINARY_DIR}/self_colliding_plan.json)
+cellplan_execute_test(cli_execute_self_collision_dry_run 1 "CHEST_JOINT0_Link collides with RARM_JOINT1_Link" execute
+  ${SELF_COLLIDING_PLAN} --dry-run)
+cellplan_execute_test(cli_execute_self_collision_export 1 "refused: step 0 \\(transit\\): CHEST_JOINT0_Link collides.*nothing written"
+  execute ${SELF_COLLIDING_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_never)
+cellplan_execute_test(cli_execute_self_collision_trajectory 1 "refused: .*CHEST_JOINT0_Link collides" execute
+  ${SELF_COLLIDING_PLAN} --dry-run --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory_never.json)
+cellplan_execute_test(cli_execute_cell_collision 1 "refused: step [0-9] \\([a-z]+\\): .*crate.*nothing written" execute ${EXAMPLE_PLAN}
+  --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_never --scene ${CMAKE_CURRENT_BINARY_DIR}/crate_scene.json)
 cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
 cellplan_execute_test(cli_execute_no_controller 1 "no controller at 127.0.0.1:1" execute ${EXAMPLE_PLAN} --controller 127.0.0.1:1)
 cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute

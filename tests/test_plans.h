@@ -49,4 +49,19 @@ inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot) {
   return plan;
 }
 
+// One transit of the right arm from the initial pose into its own chest: within every joint
+// limit, but RARM_JOINT1's link runs into CHEST_JOINT0's on the way.
+inline planning::Plan selfCollidingPlan(const geometry::RobotModel& robot) {
+  const Eigen::VectorXd start = robot.namedPose("initial");
+  Eigen::VectorXd folded = start;
+  const auto& rarm = robot.groupNamed("rarm");
+  Eigen::VectorXd arm(6);
+  arm << 1.0, -1.0, -2.7, 0.0, 0.0, 0.0;
+  geometry::setGroupValues(rarm, arm, folded);
+  planning::Plan plan;
+  plan.style = "right";
+  plan.steps = {{planning::StepKind::kTransit, "right", std::nullopt, std::nullopt, {start, folded}}};
+  return plan;
+}
+
 }  // namespace cellplan::test

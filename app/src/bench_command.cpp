@@ -70,7 +70,7 @@ int bench(const BenchInput& in) {
     t = Clock::now();
     execution::SimulatorProcess sim(siblingProgram("hironx-sim"), in.time_scale, "");
     execution::SimulatorClient controller(*setup.robot, sim.address());
-    const auto done = execution::executePlan(*setup.robot, result.plan, controller, {}, {});
+    const auto done = execution::executePlan(execution::MotionChecker(setup.robot, &setup.scene), result.plan, controller, {}, {});
     seconds["execution (scaled)"].push_back(since(t));
     if (!done.ok) {
       std::cout << "\nexecution failed: " << done.reason << "\n";

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "configuration_input.h"
 #include "execution/dry_run_controller.h"
@@ -27,40 +28,83 @@ struct ExecuteInput {
   std::string export_pos;
   std::string log;
   std::string trajectory;
-  std::size_t resume_from = 0;
+  std::string resume_from;  // a step number, "auto", or empty: not resuming
+  std::string scene;        // the cell to check against, when the plan names none (or another)
+  bool force = false;
   double safety_factor = 1.0;
   double max_velocity = 1.0;
   double max_acceleration = 1.5;
 };
 
-// One .pos file per step (the hands move between them, by setHandWidth), and a list of what to
-// play in order.
-int exportPos(const geometry::RobotModel& robot, const planning::Plan& plan, const ExecuteInput& in,
+// The export's files appear whole or not at all: written to a temporary sibling, renamed into
+// place; an existing folder with anything in it is replaced only when asked (--force).
+int exportPos(const execution::MotionChecker& checker, const planning::Plan& plan, const ExecuteInput& in,
               const execution::TimingLimits& limits) {
-  std::filesystem::create_directories(in.export_pos);
-  std::ostringstream order;
-  order << "# step file duration_s hand_commands\n";
-  double total = 0.0;
-  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-    const auto& step = plan.steps[i];
-    const auto timed = execution::parameterize(step.path, limits);
-    std::ostringstream name;
-    name << "step_" << std::setw(2) << std::setfill('0') << i << "_" << planning::toString(step.kind);
-    execution::writePos(std::filesystem::path(in.export_pos) / (name.str() + ".pos"), robot, timed, 0.05);
-    order << i << " " << name.str() << " " << timed.duration();
-    for (const auto& arm : robot.arms()) {
-      if (!arm.hand) continue;
-      const auto& hand = robot.groups()[*arm.hand];
-      const double before = step.path.front()[hand.variables.front()], after = step.path.back()[hand.variables.front()];
-      if (std::abs(after - before) > 1e-9) order << " " << hand.name << "=" << 2000 * after << "mm";
-    }
-    order << "\n";
-    total += timed.duration();
+  namespace fs = std::filesystem;
+  const fs::path out = fs::absolute(in.export_pos).lexically_normal();
+  const fs::path folder = out.filename().empty() ? out.parent_path() : out;
+  if (fs::exists(folder) && !fs::is_directory(folder)) throw geometry::InputError(in.export_pos + ": is a file, not a folder");
+  if (fs::exists(folder) && !fs::is_empty(folder) && !in.force)
+    throw geometry::InputError(in.export_pos + ": the folder is not empty (--force replaces it)");
+  const fs::path work = folder.parent_path() / ("." + folder.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  std::error_code ec;
+  try {
+    fs::create_directories(work);
+    const double total = execution::writePosFiles(work, checker, plan, limits);
+    fs::remove_all(folder, ec);
+    fs::rename(work, folder);
+    std::cout << plan.steps.size() << " .pos files, " << std::fixed << std::setprecision(2) << total
+              << " s of motion, written to " << in.export_pos << " (sequence.txt lists the order and the hand commands)\n";
+    return 0;
+  } catch (...) {
+    fs::remove_all(work, ec);
+    throw;
   }
-  geometry::writeFileAtomically(std::filesystem::path(in.export_pos) / "sequence.txt", order.str());
-  std::cout << plan.steps.size() << " .pos files, " << std::fixed << std::setprecision(2) << total
-            << " s of motion, written to " << in.export_pos << " (sequence.txt lists the order and the hand commands)\n";
-  return 0;
+}
+
+// The step --resume-from names: none when not resuming or when it says auto.
+std::optional<std::size_t> givenStep(const ExecuteInput& in, const planning::Plan& plan) {
+  if (in.resume_from.empty() || in.resume_from == "auto") return std::nullopt;
+  std::size_t step = 0, used = 0;
+  try {
+    step = std::stoul(in.resume_from, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != in.resume_from.size() || in.resume_from[0] == '-')
+    throw geometry::InputError("--resume-from " + in.resume_from + ": expected a step number or auto");
+  if (step >= plan.steps.size()) {
+    throw geometry::InputError("--resume-from " + in.resume_from + ": the plan has " + std::to_string(plan.steps.size()) +
+                               " steps (0 to " + std::to_string(plan.steps.size() - 1) + ")");
+  }
+  return step;
+}
+
+// --resume-from auto: the step the robot is on, read from the controller.
+std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning::Plan& plan, execution::Controller& controller,
+                        const execution::ExecutionOptions& options, const execution::TimingLimits& limits) {
+  std::size_t nearest = 0;
+  double off = 0.0;
+  const auto on = execution::stepAt(checker.robot(), plan, controller.jointAngles(), limits, options.sample_period, options.resume_distance,
+                                    &nearest, &off);
+  if (!on) {
+    throw geometry::InputError("--resume-from auto: the robot is on no step of the plan (nearest: step " +
+                               std::to_string(nearest) + ", " + std::to_string(off) + " rad away)");
+  }
+  std::cerr << "resuming from step " << *on << ", where the robot is\n";
+  return *on;
+}
+
+// After a lost connection the executor could not see the stop: a fresh connection looks.
+std::string observeStop(const geometry::RobotModel& robot, const std::string& address) {
+  try {
+    execution::SimulatorClient fresh(robot, address, 2.0);
+    return execution::armsStill(fresh) ? "a new connection sees the arms still (the controller stopped them)"
+                                       : "a new connection sees the arms STILL MOVING: use the emergency stop";
+  } catch (const execution::ControllerError& e) {
+    return std::string("the controller cannot be reached to see whether the arms stopped (") + e.what() +
+           "): check the robot";
+  }
 }
 
 int execute(const ExecuteInput& in) {
@@ -68,25 +112,30 @@ int execute(const ExecuteInput& in) {
     throw geometry::InputError("give one of --controller HOST:PORT, --dry-run or --export-pos DIR");
   }
   const auto robot = geometry::loadRobot(in.robot);
-  const planning::Plan plan = planning::readPlan(in.plan, *robot);
-  if (in.resume_from >= plan.steps.size()) {
-    throw geometry::InputError("--resume-from " + std::to_string(in.resume_from) + ": the plan has " +
-                               std::to_string(plan.steps.size()) + " steps (0 to " + std::to_string(plan.steps.size() - 1) + ")");
-  }
+  planning::Plan plan = planning::readPlan(in.plan, *robot);
+  if (!in.scene.empty()) plan.scene = in.scene;
+  const execution::MotionChecker checker = execution::MotionChecker::forPlan(robot, plan);
+  if (!checker.checksCell())
+    std::cerr << "note: the plan names no scene: its motion is checked for limits and self-collision only (--scene "
+                 "gives the cell)\n";
   execution::ExecutionOptions options;
   options.timing.safety_factor = in.safety_factor;
   options.timing.max_velocity = in.max_velocity;
   options.timing.max_acceleration = in.max_acceleration;
-  options.resume_from = in.resume_from;
   const execution::TimingLimits limits = execution::timingLimits(*robot, options.timing);
-  if (!in.trajectory.empty()) {
-    execution::writeTrajectory(in.trajectory, *robot, plan, limits);
-    std::cout << "trajectory written to " << in.trajectory << "\n";
-  }
-  if (!in.export_pos.empty()) {
-    std::filesystem::create_directories(in.export_pos);
-    execution::writeTrajectory(std::filesystem::path(in.export_pos) / "trajectory.json", *robot, plan, limits);
-    return exportPos(*robot, plan, in, limits);
+  const std::optional<std::size_t> given = givenStep(in, plan);
+  const auto refused = [](const execution::ControllerError& e) {
+    std::cout << "refused: " << e.what() << "\nnothing written or sent\n";
+    return 1;
+  };
+  try {
+    if (!in.trajectory.empty()) {
+      execution::writeTrajectory(in.trajectory, checker, plan, limits);
+      std::cout << "trajectory written to " << in.trajectory << "\n";
+    }
+    if (!in.export_pos.empty()) return exportPos(checker, plan, in, limits);
+  } catch (const execution::ControllerError& e) {
+    return refused(e);
   }
 
   std::ofstream log_file;
@@ -94,10 +143,10 @@ int execute(const ExecuteInput& in) {
     log_file.open(in.log, std::ios::app);
     if (!log_file) throw geometry::InputError(in.log + ": cannot open the log");
   }
-  // Dry run: the controller starts where the step to run does, as a robot sent there would.
   std::unique_ptr<execution::Controller> controller;
   if (in.dry_run) {
-    controller = std::make_unique<execution::DryRunController>(*robot, plan.steps[in.resume_from].path.front());
+    // The dry run starts where the step to run does, as a robot sent there would.
+    controller = std::make_unique<execution::DryRunController>(*robot, plan.steps[given.value_or(0)].path.front());
   } else {
     try {
       controller = std::make_unique<execution::SimulatorClient>(*robot, in.controller);
@@ -106,16 +155,30 @@ int execute(const ExecuteInput& in) {
       return 1;
     }
   }
-  const auto result = execution::executePlan(*robot, plan, *controller, options, [&](const std::string& line) {
+  options.resume = !in.resume_from.empty();
+  try {
+    options.resume_from = given ? *given : options.resume ? stepOfRobot(checker, plan, *controller, options, limits) : 0;
+  } catch (const execution::ControllerError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  const auto result = execution::executePlan(checker, plan, *controller, options, [&](const std::string& line) {
     std::cout << line << "\n";
     if (log_file) log_file << line << std::endl;  // flushed per step: nothing is lost
   });
-  if (!result.ok) {
-    std::cerr << "execution stopped at step " << *result.failed_step << ": " << result.reason
-              << "\nboth arms stopped; continue with --resume-from " << *result.failed_step << "\n";
+  if (result.refused) {
+    std::cerr << "refused: " << result.reason << "\nnothing was sent to the robot\n";
     return 1;
   }
-  std::cout << "plan done: " << result.steps_done - in.resume_from << " steps, " << std::fixed << std::setprecision(2)
+  if (!result.ok) {
+    std::string stop = result.stop;
+    if (!result.stop_confirmed && !in.controller.empty()) stop += "; " + observeStop(*robot, in.controller);
+    std::cerr << "execution stopped at step " << *result.failed_step << ": " << result.reason << "\n"
+              << (result.stop_confirmed ? "" : "STOP NOT CONFIRMED: ") << stop << "\n"
+              << "continue with --resume-from " << *result.failed_step << " (or auto) once the cause is cleared\n";
+    return 1;
+  }
+  std::cout << "plan done: " << result.steps_done - options.resume_from << " steps, " << std::fixed << std::setprecision(2)
             << result.motion_time << " s of motion" << (in.dry_run ? " (dry run)" : "") << "\n";
   return 0;
 }
@@ -133,7 +196,10 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
   cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here");
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
-  cmd->add_option("--resume-from", in->resume_from, "First step to run (after a fault)");
+  cmd->add_option("--resume-from", in->resume_from,
+                  "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
+  cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")->check(CLI::ExistingFile);
+  cmd->add_flag("--force", in->force, "--export-pos: replace a folder that is not empty");
   cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
       ->capture_default_str()->check(CLI::Range(0.01, 1.0));
   cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(CLI::PositiveNumber);

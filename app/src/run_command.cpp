@@ -131,16 +131,19 @@ int run(const RunInput& in) {
     execution::ExecutionOptions exec;
     exec.timing = in.timing;
     const execution::TimingLimits limits = execution::timingLimits(*setup.robot, exec.timing);
-    execution::writeTrajectory(work / "trajectory.json", *setup.robot, result.plan, limits);
+    const execution::MotionChecker checker = execution::MotionChecker::forPlan(setup.robot, result.plan);
+    execution::writeTrajectory(work / "trajectory.json", checker, result.plan, limits);
     std::optional<execution::SimulatorProcess> sim;
     if (in.controller.empty())
       sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string());
     execution::SimulatorClient controller(*setup.robot, sim ? sim->address() : in.controller);
     std::ofstream log(work / "execution.log");
-    const execution::ExecutionResult done = execution::executePlan(*setup.robot, result.plan, controller, exec,
+    const execution::ExecutionResult done = execution::executePlan(checker, result.plan, controller, exec,
                                                                    [&](const std::string& line) { log << line << std::endl; });
     if (sim) sim->kill();
-    if (!done.ok) return fail(1, "execution stopped at step " + std::to_string(*done.failed_step) + ": " + done.reason);
+    if (!done.ok)
+      return fail(1, "execution stopped at step " + std::to_string(*done.failed_step) + ": " + done.reason + "; " +
+                         (done.stop_confirmed ? "" : "STOP NOT CONFIRMED: ") + done.stop);
     geometry::Pose placed;
     const std::vector<Eigen::Vector3d> object_path = objectPath(*setup.robot, result.plan, task.initial_pose, &placed);
     const double error_mm = (placed.translation() - result.placed.T_world_object.translation()).norm() * 1000;

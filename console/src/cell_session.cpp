@@ -212,7 +212,8 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   progress("timing the trajectory");
   planning::writePlan(options_.out / "plan.json", robot, result.plan);
   const execution::TimingLimits limits = execution::timingLimits(robot, options_.timing);
-  execution::writeTrajectory(options_.out / "trajectory.json", robot, result.plan, limits);
+  const execution::MotionChecker checker = execution::MotionChecker::forPlan(view->planned.setup.robot, result.plan);
+  execution::writeTrajectory(options_.out / "trajectory.json", checker, result.plan, limits);
 
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
   json steps = json::array(), links = json::array(), object = json::array();
@@ -342,8 +343,10 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     execution::ExecutionOptions options;
     options.timing = options_.timing;
     options.resume_from = first;
+    options.resume = resume;
+    const execution::MotionChecker checker = execution::MotionChecker::forPlan(view->planned.setup.robot, plan);
     const execution::ExecutionResult done =
-        execution::executePlan(robot, plan, controller, options, [&](const std::string& line) {
+        execution::executePlan(checker, plan, controller, options, [&](const std::string& line) {
           log << line << std::endl;
           const json j = json::parse(line);
           if (j.value("status", "") != "done") return;

@@ -19,9 +19,13 @@ const geometry::JointGroup& DryRunController::group(const std::string& name) con
   throw ControllerError(kInvalidParams, "unknown joint group '" + name + "'");
 }
 
-void DryRunController::moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) {
+void DryRunController::checkMove(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) const {
   if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
   checkGroupPoint(robot_, g, geometry::groupValues(g, q_), angles, tm, 0);
+}
+
+void DryRunController::moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) {
+  checkMove(g, angles, tm);
   geometry::setGroupValues(g, angles, q_);
 }
 
@@ -65,10 +69,10 @@ void DryRunController::servoOn() { servo_ = true; }
 void DryRunController::servoOff() { servo_ = false; }
 
 void DryRunController::goTo(const Eigen::VectorXd& q, double tm, const std::string& what) {
-  for (const char* name : {"torso", "head", "rarm", "larm"}) {
-    const auto& g = group(name);
-    moveGroupTo(g, geometry::groupValues(g, q), tm);
-  }
+  // Every group is checked before any moves: a refused arm must not leave the torso turned.
+  const char* const groups[] = {"torso", "head", "rarm", "larm"};
+  for (const char* name : groups) checkMove(group(name), geometry::groupValues(group(name), q), tm);
+  for (const char* name : groups) moveGroupTo(group(name), geometry::groupValues(group(name), q), tm);
   motion_time_ += tm;
   if (log_) log_(what);
 }

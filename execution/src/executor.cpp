@@ -2,9 +2,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <thread>
+#include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+#include <tuple>
 
 #include "execution/pos_file.h"
 
@@ -23,21 +26,31 @@ bool groupMoves(const geometry::JointGroup& g, const std::vector<Eigen::VectorXd
   return false;
 }
 
-void stopAll(const geometry::RobotModel& robot, Controller& controller) {
+// Stops every group; says whether the stop is confirmed: every group's stop answered and the
+// arms then seen still. A controller that does not answer may still be moving: never claimed.
+std::pair<bool, std::string> stopAll(const geometry::RobotModel& robot, Controller& controller) {
+  std::string unanswered;
   for (const char* name : kBodyGroups) {
     if (!robot.findGroup(name)) continue;
     try {
       controller.clearOfGroup(name, 0.0);
-    } catch (const ControllerError&) {
-      // Stopping is best effort: a controller that is gone is not moving either.
+    } catch (const ControllerError& e) {
+      if (unanswered.empty()) unanswered = std::string(name) + ": " + e.what();
     }
+  }
+  if (!unanswered.empty()) return {false, "the stop was not answered (" + unanswered + ")"};
+  try {
+    if (armsStill(controller)) return {true, "both arms stopped (confirmed: the controller answered and the arms are still)"};
+    return {false, "the controller answered the stop but the arms are still moving"};
+  } catch (const ControllerError& e) {
+    return {false, std::string("the stop was answered but the arms could not be seen afterwards (") + e.what() + ")"};
   }
 }
 
 // Sends one timed step to every group it moves, then waits for them. Returns the motion time.
 double runStep(const geometry::RobotModel& robot, const TimedPath& timed, Controller& controller,
                const ExecutionOptions& options) {
-  const auto samples = timed.sample(options.sample_period);
+  const auto points = executedPoints(timed, options.sample_period);
   std::vector<const geometry::JointGroup*> moving;
   for (const char* name : kBodyGroups) {
     const auto* g = robot.findGroup(name);
@@ -46,10 +59,9 @@ double runStep(const geometry::RobotModel& robot, const TimedPath& timed, Contro
   for (const auto* g : moving) {
     std::vector<Eigen::VectorXd> angles;
     std::vector<double> tms;
-    for (std::size_t k = 1; k < samples.size(); ++k) {
-      if (samples[k].first - samples[k - 1].first <= 0.0) continue;
-      angles.push_back(groupValues(*g, samples[k].second));
-      tms.push_back(samples[k].first - samples[k - 1].first);
+    for (std::size_t k = 1; k < points.size(); ++k) {
+      angles.push_back(groupValues(*g, points[k].second));
+      tms.push_back(points[k].first);
     }
     if (!angles.empty()) controller.setJointAnglesSequenceOfGroup(g->name, angles, tms);
   }
@@ -105,11 +117,14 @@ bool handsDiffer(const geometry::RobotModel& robot, const Eigen::VectorXd& a, co
 
 }  // namespace
 
-std::vector<Eigen::VectorXd> remainingPath(const TimedPath& step, const Eigen::VectorXd& q, double sample_period,
-                                           double& distance) {
+std::vector<Eigen::VectorXd> remainingPath(const geometry::RobotModel& robot, const TimedPath& step, const Eigen::VectorXd& q,
+                                           double sample_period, double& distance) {
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(robot.variableCount());
+  for (int v = 0; v < robot.variableCount(); ++v)
+    if (robot.joint(robot.variableJoint(v)).type == geometry::JointType::kPrismatic) weight[v] = 25.0;
   double nearest_time = 0.0, nearest = std::numeric_limits<double>::infinity();
   for (const auto& [t, p] : step.sample(sample_period / 4)) {
-    const double d = (p - q).cwiseAbs().maxCoeff();
+    const double d = (p - q).cwiseAbs().cwiseProduct(weight).maxCoeff();
     if (d < nearest) nearest = d, nearest_time = t;
   }
   distance = nearest;
@@ -121,25 +136,113 @@ std::vector<Eigen::VectorXd> remainingPath(const TimedPath& step, const Eigen::V
   return path;
 }
 
-ExecutionResult executePlan(const geometry::RobotModel& robot, const planning::Plan& plan, Controller& controller,
+bool armsStill(Controller& controller, double interval_s) {
+  const Eigen::VectorXd before = controller.jointAngles();
+  std::this_thread::sleep_for(std::chrono::duration<double>(interval_s));
+  return (controller.jointAngles() - before).cwiseAbs().maxCoeff() <= 1e-6;
+}
+
+std::optional<std::size_t> stepAt(const geometry::RobotModel& robot, const planning::Plan& plan, const Eigen::VectorXd& q, const TimingLimits& limits,
+                                  double sample_period, double distance, std::size_t* nearest, double* off) {
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_step = 0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const auto& path = plan.steps[i].path;
+    const bool at_end = (q - path.back()).cwiseAbs().maxCoeff() <= 1e-9;
+    if (at_end && i + 1 < plan.steps.size()) continue;  // on the next step's start
+    double d = 0.0;
+    remainingPath(robot, parameterize(path, limits), q, sample_period, d);
+    if (d <= distance) return i;
+    if (d < best) best = d, best_step = i;
+  }
+  if (nearest) *nearest = best_step;
+  if (off) *off = best;
+  return std::nullopt;
+}
+
+namespace {
+
+// Where the robot is when a step starts is read, not assumed: the end of the previous step, or,
+// when resuming, anywhere along this one. Refused when it is on another step's path or on none.
+void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan, std::size_t i, const Eigen::VectorXd& here, double off_path,
+                   const TimingLimits& limits, const ExecutionOptions& options) {
+  std::ostringstream why;
+  why << std::fixed << std::setprecision(3) << "the robot is " << off_path << " rad from step " << i << "'s path; ";
+  std::size_t nearest = 0;
+  double off = 0.0;
+  if (const auto on = stepAt(robot, plan, here, limits, options.sample_period, options.resume_distance, &nearest, &off))
+    why << "it is on step " << *on << "'s: resume from " << *on;
+  else
+    why << "it is on no step of the plan (nearest: step " << nearest << ", " << off
+        << " rad away): bring it onto the plan first";
+  throw ControllerError(-32011, why.str());
+}
+
+// After an alarm that the operator has cleared, or servos switched off, a resume switches them on.
+void servosOnForResume(Controller& controller, const ExecutionOptions& options, const std::function<void(const json&)>& emit) {
+  const ControllerStatus status = controller.status();
+  if (status.servo_on && !status.alarm) return;
+  if (!options.resume) {
+    throw ControllerError(status.alarm ? ControllerError::kServoAlarm : ControllerError::kServoOff,
+                          status.alarm ? "servo alarm: clear its cause, then resume to switch the servos back on"
+                                       : "the servos are off: resume to switch them on");
+  }
+  controller.servoOn();
+  const ControllerStatus after = controller.status();
+  if (!after.servo_on || after.alarm) throw ControllerError(ControllerError::kServoAlarm, "the servos did not come back on");
+  emit({{"servo", "on"}, {"alarm_reset", status.alarm}});
+}
+
+}  // namespace
+
+ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& plan, Controller& controller,
                             const ExecutionOptions& options, const std::function<void(const std::string&)>& log) {
+  const geometry::RobotModel& robot = checker.robot();
   ExecutionResult result;
   const TimingLimits limits = timingLimits(robot, options.timing);
   auto emit = [&](const json& j) {
     if (log) log(j.dump());
   };
-  for (std::size_t i = options.resume_from; i < plan.steps.size(); ++i) {
+  std::size_t i = options.resume_from;
+  // sent: whether any motion of the failed step had been sent. The stop is made and observed
+  // either way: what the robot does is read, not assumed.
+  const auto fault = [&](const ControllerError& e, bool sent) {
+    result.failed_step = i;
+    result.reason = e.what();
+    std::tie(result.stop_confirmed, result.stop) = stopAll(robot, controller);
+    json line{{"step", i},           {"status", "fault"},   {"code", e.code()},
+              {"reason", e.what()},  {"motion_sent", sent}, {"stop_confirmed", result.stop_confirmed},
+              {"stop", result.stop}};
+    if (i < plan.steps.size()) line.update({{"kind", std::string(planning::toString(plan.steps[i].kind))}, {"arm", plan.steps[i].arm}});
+    emit(line);
+    return result;
+  };
+  // The whole plan is checked before the first command: a step that collides is refused with
+  // nothing moved. A step that starts off its path (resuming) is checked again below, from
+  // where the robot actually is.
+  try {
+    const auto t = std::chrono::steady_clock::now();
+    const std::size_t checks = checkPlan(checker, plan, limits, options.sample_period, options.resume_from, &i);
+    emit({{"check", "passed"}, {"steps", plan.steps.size() - options.resume_from}, {"cell", checker.checksCell()},
+          {"collision_checks", checks},
+          {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()}});
+    servosOnForResume(controller, options, emit);
+  } catch (const ControllerError& e) {
+    result.refused = true;
+    return fault(e, false);
+  }
+  for (; i < plan.steps.size(); ++i) {
     const planning::PlanStep& step = plan.steps[i];
     json line{{"step", i}, {"kind", std::string(planning::toString(step.kind))}, {"arm", step.arm}};
+    bool sent = false;
     try {
       const TimedPath timed = parameterize(step.path, limits);
-      // Start from where the robot is: the end of the previous step, or somewhere on this one
-      // when resuming after a fault.
       // After a fault the robot may still be finishing what it had received: let it settle.
       for (int k = 0; k < 6000 && !controller.isEmpty(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       Eigen::VectorXd here = controller.jointAngles();
       bool body_off = false;
       if (handsDiffer(robot, here, step.path.front(), options.tolerance, body_off) && !body_off) {
+        sent = true;
         result.motion_time += handsToStart(robot, here, step.path.front(), controller, limits, options.tolerance);
         here = controller.jointAngles();
       }
@@ -147,13 +250,12 @@ ExecutionResult executePlan(const geometry::RobotModel& robot, const planning::P
       TimedPath to_run = timed;
       if (!on_start) {
         double off_path = 0.0;
-        const auto rest = remainingPath(timed, here, options.sample_period, off_path);
-        if (off_path > options.resume_distance) {
-          throw ControllerError(-32011, "the robot is " + std::to_string(off_path) + " rad from this step's path; "
-                                        "resume from the step it stopped on");
-        }
+        const auto rest = remainingPath(robot, timed, here, options.sample_period, off_path);
+        if (off_path > options.resume_distance) requireOnStep(robot, plan, i, here, off_path, limits, options);
         to_run = parameterize(rest, limits);
       }
+      if (!on_start) checker.check(to_run, options.sample_period);
+      sent = true;
       const double duration = runStep(robot, to_run, controller, options);
       const Eigen::VectorXd reached = controller.jointAngles();
       const double error = (reached - step.path.back()).cwiseAbs().maxCoeff();
@@ -165,12 +267,7 @@ ExecutionResult executePlan(const geometry::RobotModel& robot, const planning::P
       line.update({{"status", "done"}, {"duration_s", duration}, {"max_error", error}, {"resumed", !on_start}});
       emit(line);
     } catch (const ControllerError& e) {
-      stopAll(robot, controller);
-      result.failed_step = i;
-      result.reason = e.what();
-      line.update({{"status", "fault"}, {"code", e.code()}, {"reason", e.what()}});
-      emit(line);
-      return result;
+      return fault(e, sent);
     }
   }
   result.ok = true;

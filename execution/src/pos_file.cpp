@@ -1,10 +1,12 @@
 #include "execution/pos_file.h"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "execution/trajectory_io.h"
 #include "geometry/file_io.h"
 
 namespace cellplan::execution {
@@ -28,6 +30,33 @@ void writePos(const std::filesystem::path& file, const geometry::RobotModel& rob
     out << '\n';
   }
   geometry::writeFileAtomically(file, out.str());
+}
+
+double writePosFiles(const std::filesystem::path& folder, const MotionChecker& checker, const planning::Plan& plan,
+                     const TimingLimits& limits, double dt) {
+  const geometry::RobotModel& robot = checker.robot();
+  writeTrajectory(folder / "trajectory.json", checker, plan, limits, dt);  // checks the plan first
+  std::ostringstream order;
+  order << "# step file duration_s hand_commands\n";
+  double total = 0.0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const auto& step = plan.steps[i];
+    const auto timed = parameterize(step.path, limits);
+    std::ostringstream name;
+    name << "step_" << std::setw(2) << std::setfill('0') << i << "_" << planning::toString(step.kind);
+    writePos(folder / (name.str() + ".pos"), robot, timed, dt);
+    order << i << " " << name.str() << " " << timed.duration();
+    for (const auto& arm : robot.arms()) {
+      if (!arm.hand) continue;
+      const auto& hand = robot.groups()[*arm.hand];
+      const double before = step.path.front()[hand.variables.front()], after = step.path.back()[hand.variables.front()];
+      if (std::abs(after - before) > 1e-9) order << " " << hand.name << "=" << 2000 * after << "mm";
+    }
+    order << "\n";
+    total += timed.duration();
+  }
+  geometry::writeFileAtomically(folder / "sequence.txt", order.str());
+  return total;
 }
 
 PosPattern readPos(const std::filesystem::path& file, std::size_t joints) {

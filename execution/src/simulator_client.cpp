@@ -128,11 +128,33 @@ void SimulatorClient::servoOn() { impl_->call("servoOn", json::object()); }
 void SimulatorClient::servoOff() { impl_->call("servoOff", json::object()); }
 void SimulatorClient::goInitial(double tm) { impl_->call("goInitial", {{"tm", tm}}); }
 void SimulatorClient::goOffPose(double tm) { impl_->call("goOffPose", {{"tm", tm}}); }
-bool SimulatorClient::isEmpty() { return impl_->call("isEmpty", json::object()).get<bool>(); }
+namespace {
+
+// An answer of the wrong shape is the controller's fault, said as such (never a crash).
+template <typename T>
+T read(const json& answer, const char* what, T (*convert)(const json&)) {
+  try {
+    return convert(answer);
+  } catch (const json::exception& e) {
+    throw ControllerError(-32603, std::string("the controller's answer to ") + what + " is malformed: " + e.what());
+  }
+}
+
+}  // namespace
+
+bool SimulatorClient::isEmpty() {
+  return read<bool>(impl_->call("isEmpty", json::object()), "isEmpty", [](const json& j) { return j.get<bool>(); });
+}
+
+ControllerStatus SimulatorClient::status() {
+  return read<ControllerStatus>(impl_->call("getJointAngles", json::object()), "getJointAngles", [](const json& j) {
+    return ControllerStatus{j.at("servo").get<bool>(), j.at("alarm").get<bool>()};
+  });
+}
 
 Eigen::VectorXd SimulatorClient::jointAngles() {
-  const json state = impl_->call("getJointAngles", json::object());
-  const auto angles = state.at("angles").get<std::vector<double>>();
+  const auto angles = read<std::vector<double>>(impl_->call("getJointAngles", json::object()), "getJointAngles",
+                                                [](const json& j) { return j.at("angles").get<std::vector<double>>(); });
   if (static_cast<int>(angles.size()) != impl_->robot.variableCount()) {
     throw ControllerError(-32603, "the controller reports " + std::to_string(angles.size()) + " joints, the robot has " +
                                       std::to_string(impl_->robot.variableCount()));

@@ -6,15 +6,17 @@
 
 namespace cellplan::execution {
 
-void writeTrajectory(const std::filesystem::path& file, const geometry::RobotModel& robot, const planning::Plan& plan,
+void writeTrajectory(const std::filesystem::path& file, const MotionChecker& checker, const planning::Plan& plan,
                      const TimingLimits& limits, double sample_period) {
   using nlohmann::json;
+  checkPlan(checker, plan, limits, sample_period);
+  const geometry::RobotModel& robot = checker.robot();
   json j{{"format", "cellplan.trajectory"}, {"version", 1}, {"style", plan.style}, {"sample_period", sample_period},
          {"steps", json::array()}};
   double start = 0.0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const TimedPath timed = parameterize(plan.steps[i].path, limits);
-    const auto samples = timed.sample(sample_period);
+    const auto samples = timed.sample(sample_period);  // times from the step's start
     json groups = json::object();
     for (const auto& g : robot.groups()) {
       json joints = json::array(), points = json::array();

@@ -5,9 +5,14 @@
 #include <fstream>
 
 #include "execution/dry_run_controller.h"
+#include "execution/motion_check.h"
 #include "execution/pos_file.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/mesh_io.h"
+#include "geometry/scene.h"
 #include "test_plans.h"
+#include "test_meshes.h"
 #include "test_support.h"
 
 namespace cellplan::execution {
@@ -47,13 +52,14 @@ TEST(Executor, PlanRunsToItsLastConfigurationAndLogsEveryStep) {
   const planning::Plan plan = test::rightPickAndPlace(robot);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<std::string> log;
-  const ExecutionResult r = executePlan(robot, plan, controller, {}, [&](const std::string& l) { log.push_back(l); });
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, [&](const std::string& l) { log.push_back(l); });
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.steps_done, plan.steps.size());
-  EXPECT_EQ(log.size(), plan.steps.size());
+  ASSERT_EQ(log.size(), plan.steps.size() + 1);  // the check, then every step
+  EXPECT_NE(log[0].find("\"check\":\"passed\""), std::string::npos) << log[0];
   EXPECT_LT((controller.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(r.motion_time, 1.0);
-  EXPECT_NE(log[2].find("\"kind\":\"grasp\""), std::string::npos) << log[2];
+  EXPECT_NE(log[3].find("\"kind\":\"grasp\""), std::string::npos) << log[3];
 }
 
 TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
@@ -62,7 +68,7 @@ TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
   FailingController controller(robot, plan.steps.front().path.front(), 3);  // fails in the 4th moving step
   std::vector<std::string> log;
   const auto collect = [&](const std::string& l) { log.push_back(l); };
-  const ExecutionResult failed = executePlan(robot, plan, controller, {}, collect);
+  const ExecutionResult failed = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, collect);
   ASSERT_FALSE(failed.ok);
   ASSERT_TRUE(failed.failed_step.has_value());
   EXPECT_NE(failed.reason.find("connection"), std::string::npos);
@@ -74,7 +80,8 @@ TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
   controller.heal();
   ExecutionOptions resume;
   resume.resume_from = *failed.failed_step;
-  const ExecutionResult done = executePlan(robot, plan, controller, resume, collect);
+  resume.resume = true;
+  const ExecutionResult done = executePlan(MotionChecker(hironx(), nullptr), plan, controller, resume, collect);
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_NE(log[log.size() - (plan.steps.size() - *failed.failed_step)].find("\"resumed\":true"), std::string::npos);
   EXPECT_LT((controller.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
@@ -86,9 +93,199 @@ TEST(Executor, ResumeFromAStepTheRobotIsNotOnIsRefused) {
   DryRunController controller(robot, plan.steps.front().path.front());  // at the start, not on step 5
   ExecutionOptions options;
   options.resume_from = 5;
-  const ExecutionResult r = executePlan(robot, plan, controller, options, {});
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, options, {});
   EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.reason.find("from this step's path"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("from step 5's path; it is on step 0's: resume from 0"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.stop_confirmed) << r.stop;
+}
+
+TEST(Executor, RobotOnNoStepOfThePlanIsSaidSo) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  Eigen::VectorXd elsewhere = plan.steps.front().path.front();
+  elsewhere[robot.groupNamed("larm").variables[0]] += 0.5;  // the idle arm moved away by hand
+  DryRunController controller(robot, elsewhere);
+  ExecutionOptions options;
+  options.resume_from = 4;
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, options, {});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("on no step of the plan (nearest: step 0, 0.500"), std::string::npos) << r.reason;
+  std::size_t nearest = 9;
+  EXPECT_FALSE(stepAt(robot, plan, elsewhere, timingLimits(robot), 0.05, 0.05, &nearest).has_value());
+  EXPECT_EQ(nearest, 0u);
+  // Where one step ends the next begins: a robot there is on the next one.
+  EXPECT_EQ(stepAt(robot, plan, plan.steps[3].path.back(), timingLimits(robot), 0.05, 0.05), std::optional<std::size_t>(4));
+}
+
+// A controller that raises a servo alarm at its second motion command, as hironx-sim's
+// --alarm-after does; servoOn resets it once the operator has cleared the cause.
+class AlarmController : public DryRunController {
+ public:
+  using DryRunController::DryRunController;
+  void setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
+                                     const std::vector<double>& tms) override {
+    if (alarm_ || ++commands_ == 2) {
+      alarm_ = true;
+      throw ControllerError(ControllerError::kServoAlarm, "servo alarm");
+    }
+    DryRunController::setJointAnglesSequenceOfGroup(group, angles, tms);
+  }
+  ControllerStatus status() override { return {DryRunController::status().servo_on, alarm_}; }
+  void servoOn() override {
+    alarm_ = false;
+    ++servo_ons;
+    DryRunController::servoOn();
+  }
+  int servo_ons = 0;
+
+ private:
+  bool alarm_ = false;
+  int commands_ = 0;
+};
+
+TEST(Executor, ResumeAfterAServoAlarmSwitchesTheServosBackOnAndFinishes) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  AlarmController controller(robot, plan.steps.front().path.front());
+  const MotionChecker checker(hironx(), nullptr);
+  const ExecutionResult failed = executePlan(checker, plan, controller, {}, {});
+  ASSERT_FALSE(failed.ok);
+  EXPECT_NE(failed.reason.find("servo alarm"), std::string::npos);
+  // Without asking to resume, an alarm is not reset behind the operator's back.
+  ExecutionOptions again;
+  again.resume_from = *failed.failed_step;
+  const ExecutionResult refused = executePlan(checker, plan, controller, again, {});
+  ASSERT_FALSE(refused.ok);
+  EXPECT_NE(refused.reason.find("clear its cause, then resume"), std::string::npos) << refused.reason;
+  EXPECT_EQ(controller.servo_ons, 0);
+  std::vector<std::string> log;
+  again.resume = true;
+  const ExecutionResult done = executePlan(checker, plan, controller, again, [&](const std::string& l) { log.push_back(l); });
+  ASSERT_TRUE(done.ok) << done.reason;
+  EXPECT_EQ(controller.servo_ons, 1);
+  EXPECT_NE(log.at(1).find("\"alarm_reset\":true"), std::string::npos) << log.at(1);
+}
+
+// A controller that is gone: every call fails, the stop too. What happened is not known.
+class GoneController : public DryRunController {
+ public:
+  using DryRunController::DryRunController;
+  void setJointAnglesSequenceOfGroup(const std::string&, const std::vector<Eigen::VectorXd>&,
+                                     const std::vector<double>&) override {
+    gone = true;
+    throw ControllerError(ControllerError::kConnection, "connection lost");
+  }
+  void clearOfGroup(const std::string& group, double tm) override {
+    if (gone) throw ControllerError(ControllerError::kConnection, "connection lost");
+    DryRunController::clearOfGroup(group, tm);
+  }
+  bool gone = false;
+};
+
+// One that answers the stop but whose arms go on moving.
+class DriftingController : public FailingController {
+ public:
+  using FailingController::FailingController;
+  Eigen::VectorXd jointAngles() override {
+    Eigen::VectorXd q = FailingController::jointAngles();
+    q[hironx()->groupNamed("rarm").variables[0]] += 1e-3 * ++reads_;
+    return q;
+  }
+
+ private:
+  int reads_ = 0;
+};
+
+TEST(Executor, AStopIsClaimedOnlyWhenTheControllerAnsweredAndTheArmsAreStill) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  const MotionChecker checker(hironx(), nullptr);
+  GoneController gone(robot, plan.steps.front().path.front());
+  const ExecutionResult lost = executePlan(checker, plan, gone, {}, {});
+  ASSERT_FALSE(lost.ok);
+  EXPECT_FALSE(lost.stop_confirmed);
+  EXPECT_NE(lost.stop.find("the stop was not answered"), std::string::npos) << lost.stop;
+
+  DriftingController drifting(robot, plan.steps.front().path.front(), 1);
+  const ExecutionResult moving = executePlan(checker, plan, drifting, {}, {});
+  ASSERT_FALSE(moving.ok);
+  EXPECT_FALSE(moving.stop_confirmed);
+  EXPECT_NE(moving.stop.find("still moving"), std::string::npos) << moving.stop;
+
+  FailingController answering(robot, plan.steps.front().path.front(), 1);
+  const ExecutionResult stopped = executePlan(checker, plan, answering, {}, {});
+  ASSERT_FALSE(stopped.ok);
+  EXPECT_TRUE(stopped.stop_confirmed) << stopped.stop;
+}
+
+TEST(MotionChecker, SelfCollidingPlanIsRefusedBeforeAnythingMovesOrIsWritten) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::selfCollidingPlan(robot);
+  const MotionChecker checker(hironx(), nullptr);
+  DryRunController controller(robot, plan.steps.front().path.front());
+  std::vector<std::string> log;
+  const ExecutionResult r = executePlan(checker, plan, controller, {}, [&](const std::string& l) { log.push_back(l); });
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("CHEST_JOINT0_Link"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("RARM_JOINT1_Link"), std::string::npos) << r.reason;
+  EXPECT_EQ(controller.jointAngles(), plan.steps.front().path.front());  // nothing moved
+  EXPECT_NE(log.back().find("\"motion_sent\":false"), std::string::npos) << log.back();
+  const auto dir = std::filesystem::temp_directory_path() / ("cellplan_pos_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  EXPECT_THROW(writePosFiles(dir, checker, plan, timingLimits(robot)), ControllerError);
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  std::filesystem::remove_all(dir);
+}
+
+// The cell as a scene with one obstacle: a box standing where the hand-built plan picks.
+geometry::Scene sceneWithBoxAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& size) {
+  geometry::TriangleMesh box = test::boxMesh(size);
+  for (auto& v : box.vertices) v += centre;
+  geometry::Scene scene;
+  scene.obstacles.push_back({"crate", "convex", "crate.obj", std::make_shared<const geometry::TriangleMesh>(box)});
+  return scene;
+}
+
+TEST(MotionChecker, ThePlanIsCheckedAgainstTheCellItWasMadeIn) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  const ExecutionOptions options;
+  const TimingLimits limits = timingLimits(robot);
+  // Clear of the cell (a crate far from the arms) it passes; with the crate where the hand
+  // picks, step 1 (the approach) is refused, naming the crate.
+  const geometry::Scene clear = sceneWithBoxAt({0.3, 0.6, -0.15}, {0.1, 0.1, 0.1});
+  EXPECT_GT(checkPlan(MotionChecker(hironx(), &clear), plan, limits, options.sample_period), 100u);
+  const geometry::Scene crate = sceneWithBoxAt({0.30, -0.25, -0.12}, {0.1, 0.1, 0.06});
+  const MotionChecker checker(hironx(), &crate);
+  EXPECT_TRUE(checker.checksCell());
+  try {
+    checkPlan(checker, plan, limits, options.sample_period);
+    FAIL() << "a motion into the crate passed";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kCollision);
+    EXPECT_NE(std::string(e.what()).find("crate"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("step ", 0), 0u) << e.what();
+  }
+}
+
+TEST(MotionChecker, CornersCutBetweenTheSentPointsAreCheckedAndSpeedsAreTheSentOnes) {
+  const auto& robot = *hironx();
+  // A path that is within every limit as planned, timed so that one sent segment is too fast
+  // for the controller: refused, naming the joint.
+  Eigen::VectorXd a = robot.namedPose("initial"), b = a;
+  b[robot.groupNamed("rarm").variables[0]] += 0.5;
+  TimingOptions fast;
+  fast.max_velocity = 100.0, fast.max_acceleration = 1000.0, fast.safety_factor = 1.0;
+  TimingLimits limits = timingLimits(robot, fast);
+  limits.velocity *= 10;  // a parameterisation that ignores the robot's limits
+  const TimedPath timed = parameterize({a, b}, limits);
+  try {
+    MotionChecker(hironx(), nullptr).check(timed, 0.05);
+    FAIL() << "a segment over the velocity limit passed";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kLimit);
+    EXPECT_NE(std::string(e.what()).find("RARM_JOINT0 at"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DryRunController, SequenceBreakingALimitIsRefusedBeforeAnythingMoves) {
@@ -196,6 +393,13 @@ TEST(ExamplePlan, WrittenForTheCommandLineTests) {
   if (!path) GTEST_SKIP() << "CELLPLAN_EXAMPLE_PLAN not set (only the command-line tests need the file)";
   planning::writePlan(path, *hironx(), test::rightPickAndPlace(*hironx()));
   EXPECT_TRUE(std::filesystem::exists(path));
+  // Beside it, for the tests that every route refuses it: a plan into the robot's own chest,
+  // and the cell of a crate where the example plan picks, as its scene.json and mesh.
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  planning::writePlan(folder / "self_colliding_plan.json", *hironx(), test::selfCollidingPlan(*hironx()));
+  const geometry::Scene crate = sceneWithBoxAt({0.30, -0.25, -0.12}, {0.1, 0.1, 0.06});
+  geometry::saveMesh(folder / "crate.obj", *crate.obstacles.front().mesh);
+  geometry::writeFileAtomically(folder / "crate_scene.json", geometry::sceneJson(crate));
 }
 
 }  // namespace

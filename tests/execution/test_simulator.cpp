@@ -61,7 +61,7 @@ TEST(Simulator, PlanExecutesAndTheFinalJointStateMatches) {
   const auto& robot = *hironx();
   const planning::Plan plan = test::rightPickAndPlace(robot);
   SimulatorClient client(robot, sim.address());
-  const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, client, {}, {});
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_LT((client.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
 }
@@ -126,7 +126,7 @@ TEST(Simulator, DroppedConnectionIsReportedWithTheStepAndResumeFinishesThePlan) 
   std::optional<std::size_t> failed;
   {
     SimulatorClient client(robot, sim.address());
-    const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+    const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, client, {}, {});
     ASSERT_FALSE(r.ok);
     failed = r.failed_step;
     EXPECT_NE(r.reason.find("connection lost"), std::string::npos) << r.reason;
@@ -139,7 +139,7 @@ TEST(Simulator, DroppedConnectionIsReportedWithTheStepAndResumeFinishesThePlan) 
     SimulatorClient client(robot, sim.address());
     ExecutionOptions resume;
     resume.resume_from = from;
-    const ExecutionResult r = executePlan(robot, plan, client, resume, {});
+    const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, client, resume, {});
     if (r.ok) {
       from = plan.steps.size();
       EXPECT_LT((client.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
@@ -161,7 +161,7 @@ TEST(Simulator, KilledServerIsReportedWithTheStep) {
     std::this_thread::sleep_for(std::chrono::milliseconds(800));  // inside the 2.7 s first step
     sim->kill();
   });
-  const ExecutionResult r = executePlan(robot, plan, client, {}, {});
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, client, {}, {});
   killer.join();
   EXPECT_FALSE(r.ok);
   ASSERT_TRUE(r.failed_step.has_value());

@@ -1,8 +1,8 @@
 #pragma once
 // The execution interface, shaped like the HiroNX controller's sequencer (hrpsys SequencePlayer)
 // with its hand and servo services: commands per joint group (torso, head, rarm, larm), radians
-// and seconds. Implementations: a dry run that validates and keeps a state, and (to come) the
-// client of the simulated controller hironx-sim.
+// and seconds. Implementations: a dry run that validates and keeps a state, and the client of the
+// simulated controller hironx-sim.
 
 #include <Eigen/Core>
 #include <stdexcept>
@@ -29,6 +29,13 @@ class ControllerError : public std::runtime_error {
   int code_;
 };
 
+// What the controller says of its servos: commands move the robot only when they are on and no
+// alarm is raised (servoOn resets a cleared alarm).
+struct ControllerStatus {
+  bool servo_on = true;
+  bool alarm = false;
+};
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -46,6 +53,7 @@ class Controller {
   virtual void goOffPose(double tm) = 0;
   virtual Eigen::VectorXd jointAngles() = 0;  // the full configuration, robot's variable order
   virtual bool isEmpty() = 0;                 // no motion queued in any group
+  virtual ControllerStatus status() = 0;
 };
 
 }  // namespace cellplan::execution

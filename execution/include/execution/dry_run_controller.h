@@ -29,10 +29,13 @@ class DryRunController : public Controller {
   void goOffPose(double tm) override;
   Eigen::VectorXd jointAngles() override { return q_; }
   bool isEmpty() override { return true; }
+  ControllerStatus status() override { return {servo_, false}; }
   double motionTime() const { return motion_time_; }  // sum of commanded durations
 
  private:
   const geometry::JointGroup& group(const std::string& name) const;
+  // Checks the move of group g to angles in tm s from where it is, as the controller would; throws ControllerError.
+  void checkMove(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm) const;
   void moveGroupTo(const geometry::JointGroup& g, const Eigen::VectorXd& angles, double tm);
   void goTo(const Eigen::VectorXd& q, double tm, const std::string& what);
 

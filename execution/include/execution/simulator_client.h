@@ -27,6 +27,7 @@ class SimulatorClient : public Controller {
   void goOffPose(double tm) override;
   Eigen::VectorXd jointAngles() override;
   bool isEmpty() override;
+  ControllerStatus status() override;
 
   // A raw call, for tests and tools: the result, or ControllerError with the server's code.
   std::string call(const std::string& method, const std::string& params_json);

@@ -5,12 +5,15 @@
 
 #include <filesystem>
 
+#include "execution/motion_check.h"
 #include "execution/time_parameterization.h"
 #include "planning/plan.h"
 
 namespace cellplan::execution {
 
-void writeTrajectory(const std::filesystem::path& file, const geometry::RobotModel& robot, const planning::Plan& plan,
+// Checks the plan with `checker` first (throws its ControllerError, nothing written), since a
+// trajectory file is one route to a robot.
+void writeTrajectory(const std::filesystem::path& file, const MotionChecker& checker, const planning::Plan& plan,
                      const TimingLimits& limits, double sample_period = 0.05);
 
 }  // namespace cellplan::execution

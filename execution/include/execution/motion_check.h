@@ -1,0 +1,62 @@
+#pragma once
+// The last check a motion passes before it leaves the program for a robot, or for a file that a
+// robot plays: every route (a controller, the dry run, .pos and trajectory.json export) goes
+// through it, so that no path can skip a collision or limit check.
+//
+// What is checked is the motion as the controller will execute it, not as it was planned: the
+// timed path's points every sample period (what the executor sends and the .pos files hold),
+// joined by the controller's interpolation, which moves each joint from point to point along
+// the straight joint-space segment between them. Those chords cut the corners of the planned
+// path, so they are checked themselves: every point within the joint limits, every segment within
+// the velocity limits (the mean speed over it, what the controller refuses), and along every
+// segment, at most `resolution` apart, no self-collision and, when the cell is known, no
+// collision with it.
+
+#include <Eigen/Core>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "execution/time_parameterization.h"
+#include "geometry/collision_world.h"
+#include "geometry/robot_model.h"
+#include "geometry/scene.h"
+#include "planning/plan.h"
+
+namespace cellplan::execution {
+
+// The points a controller is sent for a timed path: every sample_period and the last point,
+// each with the duration of the segment that ends there (the first point is where it starts,
+// with 0). Segments of no duration are dropped: a controller refuses them.
+std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& path, double sample_period);
+
+class MotionChecker {
+ public:
+  // scene: the cell's obstacles; null for a robot alone (self-collision and limits only).
+  MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene);
+  // For a plan: its own scene (Plan::scene) when it names one. Throws InputError when that scene
+  // cannot be read.
+  static MotionChecker forPlan(std::shared_ptr<const geometry::RobotModel> robot, const planning::Plan& plan);
+
+  const geometry::RobotModel& robot() const { return world_->robot(); }
+  std::shared_ptr<const geometry::RobotModel> robotPtr() const { return robot_; }
+  bool checksCell() const { return checks_cell_; }
+  double resolution = 0.01;  // rad (m for the fingers) between collision checks along a segment
+
+  // Throws ControllerError (kLimit, kCollision) naming the time, the joint or the bodies.
+  // Returns the number of collision checks made.
+  std::size_t check(const TimedPath& path, double sample_period) const;
+
+ private:
+  std::shared_ptr<const geometry::RobotModel> robot_;
+  std::shared_ptr<const geometry::CollisionWorld> world_;
+  bool checks_cell_ = false;
+};
+
+// Every step of the plan from `first` on, timed with `limits`, as check() does. Throws
+// ControllerError whose message starts with "step N (kind): ", N also in *failed when given.
+// Returns the collision checks made.
+std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
+                      double sample_period, std::size_t first = 0, std::size_t* failed = nullptr);
+
+}  // namespace cellplan::execution
