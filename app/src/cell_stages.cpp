@@ -175,7 +175,7 @@ PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uin
     options.seed = seed;
     options.time_limit = time_limit;
     out.result = planning::planManipulation(out.setup.problem, options);
-    out.result.plan.scene = out.setup.scene.source;
+    planning::describeCell(out.setup, out.result.plan);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

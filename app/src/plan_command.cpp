@@ -40,7 +40,7 @@ int plan(const PlanInput& in) {
     return 1;
   }
   planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
-  result.plan.scene = setup.scene.source;
+  planning::describeCell(setup, result.plan);
   const auto& st = result.stats;
   std::cout << std::fixed << std::setprecision(3);
   if (in.explain || !result.found) {

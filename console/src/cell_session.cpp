@@ -39,6 +39,8 @@ struct CellSession::Cell {
 struct CellSession::PlanView {
   app::PlannedTask planned;  // its setup's task has the object's initial pose
   std::string json, graph_svg;
+  // Built once with the plan (its scene and object loaded), so that Execute starts at once.
+  std::shared_ptr<const execution::MotionChecker> checker;
 };
 
 struct CellSession::Execution {
@@ -212,8 +214,9 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   progress("timing the trajectory");
   planning::writePlan(options_.out / "plan.json", robot, result.plan);
   const execution::TimingLimits limits = execution::timingLimits(robot, options_.timing);
-  const execution::MotionChecker checker = execution::MotionChecker::forPlan(view->planned.setup.robot, result.plan);
-  execution::writeTrajectory(options_.out / "trajectory.json", checker, result.plan, limits);
+  view->checker = std::make_shared<const execution::MotionChecker>(
+      execution::MotionChecker::forPlan(view->planned.setup.robot, result.plan));
+  execution::writeTrajectory(options_.out / "trajectory.json", *view->checker, result.plan, limits);
 
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
   json steps = json::array(), links = json::array(), object = json::array();
@@ -344,9 +347,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     options.timing = options_.timing;
     options.resume_from = first;
     options.resume = resume;
-    const execution::MotionChecker checker = execution::MotionChecker::forPlan(view->planned.setup.robot, plan);
     const execution::ExecutionResult done =
-        execution::executePlan(checker, plan, controller, options, [&](const std::string& line) {
+        execution::executePlan(*view->checker, plan, controller, options, [&](const std::string& line) {
           log << line << std::endl;
           const json j = json::parse(line);
           if (j.value("status", "") != "done") return;

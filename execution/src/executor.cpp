@@ -190,7 +190,7 @@ void servosOnForResume(Controller& controller, const ExecutionOptions& options, 
   controller.servoOn();
   const ControllerStatus after = controller.status();
   if (!after.servo_on || after.alarm) throw ControllerError(ControllerError::kServoAlarm, "the servos did not come back on");
-  emit({{"servo", "on"}, {"alarm_reset", status.alarm}});
+  emit({{"status", "servo on"}, {"alarm_reset", status.alarm}});
 }
 
 }  // namespace
@@ -223,7 +223,7 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
   try {
     const auto t = std::chrono::steady_clock::now();
     const std::size_t checks = checkPlan(checker, plan, limits, options.sample_period, options.resume_from, &i);
-    emit({{"check", "passed"}, {"steps", plan.steps.size() - options.resume_from}, {"cell", checker.checksCell()},
+    emit({{"status", "checked"}, {"check", "passed"}, {"steps", plan.steps.size() - options.resume_from}, {"cell", checker.checksCell()},
           {"collision_checks", checks},
           {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()}});
     servosOnForResume(controller, options, emit);

@@ -5,6 +5,10 @@
 
 #include "execution/controller.h"
 #include "geometry/errors.h"
+#include "geometry/kinematics.h"
+#include "planning/hand_model.h"
+#include "planning/object_carry.h"
+#include "planning/object_model.h"
 
 namespace cellplan::execution {
 
@@ -20,16 +24,38 @@ std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& 
   return points;
 }
 
-MotionChecker::MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene)
+struct MotionChecker::Object {
+  std::string name;
+  geometry::CollisionGeometry geometry;
+  geometry::Pose initial;
+};
+
+// The object during one step: its collision object (resting in the world, or attached to the
+// holding hand's TCP), and where it rests over the plan (T_world_object), near which a held
+// object touches its support.
+struct MotionChecker::Holding {
+  geometry::MovableObject object;
+  const std::vector<geometry::Pose>* rests = nullptr;
+};
+
+MotionChecker::MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene,
+                             const planning::Plan::Object* object)
     : robot_(std::move(robot)),
       world_(std::make_shared<const geometry::CollisionWorld>(
           robot_, scene ? geometry::environmentOf(*scene) : std::vector<geometry::EnvironmentObject>{})),
-      checks_cell_(scene != nullptr) {}
+      checks_cell_(scene != nullptr) {
+  if (object) {
+    planning::ObjectOptions options;
+    options.scale = object->scale;
+    const planning::ObjectModel model = planning::loadObject(object->mesh, options);
+    object_ = std::make_shared<const Object>(Object{model.name, planning::collisionGeometry(model), object->initial});
+  }
+}
 
 MotionChecker MotionChecker::forPlan(std::shared_ptr<const geometry::RobotModel> robot, const planning::Plan& plan) {
-  if (plan.scene.empty()) return MotionChecker(std::move(robot), nullptr);
-  const geometry::Scene scene = geometry::readScene(plan.scene);
-  return MotionChecker(std::move(robot), &scene);
+  const std::optional<geometry::Scene> scene =
+      plan.scene.empty() ? std::nullopt : std::optional<geometry::Scene>(geometry::readScene(plan.scene));
+  return MotionChecker(std::move(robot), scene ? &*scene : nullptr, plan.object ? &*plan.object : nullptr);
 }
 
 namespace {
@@ -58,12 +84,27 @@ void checkSegmentSpeed(const geometry::RobotModel& robot, const Eigen::VectorXd&
 }  // namespace
 
 std::size_t MotionChecker::check(const TimedPath& path, double sample_period) const {
+  return check(path, sample_period, nullptr);
+}
+
+std::size_t MotionChecker::check(const TimedPath& path, double sample_period, const Holding* holding) const {
   const auto points = executedPoints(path, sample_period);
   geometry::CollisionData data(*world_);
+  geometry::KinematicsData kinematics(robot());
+  std::vector<geometry::MovableObject> objects;
+  if (holding) objects.push_back(holding->object);
   std::size_t checks = 0;
   const auto collisionFree = [&](const Eigen::VectorXd& q, double t) {
     ++checks;
-    const auto r = geometry::checkCollision(*world_, data, q);
+    if (holding && holding->object.attached_to) {
+      // Held: against the cell too, but where it is lifted off or lowered onto its support.
+      geometry::forwardKinematics(robot(), q, kinematics);
+      const geometry::Pose T_world_object = kinematics.linkPose(*holding->object.attached_to) * holding->object.pose;
+      objects.front().check_environment = true;
+      for (const auto& rest : *holding->rests)
+        if ((rest.translation() - T_world_object.translation()).norm() <= support_contact) objects.front().check_environment = false;
+    }
+    const auto r = geometry::checkCollision(*world_, data, q, objects);
     if (r.collision) {
       throw ControllerError(ControllerError::kCollision, r.pairs.front().body_a + " collides with " +
                                                              r.pairs.front().body_b + " " + at(t));
@@ -90,13 +131,71 @@ std::size_t MotionChecker::check(const TimedPath& path, double sample_period) co
   return checks;
 }
 
+namespace {
+
+bool isHandAction(planning::StepKind kind) {
+  return kind == planning::StepKind::kGrasp || kind == planning::StepKind::kRelease || kind == planning::StepKind::kHandover;
+}
+
+// The links of the hands that may touch the object during a step: the holder's; both hands where
+// a hand closes on it or opens off it, and while the hands pass it over (a second hand comes to
+// it, or the first backs off it).
+std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, const planning::PlanStep& step,
+                                            const std::optional<std::string>& holder) {
+  using planning::StepKind;
+  const bool both = isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat));
+  std::vector<geometry::LinkId> links;
+  for (const auto& arm : robot.arms()) {
+    if (!arm.hand) continue;
+    if (both || (holder && arm.name == *holder)) {
+      const auto hand = planning::handModel(robot, arm).links;
+      links.insert(links.end(), hand.begin(), hand.end());
+    }
+  }
+  return links;
+}
+
+}  // namespace
+
 std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                       double sample_period, std::size_t first, std::size_t* failed) {
+  const geometry::RobotModel& robot = checker.robot();
+  const MotionChecker::Object* object = checker.object_.get();
+  // Where the object rests over the plan: where it starts and wherever a hand leaves it.
+  std::vector<geometry::Pose> rests;
+  if (object) {
+    planning::ObjectCarry carry(robot, object->initial);
+    rests.push_back(object->initial);
+    for (const auto& step : plan.steps) {
+      carry.at(step.path.back());
+      const bool held = carry.holder().has_value();
+      carry.finish(step);
+      if (held && !carry.holder()) rests.push_back(carry.pose());
+    }
+  }
+  std::optional<planning::ObjectCarry> carry;
+  if (object) carry.emplace(robot, object->initial);
   std::size_t checks = 0;
-  for (std::size_t i = first; i < plan.steps.size(); ++i) {
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const auto& step = plan.steps[i];
+    std::optional<MotionChecker::Holding> holding;
+    if (carry) {
+      const geometry::Pose T_world_object = carry->at(step.path.front());
+      geometry::MovableObject m{object->name, object->geometry, std::nullopt, T_world_object,
+                                touchingLinks(robot, step, carry->holder()), false};
+      if (carry->holder()) {
+        geometry::KinematicsData kinematics(robot);
+        geometry::forwardKinematics(robot, step.path.front(), kinematics);
+        m.attached_to = robot.armNamed(*carry->holder()).tcp;
+        m.pose = kinematics.linkPose(*m.attached_to).inverse() * T_world_object;
+      }
+      holding = MotionChecker::Holding{std::move(m), &rests};
+      carry->at(step.path.back());
+      carry->finish(step);
+    }
+    if (i < first) continue;
     try {
-      checks += checker.check(parameterize(step.path, limits), sample_period);
+      checks += checker.check(parameterize(step.path, limits), sample_period, holding ? &*holding : nullptr);
     } catch (const ControllerError& e) {
       if (failed) *failed = i;
       throw ControllerError(e.code(), "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) +

@@ -13,6 +13,31 @@ namespace {
 using geometry::InputError;
 using nlohmann::json;
 
+// A path in plan.json: relative to the plan's folder when it lies below it, so that a folder
+// can be moved whole; absolute otherwise.
+std::string pathText(const std::filesystem::path& file, const std::filesystem::path& path) {
+  const auto folder = std::filesystem::absolute(file).parent_path();
+  const auto relative = std::filesystem::absolute(path).lexically_relative(folder);
+  const bool below = !relative.empty() && *relative.begin() != "..";
+  return below ? relative.generic_string() : std::filesystem::absolute(path).string();
+}
+
+// The inverse: a path read from plan.json, which must name an existing file.
+std::filesystem::path existingPath(const std::filesystem::path& file, const json& text, const char* what) {
+  const std::filesystem::path path = text.get<std::string>();
+  const auto resolved = path.is_absolute() ? path : (file.parent_path() / path).lexically_normal();
+  if (!std::filesystem::is_regular_file(resolved))
+    throw InputError(std::string("its ") + what + " " + resolved.string() + " is not there (the plan is checked against it)");
+  return resolved;
+}
+
+Eigen::Vector3d finite3(const json& j, const char* what) {
+  const auto v = j.get<std::vector<double>>();
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    throw InputError(std::string(what) + ": expected 3 finite numbers");
+  return {v[0], v[1], v[2]};
+}
+
 constexpr StepKind kKinds[] = {StepKind::kTransit, StepKind::kTransfer, StepKind::kApproach, StepKind::kRetreat,
                                StepKind::kGrasp,   StepKind::kRelease,  StepKind::kHandover};
 
@@ -60,11 +85,18 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
     }
     Plan plan;
     plan.style = j.value("style", "");
-    if (j.contains("scene") && !j["scene"].is_null()) {
-      const std::filesystem::path scene = j["scene"].get<std::string>();
-      plan.scene = scene.is_absolute() ? scene : (file.parent_path() / scene).lexically_normal();
-      if (!std::filesystem::is_regular_file(plan.scene))
-        throw InputError("its scene " + plan.scene.string() + " is not there (the plan is checked against it)");
+    if (j.contains("scene") && !j["scene"].is_null()) plan.scene = existingPath(file, j["scene"], "scene");
+    if (j.contains("object") && !j["object"].is_null()) {
+      where = "object: ";
+      const json& o = j["object"];
+      Plan::Object object;
+      object.mesh = existingPath(file, o.at("mesh"), "object mesh");
+      object.scale = o.value("scale", 1.0);
+      if (!std::isfinite(object.scale) || object.scale <= 0) throw InputError("scale must be a positive number");
+      const json& pose = o.at("initial_pose");
+      object.initial = geometry::poseFromXyzRpy(finite3(pose.at("xyz"), "initial_pose.xyz"), finite3(pose.at("rpy"), "initial_pose.rpy"));
+      plan.object = object;
+      where.clear();
     }
     const json stats = j.value("stats", json::object());  // a named copy: items() refers into it
     for (const auto& [name, value] : stats.items())
@@ -112,12 +144,12 @@ void writePlan(const std::filesystem::path& file, const geometry::RobotModel& ro
     for (const auto& q : s.path) step["path"].push_back(std::vector<double>(q.data(), q.data() + q.size()));
     j["steps"].push_back(std::move(step));
   }
-  if (!plan.scene.empty()) {
-    // Relative when the scene lies beside or below the plan, so that the folder can be moved whole.
-    const auto folder = std::filesystem::absolute(file).parent_path();
-    const auto relative = std::filesystem::absolute(plan.scene).lexically_relative(folder);
-    const bool below = !relative.empty() && *relative.begin() != "..";
-    j["scene"] = below ? relative.generic_string() : std::filesystem::absolute(plan.scene).string();
+  if (!plan.scene.empty()) j["scene"] = pathText(file, plan.scene);
+  if (plan.object) {
+    const Eigen::Vector3d xyz = plan.object->initial.translation(), rpy = geometry::rpyFromRotation(plan.object->initial.linear());
+    j["object"] = {{"mesh", pathText(file, plan.object->mesh)},
+                   {"scale", plan.object->scale},
+                   {"initial_pose", {{"xyz", {xyz.x(), xyz.y(), xyz.z()}}, {"rpy", {rpy.x(), rpy.y(), rpy.z()}}}}};
   }
   j["stats"] = json::object();
   for (const auto& [name, value] : plan.stats) j["stats"][name] = value;

@@ -77,4 +77,9 @@ TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOpti
   return s;
 }
 
+void describeCell(const TaskSetup& setup, Plan& plan) {
+  plan.scene = setup.scene.source;
+  plan.object = Plan::Object{setup.task.object_mesh, setup.task.object.scale, setup.task.initial_pose};
+}
+
 }  // namespace cellplan::planning

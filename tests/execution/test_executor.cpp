@@ -9,6 +9,7 @@
 #include "execution/pos_file.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "geometry/kinematics.h"
 #include "geometry/mesh_io.h"
 #include "geometry/scene.h"
 #include "test_plans.h"
@@ -163,7 +164,7 @@ TEST(Executor, ResumeAfterAServoAlarmSwitchesTheServosBackOnAndFinishes) {
   const ExecutionResult done = executePlan(checker, plan, controller, again, [&](const std::string& l) { log.push_back(l); });
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_EQ(controller.servo_ons, 1);
-  EXPECT_NE(log.at(1).find("\"alarm_reset\":true"), std::string::npos) << log.at(1);
+  EXPECT_NE(log.at(1).find("\"alarm_reset\":true,\"status\":\"servo on\""), std::string::npos) << log.at(1);
 }
 
 // A controller that is gone: every call fails, the stop too. What happened is not known.
@@ -265,6 +266,40 @@ TEST(MotionChecker, ThePlanIsCheckedAgainstTheCellItWasMadeIn) {
     EXPECT_EQ(e.code(), ControllerError::kCollision);
     EXPECT_NE(std::string(e.what()).find("crate"), std::string::npos) << e.what();
     EXPECT_EQ(std::string(e.what()).rfind("step ", 0), 0u) << e.what();
+  }
+}
+
+TEST(MotionChecker, TheObjectInTheHandIsCheckedAgainstTheCellAndRestingAgainstTheRobot) {
+  const auto& robot = *hironx();
+  planning::Plan plan = test::rightPickAndPlace(robot);
+  // The 5 x 5 x 10 cm box standing where the hand closes on it, 1 cm below its top.
+  plan.object = planning::Plan::Object{test::datasetsDir() / "objects/box_5x5x10.obj", 1.0,
+                                       geometry::Pose(Eigen::Translation3d(0.30, -0.25, -0.19))};
+  const TimingLimits limits = timingLimits(robot);
+  const geometry::Scene clear = sceneWithBoxAt({0.3, 0.6, -0.15}, {0.1, 0.1, 0.1});
+  const MotionChecker checker(hironx(), &clear, &*plan.object);
+  EXPECT_TRUE(checker.checksObject());
+  EXPECT_GT(checkPlan(checker, plan, limits, 0.05), 100u);
+  // A low wall across the carry, under the hand but in the way of the box it holds: the robot
+  // alone clears it, the box does not.
+  const geometry::Scene wall = sceneWithBoxAt({0.30, -0.175, -0.16}, {0.2, 0.01, 0.08});
+  EXPECT_GT(checkPlan(MotionChecker(hironx(), &wall), plan, limits, 0.05), 100u);
+  try {
+    checkPlan(MotionChecker(hironx(), &wall, &*plan.object), plan, limits, 0.05);
+    FAIL() << "the box was carried through the wall";
+  } catch (const ControllerError& e) {
+    EXPECT_NE(std::string(e.what()).find("step 4 (transfer)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("box_5x5x10"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("crate"), std::string::npos) << e.what();
+  }
+  // Resting where the hand passes on its way to the pick, the box is an obstacle to it.
+  planning::Plan::Object in_the_way = *plan.object;
+  in_the_way.initial = geometry::linkPose(robot, robot.armNamed("right").tcp, plan.steps[0].path[1]);
+  try {
+    checkPlan(MotionChecker(hironx(), &clear, &in_the_way), plan, limits, 0.05);
+    FAIL() << "the hand went through the resting box";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("step 0 (transit): box_5x5x10 collides with R", 0), 0u) << e.what();
   }
 }
 

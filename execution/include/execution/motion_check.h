@@ -10,7 +10,11 @@
 // path, so they are checked themselves: every point within the joint limits, every segment within
 // the velocity limits (the mean speed over it, what the controller refuses), and along every
 // segment, at most `resolution` apart, no self-collision and, when the cell is known, no
-// collision with it.
+// collision with it. When the plan says what object it handles (Plan::object), checkPlan follows
+// it as the plan moves it (ObjectCarry): resting, it is an obstacle to every link (but the hands
+// closing on it or opening off it in a grasp or release); in a hand, it moves with the hand and
+// must touch neither the robot (but the hands holding it) nor the cell, except within
+// `support_contact` of where it rests, where it is lifted off or lowered onto its support.
 
 #include <Eigen/Core>
 #include <memory>
@@ -33,23 +37,34 @@ std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& 
 class MotionChecker {
  public:
   // scene: the cell's obstacles; null for a robot alone (self-collision and limits only).
-  MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene);
-  // For a plan: its own scene (Plan::scene) when it names one. Throws InputError when that scene
-  // cannot be read.
+  // object: the object a plan handles; null: none known. Throws InputError for a bad mesh.
+  MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene,
+                const planning::Plan::Object* object = nullptr);
+  // For a plan: its own scene and object (Plan::scene, Plan::object) when it names them. Throws
+  // InputError when they cannot be read.
   static MotionChecker forPlan(std::shared_ptr<const geometry::RobotModel> robot, const planning::Plan& plan);
 
   const geometry::RobotModel& robot() const { return world_->robot(); }
   std::shared_ptr<const geometry::RobotModel> robotPtr() const { return robot_; }
   bool checksCell() const { return checks_cell_; }
-  double resolution = 0.01;  // rad (m for the fingers) between collision checks along a segment
+  bool checksObject() const { return object_ != nullptr; }
+  double resolution = 0.01;       // rad (m for the fingers) between collision checks along a segment
+  double support_contact = 0.04;  // m from where the object rests: it touches its support there
 
-  // Throws ControllerError (kLimit, kCollision) naming the time, the joint or the bodies.
-  // Returns the number of collision checks made.
+  // The robot alone (and the cell). Throws ControllerError (kLimit, kCollision) naming the time,
+  // the joint or the bodies. Returns the number of collision checks made.
   std::size_t check(const TimedPath& path, double sample_period) const;
 
+  struct Object;   // the object's collision geometry and name
+  struct Holding;  // where the object is during one step (see motion_check.cpp)
+
  private:
+  std::size_t check(const TimedPath& path, double sample_period, const Holding* holding) const;
+  friend std::size_t checkPlan(const MotionChecker&, const planning::Plan&, const TimingLimits&, double, std::size_t,
+                               std::size_t*);
   std::shared_ptr<const geometry::RobotModel> robot_;
   std::shared_ptr<const geometry::CollisionWorld> world_;
+  std::shared_ptr<const Object> object_;
   bool checks_cell_ = false;
 };
 

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "geometry/pose.h"
 #include "geometry/robot_model.h"
 
 namespace cellplan::planning {
@@ -33,6 +34,14 @@ struct Plan {
   // when it lies below it. Empty: not known (a plan made by hand): then only the robot's own
   // limits and self-collision can be checked, and the tools say so.
   std::filesystem::path scene;
+  // The object it handles, so that the same checks see it where it rests and in the hand: its mesh
+  // (as `scene`, absolute in memory), the scale to metres and where it starts (T_world_object).
+  struct Object {
+    std::filesystem::path mesh;
+    double scale = 1.0;
+    geometry::Pose initial = geometry::Pose::Identity();
+  };
+  std::optional<Object> object;
   std::map<std::string, double> stats;  // time per phase (s), graph sizes, re-grasps, collision checks
 };
 

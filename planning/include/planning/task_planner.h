@@ -10,6 +10,7 @@
 #include "geometry/robot_model.h"
 #include "geometry/scene.h"
 #include "planning/manipulation_graph.h"
+#include "planning/plan.h"
 #include "planning/task.h"
 
 namespace cellplan::planning {
@@ -31,6 +32,9 @@ struct TaskSetupOptions {
   double intermediate_spacing = 0.1;  // m between intermediate candidates on the surfaces
   double air_height = 0.2;            // m above the largest surface where hand-overs happen
 };
+
+// What a plan made from this set-up carries of its cell: the scene file and the object.
+void describeCell(const TaskSetup& setup, Plan& plan);
 
 // Throws InputError for a bad task, scene, robot or object file.
 TaskSetup setUpTask(const Task& task, const TaskSetupOptions& options = {});
