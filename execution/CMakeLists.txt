@@ -5,6 +5,7 @@ add_library(cellplan_execution
   src/executor.cpp
   src/pos_file.cpp
   src/simulator.cpp
+  src/simulator_motion.cpp
   src/simulator_client.cpp
   src/simulator_process.cpp
   src/time_parameterization.cpp

@@ -14,12 +14,15 @@ int main(int argc, char** argv) {
   app.add_option("--robot", options.robot, "Robot description")->capture_default_str();
   app.add_option("--host", options.host, "Address to listen on")->capture_default_str();
   app.add_option("--port", options.port, "TCP port (0: any free one, printed)")->capture_default_str();
-  app.add_option("--time-scale", options.time_scale, "Simulated seconds per real second")->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  // Ranges are checked by runSimulator, in one place for every caller (NaN passes CLI11's checks).
+  app.add_option("--time-scale", options.time_scale, "Simulated seconds per real second")->capture_default_str();
   app.add_option("--scene", options.scene, "scene.json: refuse motion that collides with the cell");
+  app.add_option("--record", options.record, "Append every stop to this file as JSON lines");
+  app.add_option("--max-clients", options.max_clients, "Connections served in full")->capture_default_str();
+  app.add_option("--idle-timeout", options.idle_timeout_s, "Drop a client idle this long (s)")->capture_default_str();
   app.add_option("--drop-after", options.drop_after, "Fault: drop a client after N motion commands");
   app.add_option("--delay-ms", options.delay_ms, "Fault: answer every request this late");
-  app.add_option("--alarm-after", options.alarm_after, "Fault: servo alarm after N motion commands");
+  app.add_option("--alarm-after", options.alarm_after, "Fault: servo alarm once, after N motion commands");
   try {
     app.parse(argc, argv);
     return cellplan::execution::runSimulator(options);

@@ -1,19 +1,45 @@
 #pragma once
 // hironx-sim: a simulated HiroNX controller in its own process, speaking line-delimited JSON-RPC
-// 2.0 over TCP (one request or response per line, UTF-8, at most 1 MiB a line).
+// 2.0 over TCP (one request or response per line, UTF-8, at most 1 MiB a line, brackets nested
+// at most 16 deep).
 //
 // Methods (params by name; radians, metres, seconds):
 //   setJointAnglesOfGroup {group, angles, tm}        setJointAnglesSequenceOfGroup {group, angles:[[..]], tms}
 //   waitInterpolationOfGroup {group}                 clearOfGroup {group, tm?}
 //   setHandWidth {hand, width, tm}                   servoOn, servoOff, emergencyStop, goInitial {tm}, goOffPose {tm}
-//   getJointAngles -> {names, angles}                isEmpty -> bool
+//   getJointAngles -> {names, angles, time, servo, alarm}   isEmpty -> bool
 //   acquireControl, releaseControl                   subscribe {period?} -> jointState notifications
+// Numbers: every tm in (0, 3600] s, a subscription's period in [0.005, 10] simulated s (default
+// 0.05), a hand's width within twice its finger joint's limits; anything else is -32602.
+//
 // Motion commands are validated before anything moves: known group, sizes, finite values,
-// position limits, velocity limits (mean speed per segment), servo on, no alarm, and, with a
-// scene, no collision along the commanded motion. The first client to command motion (or to
-// acquire control) holds control until it releases it or disconnects; others may read and
-// subscribe. Error codes: -32700 parse error, -32600 invalid request, -32601 unknown method,
-// -32602 invalid params, and ControllerError's codes (-32001 limit ... -32006 collision).
+// position limits, velocity limits (mean speed per segment), servo on, no alarm, no
+// self-collision and, with a scene, no collision with the cell along the commanded motion. A
+// command of several groups (goInitial, goOffPose) is checked whole and queued all or nothing.
+// clearOfGroup stops its group at once; emergencyStop stops every group and turns the servo off;
+// a raised alarm (--alarm-after) stops every group until servoOn.
+//
+// Control: the first client to command motion (or to acquire control) holds it until it releases
+// it or its connection ends. When the connection of the client in control ends for any reason
+// (closed, broken, dropped for not reading, the --drop-after fault), every group's motion is
+// cleared at once and control is released, as a real controller's watchdog stops the arms.
+//
+// Connections: requests of one connection are answered in order (waitInterpolationOfGroup holds
+// the ones after it), except emergencyStop, which is served on arrival. No client can hold up
+// another: a client whose unread answers pass 1 MiB, or whose oldest unread line is 2 s old, is
+// dropped; a client with no control, no subscription and no request for --idle-timeout seconds
+// is dropped. Beyond max_clients connections, up to 64 more are accepted for one second each and
+// served emergencyStop and getJointAngles only (other methods: -32004), so that a stop always
+// gets through; further ones get a -32004 line and are closed.
+//
+// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, alarm) is a line on
+// stderr and, with --record FILE, a JSON line appended to FILE and flushed at once:
+//   {"cause", "detail", "client", "wall_ms" (system clock, ms since the epoch), "sim_time",
+//    "moving" (whether any group had motion queued), "angles" (where the robot stopped)}
+//
+// Error codes: -32700 parse error, -32600 invalid request (also: too long, nested too deep),
+// -32601 unknown method, -32602 invalid params, and ControllerError's codes (-32001 limit ...
+// -32006 collision).
 
 #include <cstdint>
 #include <string>
@@ -23,16 +49,19 @@ namespace cellplan::execution {
 struct SimulatorOptions {
   std::string robot;           // robot description file
   std::string scene;           // scene.json for collision checks of commanded motion; empty: none
+  std::string record;          // JSON lines of every stop, appended; empty: none
   std::string host = "127.0.0.1";
   int port = 0;                // 0: any free port (printed on start)
   double time_scale = 1.0;     // simulated seconds per real second (10: ten times faster)
   int drop_after = -1;         // fault: close a client's connection after this many motion commands
   int delay_ms = 0;            // fault: answer each request this late
-  int alarm_after = -1;        // fault: raise a servo alarm after this many motion commands
-  std::size_t max_clients = 8;
+  int alarm_after = -1;        // fault: raise a servo alarm once, after this many motion commands
+  std::size_t max_clients = 64;
+  double idle_timeout_s = 30.0;  // a client with no control, subscription or request is dropped after this
 };
 
 // Serves until SIGINT or SIGTERM. Prints "hironx-sim listening on HOST:PORT" once ready.
+// Throws geometry::InputError for a bad option, robot or scene.
 int runSimulator(const SimulatorOptions& options);
 
 }  // namespace cellplan::execution

@@ -1,0 +1,194 @@
+#include "simulator_motion.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "execution/command_check.h"
+#include "execution/controller.h"
+
+namespace cellplan::execution::sim {
+namespace {
+
+// Hoff-Arbib between rest points, as the real controller interpolates.
+double minimumJerk(double s) { return s * s * s * (10 - 15 * s + 6 * s * s); }
+
+constexpr double kCollisionStep = 0.02;  // rad: the largest joint change between two collision checks
+
+}  // namespace
+
+MotionModel::MotionModel(std::shared_ptr<const geometry::RobotModel> robot,
+                         std::vector<geometry::EnvironmentObject> environment)
+    : robot_(std::move(robot)),
+      world_(robot_, std::move(environment)),
+      collision_data_(world_),
+      q_(robot_->defaultConfiguration()) {
+  for (const auto& g : robot_->groups()) groups_[g.name];
+}
+
+void MotionModel::tick(double dt) {
+  std::lock_guard lock(mutex_);
+  for (auto& [name, state] : groups_) {
+    const auto& g = robot_->groupNamed(name);
+    double left = dt;
+    while (left > 0 && !state.queue.empty()) {
+      Segment& s = state.queue.front();
+      if (state.elapsed == 0.0) state.from = geometry::groupValues(g, q_);
+      const double step = std::min(left, s.duration - state.elapsed);
+      state.elapsed += step;
+      left -= step;
+      const double a = minimumJerk(std::clamp(state.elapsed / s.duration, 0.0, 1.0));
+      geometry::setGroupValues(g, state.from + a * (s.target - state.from), q_);
+      if (state.elapsed >= s.duration - 1e-12) state.queue.pop_front(), state.elapsed = 0.0;
+    }
+  }
+  sim_time_ += dt;
+}
+
+JointState MotionModel::state() const {
+  std::lock_guard lock(mutex_);
+  return {q_, sim_time_, servo_, alarm_};
+}
+
+bool MotionModel::idle(const geometry::JointGroup* group) const {
+  std::lock_guard lock(mutex_);
+  if (group) return groups_.at(group->name).queue.empty();
+  return std::all_of(groups_.begin(), groups_.end(), [](const auto& g) { return g.second.queue.empty(); });
+}
+
+void MotionModel::take(int client) {
+  std::lock_guard lock(mutex_);
+  if (controller_ != 0 && controller_ != client) {
+    throw ControllerError(ControllerError::kBusy, "another client holds control of the robot");
+  }
+  controller_ = client;
+}
+
+bool MotionModel::release(int client) {
+  std::lock_guard lock(mutex_);
+  if (controller_ != client) return false;
+  controller_ = 0;
+  return true;
+}
+
+bool MotionModel::controls(int client) const {
+  std::lock_guard lock(mutex_);
+  return controller_ == client;
+}
+
+void MotionModel::servoOn() {
+  std::lock_guard lock(mutex_);
+  servo_ = true, alarm_ = false;
+}
+
+void MotionModel::servoOff() {
+  std::lock_guard lock(mutex_);
+  servo_ = false;
+}
+
+StopResult MotionModel::clear(const geometry::JointGroup* group) {
+  bool moving = false;
+  for (auto& [name, s] : groups_) {
+    if (group && name != group->name) continue;
+    moving = moving || !s.queue.empty();
+    s.queue.clear(), s.elapsed = 0.0;
+  }
+  ++epoch_;
+  return {moving, {q_, sim_time_, servo_, alarm_}};
+}
+
+StopResult MotionModel::stop(const geometry::JointGroup* group) {
+  std::lock_guard lock(mutex_);
+  return clear(group);
+}
+
+StopResult MotionModel::emergencyStop() {
+  std::lock_guard lock(mutex_);
+  servo_ = false;
+  return clear(nullptr);
+}
+
+StopResult MotionModel::raiseAlarm() {
+  std::lock_guard lock(mutex_);
+  alarm_ = true;
+  return clear(nullptr);
+}
+
+void MotionModel::requireReady(int client) const {
+  if (alarm_) throw ControllerError(ControllerError::kServoAlarm, "servo alarm: call servoOn to reset");
+  if (!servo_) throw ControllerError(ControllerError::kServoOff, "servo is off");
+  if (controller_ != client) throw ControllerError(ControllerError::kBusy, "another client holds control of the robot");
+}
+
+void MotionModel::command(int client, const std::vector<GroupMotion>& motion, const std::atomic<bool>& cancel) {
+  // 1. Where each group will be when its part starts (the end of what it has queued), and the
+  // rest of the robot at the end of its queued motion, read under the lock.
+  std::vector<Eigen::VectorXd> from;
+  Eigen::VectorXd q_rest;
+  std::uint64_t epoch = 0;
+  {
+    std::lock_guard lock(mutex_);
+    requireReady(client);
+    q_rest = q_;
+    for (const auto& [name, other] : groups_) {
+      if (!other.queue.empty()) geometry::setGroupValues(robot_->groupNamed(name), other.queue.back().target, q_rest);
+    }
+    for (const auto& m : motion) from.push_back(geometry::groupValues(*m.group, q_rest));
+    epoch = epoch_;
+  }
+  // 2. Every part checked, nothing queued yet, without the lock: the motion goes on meanwhile.
+  for (std::size_t i = 0; i < motion.size(); ++i) {
+    const auto& m = motion[i];
+    if (m.angles.empty() || m.angles.size() != m.tms.size() || m.angles.size() != motion.front().angles.size()) {
+      throw ControllerError(kInvalidParams, m.group->name + ": angles and tms differ in count or are empty");
+    }
+    Eigen::VectorXd a = from[i];
+    for (std::size_t k = 0; k < m.angles.size(); ++k) {
+      checkGroupPoint(*robot_, *m.group, a, m.angles[k], m.tms[k], k);
+      a = m.angles[k];
+    }
+  }
+  checkCollisionFree(q_rest, motion, from, cancel);
+  // 3. Queued only if nothing changed the queues meanwhile (a stop, a clear, another command).
+  std::lock_guard lock(mutex_);
+  requireReady(client);
+  if (epoch != epoch_) {
+    throw ControllerError(ControllerError::kBusy, "the robot was stopped while the command was checked: nothing queued");
+  }
+  for (const auto& m : motion) {
+    auto& queue = groups_.at(m.group->name).queue;
+    for (std::size_t k = 0; k < m.angles.size(); ++k) queue.push_back({m.angles[k], m.tms[k]});
+  }
+  ++epoch_;
+}
+
+// Segment by segment along the straight joint-space line, the rest of the robot where its queued
+// motion ends. The parts of a multi-group command (goInitial) have as many points each and move
+// together, so their segments are checked together.
+void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
+                                     const std::vector<Eigen::VectorXd>& from, const std::atomic<bool>& cancel) {
+  const std::size_t points = motion.front().angles.size();
+  std::vector<Eigen::VectorXd> a = from;
+  Eigen::VectorXd q = q_rest;
+  for (std::size_t k = 0; k < points; ++k) {
+    double largest = 0.0;
+    for (std::size_t i = 0; i < motion.size(); ++i) largest = std::max(largest, (motion[i].angles[k] - a[i]).cwiseAbs().maxCoeff());
+    const int samples = std::max(1, static_cast<int>(std::ceil(largest / kCollisionStep)));
+    for (int s = 1; s <= samples; ++s) {
+      if (cancel) throw ControllerError(ControllerError::kConnection, "hironx-sim is shutting down");
+      for (std::size_t i = 0; i < motion.size(); ++i) {
+        geometry::setGroupValues(*motion[i].group, a[i] + (motion[i].angles[k] - a[i]) * (double(s) / samples), q);
+      }
+      const auto r = geometry::checkCollision(world_, collision_data_, q);
+      if (r.collision) {
+        std::string groups;
+        for (const auto& m : motion) groups += (groups.empty() ? "" : ", ") + m.group->name;
+        throw ControllerError(ControllerError::kCollision, "the motion of " + groups + " collides at point " +
+                                                               std::to_string(k) + ": " + r.pairs.front().body_a +
+                                                               " <-> " + r.pairs.front().body_b);
+      }
+    }
+    for (std::size_t i = 0; i < motion.size(); ++i) a[i] = motion[i].angles[k];
+  }
+}
+
+}  // namespace cellplan::execution::sim

@@ -1,0 +1,97 @@
+#pragma once
+// hironx-sim's robot: joint state, per-group motion queues, servo, alarm and control, and the
+// checks a motion command passes before it is queued. Thread-safe: every public member takes the
+// model's one mutex for a short, bounded time (no I/O, no sleeping, no collision check under it),
+// so the interpolation thread and an emergency stop never wait behind a command being checked.
+
+#include <Eigen/Core>
+#include <atomic>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "geometry/collision_world.h"
+#include "geometry/robot_model.h"
+
+namespace cellplan::execution::sim {
+
+// One group's part of a motion command: points and the duration of the segment ending at each.
+struct GroupMotion {
+  const geometry::JointGroup* group = nullptr;
+  std::vector<Eigen::VectorXd> angles;
+  std::vector<double> tms;
+};
+
+struct JointState {
+  Eigen::VectorXd q;
+  double time = 0.0;  // simulated seconds since start
+  bool servo = true;
+  bool alarm = false;
+};
+
+// What a stop found: whether anything was moving, and where the robot is now.
+struct StopResult {
+  bool moving = false;
+  JointState state;
+};
+
+class MotionModel {
+ public:
+  // environment: the cell's objects (may be empty); self-collision is always checked.
+  MotionModel(std::shared_ptr<const geometry::RobotModel> robot, std::vector<geometry::EnvironmentObject> environment);
+
+  const geometry::RobotModel& robot() const { return *robot_; }
+
+  // Advances every group's motion by dt simulated seconds.
+  void tick(double dt);
+  JointState state() const;
+  bool idle(const geometry::JointGroup* group) const;  // nullptr: every group
+
+  // Control: the first client to command motion holds it until it releases it or goes.
+  void take(int client);     // throws ControllerError kBusy when another client holds it
+  bool release(int client);  // true when the client held control
+  bool controls(int client) const;
+
+  void servoOn();   // also clears an alarm
+  void servoOff();  // refuses motion from now on (what is queued runs out, as before)
+  // Clears the motion of one group (nullptr: every group) at once.
+  StopResult stop(const geometry::JointGroup* group);
+  StopResult emergencyStop();  // every group, and the servo off
+  StopResult raiseAlarm();     // every group, and the alarm set until servoOn
+
+  // Validates every group's part (servo, alarm, control, sizes, limits, collision of the whole
+  // motion), then queues all of them or none. Runs its collision checks without the lock, so
+  // call it from one thread only (it owns the collision scratch space). cancel: give up early.
+  void command(int client, const std::vector<GroupMotion>& motion, const std::atomic<bool>& cancel);
+
+ private:
+  struct Segment {
+    Eigen::VectorXd target;
+    double duration;
+  };
+  struct GroupState {
+    std::deque<Segment> queue;
+    double elapsed = 0.0;
+    Eigen::VectorXd from;
+  };
+  void requireReady(int client) const;  // under the lock
+  StopResult clear(const geometry::JointGroup* group);  // under the lock
+  void checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
+                          const std::vector<Eigen::VectorXd>& from, const std::atomic<bool>& cancel);
+
+  std::shared_ptr<const geometry::RobotModel> robot_;
+  geometry::CollisionWorld world_;
+  geometry::CollisionData collision_data_;  // command()'s alone
+  mutable std::mutex mutex_;
+  Eigen::VectorXd q_;
+  std::map<std::string, GroupState> groups_;
+  bool servo_ = true, alarm_ = false;
+  int controller_ = 0;     // client id in control; 0: none
+  std::uint64_t epoch_ = 0;  // counts changes of the queues other than ticks: a checked command is stale when it moved
+  double sim_time_ = 0.0;
+};
+
+}  // namespace cellplan::execution::sim
