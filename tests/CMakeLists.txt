@@ -42,11 +42,29 @@ cellplan_test(test_execution
   execution/test_time_parameterization.cpp
 )
 
-# hironx-sim as a subprocess: the tests start it themselves.
-cellplan_test(test_simulator execution/test_simulator.cpp)
-target_compile_definitions(test_simulator PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
-target_link_libraries(test_simulator PRIVATE nlohmann_json::nlohmann_json)
-add_dependencies(test_simulator hironx-sim)
+# hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
+# misbehaving clients, the protocol fuzz campaign that scripts/fuzz.sh runs longer) on their own.
+cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulator_safety.cpp)
+cellplan_test(test_simulator_stress execution/test_simulator_stress.cpp)
+foreach(sim_test test_simulator test_simulator_stress)
+  target_compile_definitions(${sim_test} PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
+  target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(${sim_test} hironx-sim)
+endforeach()
+# hironx-sim's options, each out of range: exit 2 with the reason.
+function(cellplan_sim_option_test name regex)
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 "${regex}" $<TARGET_FILE:hironx-sim> ${ARGN})
+endfunction()
+cellplan_sim_option_test(sim_bad_port "error: --port 70000: must be in \\[0, 65535\\]" --port 70000)
+cellplan_sim_option_test(sim_nan_time_scale "error: --time-scale: must be a finite number" --time-scale nan)
+cellplan_sim_option_test(sim_zero_time_scale "error: --time-scale: must be a finite number" --time-scale 0)
+cellplan_sim_option_test(sim_bad_idle_timeout "error: --idle-timeout" --idle-timeout -1)
+cellplan_sim_option_test(sim_bad_max_clients "error: --max-clients" --max-clients 0)
+cellplan_sim_option_test(sim_bad_drop_after "error: --drop-after" --drop-after -5)
+cellplan_sim_option_test(sim_bad_host "error: --host 'localhost': not an IPv4 address" --host localhost)
+cellplan_sim_option_test(sim_missing_scene "error: --scene /nonexistent/scene.json" --scene /nonexistent/scene.json)
+cellplan_sim_option_test(sim_bad_scene "error: --scene .*bad_cell.yaml" --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml)
+cellplan_sim_option_test(sim_unwritable_record "error: --record /nonexistent/stops.jsonl: cannot open" --record /nonexistent/stops.jsonl)
 
 # The dataset recorder (datasets/recorder): the Kinect v1 model, ray casting, the dataset files.
 cellplan_test(test_recorder recorder/test_recorder.cpp)

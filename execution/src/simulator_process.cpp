@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <sstream>
+#include <thread>
 
 #include "execution/controller.h"
 
@@ -52,6 +54,18 @@ void ServerProcess::kill() {
   ::kill(pid_, SIGKILL);
   ::waitpid(pid_, nullptr, 0);
   pid_ = -1;
+}
+
+bool ServerProcess::terminate(double timeout_s) {
+  if (pid_ <= 0) return true;
+  ::kill(pid_, SIGTERM);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (!alive()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill();
+  return false;
 }
 
 bool ServerProcess::alive() {

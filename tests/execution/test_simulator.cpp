@@ -20,6 +20,7 @@
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
 #include "sim_process.h"
+#include "sim_socket.h"
 #include "test_plans.h"
 #include "test_support.h"
 
@@ -28,33 +29,8 @@ namespace {
 
 using nlohmann::json;
 using test::hironx;
+using test::RawSocket;
 using test::SimProcess;
-
-// A raw line-based connection, to send what a well-behaved client would not.
-class RawSocket {
- public:
-  explicit RawSocket(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect");
-    timeval tv{5, 0};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  }
-  ~RawSocket() { ::close(fd_); }
-  void send(const std::string& bytes) { ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL); }
-  json readJson() {
-    std::string line;
-    char c;
-    while (::recv(fd_, &c, 1, 0) == 1 && c != '\n') line += c;
-    return json::parse(line, nullptr, false);
-  }
-
- private:
-  int fd_ = -1;
-};
 
 TEST(Simulator, PlanExecutesAndTheFinalJointStateMatches) {
   SimProcess sim({"--time-scale", "50"});
@@ -214,40 +190,6 @@ TEST(Simulator, JointStatesStreamToASubscriber) {
   int states = 0;
   for (int i = 0; i < 5; ++i) states += s.readJson().value("method", "") == "jointState";
   EXPECT_EQ(states, 5);
-}
-
-TEST(Simulator, BoundedFuzzOfRandomBytesAndRandomJsonNeverBringsItDown) {
-  SimProcess sim({"--time-scale", "50"});
-  const double seconds = std::getenv("CELLPLAN_FUZZ_SECONDS") ? std::atof(std::getenv("CELLPLAN_FUZZ_SECONDS")) : 10.0;
-  std::mt19937_64 rng(17);
-  const std::vector<std::string> methods{"setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup", "clearOfGroup",
-                                         "setHandWidth", "getJointAngles", "servoOn", "servoOff", "isEmpty", "goInitial",
-                                         "subscribe", "emergencyStop", "releaseControl", "waitInterpolationOfGroup"};
-  const std::vector<json> values{nullptr, true, 1, -1e308, 3.5, "rarm", "lhand", json::array({1, 2, 3}),
-                                 json::array({json::array({0, 0, 0, 0, 0, 0})}), json::object({{"a", 1}}), ""};
-  auto random_value = [&] { return values[rng() % values.size()]; };
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int requests = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    RawSocket s(sim.port());
-    for (int i = 0; i < 50; ++i, ++requests) {
-      if (rng() % 3 == 0) {
-        std::string bytes(rng() % 200, '\0');
-        for (auto& b : bytes) b = static_cast<char>(rng() % 256);
-        s.send(bytes + "\n");
-      } else {
-        json params = json::object();
-        for (const char* key : {"group", "angles", "tm", "tms", "hand", "width", "period"}) {
-          if (rng() % 2) params[key] = random_value();
-        }
-        s.send(json{{"jsonrpc", "2.0"}, {"id", i}, {"method", methods[rng() % methods.size()]}, {"params", params}}.dump() + "\n");
-      }
-    }
-  }
-  ASSERT_TRUE(sim.alive()) << "the simulator died after " << requests << " requests";
-  SimulatorClient client(*hironx(), sim.address());
-  EXPECT_EQ(client.jointAngles().size(), hironx()->variableCount());
-  std::cout << requests << " fuzz requests in " << seconds << " s\n";
 }
 
 }  // namespace

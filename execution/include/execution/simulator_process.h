@@ -19,6 +19,9 @@ class ServerProcess {
 
   void kill();
   bool alive();  // reaps the child when it has ended
+  // SIGTERM, then up to timeout_s for it to end; true when it ended in time (else it is killed).
+  bool terminate(double timeout_s);
+  int pid() const { return pid_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
 
