@@ -294,9 +294,10 @@ class Server {
         Client& c = *polled[i];
         const short r = fds[i + 2].revents;
         c.handled_this_turn = 0;
-        if (r & (POLLHUP | POLLERR)) gone(c, "connection closed");
-        else if ((fds[i + 2].events & POLLIN) && (r & (POLLIN | POLLRDHUP))) receive(c);
-        else if (r & POLLRDHUP) gone(c, "connection closed");
+        // What a client sent before it closed is still read and served (a last emergencyStop).
+        if (r & POLLERR) gone(c, "connection broken");
+        else if ((fds[i + 2].events & POLLIN) && (r & (POLLIN | POLLRDHUP | POLLHUP))) receive(c);
+        else if (r & (POLLRDHUP | POLLHUP)) gone(c, "connection closed");
       }
       for (auto& d : checker_.finished()) {
         const auto it = clients_.find(d.client);
@@ -370,7 +371,11 @@ class Server {
   void receive(Client& c) {
     char chunk[65536];
     const ssize_t n = ::recv(c.fd, chunk, sizeof chunk, 0);
-    if (n == 0) return gone(c, "connection closed");
+    if (n == 0) {
+      // A stop sent as the last words of a client, without the newline, is served all the same.
+      if (!c.discarding && isEmergencyStop(c.in)) handleLine(c, c.in);
+      return gone(c, "connection closed");
+    }
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) gone(c, std::strerror(errno));
       return;
@@ -430,7 +435,7 @@ class Server {
         throw ControllerError(-32600, "invalid request: nesting deeper than " + std::to_string(kMaxDepth));
       }
       const json request = json::parse(line);
-      if (!request.is_object() || request.value("jsonrpc", "") != "2.0" || !request.contains("method") ||
+      if (!request.is_object() || !request.contains("jsonrpc") || request["jsonrpc"] != "2.0" || !request.contains("method") ||
           !request["method"].is_string()) {
         id = request.is_object() && request.contains("id") ? request["id"] : json(nullptr);
         throw ControllerError(-32600, "invalid request: expected {\"jsonrpc\": \"2.0\", \"method\": ..., \"id\": ...}");

@@ -135,6 +135,46 @@ TEST(SimulatorSafety, DropAfterFaultClosesTheControllerAndStopsTheArms) {
   expectStill(watch);
 }
 
+TEST(SimulatorSafety, AStopSentAsTheLastWordsOfAClientIsServed) {
+  const std::string record = recordFile("last_words");
+  SimProcess sim({"--record", record});
+  RawSocket ctl(sim.port());
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+  {
+    RawSocket once(sim.port());
+    once.send(R"({"jsonrpc": "2.0", "id": 1, "method": "emergencyStop"})");  // no newline: the close ends it
+  }
+  const json stop = awaitStop(record, "emergencyStop");
+  ASSERT_FALSE(stop.is_null()) << "the stop was lost with its connection";
+  EXPECT_TRUE(stop["moving"].get<bool>());
+  expectStill(ctl);
+}
+
+// A long sequence takes many ms to check for collisions; meanwhile the robot moves on and a stop
+// is answered at once, and the command checked meanwhile is not queued after the stop.
+TEST(SimulatorSafety, ALongCollisionCheckHoldsUpNeitherTheStopNorTheMotion) {
+  SimProcess sim({});
+  RawSocket ctl(sim.port()), stopper(sim.port());
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.2)}, {"tm", 10.0}})["result"], true);
+  json points = json::array(), tms = json::array();
+  for (int k = 0; k < 3000; ++k) points.push_back(rarmMoved(k % 2 ? 0.2 : 0.6)), tms.push_back(0.5);
+  ctl.send(json{{"jsonrpc", "2.0"}, {"id", 7}, {"method", "setJointAnglesSequenceOfGroup"},
+                {"params", {{"group", "rarm"}, {"angles", points}, {"tms", tms}}}}.dump() + "\n");
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const double sim0 = stopper.call("getJointAngles")["result"]["time"].get<double>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const double sim1 = stopper.call("getJointAngles")["result"]["time"].get<double>();
+  EXPECT_GT(sim1 - sim0, 0.15) << "the motion stalled behind the check";
+  const auto t0 = Clock::now();
+  EXPECT_EQ(stopper.call("emergencyStop", json::object(), 1.0)["result"], true);
+  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(100));
+  const json answer = ctl.readJson(0.01);
+  ASSERT_TRUE(answer.is_discarded()) << "the check was over before the stop, the test proves nothing: " << answer.dump();
+  const json late = ctl.readJson(30.0);
+  EXPECT_TRUE(late.contains("error")) << "queued after the stop: " << late.dump();
+  expectStill(stopper);
+}
+
 TEST(SimulatorSafety, IdleConnectionsDoNotLockOthersOutAndStopIsServedWhenFull) {
   SimProcess sim({"--max-clients", "8", "--idle-timeout", "1"});
   std::vector<std::unique_ptr<RawSocket>> idle;
