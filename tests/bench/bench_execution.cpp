@@ -9,10 +9,14 @@
 #include "geometry/robot_loader.h"
 #include "execution/simulator_client.h"
 #include "sim_process.h"
+#include "sim_socket.h"
 #include "test_plans.h"
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <memory>
+#include <thread>
 
 namespace {
 
@@ -89,6 +93,51 @@ void BM_SimulatorCommandRoundTrip(benchmark::State& state) {
   state.counters["command_p90_us"] = move_us[900];
 }
 BENCHMARK(BM_SimulatorCommandRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// emergencyStop under hostile load (issue 13's target: p99 under 100 ms): 8 idle connections and
+// a subscriber that never reads, while a motion runs; 200 stops, each from request sent to answer
+// received, and to the stop in the simulator's own record (--record, ms resolution).
+void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
+  const std::string record = (std::filesystem::temp_directory_path() / "cellplan_bench_stops.jsonl").string();
+  std::filesystem::remove(record);
+  test::SimProcess sim({"--record", record});
+  std::vector<std::unique_ptr<test::RawSocket>> idle;
+  for (int i = 0; i < 8; ++i) idle.push_back(std::make_unique<test::RawSocket>(sim.port()));
+  test::RawSocket never_reads(sim.port(), 4096);
+  never_reads.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
+  test::RawSocket ctl(sim.port()), stopper(sim.port());
+  auto arm = geometry::groupValues(robot()->groupNamed("rarm"), robot()->defaultConfiguration());
+  std::vector<double> answer_ms, recorded_ms;
+  for (auto _ : state) {
+    answer_ms.clear(), recorded_ms.clear();
+    for (int k = 0; k < 200; ++k) {
+      ctl.call("servoOn");
+      arm[0] += k % 2 ? -0.2 : 0.2;
+      ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", std::vector<double>(arm.data(), arm.data() + arm.size())}, {"tm", 2.0}});
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      const auto sent_ms = test::wallMs();
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!stopper.call("emergencyStop", nlohmann::json::object(), 1.0).contains("result")) {
+        state.SkipWithError("an emergency stop went unanswered");
+        return;
+      }
+      answer_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      const auto stops = test::readStops(record);
+      if (!stops.empty()) recorded_ms.push_back(static_cast<double>(stops.back().value("wall_ms", sent_ms) - sent_ms));
+    }
+  }
+  for (auto* v : {&answer_ms, &recorded_ms}) std::sort(v->begin(), v->end());
+  auto at = [](const std::vector<double>& v, double p) { return v.empty() ? -1.0 : v[static_cast<std::size_t>(p * (v.size() - 1))]; };
+  state.counters["answer_median_ms"] = at(answer_ms, 0.5);
+  state.counters["answer_p99_ms"] = at(answer_ms, 0.99);
+  state.counters["answer_max_ms"] = at(answer_ms, 1.0);
+  state.counters["recorded_median_ms"] = at(recorded_ms, 0.5);
+  state.counters["recorded_p99_ms"] = at(recorded_ms, 0.99);
+  state.counters["recorded_max_ms"] = at(recorded_ms, 1.0);
+  state.counters["stops"] = static_cast<double>(answer_ms.size());
+  std::filesystem::remove(record);
+}
+BENCHMARK(BM_EmergencyStopUnderHostileClients)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

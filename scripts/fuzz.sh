@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Runs named fuzz campaigns, each for a given number of seconds (default 600), one after another.
+#   scripts/fuzz.sh [SECONDS] [CAMPAIGN...]     (no campaign: all of them)
+# Campaigns: a name and the test that runs it for $CELLPLAN_FUZZ_SECONDS. Add yours to the table.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+declare -A campaigns=(
+  [protocol]="build/tests/test_simulator_stress --gtest_filter=SimulatorFuzz.*"
+)
+seconds=${1:-600}
+[[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz: SECONDS must be a whole number, got '$seconds'" >&2; exit 2; }
+shift || true
+names=("$@")
+[ ${#names[@]} -gt 0 ] || names=("${!campaigns[@]}")
+for name in "${names[@]}"; do
+  [ -n "${campaigns[$name]:-}" ] || { echo "fuzz: no campaign '$name' (have: ${!campaigns[*]})" >&2; exit 2; }
+done
+for name in "${names[@]}"; do
+  binary=${campaigns[$name]%% *}
+  cmake --build build --target "$(basename "$binary")" -j"${JOBS:-2}" >/dev/null
+  echo "fuzz: campaign $name for $seconds s"
+  # shellcheck disable=SC2086  # the table's commands are split into their words on purpose
+  CELLPLAN_FUZZ_SECONDS=$seconds nice ${campaigns[$name]}
+done
