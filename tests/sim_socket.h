@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/robot_model.h"
+
 namespace cellplan::test {
 
 class RawSocket {
@@ -116,6 +118,20 @@ class RawSocket {
 // Wall-clock milliseconds since the epoch, the clock of hironx-sim's --record.
 inline std::int64_t wallMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// One group's values out of the robot's joint angles (a getJointAngles answer's "angles").
+inline std::vector<double> groupAngles(const geometry::RobotModel& robot, const nlohmann::json& angles, const char* group) {
+  std::vector<double> values;
+  for (int v : robot.groupNamed(group).variables) values.push_back(angles.at(v).get<double>());
+  return values;
+}
+
+// A group where the robot starts, its first joint moved by delta: a simple motion to command.
+inline std::vector<double> movedFromDefault(const geometry::RobotModel& robot, const char* group, double delta) {
+  auto q = groupAngles(robot, robot.defaultConfiguration(), group);
+  q[0] += delta;
+  return q;
 }
 
 // The stops recorded so far (hironx-sim --record FILE), in order.

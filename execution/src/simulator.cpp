@@ -248,6 +248,7 @@ struct Client {
   double period = 0.0;  // joint-state stream period, simulated s; 0: not subscribed
   double last_streamed = -std::numeric_limits<double>::infinity();
   int motion_commands = 0;
+  double watchdog_s = 0.0;  // acquireControl's heartbeat: a request at least this often while in control; 0: none
   // The one request in progress, answered later: a wait for a group, a check, or a --delay-ms.
   enum class Pending { kNone, kWait, kCheck, kDelay } pending = Pending::kNone;
   json pending_id;
@@ -484,8 +485,17 @@ class Server {
       c.period = number(params, "period", 0.005, 10.0, 0.05);
       return true;
     }
-    if (method == "acquireControl") return model_.take(c.id), true;
-    if (method == "releaseControl") return model_.release(c.id), true;
+    if (method == "acquireControl") {
+      const double watchdog = number(params, "watchdog_s", 0.05, 60.0, 0.0);
+      model_.take(c.id);
+      c.watchdog_s = watchdog;
+      return true;
+    }
+    if (method == "releaseControl") {
+      model_.release(c.id);
+      c.watchdog_s = 0.0;
+      return true;
+    }
     if (method == "waitInterpolationOfGroup") {
       const auto& g = group(params, "group");
       if (model_.idle(&g)) return true;
@@ -591,6 +601,10 @@ class Server {
                          std::to_string(seconds(now - c.out.front().queued).count()) + " s");
     }
     if (c.over_limit && now - c.connected > kOverLimitGrace) return drop(c, "over the client limit");
+    if (c.watchdog_s > 0.0 && seconds(now - c.last_request).count() > c.watchdog_s && model_.release(c.id)) {
+      log_.write("watchdog", "no request for " + std::to_string(c.watchdog_s) + " s", c.id, model_.stop(nullptr));
+      c.watchdog_s = 0.0;
+    }
     if (!c.over_limit && c.pending == Client::Pending::kNone && c.period <= 0.0 && c.lines.empty() &&
         seconds(now - c.last_request).count() > options_.idle_timeout_s && !model_.controls(c.id)) {
       drop(c, "idle for " + std::to_string(options_.idle_timeout_s) + " s");

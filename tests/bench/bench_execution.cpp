@@ -106,14 +106,12 @@ void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
   test::RawSocket never_reads(sim.port(), 4096);
   never_reads.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
   test::RawSocket ctl(sim.port()), stopper(sim.port());
-  auto arm = geometry::groupValues(robot()->groupNamed("rarm"), robot()->defaultConfiguration());
   std::vector<double> answer_ms, recorded_ms;
   for (auto _ : state) {
     answer_ms.clear(), recorded_ms.clear();
     for (int k = 0; k < 200; ++k) {
       ctl.call("servoOn");
-      arm[0] += k % 2 ? -0.2 : 0.2;
-      ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", std::vector<double>(arm.data(), arm.data() + arm.size())}, {"tm", 2.0}});
+      ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", test::movedFromDefault(*robot(), "rarm", k % 2 ? 0.0 : 0.2)}, {"tm", 2.0}});
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       const auto sent_ms = test::wallMs();
       const auto t0 = std::chrono::steady_clock::now();

@@ -32,19 +32,8 @@ std::string recordFile(const std::string& name) {
   return path.string();
 }
 
-// One group's values out of the robot's joint angles (a getJointAngles answer's "angles").
-std::vector<double> groupAngles(const json& angles, const char* group) {
-  std::vector<double> values;
-  for (int v : hironx()->groupNamed(group).variables) values.push_back(angles.at(v).get<double>());
-  return values;
-}
-
-// The right arm's first joint moved by delta from where the robot starts.
-json rarmMoved(double delta) {
-  auto q = groupAngles(hironx()->defaultConfiguration(), "rarm");
-  q[0] += delta;
-  return q;
-}
+std::vector<double> groupAngles(const json& angles, const char* group) { return test::groupAngles(*hironx(), angles, group); }
+json rarmMoved(double delta) { return test::movedFromDefault(*hironx(), "rarm", delta); }
 
 json angles(RawSocket& s) { return s.call("getJointAngles").at("result").at("angles"); }
 
@@ -173,6 +162,27 @@ TEST(SimulatorSafety, ALongCollisionCheckHoldsUpNeitherTheStopNorTheMotion) {
   const json late = ctl.readJson(30.0);
   EXPECT_TRUE(late.contains("error")) << "queued after the stop: " << late.dump();
   expectStill(stopper);
+}
+
+TEST(SimulatorSafety, ControllerThatMissesItsHeartbeatIsStoppedAndLosesControl) {
+  const std::string record = recordFile("watchdog");
+  SimProcess sim({"--record", record});
+  RawSocket ctl(sim.port()), other(sim.port());
+  ASSERT_EQ(ctl.call("acquireControl", {{"watchdog_s", 0.2}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+  for (int i = 0; i < 10; ++i) {  // a heartbeat every 50 ms keeps it moving
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_TRUE(ctl.call("isEmpty").contains("result"));
+  }
+  EXPECT_TRUE(readStops(record).empty()) << "stopped while the heartbeat came";
+  const auto last_ms = wallMs();  // the last heartbeat: silence from here
+  const json stop = awaitStop(record, "watchdog");
+  ASSERT_FALSE(stop.is_null()) << "no watchdog stop";
+  EXPECT_TRUE(stop["moving"].get<bool>());
+  EXPECT_LT(stop["wall_ms"].get<std::int64_t>() - last_ms, 200 + 100) << stop.dump();
+  expectStill(other);
+  EXPECT_EQ(other.call("servoOn")["result"], true) << "control was not released";
+  EXPECT_EQ(ctl.call("acquireControl", {{"watchdog_s", 0.0}})["error"]["code"], -32602);
 }
 
 TEST(SimulatorSafety, IdleConnectionsDoNotLockOthersOutAndStopIsServedWhenFull) {

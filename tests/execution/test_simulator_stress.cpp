@@ -21,18 +21,10 @@ namespace cellplan::execution {
 namespace {
 
 using nlohmann::json;
-using test::hironx;
-using test::RawSocket;
-using test::SimProcess;
+using test::hironx, test::RawSocket, test::SimProcess;
 using Clock = std::chrono::steady_clock;
 
-std::vector<double> rarmAt(double delta) {
-  const auto& g = hironx()->groupNamed("rarm");
-  std::vector<double> q;
-  for (int v : g.variables) q.push_back(hironx()->defaultConfiguration()[v]);
-  q[0] += delta;
-  return q;
-}
+std::vector<double> rarmAt(double delta) { return test::movedFromDefault(*hironx(), "rarm", delta); }
 
 // Misbehaving clients, each on a thread of its own, until stopped.
 class Hostiles {

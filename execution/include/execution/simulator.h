@@ -8,7 +8,7 @@
 //   waitInterpolationOfGroup {group}                 clearOfGroup {group, tm?}
 //   setHandWidth {hand, width, tm}                   servoOn, servoOff, emergencyStop, goInitial {tm}, goOffPose {tm}
 //   getJointAngles -> {names, angles, time, servo, alarm}   isEmpty -> bool
-//   acquireControl, releaseControl                   subscribe {period?} -> jointState notifications
+//   acquireControl {watchdog_s?}, releaseControl     subscribe {period?} -> jointState notifications
 // Numbers: every tm in (0, 3600] s, a subscription's period in [0.005, 10] simulated s (default
 // 0.05), a hand's width within twice its finger joint's limits; anything else is -32602.
 //
@@ -23,6 +23,9 @@
 // it or its connection ends. When the connection of the client in control ends for any reason
 // (closed, broken, dropped for not reading, the --drop-after fault), every group's motion is
 // cleared at once and control is released, as a real controller's watchdog stops the arms.
+// acquireControl {watchdog_s} (0.05 to 60 s) adds a heartbeat: while the client holds control,
+// a request (any: getJointAngles will do) must arrive at least that often, or every group stops
+// and control is released (cause "watchdog") though the connection stays.
 //
 // Connections: requests of one connection are answered in order (waitInterpolationOfGroup holds
 // the ones after it), except emergencyStop, which is served on arrival. No client can hold up
@@ -32,7 +35,7 @@
 // served emergencyStop and getJointAngles only (other methods: -32004), so that a stop always
 // gets through; further ones get a -32004 line and are closed.
 //
-// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, alarm) is a line on
+// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm) is a line on
 // stderr and, with --record FILE, a JSON line appended to FILE and flushed at once:
 //   {"cause", "detail", "client", "wall_ms" (system clock, ms since the epoch), "sim_time",
 //    "moving" (whether any group had motion queued), "angles" (where the robot stopped)}
