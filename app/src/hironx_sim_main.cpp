@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-clients", options.max_clients, "Connections served in full")->capture_default_str();
   app.add_option("--idle-timeout", options.idle_timeout_s, "Drop a client idle this long (s)")->capture_default_str();
   app.add_option("--drop-after", options.drop_after, "Fault: drop a client after N motion commands");
-  app.add_option("--delay-ms", options.delay_ms, "Fault: answer every request this late");
+  app.add_option("--delay-ms", options.delay_ms, "Fault: answer every request but emergencyStop this late");
   app.add_option("--alarm-after", options.alarm_after, "Fault: servo alarm once, after N motion commands");
   try {
     app.parse(argc, argv);

@@ -79,8 +79,8 @@ json errorResponse(const json& id, int code, const std::string& message) {
   return {{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}};
 }
 
-// Brackets nested deeper than limit, outside strings: refused before the parser (and the
-// recursive destructor of what it builds) sees them.
+// Brackets nested deeper than limit, outside strings: such a line is refused before the parser
+// sees it (one 200 KB line of brackets used to bring the server down).
 bool nestedDeeperThan(const std::string& line, int limit) {
   int depth = 0;
   bool in_string = false, escaped = false;
@@ -420,7 +420,7 @@ class Server {
       return;
     }
     ++c.handled_this_turn;
-    if (options_.delay_ms > 0) {
+    if (options_.delay_ms > 0 && !isEmergencyStop(line)) {  // the fault slows commands, never the stop
       c.pending = Client::Pending::kDelay;
       c.due = Clock::now() + std::chrono::milliseconds(options_.delay_ms);
       c.delayed_line = line;

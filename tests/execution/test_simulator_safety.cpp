@@ -185,6 +185,17 @@ TEST(SimulatorSafety, ControllerThatMissesItsHeartbeatIsStoppedAndLosesControl) 
   EXPECT_EQ(ctl.call("acquireControl", {{"watchdog_s", 0.0}})["error"]["code"], -32602);
 }
 
+TEST(SimulatorSafety, TheDelayFaultSlowsCommandsButNotTheStop) {
+  SimProcess sim({"--delay-ms", "300"});
+  RawSocket s(sim.port());
+  auto t0 = Clock::now();
+  EXPECT_TRUE(s.call("getJointAngles").contains("result"));
+  EXPECT_GE(Clock::now() - t0, std::chrono::milliseconds(300));
+  t0 = Clock::now();
+  EXPECT_EQ(s.call("emergencyStop")["result"], true);
+  EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(100));
+}
+
 TEST(SimulatorSafety, IdleConnectionsDoNotLockOthersOutAndStopIsServedWhenFull) {
   SimProcess sim({"--max-clients", "8", "--idle-timeout", "1"});
   std::vector<std::unique_ptr<RawSocket>> idle;

@@ -28,7 +28,8 @@
 // and control is released (cause "watchdog") though the connection stays.
 //
 // Connections: requests of one connection are answered in order (waitInterpolationOfGroup holds
-// the ones after it), except emergencyStop, which is served on arrival. No client can hold up
+// the ones after it), except emergencyStop, which is served on arrival (and never delayed by
+// the --delay-ms fault). No client can hold up
 // another: a client whose unread answers pass 1 MiB, or whose oldest unread line is 2 s old, is
 // dropped; a client with no control, no subscription and no request for --idle-timeout seconds
 // is dropped. Beyond max_clients connections, up to 64 more are accepted for one second each and
@@ -57,7 +58,7 @@ struct SimulatorOptions {
   int port = 0;                // 0: any free port (printed on start)
   double time_scale = 1.0;     // simulated seconds per real second (10: ten times faster)
   int drop_after = -1;         // fault: close a client's connection after this many motion commands
-  int delay_ms = 0;            // fault: answer each request this late
+  int delay_ms = 0;            // fault: answer each request but emergencyStop this late
   int alarm_after = -1;        // fault: raise a servo alarm once, after this many motion commands
   std::size_t max_clients = 64;
   double idle_timeout_s = 30.0;  // a client with no control, subscription or request is dropped after this
