@@ -6,6 +6,7 @@ add_library(cellplan_execution
   src/motion_check.cpp
   src/pos_file.cpp
   src/simulator.cpp
+  src/simulator_motion.cpp
   src/simulator_client.cpp
   src/simulator_process.cpp
   src/time_parameterization.cpp
