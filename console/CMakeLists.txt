@@ -4,6 +4,7 @@ add_library(cellplan_console STATIC
   src/cell_views.cpp
   src/console.cpp
   src/dataset_folder.cpp
+  src/http_server.cpp
   src/operator_seat.cpp
 )
 add_library(cellplan::console ALIAS cellplan_console)

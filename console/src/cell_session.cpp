@@ -6,6 +6,7 @@
 
 #include "cell_stages.h"
 #include "cell_views.h"
+#include "json_text.h"
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
 #include "execution/simulator_process.h"
@@ -101,6 +102,8 @@ void CellSession::work() {
       error = std::string("controller: ") + e.what();
     } catch (const std::exception& e) {
       error = std::string("internal error: ") + e.what();
+    } catch (...) {  // a library's own exception type: the job fails, the console stays up
+      error = "internal error: an exception that is not a std::exception";
     }
     lock.lock();
     job_.state = error.empty() ? "done" : "failed";
@@ -150,14 +153,14 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   view["stats"] = {{"frames", cell->perceived.cell.stats.frames},
                    {"points", cell->perceived.cell.stats.points_kept},
                    {"object_pieces_dropped", cell->perceived.object_pieces}};
-  cell->scene_json = view.dump();
+  cell->scene_json = jsonText(view);
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
   json robot = robotView(*cell->robot);
   robot["rest"] = linkPoses(*cell->robot, cell->robot->defaultConfiguration());
   json joints = json::array();
   for (int v = 0; v < cell->robot->variableCount(); ++v) joints.push_back(cell->robot->variableName(v));
   robot["joints"] = joints;  // the order of the execution's live joint angles
-  const std::string robot_json = robot.dump();
+  const std::string robot_json = jsonText(robot);
   // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
   // cell in memory. Planned in the scene as written, as `run` plans.
   progress("writing the cell");
@@ -241,7 +244,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
             {"target", poseArray(result.placed.T_world_object)},
             {"seconds", view->planned.seconds},
             {"graph", !view->graph_svg.empty()}};
-  view->json = plan.dump();
+  view->json = jsonText(plan);
   std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);
   ++plan_version_;
@@ -376,19 +379,31 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
   }
 }
 
-bool CellSession::stop() {
+CellSession::Stopped CellSession::stop() {
   std::string address;
   std::shared_ptr<const geometry::RobotModel> robot;
   {
     std::lock_guard lock(mutex_);
-    if (execution_->state != "running") return false;
+    if (execution_->state != "running") return Stopped::kNothingRunning;
     execution_->stop_requested = true;  // a run still connecting sees it before it moves
     address = execution_->address;
     robot = cell_->robot;
   }
-  // A connection of its own, so that a Stop never waits behind the page's view of the robot.
-  if (!address.empty()) execution::SimulatorClient(*robot, address, 2.0).call("emergencyStop", "{}");
-  return true;
+  if (address.empty()) return Stopped::kBeforeMoving;
+  // A connection of its own, so that a Stop never waits behind the page's view of the robot or
+  // the executor's commands.
+  execution::SimulatorClient controller(*robot, address, 2.0);
+  const std::string answer = controller.call("emergencyStop", "{}");
+  if (answer != "true")
+    throw execution::ControllerError(0, "the controller answered the emergency stop with " + answer.substr(0, 200));
+  const Eigen::VectorXd before = controller.jointAngles();
+  std::this_thread::sleep_for(kStillFor);
+  const double moved = (controller.jointAngles() - before).cwiseAbs().maxCoeff();
+  if (moved > 1e-9)
+    throw execution::ControllerError(0, "the arms still move after the emergency stop (a joint moved " +
+                                            std::to_string(moved) + " rad in " + std::to_string(kStillFor.count()) +
+                                            " ms)");
+  return Stopped::kConfirmed;
 }
 
 // ---- views ------------------------------------------------------------------------------

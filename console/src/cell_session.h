@@ -5,6 +5,7 @@
 // words). Every perception, plan and execution log is kept in the output folder.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -39,10 +40,16 @@ class CellSession {
   void perceive(const std::string& dataset);
   void plan(planning::PlacementTarget target);
   void execute(bool resume);
-  // Stops both arms at once (the controller's emergency stop); a run still connecting does not
-  // start moving. False when no execution was running. Throws ControllerError when the
-  // controller cannot be told.
-  bool stop();
+  // What a Stop found and did.
+  enum class Stopped { kNothingRunning, kBeforeMoving, kConfirmed };
+  // Stops both arms at once (the controller's emergency stop, on a connection of its own with a
+  // 2 s timeout) and confirms it: the controller answered, and the joint angles read back
+  // kStillFor apart are the same. A run still connecting does not start moving (kBeforeMoving).
+  // Throws ControllerError when the stop is not confirmed: kConnection when the controller could
+  // not be told or did not answer, another code when it answered otherwise or the arms still
+  // moved. Takes the session's mutex only to read the run's address: no job holds it for long.
+  Stopped stop();
+  static constexpr std::chrono::milliseconds kStillFor{20};
   void waitForJob();
 
   nlohmann::json status() const;

@@ -13,10 +13,11 @@
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "json_text.h"
 #include "operator_seat.h"
 
-// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
-#include <httplib.h>
+// Last: it brings cpp-httplib's <resolv.h>, whose _res macro breaks Eigen's headers included after it.
+#include "http_server.h"
 
 namespace cellplan::console {
 
@@ -27,7 +28,7 @@ namespace {
 
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(jsonText(body), "application/json");
 }
 
 void refuse(httplib::Response& res, int status, const std::string& why) { reply(res, status, {{"error", why}}); }
@@ -44,8 +45,33 @@ void sendPlain(httplib::Response& res, std::string body, const std::string& type
 
 std::string sessionOf(const httplib::Request& req) { return req.get_header_value("X-Cellplan-Session"); }
 
+// Copies, comparisons and dumps of a json value recurse once per level of nesting: a body of
+// 64 kB of brackets would overflow the stack. The page's requests nest three levels deep.
+constexpr int kMaxNesting = 64;
+
+int nestingOf(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;  // an escaped character, perhaps a quote
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 json bodyOf(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
+  if (nestingOf(req.body) > kMaxNesting)
+    throw geometry::InputError("the request body nests deeper than " + std::to_string(kMaxNesting) + " levels");
   json body = json::parse(req.body, nullptr, false);
   if (body.is_discarded() || !body.is_object()) throw geometry::InputError("the request body is not a JSON object");
   return body;
@@ -85,6 +111,18 @@ planning::PlacementTarget targetOf(const json& body) {
   return planning::parsePlacementTarget(spec.str());
 }
 
+const char* toString(CellSession::Stopped stopped) {
+  switch (stopped) {
+    case CellSession::Stopped::kNothingRunning:
+      return "nothing was running";
+    case CellSession::Stopped::kBeforeMoving:
+      return "stopped before it moved";
+    case CellSession::Stopped::kConfirmed:
+      break;
+  }
+  return "stopped: the controller confirmed the emergency stop and the arms stand still";
+}
+
 std::string newSessionId() {
   std::random_device device;
   std::ostringstream s;
@@ -117,8 +155,7 @@ int runConsole(const ConsoleOptions& options) {
   if (first.at("job").at("state") == "failed")
     throw geometry::InputError(options.dataset + ": " + first.at("job").at("error").get<std::string>());
 
-  httplib::Server server;
-  server.set_payload_max_length(options.max_body);
+  HttpServer server(options.max_body);
   // The page's three files, read once: nothing else on disk is served. Tagged by their content,
   // so a browser revalidates its copy and keeps its compiled script (a new tab then loads faster).
   for (const auto& [path, file, type] :
@@ -139,6 +176,7 @@ int runConsole(const ConsoleOptions& options) {
       sendPlain(res, body, type);
     });
   }
+  // Every handler's exception becomes an answer (json's own errors are std::exceptions: 500).
   server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
     try {
       std::rethrow_exception(error);
@@ -150,6 +188,8 @@ int runConsole(const ConsoleOptions& options) {
       refuse(res, 502, std::string("controller: ") + e.what());
     } catch (const std::exception& e) {
       refuse(res, 500, std::string("internal error: ") + e.what());
+    } catch (...) {
+      refuse(res, 500, "internal error");
     }
   });
   server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
@@ -162,7 +202,7 @@ int runConsole(const ConsoleOptions& options) {
   // browser to send here (DNS rebinding, a cross-site form) is refused, as is a POST from another
   // origin.
   int port = options.port;
-  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+  server.setRequestCheck([&](const httplib::Request& req, httplib::Response& res) {
     std::string suffix = std::to_string(port);
     suffix.insert(0, 1, ':');
     const auto ours = [&](const std::string& host) {
@@ -246,9 +286,17 @@ int runConsole(const ConsoleOptions& options) {
                 session.execute(body.value("resume", false));
                 reply(res, 202, {{"started", "execution"}});
               }));
-  // Anyone watching may stop the robot.
+  // Anyone watching may stop the robot. "stopped" is said only when it is so: otherwise 504 (the
+  // controller could not be told or did not answer) or 502 (it answered, but not that the arms
+  // stand still), with the reason.
   server.Post("/api/stop", [&](const httplib::Request&, httplib::Response& res) {
-    reply(res, 200, {{"stopped", session.stop()}});
+    try {
+      const CellSession::Stopped stopped = session.stop();
+      reply(res, 200, {{"stopped", stopped != CellSession::Stopped::kNothingRunning}, {"message", toString(stopped)}});
+    } catch (const execution::ControllerError& e) {
+      refuse(res, e.code() == execution::ControllerError::kConnection ? 504 : 502,
+             std::string("stop NOT confirmed: ") + e.what());
+    }
   });
 
   if (port == 0) {
@@ -261,15 +309,19 @@ int runConsole(const ConsoleOptions& options) {
   std::cout << "cellplan ui: serving http://" << options.host << ":" << port << "/" << std::endl;
   int signal = 0;
   sigwait(&signals, &signal);
+  // The robot is stopped, and the stop confirmed, before the console goes: a console that ends
+  // mid-execution must not leave the arms moving. Exit 1 when it could not be confirmed.
   std::cerr << "cellplan ui: stopping\n";
+  int status = 0;
   try {
-    session.stop();
+    std::cerr << "cellplan ui: " << toString(session.stop()) << "\n";
   } catch (const std::exception& e) {
-    std::cerr << "cellplan ui: could not stop the robot: " << e.what() << "\n";
+    std::cerr << "cellplan ui: stop NOT confirmed: " << e.what() << "\n";
+    status = 1;
   }
   server.stop();
   listener.join();
-  return 0;
+  return status;
 }
 
 }  // namespace cellplan::console

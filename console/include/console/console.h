@@ -15,11 +15,16 @@
 //   POST /api/plan {target: {surface, x, y, yaw_deg?, down?}}    plan the task to that target
 //   GET  /api/plan, /api/graph.svg  the plan with its timeline; the manipulation graph
 //   POST /api/execute {resume?}     run the plan (or the rest of it after a stop) on hironx-sim
-//   POST /api/stop                  stop both arms at once
+//   POST /api/stop                  stop both arms at once: {stopped, message} once the controller
+//                                   confirmed it (or nothing was running: stopped false); otherwise
+//                                   504 (no answer) or 502, "stop NOT confirmed: <reason>"
 //
 // Mutating requests other than stop need the controls (403 otherwise); while a job runs, others
-// get 409. Bodies over max_body bytes get 413. A request that names another host than this server
-// (127.0.0.1, localhost, [::1] or `host`, with the port), or a POST from another origin, gets 403.
+// get 409. Bodies over max_body bytes get 413, JSON nested deeper than 64 levels 400. A request
+// that names another host than this server (127.0.0.1, localhost, [::1] or `host`, with the
+// port), or a POST from another origin, gets 403. No client can hold up a Stop: every connection
+// has a thread of its own, a request must arrive whole within 2 s of its first byte, an idle
+// connection is closed after 2 s, and past 128 connections the one idle the longest gives way.
 
 #include <cstddef>
 #include <filesystem>
