@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs the benchmarks (Google Benchmark), pinned to one core: the robot model's
 # (FK, IK, collision checks), then the grasp and placement planners', execution's and perception's.
-# Last, the console page's load time in a browser.
+# Last, the console: its Stop latency under hostile load, its page's load time in a browser.
 # Extra arguments go to each benchmark binary, e.g. --benchmark_filter=Ik.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,6 +10,10 @@ scripts/build.sh
 for bench in bench_geometry bench_planning bench_execution bench_perception; do
   taskset -c 0 "build/tests/$bench" --benchmark_min_time=0.5 "$@"
 done
+# The console's Stop latency (median, p99, max) under 50 idle keep-alive and 8 slowloris
+# connections, while a plan executes on hironx-sim and on an idle robot (not pinned: the console,
+# hironx-sim and the hostile clients are processes and threads of their own).
+build/tests/bench_console_stop --stops 100
 # The operator console's page in headless Chromium: load time over repeated reloads (the
 # browser is not pinned: its renderer and software GPU are processes of their own).
 node console/web/tests/browser_test.mjs --cellplan build/app/cellplan --out build/tests/console-bench --loads 10 --loads-only 1

@@ -170,11 +170,18 @@ cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"
 cellplan_test(test_console console/test_operator_seat.cpp)
 target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
 target_link_libraries(test_console PRIVATE cellplan_console)
-cellplan_test(test_console_api console/test_console_api.cpp)
+cellplan_test(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
 target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>"
   CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
+# The console's Stop latency under hostile connections, while a plan executes (scripts/bench.sh).
+add_executable(bench_console_stop bench/bench_console_stop.cpp)
+target_include_directories(bench_console_stop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(bench_console_stop PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
+target_link_libraries(bench_console_stop PRIVATE cellplan::execution nlohmann_json::nlohmann_json PkgConfig::HTTPLIB
+  cellplan_warnings)
+add_dependencies(bench_console_stop cellplan hironx-sim)
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)
   add_test(NAME console_browser COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/browser_test.mjs

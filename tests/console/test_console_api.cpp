@@ -2,112 +2,12 @@
 // served, recordings are read only under the datasets folder, bodies are limited, only the
 // operator holding the controls changes the cell, and a plan is made, animated, executed and
 // stopped on hironx-sim.
-#include <gtest/gtest.h>
-
-#include <chrono>
-#include <filesystem>
 #include <fstream>
-#include <memory>
-#include <nlohmann/json.hpp>
-#include <thread>
 
-#include "execution/simulator_process.h"
-#include "test_support.h"
-
-// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
-#include <httplib.h>
+#include "console/console_fixture.h"
 
 namespace cellplan::test {
 namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-
-class ConsoleApi : public ::testing::Test {
- protected:
-  // One server for the suite: perceiving the start recording takes a second.
-  static void SetUpTestSuite() { startConsole({}); }
-  static void startConsole(const std::vector<std::string>& extra) {
-    root_ = fs::temp_directory_path() / ("cellplan-console-" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    const fs::path datasets = root_ / "datasets";
-    fs::create_directories(datasets);
-    fs::copy(datasetsDir() / "recordings/paper_cell", datasets / "paper_cell", fs::copy_options::recursive);
-    // A link out of the folder, and a folder above it with a recording: neither may be read.
-    fs::copy(datasetsDir() / "recordings/tray_cell", root_ / "outside", fs::copy_options::recursive);
-    fs::create_directory_symlink(root_ / "outside", datasets / "escape");
-    fs::create_directories(datasets / ".hidden");
-    std::vector<std::string> args{"ui",
-                                  "--port",
-                                  "0",
-                                  "--config",
-                                  "",
-                                  "--datasets",
-                                  datasets.string(),
-                                  "--dataset",
-                                  "paper_cell",
-                                  "--out",
-                                  (root_ / "out").string(),
-                                  "--time-scale",
-                                  "4"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    server_ = std::make_unique<execution::ServerProcess>(CELLPLAN_BINARY, args);
-  }
-  static void TearDownTestSuite() {
-    server_.reset();
-    controller_.reset();
-    fs::remove_all(root_);
-  }
-
-  static httplib::Client client() {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(30, 0);
-    return c;
-  }
-  static std::string newSession() {
-    auto res = client().Post("/api/hello", "", "application/json");
-    EXPECT_TRUE(res && res->status == 200);
-    return json::parse(res->body).at("session").get<std::string>();
-  }
-  static httplib::Result post(const std::string& path, const json& body, const std::string& session) {
-    return client().Post(path.c_str(), {{"X-Cellplan-Session", session}}, body.dump(), "application/json");
-  }
-  static json status(const std::string& session = "") {
-    auto res = client().Get("/api/status", {{"X-Cellplan-Session", session}});
-    EXPECT_TRUE(res && res->status == 200);
-    return json::parse(res->body);
-  }
-  // Waits for the job to end; its final state.
-  static json waitForJob(const std::string& session) {
-    for (int i = 0; i < 600; ++i) {
-      const json s = status(session);
-      if (!s.at("job").is_null() && s.at("job").at("state") != "running") return s;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    ADD_FAILURE() << "the job did not end in 60 s";
-    return status(session);
-  }
-  static std::string errorOf(const httplib::Result& res) {
-    if (!res) return "no answer";
-    const json j = json::parse(res->body, nullptr, false);
-    return j.is_object() && j.contains("error") ? j.at("error").get<std::string>()
-                                                : "(no error field: " + res->body + ")";
-  }
-  // The operator's session, holding the controls.
-  static std::string operatorSession() {
-    static const std::string session = [] {
-      const std::string s = newSession();
-      EXPECT_EQ(post("/api/control", json::object(), s)->status, 200);
-      return s;
-    }();
-    EXPECT_EQ(post("/api/control", json::object(), session)->status, 200);  // still ours
-    return session;
-  }
-
-  static inline fs::path root_;
-  static inline std::unique_ptr<execution::ServerProcess> server_;
-  static inline std::unique_ptr<execution::SimulatorProcess> controller_;  // the cell's own, when it has one
-};
 
 TEST_F(ConsoleApi, ServesThePageWithEverythingItNeeds) {
   auto page = client().Get("/");
@@ -262,14 +162,8 @@ TEST_F(ConsoleApi, PlansAnimatesExecutesAndStops) {
   // Execute, stop both arms while they move, resume to the end.
   res = post("/api/execute", json::object(), session);
   ASSERT_EQ(res->status, 202) << errorOf(res);
-  // Stop once the page sees the arms moving (live link poses that change).
-  json moving, seen;
-  for (int i = 0; i < 300; ++i) {
-    moving = status(session).at("execution");
-    if (moving.contains("links") && !seen.is_null() && moving.at("links") != seen) break;
-    if (moving.contains("links")) seen = moving.at("links");
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  // Stop once the page sees the arms moving.
+  const json moving = waitUntilMoving(session);
   ASSERT_EQ(moving.at("state"), "running") << moving.dump();
   ASSERT_EQ(moving.at("links").size(), links.front().size()) << "live link poses while it runs";
   ASSERT_EQ(moving.at("angles").size(), json::parse(client().Get("/api/robot")->body).at("joints").size());
@@ -349,10 +243,8 @@ class ConsoleOnItsController : public ConsoleApi {
 
 TEST_F(ConsoleOnItsController, AFaultIsSaidInWords) {
   const std::string session = operatorSession();
-  auto res = post("/api/plan", {{"target", {{"surface", "table"}, {"x", 0.30}, {"y", -0.05}}}}, session);
-  ASSERT_EQ(res->status, 202) << errorOf(res);
-  ASSERT_EQ(waitForJob(session).at("job").at("state"), "done");
-  res = post("/api/execute", json::object(), session);
+  ASSERT_EQ(planToTheTable(session).at("job").at("state"), "done");
+  auto res = post("/api/execute", json::object(), session);
   ASSERT_EQ(res->status, 202) << errorOf(res);
   const json s = waitForJob(session);
   EXPECT_EQ(s.at("job").at("state"), "failed");
