@@ -13,7 +13,7 @@ done
 # The console's Stop latency (median, p99, max) under 50 idle keep-alive and 8 slowloris
 # connections, while a plan executes on hironx-sim and on an idle robot (not pinned: the console,
 # hironx-sim and the hostile clients are processes and threads of their own).
-build/tests/bench_console_stop --stops 100
+build/tests/bench_console_stop --stops 300
 # The operator console's page in headless Chromium: load time over repeated reloads (the
 # browser is not pinned: its renderer and software GPU are processes of their own).
 node console/web/tests/browser_test.mjs --cellplan build/app/cellplan --out build/tests/console-bench --loads 10 --loads-only 1

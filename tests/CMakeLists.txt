@@ -175,6 +175,7 @@ target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FI
   CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
+cellplan_cli_test(cli_ui_max_body_zero 2 "max-body.*not in range" ui --max-body 0)
 # The console's Stop latency under hostile connections, while a plan executes (scripts/bench.sh).
 add_executable(bench_console_stop bench/bench_console_stop.cpp)
 target_include_directories(bench_console_stop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -97,6 +97,18 @@ TEST_F(ConsoleApi, StopIsAnsweredUnderAHostileLoad) {
     EXPECT_LT(ms, 1000) << "Stop " << i << " took " << ms << " ms";
     std::this_thread::sleep_for(200ms);
   }
+  // And while the arms move.
+  ASSERT_EQ(planToTheTable(session).at("job").at("state"), "done");
+  ASSERT_EQ(post("/api/execute", json::object(), session)->status, 202);
+  ASSERT_EQ(waitUntilMoving(session).at("state"), "running");
+  const auto t = Clock::now();
+  auto res = post("/api/stop", json::object(), session);
+  const long long ms = msSince(t);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200) << res->body;
+  EXPECT_TRUE(json::parse(res->body).at("stopped").get<bool>()) << res->body;
+  EXPECT_LT(ms, 1000) << "the Stop of moving arms took " << ms << " ms";
+  EXPECT_EQ(waitForJob(session).at("execution").at("state"), "stopped");
   EXPECT_GT(load.reconnects(), 0) << "the server drops idle and slow clients";
 }
 
