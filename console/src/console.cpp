@@ -299,12 +299,10 @@ int runConsole(const ConsoleOptions& options) {
     }
   });
 
-  if (port == 0) {
-    port = server.bind_to_any_port(options.host);
-    if (port <= 0) throw geometry::InputError("cannot listen on " + options.host);
-  } else if (!server.bind_to_port(options.host, port)) {
+  const int bound = server.listenOn(options.host, port);
+  if (bound < 0)
     throw geometry::InputError("cannot listen on " + options.host + ":" + std::to_string(port) + " (in use?)");
-  }
+  port = bound;
   std::thread listener([&] { server.listen_after_bind(); });
   std::cout << "cellplan ui: serving http://" << options.host << ":" << port << "/" << std::endl;
   int signal = 0;

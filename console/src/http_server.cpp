@@ -157,6 +157,12 @@ HttpServer::HttpServer(std::size_t max_body) : max_request_bytes_(max_body + kHe
   });
 }
 
+int HttpServer::listenOn(const std::string& host, int port) {
+  const int bound = port == 0 ? bind_to_any_port(host) : (bind_to_port(host, port) ? port : -1);
+  if (bound <= 0 || ::listen(svr_sock_, SOMAXCONN) != 0) return -1;
+  return bound;
+}
+
 void HttpServer::setRequestCheck(HandlerWithResponse check) { check_ = std::move(check); }
 
 bool HttpServer::admit(Connection& connection) {

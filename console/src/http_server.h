@@ -13,7 +13,9 @@
 //  - its answer must be sent within kSend; an idle keep-alive connection is closed after kIdle;
 //  - at most kConnections are open: past that, the one that has waited longest for its next
 //    request (an idle or slow client: never one whose request is being answered) is closed for
-//    the newcomer. Requests being answered are short (the handlers only read the session's state
+//    the newcomer, and the listening socket's backlog is the system's largest (cpp-httplib's is 5:
+//    a burst of connections filled it, and a Stop's connection waited a second for the client to
+//    try again). Requests being answered are short (the handlers only read the session's state
 //    or start a job), so a new connection, a Stop among them, always gets a thread at once.
 // The Stop handler itself takes no lock a job holds for long (CellSession::stop).
 
@@ -22,6 +24,7 @@
 #include <cstddef>
 #include <list>
 #include <mutex>
+#include <string>
 
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
 #include <httplib.h>
@@ -40,6 +43,9 @@ class HttpServer : public httplib::Server {
 
   // max_body: the bytes a request body may have (larger: 413).
   explicit HttpServer(std::size_t max_body);
+
+  // Listens on host:port (0: any free port); the port, or -1 when it cannot.
+  int listenOn(const std::string& host, int port);
 
   // What runs before routing for every request (the Host and Origin checks): installed by this
   // class's own pre-routing handler, which first marks the connection as being answered.
