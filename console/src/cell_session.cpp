@@ -78,6 +78,8 @@ void CellSession::start(const std::string& kind, std::function<void()> work) {
     if (job_.state == "running") throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
     job_ = Job{kind, "running", "starting", "", 0, 0, 0};
     pending_ = std::move(work);
+    // A Stop from now on is for this job; no run of it is connected yet.
+    execution_->stop_requested = false, execution_->address.clear();
   }
   wake_.notify_all();
 }
@@ -275,7 +277,6 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     run = execution_;
     first = resume ? run->resume_from : 0;
     run->state = "running", run->message.clear(), run->step = first, run->steps = plan.steps.size();
-    run->stop_requested = false, run->address.clear();
   }
   Execution& ex = *run;
   // Whatever ends the run early (hironx-sim not starting, its connection lost) leaves it failed,
@@ -384,8 +385,10 @@ CellSession::Stopped CellSession::stop() {
   std::shared_ptr<const geometry::RobotModel> robot;
   {
     std::lock_guard lock(mutex_);
-    if (execution_->state != "running") return Stopped::kNothingRunning;
-    execution_->stop_requested = true;  // a run still connecting sees it before it moves
+    // A run accepted but not connected yet sees it before it moves.
+    execution_->stop_requested = true;
+    const bool executing = job_.state == "running" && job_.kind == "execution";
+    if (!executing && execution_->state != "running") return Stopped::kNothingRunning;
     address = execution_->address;
     robot = cell_->robot;
   }
@@ -398,11 +401,15 @@ CellSession::Stopped CellSession::stop() {
     throw execution::ControllerError(0, "the controller answered the emergency stop with " + answer.substr(0, 200));
   const Eigen::VectorXd before = controller.jointAngles();
   std::this_thread::sleep_for(kStillFor);
+  // Still: no joint moved more than kStillTolerance (a stopped joint's angle can differ in its
+  // last bits between two reports; a joint still moving at 1 mrad/s shows over kStillFor).
   const double moved = (controller.jointAngles() - before).cwiseAbs().maxCoeff();
-  if (moved > 1e-9)
-    throw execution::ControllerError(0, "the arms still move after the emergency stop (a joint moved " +
-                                            std::to_string(moved) + " rad in " + std::to_string(kStillFor.count()) +
-                                            " ms)");
+  if (moved > kStillTolerance) {
+    std::ostringstream why;
+    why << "the arms still move after the emergency stop (a joint moved " << moved << " rad in " << kStillFor.count()
+        << " ms)";
+    throw execution::ControllerError(0, why.str());
+  }
   return Stopped::kConfirmed;
 }
 

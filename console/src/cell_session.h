@@ -50,6 +50,7 @@ class CellSession {
   // moved. Takes the session's mutex only to read the run's address: no job holds it for long.
   Stopped stop();
   static constexpr std::chrono::milliseconds kStillFor{20};
+  static constexpr double kStillTolerance = 1e-5;  // rad
   void waitForJob();
 
   nlohmann::json status() const;
