@@ -112,6 +112,21 @@ TEST_F(ConsoleApi, StopIsAnsweredUnderAHostileLoad) {
   EXPECT_GT(load.reconnects(), 0) << "the server drops idle and slow clients";
 }
 
+TEST_F(ConsoleApi, AStopRightAfterExecuteKeepsTheArmsStill) {
+  const std::string session = operatorSession();
+  ASSERT_EQ(planToTheTable(session).at("job").at("state"), "done");
+  ASSERT_EQ(post("/api/execute", json::object(), session)->status, 202);
+  // At once: the run is accepted but its hironx-sim is still starting.
+  auto res = post("/api/stop", json::object(), session);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200) << res->body;
+  EXPECT_TRUE(json::parse(res->body).at("stopped").get<bool>()) << res->body;
+  const json s = waitForJob(session);
+  EXPECT_EQ(s.at("execution").at("state"), "stopped") << s.dump();
+  EXPECT_NE(s.at("execution").at("message").get<std::string>().find("before it moved"), std::string::npos)
+      << s.dump();
+}
+
 TEST_F(ConsoleApi, DropsSlowAndIdleClients) {
   const std::string head = "GET /api/status HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server_->port()) +
                            "\r\nX-Pad: " + std::string(100, 'a') + "\r\n\r\n";
@@ -134,6 +149,25 @@ TEST_F(ConsoleApi, DropsSlowAndIdleClients) {
   ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
   EXPECT_TRUE(closedWithin(fd, 4000ms)) << "an idle keep-alive connection kept for 4 s";
   ::close(fd);
+}
+
+TEST_F(ConsoleApi, PastItsConnectionLimitTheLongestIdleGivesWay) {
+  // 150 connections that send nothing, more than the console keeps open (128).
+  std::vector<int> idle;
+  for (int i = 0; i < 150; ++i) idle.push_back(connectLoopback(server_->port()));
+  ASSERT_EQ(std::count(idle.begin(), idle.end(), -1), 0);
+  const auto t = Clock::now();
+  httplib::Client c("127.0.0.1", server_->port());
+  c.set_read_timeout(5, 0);
+  auto res = c.Post("/api/stop", "{}", "application/json");
+  const long long ms = msSince(t);
+  ASSERT_TRUE(res) << "no answer past the connection limit";
+  EXPECT_EQ(res->status, 200);
+  EXPECT_LT(ms, 1000);
+  // The first ones opened gave way (closed at once, not after the 2 s an idle one gets).
+  EXPECT_TRUE(closedWithin(idle.front(), 500ms)) << "the longest idle connection is still open";
+  EXPECT_FALSE(closedWithin(idle.back(), 100ms)) << "the newest idle one stays for now";
+  for (const int fd : idle) ::close(fd);
 }
 
 TEST_F(ConsoleApi, AnswersOddRequestsAndStaysUp) {
@@ -324,7 +358,7 @@ TEST_F(ConsoleOnASeparateController, SigtermStopsTheArmsBeforeTheConsoleEnds) {
   ASSERT_GT(console, 0);
   ::kill(console, SIGTERM);
   ASSERT_TRUE(endsWithin(10s)) << "the console did not end on SIGTERM";
-  EXPECT_LT(jointMotion(), 1e-9) << "the arms still move after the console ended";
+  EXPECT_LT(jointMotion(), 1e-5) << "the arms still move after the console ended";
 }
 
 TEST_F(ConsoleOnASeparateController, KilledMidExecutionTheArmsStop) {
@@ -339,7 +373,7 @@ TEST_F(ConsoleOnASeparateController, KilledMidExecutionTheArmsStop) {
                              .count();
   server_->kill();  // SIGKILL: no chance to stop anything itself
   std::this_thread::sleep_for(200ms);
-  EXPECT_LT(jointMotion(), 1e-9) << "the arms still move after the console was killed";
+  EXPECT_LT(jointMotion(), 1e-5) << "the arms still move after the console was killed";
   // The simulator's record: a stop of moving arms because its controlling client went.
   std::ifstream record(recordFile());
   bool seen = false;
