@@ -293,8 +293,9 @@ int runConsole(const ConsoleOptions& options) {
     try {
       const CellSession::Stopped stopped = session.stop();
       reply(res, 200, {{"stopped", stopped != CellSession::Stopped::kNothingRunning}, {"message", toString(stopped)}});
-    } catch (const execution::ControllerError& e) {
-      refuse(res, e.code() == execution::ControllerError::kConnection ? 504 : 502,
+    } catch (const std::exception& e) {  // the controller's error, or an answer that is not what it should be
+      const auto* controller = dynamic_cast<const execution::ControllerError*>(&e);
+      refuse(res, controller && controller->code() == execution::ControllerError::kConnection ? 504 : 502,
              std::string("stop NOT confirmed: ") + e.what());
     }
   });
