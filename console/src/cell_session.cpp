@@ -6,6 +6,7 @@
 
 #include "cell_stages.h"
 #include "cell_views.h"
+#include "json_text.h"
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
 #include "execution/simulator_process.h"
@@ -79,6 +80,8 @@ void CellSession::start(const std::string& kind, std::function<void()> work) {
     if (job_.state == "running") throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
     job_ = Job{kind, "running", "starting", "", 0, 0, 0};
     pending_ = std::move(work);
+    // A Stop from now on is for this job; no run of it is connected yet.
+    execution_->stop_requested = false, execution_->address.clear();
   }
   wake_.notify_all();
 }
@@ -103,6 +106,8 @@ void CellSession::work() {
       error = std::string("controller: ") + e.what();
     } catch (const std::exception& e) {
       error = std::string("internal error: ") + e.what();
+    } catch (...) {  // a library's own exception type: the job fails, the console stays up
+      error = "internal error: an exception that is not a std::exception";
     }
     lock.lock();
     job_.state = error.empty() ? "done" : "failed";
@@ -152,14 +157,14 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   view["stats"] = {{"frames", cell->perceived.cell.stats.frames},
                    {"points", cell->perceived.cell.stats.points_kept},
                    {"object_pieces_dropped", cell->perceived.object_pieces}};
-  cell->scene_json = view.dump();
+  cell->scene_json = jsonText(view);
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
   json robot = robotView(*cell->robot);
   robot["rest"] = linkPoses(*cell->robot, cell->robot->defaultConfiguration());
   json joints = json::array();
   for (int v = 0; v < cell->robot->variableCount(); ++v) joints.push_back(cell->robot->variableName(v));
   robot["joints"] = joints;  // the order of the execution's live joint angles
-  const std::string robot_json = robot.dump();
+  const std::string robot_json = jsonText(robot);
   // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
   // cell in memory. Planned in the scene as written, as `run` plans.
   progress("writing the cell");
@@ -245,7 +250,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
             {"target", poseArray(result.placed.T_world_object)},
             {"seconds", view->planned.seconds},
             {"graph", !view->graph_svg.empty()}};
-  view->json = plan.dump();
+  view->json = jsonText(plan);
   std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);
   ++plan_version_;
@@ -276,7 +281,6 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     run = execution_;
     first = resume ? run->resume_from : 0;
     run->state = "running", run->message.clear(), run->step = first, run->steps = plan.steps.size();
-    run->stop_requested = false, run->address.clear();
   }
   Execution& ex = *run;
   // Whatever ends the run early (hironx-sim not starting, its connection lost) leaves it failed,
@@ -381,19 +385,37 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
   }
 }
 
-bool CellSession::stop() {
+CellSession::Stopped CellSession::stop() {
   std::string address;
   std::shared_ptr<const geometry::RobotModel> robot;
   {
     std::lock_guard lock(mutex_);
-    if (execution_->state != "running") return false;
-    execution_->stop_requested = true;  // a run still connecting sees it before it moves
+    // A run accepted but not connected yet sees it before it moves.
+    execution_->stop_requested = true;
+    const bool executing = job_.state == "running" && job_.kind == "execution";
+    if (!executing && execution_->state != "running") return Stopped::kNothingRunning;
     address = execution_->address;
     robot = cell_->robot;
   }
-  // A connection of its own, so that a Stop never waits behind the page's view of the robot.
-  if (!address.empty()) execution::SimulatorClient(*robot, address, 2.0).call("emergencyStop", "{}");
-  return true;
+  if (address.empty()) return Stopped::kBeforeMoving;
+  // A connection of its own, so that a Stop never waits behind the page's view of the robot or
+  // the executor's commands.
+  execution::SimulatorClient controller(*robot, address, 2.0);
+  const std::string answer = controller.call("emergencyStop", "{}");
+  if (answer != "true")
+    throw execution::ControllerError(0, "the controller answered the emergency stop with " + answer.substr(0, 200));
+  const Eigen::VectorXd before = controller.jointAngles();
+  std::this_thread::sleep_for(kStillFor);
+  // Still: no joint moved more than kStillTolerance (a stopped joint's angle can differ in its
+  // last bits between two reports; a joint still moving at 1 mrad/s shows over kStillFor).
+  const double moved = (controller.jointAngles() - before).cwiseAbs().maxCoeff();
+  if (moved > kStillTolerance) {
+    std::ostringstream why;
+    why << "the arms still move after the emergency stop (a joint moved " << moved << " rad in " << kStillFor.count()
+        << " ms)";
+    throw execution::ControllerError(0, why.str());
+  }
+  return Stopped::kConfirmed;
 }
 
 // ---- views ------------------------------------------------------------------------------
