@@ -45,7 +45,14 @@ cellplan_test(test_execution
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
 # misbehaving clients, the protocol fuzz campaign that scripts/fuzz.sh runs longer) on their own.
 cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulator_safety.cpp)
-cellplan_test(test_simulator_stress execution/test_simulator_stress.cpp)
+# The stress tests hold hironx-sim to 100 ms deadlines: each alone, not beside another test on
+# the machine's two cores.
+add_executable(test_simulator_stress execution/test_simulator_stress.cpp)
+target_include_directories(test_simulator_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_simulator_stress PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
+target_link_libraries(test_simulator_stress PRIVATE cellplan::execution cellplan::geometry GTest::gtest GTest::gtest_main
+  cellplan_warnings)
+gtest_discover_tests(test_simulator_stress DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 foreach(sim_test test_simulator test_simulator_stress)
   target_compile_definitions(${sim_test} PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
   target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
@@ -113,6 +114,25 @@ class RawSocket {
   int fd_ = -1;
   std::string buffer_;
   int next_id_ = 1;
+};
+
+// Subscribers that never read. hironx-sim drops each a few seconds after it stops reading (its
+// buffers full, then 2 s behind), so keep() opens a new one every second: there is always one
+// whose unread joint states pile up.
+class NeverReadingSubscribers {
+ public:
+  explicit NeverReadingSubscribers(int port) : port_(port) { keep(); }
+  void keep() {
+    if (!sockets_.empty() && std::chrono::steady_clock::now() - last_ < std::chrono::seconds(1)) return;
+    sockets_.push_back(std::make_unique<RawSocket>(port_, 4096));
+    sockets_.back()->send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
+    last_ = std::chrono::steady_clock::now();
+  }
+
+ private:
+  int port_;
+  std::vector<std::unique_ptr<RawSocket>> sockets_;
+  std::chrono::steady_clock::time_point last_;
 };
 
 // Wall-clock milliseconds since the epoch, the clock of hironx-sim's --record.

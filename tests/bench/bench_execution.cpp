@@ -95,7 +95,7 @@ void BM_SimulatorCommandRoundTrip(benchmark::State& state) {
 BENCHMARK(BM_SimulatorCommandRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // emergencyStop under hostile load (issue 13's target: p99 under 100 ms): 8 idle connections and
-// a subscriber that never reads, while a motion runs; 200 stops, each from request sent to answer
+// subscribers that never read (a new one each second: the simulator drops each), while a motion runs; 200 stops, each from request sent to answer
 // received, and to the stop in the simulator's own record (--record, ms resolution).
 void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
   const std::string record = (std::filesystem::temp_directory_path() / "cellplan_bench_stops.jsonl").string();
@@ -103,13 +103,13 @@ void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
   test::SimProcess sim({"--record", record});
   std::vector<std::unique_ptr<test::RawSocket>> idle;
   for (int i = 0; i < 8; ++i) idle.push_back(std::make_unique<test::RawSocket>(sim.port()));
-  test::RawSocket never_reads(sim.port(), 4096);
-  never_reads.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
+  test::NeverReadingSubscribers never_read(sim.port());
   test::RawSocket ctl(sim.port()), stopper(sim.port());
   std::vector<double> answer_ms, recorded_ms;
   for (auto _ : state) {
     answer_ms.clear(), recorded_ms.clear();
     for (int k = 0; k < 200; ++k) {
+      never_read.keep();
       ctl.call("servoOn");
       ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", test::movedFromDefault(*robot(), "rarm", k % 2 ? 0.0 : 0.2)}, {"tm", 2.0}});
       std::this_thread::sleep_for(std::chrono::milliseconds(20));

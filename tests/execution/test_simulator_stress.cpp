@@ -31,11 +31,15 @@ class Hostiles {
  public:
   explicit Hostiles(int port) : port_(port) {
     for (int i = 0; i < 8; ++i) idle_.push_back(std::make_unique<RawSocket>(port));
-    never_reads_ = std::make_unique<RawSocket>(port, 4096);
-    never_reads_->send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
-    threads_.emplace_back([this] { slowWriter(); });
-    threads_.emplace_back([this] { disconnectsMidWait(); });
-    threads_.emplace_back([this] { garbage(); });
+    for (auto hostile : {&Hostiles::slowWriter, &Hostiles::disconnectsMidWait, &Hostiles::garbage, &Hostiles::neverReads}) {
+      threads_.emplace_back([this, hostile] {
+        try {
+          (this->*hostile)();
+        } catch (const std::runtime_error&) {
+          // It could not connect: the simulator has ended (the test's SIGTERM).
+        }
+      });
+    }
   }
   ~Hostiles() { stop(); }
   void stop() {
@@ -60,6 +64,10 @@ class Hostiles {
       pause(200);
     }
   }
+  void neverReads() {
+    test::NeverReadingSubscribers lazy(port_);
+    while (running_) lazy.keep(), pause(50);
+  }
   void garbage() {
     std::mt19937_64 rng(3);
     while (running_) {
@@ -75,7 +83,6 @@ class Hostiles {
   int port_;
   std::atomic<bool> running_{true};
   std::vector<std::unique_ptr<RawSocket>> idle_;
-  std::unique_ptr<RawSocket> never_reads_;
   std::vector<std::thread> threads_;
 };
 
