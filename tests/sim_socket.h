@@ -55,7 +55,8 @@ class RawSocket {
         buffer_.erase(0, nl + 1);
         return line;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) return std::nullopt;
       pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
@@ -125,7 +126,8 @@ class NeverReadingSubscribers {
   void keep() {
     if (!sockets_.empty() && std::chrono::steady_clock::now() - last_ < std::chrono::seconds(1)) return;
     sockets_.push_back(std::make_unique<RawSocket>(port_, 4096));
-    sockets_.back()->send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
+    sockets_.back()->send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})"
+                          "\n");
     last_ = std::chrono::steady_clock::now();
   }
 
@@ -137,11 +139,13 @@ class NeverReadingSubscribers {
 
 // Wall-clock milliseconds since the epoch, the clock of hironx-sim's --record.
 inline std::int64_t wallMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 // One group's values out of the robot's joint angles (a getJointAngles answer's "angles").
-inline std::vector<double> groupAngles(const geometry::RobotModel& robot, const nlohmann::json& angles, const char* group) {
+inline std::vector<double> groupAngles(const geometry::RobotModel& robot, const nlohmann::json& angles,
+                                       const char* group) {
   std::vector<double> values;
   for (int v : robot.groupNamed(group).variables) values.push_back(angles.at(v).get<double>());
   return values;

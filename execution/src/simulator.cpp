@@ -50,16 +50,16 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-constexpr std::size_t kMaxLine = 1 << 20;     // bytes of one request line
-constexpr int kMaxDepth = 16;                 // nesting of a request (a sequence's angles need 4)
-constexpr double kTickSeconds = 0.005;        // real time between interpolation steps
-constexpr double kMaxTm = 3600.0;             // s: the longest segment a command may ask for
-constexpr std::size_t kMaxUnsent = 1 << 20;   // bytes a client may leave unread before it is dropped
+constexpr std::size_t kMaxLine = 1 << 20;             // bytes of one request line
+constexpr int kMaxDepth = 16;                         // nesting of a request (a sequence's angles need 4)
+constexpr double kTickSeconds = 0.005;                // real time between interpolation steps
+constexpr double kMaxTm = 3600.0;                     // s: the longest segment a command may ask for
+constexpr std::size_t kMaxUnsent = 1 << 20;           // bytes a client may leave unread before it is dropped
 constexpr auto kMaxBehind = std::chrono::seconds(2);  // how old its oldest unread line may get
 constexpr auto kOverLimitGrace = std::chrono::seconds(1);
-constexpr std::size_t kMaxOverLimit = 64;     // over-limit connections served at once (see simulator.h)
-constexpr int kLinesPerTurn = 64;             // requests of one client per loop turn: no client hogs the loop
-constexpr int kSendBuffer = 64 << 10;         // a small kernel buffer: a client that stops reading is seen in seconds
+constexpr std::size_t kMaxOverLimit = 64;  // over-limit connections served at once (see simulator.h)
+constexpr int kLinesPerTurn = 64;          // requests of one client per loop turn: no client hogs the loop
+constexpr int kSendBuffer = 64 << 10;      // a small kernel buffer: a client that stops reading is seen in seconds
 
 std::atomic<bool> stop_requested{false};
 int wake_write_fd = -1;  // the loop's wake pipe: signals and finished checks write a byte
@@ -86,9 +86,12 @@ bool nestedDeeperThan(const std::string& line, int limit) {
   bool in_string = false, escaped = false;
   for (const char ch : line) {
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (ch == '\\') escaped = true;
-      else if (ch == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (ch == '\\')
+        escaped = true;
+      else if (ch == '"')
+        in_string = false;
     } else if (ch == '"') {
       in_string = true;
     } else if (ch == '[' || ch == '{') {
@@ -133,7 +136,8 @@ Eigen::VectorXd vector(const json& j) {
 
 // Wall-clock milliseconds since the epoch: what a test compares with when it killed a client.
 std::int64_t wallMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 // Every stop, one JSON line each, flushed at once (--record), and a line on stderr.
@@ -147,8 +151,12 @@ class StopLog {
 
   void write(const std::string& cause, const std::string& detail, int client, const sim::StopResult& r) {
     const auto& q = r.state.q;
-    json line{{"cause", cause},   {"detail", detail},         {"client", client},
-              {"wall_ms", wallMs()}, {"sim_time", r.state.time}, {"moving", r.moving},
+    json line{{"cause", cause},
+              {"detail", detail},
+              {"client", client},
+              {"wall_ms", wallMs()},
+              {"sim_time", r.state.time},
+              {"moving", r.moving},
               {"angles", std::vector<double>(q.data(), q.data() + q.size())}};
     std::cerr << "hironx-sim: stop (" << cause << (detail.empty() ? "" : ": " + detail) << ", client " << client
               << ") at sim time " << r.state.time << " s, " << (r.moving ? "was moving" : "nothing was moving") << "\n";
@@ -234,9 +242,9 @@ struct Client {
   int id = 0;
   bool over_limit = false;  // served only emergencyStop and getJointAngles, closed after kOverLimitGrace
   Clock::time_point connected, last_request;
-  std::string in;                  // bytes of a line not yet complete
-  bool discarding = false;         // inside an oversized line: skip to its end
-  std::deque<std::string> lines;   // complete lines waiting for the request in progress
+  std::string in;                 // bytes of a line not yet complete
+  bool discarding = false;        // inside an oversized line: skip to its end
+  std::deque<std::string> lines;  // complete lines waiting for the request in progress
   std::size_t lines_bytes = 0;
   int handled_this_turn = 0;
   struct Unsent {
@@ -278,8 +286,8 @@ class Server {
       fds.assign({{wake_fd_, POLLIN, 0}, {listener_, POLLIN, 0}});
       polled.clear();
       for (auto& [id, c] : clients_) {
-        const short events = static_cast<short>(POLLRDHUP | (c.lines_bytes < kMaxLine ? POLLIN : 0) |
-                                                 (c.out.empty() ? 0 : POLLOUT));
+        const short events =
+            static_cast<short>(POLLRDHUP | (c.lines_bytes < kMaxLine ? POLLIN : 0) | (c.out.empty() ? 0 : POLLOUT));
         fds.push_back({c.fd, events, 0});
         polled.push_back(&c);
       }
@@ -296,16 +304,21 @@ class Server {
         const short r = fds[i + 2].revents;
         c.handled_this_turn = 0;
         // What a client sent before it closed is still read and served (a last emergencyStop).
-        if (r & POLLERR) gone(c, "connection broken");
-        else if ((fds[i + 2].events & POLLIN) && (r & (POLLIN | POLLRDHUP | POLLHUP))) receive(c);
-        else if (r & (POLLRDHUP | POLLHUP)) gone(c, "connection closed");
+        if (r & POLLERR)
+          gone(c, "connection broken");
+        else if ((fds[i + 2].events & POLLIN) && (r & (POLLIN | POLLRDHUP | POLLHUP)))
+          receive(c);
+        else if (r & (POLLRDHUP | POLLHUP))
+          gone(c, "connection closed");
       }
       for (auto& d : checker_.finished()) {
         const auto it = clients_.find(d.client);
         if (it == clients_.end()) continue;  // it went meanwhile
         it->second.pending = Client::Pending::kNone;
-        if (d.error) send(it->second, errorResponse(d.id, d.error->code(), d.error->what()));
-        else send(it->second, result(d.id, true));
+        if (d.error)
+          send(it->second, errorResponse(d.id, d.error->code(), d.error->what()));
+        else
+          send(it->second, result(d.id, true));
       }
       const auto now = Clock::now();
       for (auto& [id, c] : clients_) progress(c, now);
@@ -436,8 +449,8 @@ class Server {
         throw ControllerError(-32600, "invalid request: nesting deeper than " + std::to_string(kMaxDepth));
       }
       const json request = json::parse(line);
-      if (!request.is_object() || !request.contains("jsonrpc") || request["jsonrpc"] != "2.0" || !request.contains("method") ||
-          !request["method"].is_string()) {
+      if (!request.is_object() || !request.contains("jsonrpc") || request["jsonrpc"] != "2.0" ||
+          !request.contains("method") || !request["method"].is_string()) {
         id = request.is_object() && request.contains("id") ? request["id"] : json(nullptr);
         throw ControllerError(-32600, "invalid request: expected {\"jsonrpc\": \"2.0\", \"method\": ..., \"id\": ...}");
       }
@@ -462,8 +475,11 @@ class Server {
   }
 
   json jointState(const sim::JointState& s) const {
-    return {{"names", names_}, {"angles", std::vector<double>(s.q.data(), s.q.data() + s.q.size())},
-            {"time", s.time}, {"servo", s.servo}, {"alarm", s.alarm}};
+    return {{"names", names_},
+            {"angles", std::vector<double>(s.q.data(), s.q.data() + s.q.size())},
+            {"time", s.time},
+            {"servo", s.servo},
+            {"alarm", s.alarm}};
   }
 
   // The answer, or nothing when it comes later (a wait, a check) or never (the connection goes).
@@ -477,8 +493,9 @@ class Server {
       return true;
     }
     if (c.over_limit) {
-      throw ControllerError(ControllerError::kBusy, "too many clients (" + std::to_string(options_.max_clients) +
-                                                        "): this connection serves only emergencyStop and getJointAngles");
+      throw ControllerError(ControllerError::kBusy,
+                            "too many clients (" + std::to_string(options_.max_clients) +
+                                "): this connection serves only emergencyStop and getJointAngles");
     }
     if (method == "isEmpty") return model_.idle(nullptr);
     if (method == "subscribe") {
@@ -502,8 +519,9 @@ class Server {
       c.pending = Client::Pending::kWait, c.pending_id = id, c.wait_for = &g;
       return std::nullopt;
     }
-    static const std::set<std::string> kCommands{"servoOn", "servoOff", "clearOfGroup", "setJointAnglesOfGroup",
-                                                 "setJointAnglesSequenceOfGroup", "setHandWidth", "goInitial", "goOffPose"};
+    static const std::set<std::string> kCommands{
+        "servoOn",      "servoOff",  "clearOfGroup", "setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup",
+        "setHandWidth", "goInitial", "goOffPose"};
     if (!kCommands.count(method)) throw ControllerError(-32601, "unknown method '" + method + "'");
     // Everything below commands the robot: only the client in control.
     model_.take(c.id);
@@ -548,8 +566,10 @@ class Server {
       const auto& robot = model_.robot();
       // Each finger opens half the width, within its joint's limits.
       const int finger = g.variables.front();
-      const double width = number(params, "width", 2.0 * robot.lowerLimits()[finger], 2.0 * robot.upperLimits()[finger]);
-      return {{&g, {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(g.variables.size()), 0.5 * width)},
+      const double width =
+          number(params, "width", 2.0 * robot.lowerLimits()[finger], 2.0 * robot.upperLimits()[finger]);
+      return {{&g,
+               {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(g.variables.size()), 0.5 * width)},
                {duration(params.at("tm"))}}};
     }
     // goInitial, goOffPose: every body group to the named pose, together.
@@ -557,7 +577,8 @@ class Server {
     const double tm = number(params, "tm", 1e-3, kMaxTm, 5.0);
     std::vector<sim::GroupMotion> motion;
     for (const char* name : {"torso", "head", "rarm", "larm"}) {
-      if (const auto* g = model_.robot().findGroup(name)) motion.push_back({g, {geometry::groupValues(*g, target)}, {tm}});
+      if (const auto* g = model_.robot().findGroup(name))
+        motion.push_back({g, {geometry::groupValues(*g, target)}, {tm}});
     }
     return motion;
   }
@@ -621,7 +642,8 @@ class Server {
   void flush(Client& c) {
     while (!c.out.empty() && c.close_cause.empty()) {
       const std::string& bytes = c.out.front().bytes;
-      const ssize_t n = ::send(c.fd, bytes.data() + c.out_offset, bytes.size() - c.out_offset, MSG_NOSIGNAL | MSG_DONTWAIT);
+      const ssize_t n =
+          ::send(c.fd, bytes.data() + c.out_offset, bytes.size() - c.out_offset, MSG_NOSIGNAL | MSG_DONTWAIT);
       if (n < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) gone(c, std::strerror(errno));
         return;
@@ -691,7 +713,8 @@ int runSimulator(const SimulatorOptions& options) {
   const int yes = 1;
   ::setsockopt(listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   if (::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 || ::listen(listener, 64) != 0) {
-    std::cerr << "hironx-sim: cannot listen on " << options.host << ":" << options.port << ": " << std::strerror(errno) << "\n";
+    std::cerr << "hironx-sim: cannot listen on " << options.host << ":" << options.port << ": " << std::strerror(errno)
+              << "\n";
     return 2;
   }
   socklen_t length = sizeof address;

@@ -152,7 +152,8 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
   std::lock_guard lock(mutex_);
   requireReady(client);
   if (epoch != epoch_) {
-    throw ControllerError(ControllerError::kBusy, "the robot was stopped while the command was checked: nothing queued");
+    throw ControllerError(ControllerError::kBusy,
+                          "the robot was stopped while the command was checked: nothing queued");
   }
   for (const auto& m : motion) {
     auto& queue = groups_.at(m.group->name).queue;
@@ -171,7 +172,8 @@ void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::v
   Eigen::VectorXd q = q_rest;
   for (std::size_t k = 0; k < points; ++k) {
     double largest = 0.0;
-    for (std::size_t i = 0; i < motion.size(); ++i) largest = std::max(largest, (motion[i].angles[k] - a[i]).cwiseAbs().maxCoeff());
+    for (std::size_t i = 0; i < motion.size(); ++i)
+      largest = std::max(largest, (motion[i].angles[k] - a[i]).cwiseAbs().maxCoeff());
     const int samples = std::max(1, static_cast<int>(std::ceil(largest / kCollisionStep)));
     for (int s = 1; s <= samples; ++s) {
       if (cancel) throw ControllerError(ControllerError::kConnection, "hironx-sim is shutting down");

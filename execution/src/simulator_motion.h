@@ -77,7 +77,7 @@ class MotionModel {
     double elapsed = 0.0;
     Eigen::VectorXd from;
   };
-  void requireReady(int client) const;  // under the lock
+  void requireReady(int client) const;                  // under the lock
   StopResult clear(const geometry::JointGroup* group);  // under the lock
   void checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
                           const std::vector<Eigen::VectorXd>& from, const std::atomic<bool>& cancel);
@@ -89,7 +89,7 @@ class MotionModel {
   Eigen::VectorXd q_;
   std::map<std::string, GroupState> groups_;
   bool servo_ = true, alarm_ = false;
-  int controller_ = 0;     // client id in control; 0: none
+  int controller_ = 0;       // client id in control; 0: none
   std::uint64_t epoch_ = 0;  // counts changes of the queues other than ticks: a checked command is stale when it moved
   double sim_time_ = 0.0;
 };

@@ -95,8 +95,9 @@ void BM_SimulatorCommandRoundTrip(benchmark::State& state) {
 BENCHMARK(BM_SimulatorCommandRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // emergencyStop under hostile load (issue 13's target: p99 under 100 ms): 8 idle connections and
-// subscribers that never read (a new one each second: the simulator drops each), while a motion runs; 200 stops, each from request sent to answer
-// received, and to the stop in the simulator's own record (--record, ms resolution).
+// subscribers that never read (a new one each second: the simulator drops each), while a motion
+// runs; 200 stops, each from request sent to answer received, and to the stop in the simulator's
+// own record (--record, ms resolution).
 void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
   const std::string record = (std::filesystem::temp_directory_path() / "cellplan_bench_stops.jsonl").string();
   std::filesystem::remove(record);
@@ -111,7 +112,8 @@ void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
     for (int k = 0; k < 200; ++k) {
       never_read.keep();
       ctl.call("servoOn");
-      ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", test::movedFromDefault(*robot(), "rarm", k % 2 ? 0.0 : 0.2)}, {"tm", 2.0}});
+      const auto arm = test::movedFromDefault(*robot(), "rarm", k % 2 ? 0.0 : 0.2);
+      ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", arm}, {"tm", 2.0}});
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       const auto sent_ms = test::wallMs();
       const auto t0 = std::chrono::steady_clock::now();
@@ -125,7 +127,9 @@ void BM_EmergencyStopUnderHostileClients(benchmark::State& state) {
     }
   }
   for (auto* v : {&answer_ms, &recorded_ms}) std::sort(v->begin(), v->end());
-  auto at = [](const std::vector<double>& v, double p) { return v.empty() ? -1.0 : v[static_cast<std::size_t>(p * (v.size() - 1))]; };
+  auto at = [](const std::vector<double>& v, double p) {
+    return v.empty() ? -1.0 : v[static_cast<std::size_t>(p * (v.size() - 1))];
+  };
   state.counters["answer_median_ms"] = at(answer_ms, 0.5);
   state.counters["answer_p99_ms"] = at(answer_ms, 0.99);
   state.counters["answer_max_ms"] = at(answer_ms, 1.0);

@@ -27,12 +27,15 @@ using Clock = std::chrono::steady_clock;
 
 // A --record file of this test program's own, empty.
 std::string recordFile(const std::string& name) {
-  const auto path = std::filesystem::temp_directory_path() / ("cellplan_sim_" + std::to_string(::getpid()) + "_" + name + ".jsonl");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("cellplan_sim_" + std::to_string(::getpid()) + "_" + name + ".jsonl");
   std::filesystem::remove(path);
   return path.string();
 }
 
-std::vector<double> groupAngles(const json& angles, const char* group) { return test::groupAngles(*hironx(), angles, group); }
+std::vector<double> groupAngles(const json& angles, const char* group) {
+  return test::groupAngles(*hironx(), angles, group);
+}
 json rarmMoved(double delta) { return test::movedFromDefault(*hironx(), "rarm", delta); }
 
 json angles(RawSocket& s) { return s.call("getJointAngles").at("result").at("angles"); }
@@ -68,8 +71,10 @@ TEST(SimulatorSafety, ControllerThatDisconnectsMidWaitStopsTheArmsAndLeavesTheSi
   {
     RawSocket a(sim.port());
     ASSERT_EQ(a.call("subscribe", {{"period", 0.05}})["result"], true);
-    ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
-    a.send(R"({"jsonrpc": "2.0", "id": 99, "method": "waitInterpolationOfGroup", "params": {"group": "rarm"}})" "\n");
+    ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"],
+              true);
+    a.send(R"({"jsonrpc": "2.0", "id": 99, "method": "waitInterpolationOfGroup", "params": {"group": "rarm"}})"
+           "\n");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     closed_ms = wallMs();
   }
@@ -93,7 +98,8 @@ TEST(SimulatorSafety, KilledControllerStopsTheArmsWithin100Ms) {
   std::int64_t killed_ms = 0;
   {
     RawSocket a(sim.port());
-    ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+    ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"],
+              true);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     killed_ms = wallMs();
     a.reset();
@@ -112,10 +118,12 @@ TEST(SimulatorSafety, DropAfterFaultClosesTheControllerAndStopsTheArms) {
   SimProcess sim({"--record", record, "--drop-after", "1"});
   RawSocket watch(sim.port());
   RawSocket a(sim.port());
-  ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+  ASSERT_EQ(a.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"],
+            true);
   const auto sent_ms = wallMs();
-  EXPECT_TRUE(a.call("setJointAnglesOfGroup", {{"group", "larm"}, {"angles", groupAngles(angles(watch), "larm")}, {"tm", 1.0}})
-                  .is_discarded());
+  EXPECT_TRUE(
+      a.call("setJointAnglesOfGroup", {{"group", "larm"}, {"angles", groupAngles(angles(watch), "larm")}, {"tm", 1.0}})
+          .is_discarded());
   EXPECT_TRUE(a.closedByServer(1.0));
   const json stop = awaitStop(record, "dropped");
   ASSERT_FALSE(stop.is_null()) << "no stop recorded";
@@ -128,7 +136,8 @@ TEST(SimulatorSafety, AStopSentAsTheLastWordsOfAClientIsServed) {
   const std::string record = recordFile("last_words");
   SimProcess sim({"--record", record});
   RawSocket ctl(sim.port());
-  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"],
+            true);
   {
     RawSocket once(sim.port());
     once.send(R"({"jsonrpc": "2.0", "id": 1, "method": "emergencyStop"})");  // no newline: the close ends it
@@ -144,11 +153,16 @@ TEST(SimulatorSafety, AStopSentAsTheLastWordsOfAClientIsServed) {
 TEST(SimulatorSafety, ALongCollisionCheckHoldsUpNeitherTheStopNorTheMotion) {
   SimProcess sim({});
   RawSocket ctl(sim.port()), stopper(sim.port());
-  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.2)}, {"tm", 10.0}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.2)}, {"tm", 10.0}})["result"],
+            true);
   json points = json::array(), tms = json::array();
   for (int k = 0; k < 3000; ++k) points.push_back(rarmMoved(k % 2 ? 0.2 : 0.6)), tms.push_back(0.5);
-  ctl.send(json{{"jsonrpc", "2.0"}, {"id", 7}, {"method", "setJointAnglesSequenceOfGroup"},
-                {"params", {{"group", "rarm"}, {"angles", points}, {"tms", tms}}}}.dump() + "\n");
+  ctl.send(json{{"jsonrpc", "2.0"},
+                {"id", 7},
+                {"method", "setJointAnglesSequenceOfGroup"},
+                {"params", {{"group", "rarm"}, {"angles", points}, {"tms", tms}}}}
+               .dump() +
+           "\n");
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const double sim0 = stopper.call("getJointAngles")["result"]["time"].get<double>();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -158,7 +172,8 @@ TEST(SimulatorSafety, ALongCollisionCheckHoldsUpNeitherTheStopNorTheMotion) {
   EXPECT_EQ(stopper.call("emergencyStop", json::object(), 1.0)["result"], true);
   EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(100));
   const json answer = ctl.readJson(0.01);
-  ASSERT_TRUE(answer.is_discarded()) << "the check was over before the stop, the test proves nothing: " << answer.dump();
+  ASSERT_TRUE(answer.is_discarded()) << "the check was over before the stop, the test proves nothing: "
+                                     << answer.dump();
   const json late = ctl.readJson(30.0);
   EXPECT_TRUE(late.contains("error")) << "queued after the stop: " << late.dump();
   expectStill(stopper);
@@ -169,7 +184,8 @@ TEST(SimulatorSafety, ControllerThatMissesItsHeartbeatIsStoppedAndLosesControl) 
   SimProcess sim({"--record", record});
   RawSocket ctl(sim.port()), other(sim.port());
   ASSERT_EQ(ctl.call("acquireControl", {{"watchdog_s", 0.2}})["result"], true);
-  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.5)}, {"tm", 10.0}})["result"],
+            true);
   for (int i = 0; i < 10; ++i) {  // a heartbeat every 50 ms keeps it moving
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ASSERT_TRUE(ctl.call("isEmpty").contains("result"));
@@ -205,7 +221,8 @@ TEST(SimulatorSafety, IdleConnectionsDoNotLockOthersOutAndStopIsServedWhenFull) 
   const auto t0 = Clock::now();
   EXPECT_EQ(extra.call("emergencyStop", json::object(), 1.0)["result"], true);
   EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(100));
-  EXPECT_EQ(extra.call("getJointAngles")["result"]["angles"].size(), static_cast<std::size_t>(hironx()->variableCount()));
+  EXPECT_EQ(extra.call("getJointAngles")["result"]["angles"].size(),
+            static_cast<std::size_t>(hironx()->variableCount()));
   EXPECT_EQ(extra.call("servoOn")["error"]["code"], -32004) << "an over-limit connection commanded the robot";
   EXPECT_TRUE(extra.closedByServer(2.0)) << "the over-limit connection was kept";
   for (auto& s : idle) EXPECT_TRUE(s->closedByServer(2.0)) << "an idle connection was kept";
@@ -216,9 +233,11 @@ TEST(SimulatorSafety, IdleConnectionsDoNotLockOthersOutAndStopIsServedWhenFull) 
 TEST(SimulatorSafety, SubscriberThatNeverReadsIsDroppedAndTheMotionKeepsItsPace) {
   SimProcess sim({});
   RawSocket lazy(sim.port(), 4096);
-  lazy.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})" "\n");
+  lazy.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.005}})"
+            "\n");
   RawSocket ctl(sim.port());
-  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.3)}, {"tm", 20.0}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmMoved(0.3)}, {"tm", 20.0}})["result"],
+            true);
   const double sim0 = ctl.call("getJointAngles")["result"]["time"].get<double>();
   const auto t0 = Clock::now();
   std::this_thread::sleep_for(std::chrono::seconds(6));  // the lazy one's buffers fill, and it falls 2 s behind
@@ -266,9 +285,11 @@ TEST(SimulatorSafety, NumbersOutOfRangeAreRefusedAndNothingMoves) {
   for (const auto& [method, params] : bad) {
     EXPECT_EQ(s.call(method, params)["error"]["code"], -32602) << method << " " << params.dump();
   }
-  s.send(R"({"jsonrpc": "2.0", "id": 1, "method": "goInitial", "params": {"tm": NaN}})" "\n");
+  s.send(R"({"jsonrpc": "2.0", "id": 1, "method": "goInitial", "params": {"tm": NaN}})"
+         "\n");
   EXPECT_EQ(s.readJson()["error"]["code"], -32700);
-  s.send(R"({"jsonrpc": "2.0", "id": 2, "method": "goInitial", "params": {"tm": 1e400}})" "\n");
+  s.send(R"({"jsonrpc": "2.0", "id": 2, "method": "goInitial", "params": {"tm": 1e400}})"
+         "\n");
   EXPECT_TRUE(s.readJson().contains("error"));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(angles(s), before);

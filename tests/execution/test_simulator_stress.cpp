@@ -31,7 +31,8 @@ class Hostiles {
  public:
   explicit Hostiles(int port) : port_(port) {
     for (int i = 0; i < 8; ++i) idle_.push_back(std::make_unique<RawSocket>(port));
-    for (auto hostile : {&Hostiles::slowWriter, &Hostiles::disconnectsMidWait, &Hostiles::garbage, &Hostiles::neverReads}) {
+    for (auto hostile :
+         {&Hostiles::slowWriter, &Hostiles::disconnectsMidWait, &Hostiles::garbage, &Hostiles::neverReads}) {
       threads_.emplace_back([this, hostile] {
         try {
           (this->*hostile)();
@@ -53,14 +54,17 @@ class Hostiles {
   // One byte every 100 ms of requests that take a minute each.
   void slowWriter() {
     RawSocket s(port_);
-    const std::string request = R"({"jsonrpc": "2.0", "id": 1, "method": "getJointAngles"})" "\n";
+    const std::string request = R"({"jsonrpc": "2.0", "id": 1, "method": "getJointAngles"})"
+                                "\n";
     for (std::size_t k = 0; running_; ++k, pause(100)) s.send(std::string(1, request[k % request.size()]));
   }
   void disconnectsMidWait() {
     while (running_) {
       RawSocket s(port_);
-      s.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe"})" "\n"
-             R"({"jsonrpc": "2.0", "id": 2, "method": "waitInterpolationOfGroup", "params": {"group": "rarm"}})" "\n");
+      s.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe"})"
+             "\n"
+             R"({"jsonrpc": "2.0", "id": 2, "method": "waitInterpolationOfGroup", "params": {"group": "rarm"}})"
+             "\n");
       pause(200);
     }
   }
@@ -93,7 +97,9 @@ TEST(SimulatorStress, SoakWithMisbehavingClientsStopsWithin100MsKeepsPaceAndEnds
   double worst_ms = 0.0;
   for (int i = 0; i < 50; ++i) {
     ASSERT_EQ(ctl.call("servoOn")["result"], true);  // the last stop turned it off
-    ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmAt(i % 2 ? 0.0 : 0.4)}, {"tm", 2.0}})["result"], true);
+    ASSERT_EQ(ctl.call("setJointAnglesOfGroup",
+                       {{"group", "rarm"}, {"angles", rarmAt(i % 2 ? 0.0 : 0.4)}, {"tm", 2.0}})["result"],
+              true);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const auto t0 = Clock::now();
     const json r = stopper.call("emergencyStop", json::object(), 1.0);
@@ -104,7 +110,8 @@ TEST(SimulatorStress, SoakWithMisbehavingClientsStopsWithin100MsKeepsPaceAndEnds
   }
   // Real-time pace: a 3 s motion's simulated time against the wall clock.
   ASSERT_EQ(ctl.call("servoOn")["result"], true);
-  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmAt(0.4)}, {"tm", 3.0}})["result"], true);
+  ASSERT_EQ(ctl.call("setJointAnglesOfGroup", {{"group", "rarm"}, {"angles", rarmAt(0.4)}, {"tm", 3.0}})["result"],
+            true);
   const double sim0 = ctl.call("getJointAngles")["result"]["time"].get<double>();
   const auto t0 = Clock::now();
   std::this_thread::sleep_for(std::chrono::seconds(2));
@@ -131,24 +138,43 @@ class RequestMaker {
 
   std::string next() {
     switch (rng_() % 6) {
-      case 0: return bytes(rng_() % 300);
-      case 1: return mutate(valid());
-      case 2: return std::string(rng_() % 40, "[{"[rng_() % 2]) + valid();
-      case 3: return R"({"jsonrpc": "2.0", "id": 1, "method": ")" + pick(methods()) + R"(", "params": {"tm": )" +
-                     pick(kTextNumbers) + R"(, "group": "\xff\xfe", "angles": [)" + pick(kTextNumbers) + "]}}";
-      default: return valid();
+      case 0:
+        return bytes(rng_() % 300);
+      case 1:
+        return mutate(valid());
+      case 2:
+        return std::string(rng_() % 40, "[{"[rng_() % 2]) + valid();
+      case 3:
+        return R"({"jsonrpc": "2.0", "id": 1, "method": ")" + pick(methods()) + R"(", "params": {"tm": )" +
+               pick(kTextNumbers) + R"(, "group": "\xff\xfe", "angles": [)" + pick(kTextNumbers) + "]}}";
+      default:
+        return valid();
     }
   }
   std::uint64_t operator()() { return rng_(); }
 
  private:
-  static inline const std::vector<std::string> kTextNumbers{"NaN", "Infinity", "-Infinity", "1e400", "-1e400", "1e308",
-                                                            "0", "-0", "4.9e-324", "18446744073709551616", "1.", ".5"};
+  static inline const std::vector<std::string> kTextNumbers{
+      "NaN", "Infinity", "-Infinity", "1e400", "-1e400", "1e308", "0", "-0", "4.9e-324", "18446744073709551616",
+      "1.",  ".5"};
   static const std::vector<std::string>& methods() {
-    static const std::vector<std::string> m{"setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup", "clearOfGroup",
-                                            "setHandWidth", "getJointAngles", "servoOn", "servoOff", "isEmpty",
-                                            "goInitial", "goOffPose", "subscribe", "emergencyStop", "acquireControl",
-                                            "releaseControl", "waitInterpolationOfGroup", "dance", ""};
+    static const std::vector<std::string> m{"setJointAnglesOfGroup",
+                                            "setJointAnglesSequenceOfGroup",
+                                            "clearOfGroup",
+                                            "setHandWidth",
+                                            "getJointAngles",
+                                            "servoOn",
+                                            "servoOff",
+                                            "isEmpty",
+                                            "goInitial",
+                                            "goOffPose",
+                                            "subscribe",
+                                            "emergencyStop",
+                                            "acquireControl",
+                                            "releaseControl",
+                                            "waitInterpolationOfGroup",
+                                            "dance",
+                                            ""};
     return m;
   }
   std::string pick(const std::vector<std::string>& v) { return v[rng_() % v.size()]; }
@@ -159,18 +185,30 @@ class RequestMaker {
   }
   json value() {
     switch (rng_() % 12) {
-      case 0: return nullptr;
-      case 1: return true;
-      case 2: return static_cast<std::int64_t>(rng_());
-      case 3: return std::uniform_real_distribution<double>(-10, 10)(rng_);
-      case 4: return rng_() % 2 ? 1e308 : -1e308;
-      case 5: return pick({"rarm", "larm", "torso", "head", "rhand", "lhand", "nope"});
-      case 6: return json::array({0.1, -0.2, 0.3, 0.0, 0.1, 0.0});
-      case 7: return json::array({json::array({0, 0, 0, 0, 0, 0}), json::array({0.1, 0, 0, 0, 0, 0})});
-      case 8: return json::array({0.5, 1e9, 1e-9});
-      case 9: return bytes(rng_() % 8);
-      case 10: return json::object({{"nested", json::array({json::object()})}});
-      default: return std::uniform_real_distribution<double>(0, 0.2)(rng_);
+      case 0:
+        return nullptr;
+      case 1:
+        return true;
+      case 2:
+        return static_cast<std::int64_t>(rng_());
+      case 3:
+        return std::uniform_real_distribution<double>(-10, 10)(rng_);
+      case 4:
+        return rng_() % 2 ? 1e308 : -1e308;
+      case 5:
+        return pick({"rarm", "larm", "torso", "head", "rhand", "lhand", "nope"});
+      case 6:
+        return json::array({0.1, -0.2, 0.3, 0.0, 0.1, 0.0});
+      case 7:
+        return json::array({json::array({0, 0, 0, 0, 0, 0}), json::array({0.1, 0, 0, 0, 0, 0})});
+      case 8:
+        return json::array({0.5, 1e9, 1e-9});
+      case 9:
+        return bytes(rng_() % 8);
+      case 10:
+        return json::object({{"nested", json::array({json::object()})}});
+      default:
+        return std::uniform_real_distribution<double>(0, 0.2)(rng_);
     }
   }
   std::string valid() {
@@ -186,9 +224,14 @@ class RequestMaker {
     for (int k = 0, n = 1 + static_cast<int>(rng_() % 4); k < n && !s.empty(); ++k) {
       const std::size_t at = rng_() % s.size();
       switch (rng_() % 3) {
-        case 0: s[at] = static_cast<char>(rng_() % 256); break;
-        case 1: s.erase(at, 1 + rng_() % 8); break;
-        default: s.insert(at, bytes(1 + rng_() % 8));
+        case 0:
+          s[at] = static_cast<char>(rng_() % 256);
+          break;
+        case 1:
+          s.erase(at, 1 + rng_() % 8);
+          break;
+        default:
+          s.insert(at, bytes(1 + rng_() % 8));
       }
     }
     return s;

@@ -27,19 +27,20 @@
 // a request (any: getJointAngles will do) must arrive at least that often, or every group stops
 // and control is released (cause "watchdog") though the connection stays.
 //
-// Connections: requests of one connection are answered in order (waitInterpolationOfGroup holds
-// the ones after it), except emergencyStop, which is served on arrival (and never delayed by
-// the --delay-ms fault). No client can hold up
-// another: a client whose unread answers pass 1 MiB, or whose oldest unread line is 2 s old, is
-// dropped; a client with no control, no subscription and no request for --idle-timeout seconds
-// is dropped. Beyond max_clients connections, up to 64 more are accepted for one second each and
-// served emergencyStop and getJointAngles only (other methods: -32004), so that a stop always
-// gets through; further ones get a -32004 line and are closed.
+// Connections: requests of one connection are answered in order (a waitInterpolationOfGroup, or
+// a motion command being checked, holds the ones after it), except emergencyStop: it is served on
+// arrival, even as the last bytes before the client closes, and never delayed by --delay-ms.
+// No client can hold up another: a client whose unread answers pass 1 MiB, or whose oldest
+// unread line is 2 s old, is dropped; a client with no control, no subscription and no request
+// for --idle-timeout seconds is dropped. Beyond max_clients connections, up to 64 more are
+// accepted for one second each and served emergencyStop and getJointAngles only (other methods:
+// -32004), so that a stop always gets through; further ones get a -32004 line and are closed.
 //
-// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm) is a line on
-// stderr and, with --record FILE, a JSON line appended to FILE and flushed at once:
-//   {"cause", "detail", "client", "wall_ms" (system clock, ms since the epoch), "sim_time",
-//    "moving" (whether any group had motion queued), "angles" (where the robot stopped)}
+// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm) is
+// a line on stderr and, with --record FILE, a JSON line appended to FILE and flushed at once:
+//   {"cause", "detail" (the group, the reason), "client", "wall_ms" (system clock, ms since the
+//    epoch), "sim_time", "moving" (whether any group had motion queued), "angles" (where the
+//    robot stopped)}
 //
 // Error codes: -32700 parse error, -32600 invalid request (also: too long, nested too deep),
 // -32601 unknown method, -32602 invalid params, and ControllerError's codes (-32001 limit ...
@@ -51,15 +52,15 @@
 namespace cellplan::execution {
 
 struct SimulatorOptions {
-  std::string robot;           // robot description file
-  std::string scene;           // scene.json for collision checks of commanded motion; empty: none
-  std::string record;          // JSON lines of every stop, appended; empty: none
+  std::string robot;   // robot description file
+  std::string scene;   // scene.json for collision checks of commanded motion; empty: none
+  std::string record;  // JSON lines of every stop, appended; empty: none
   std::string host = "127.0.0.1";
-  int port = 0;                // 0: any free port (printed on start)
-  double time_scale = 1.0;     // simulated seconds per real second (10: ten times faster)
-  int drop_after = -1;         // fault: close a client's connection after this many motion commands
-  int delay_ms = 0;            // fault: answer each request but emergencyStop this late
-  int alarm_after = -1;        // fault: raise a servo alarm once, after this many motion commands
+  int port = 0;             // 0: any free port (printed on start)
+  double time_scale = 1.0;  // simulated seconds per real second (10: ten times faster)
+  int drop_after = -1;      // fault: close a client's connection after this many motion commands
+  int delay_ms = 0;         // fault: answer each request but emergencyStop this late
+  int alarm_after = -1;     // fault: raise a servo alarm once, after this many motion commands
   std::size_t max_clients = 64;
   double idle_timeout_s = 30.0;  // a client with no control, subscription or request is dropped after this
 };
