@@ -47,7 +47,7 @@ struct ManipulationOptions {
   double lift = 0.03;                 // m the object is lifted off (and lowered onto) a support
   double time_limit = 10.0;           // s for the whole query
   double edge_time_limit = 0.5;       // s of sampling-based planning per edge
-  double resolution = 0.02;           // rad between collision checks along a path
+  double resolution = 0.01;           // rad between collision checks along a path (the motion check's own)
   std::uint64_t seed = 1;
 };
 
