@@ -96,14 +96,15 @@ std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning:
 }
 
 // After a lost connection the executor could not see the stop: a fresh connection looks.
-std::string observeStop(const geometry::RobotModel& robot, const std::string& address) {
+// Returns whether it saw the arms still, and what it saw.
+std::pair<bool, std::string> observeStop(const geometry::RobotModel& robot, const std::string& address) {
   try {
     execution::SimulatorClient fresh(robot, address, 2.0);
-    return execution::armsStill(fresh) ? "a new connection sees the arms still (the controller stopped them)"
-                                       : "a new connection sees the arms STILL MOVING: use the emergency stop";
+    if (execution::armsStill(fresh)) return {true, "a new connection sees the arms still (the controller stopped them)"};
+    return {false, "a new connection sees the arms STILL MOVING: use the emergency stop"};
   } catch (const execution::ControllerError& e) {
-    return std::string("the controller cannot be reached to see whether the arms stopped (") + e.what() +
-           "): check the robot";
+    return {false, std::string("the controller cannot be reached to see whether the arms stopped (") + e.what() +
+                       "): check the robot"};
   }
 }
 
@@ -171,10 +172,14 @@ int execute(const ExecuteInput& in) {
     return 1;
   }
   if (!result.ok) {
+    bool confirmed = result.stop_confirmed;
     std::string stop = result.stop;
-    if (!result.stop_confirmed && !in.controller.empty()) stop += "; " + observeStop(*robot, in.controller);
+    if (!confirmed && !in.controller.empty()) {
+      const auto [seen, how] = observeStop(*robot, in.controller);
+      confirmed = seen, stop += "; " + how;
+    }
     std::cerr << "execution stopped at step " << *result.failed_step << ": " << result.reason << "\n"
-              << (result.stop_confirmed ? "" : "STOP NOT CONFIRMED: ") << stop << "\n"
+              << (confirmed ? "" : "STOP NOT CONFIRMED: ") << stop << "\n"
               << "continue with --resume-from " << *result.failed_step << " (or auto) once the cause is cleared\n";
     return 1;
   }
