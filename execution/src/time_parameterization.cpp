@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "geometry/errors.h"
 
 namespace cellplan::execution {
 namespace {
@@ -90,6 +95,17 @@ double excess(const std::vector<Eigen::VectorXd>& p, const std::vector<Eigen::Ve
 }  // namespace
 
 TimingLimits timingLimits(const geometry::RobotModel& robot, const TimingOptions& options) {
+  // A NaN would pass every comparison below and silently drop its cap: refused, whoever calls.
+  for (const auto& [name, value, most] :
+       {std::tuple{"safety factor", options.safety_factor, 1.0}, std::tuple{"max velocity", options.max_velocity, 1e3},
+        std::tuple{"max acceleration", options.max_acceleration, 1e4},
+        std::tuple{"prismatic acceleration", options.prismatic_acceleration, 1e3}}) {
+    if (!std::isfinite(value) || value <= 0.0 || value > most) {
+      std::ostringstream why;
+      why << "timing: the " << name << " must be a number in (0, " << most << "], not " << value;
+      throw geometry::InputError(why.str());
+    }
+  }
   TimingLimits limits{robot.velocityLimits() * options.safety_factor, Eigen::VectorXd(robot.variableCount())};
   for (int v = 0; v < robot.variableCount(); ++v) {
     const bool prismatic = robot.joint(robot.variableJoint(v)).type == geometry::JointType::kPrismatic;

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
+#include "geometry/errors.h"
 #include "test_plans.h"
 #include "test_support.h"
 
@@ -94,6 +97,21 @@ TEST(TimeParameterization, TwoArmStepMovesBothArmsOnOneTimeLine) {
   for (int v : robot.groupNamed("larm").variables) EXPECT_NEAR(q[v], a[v] - 0.05, 1e-12);
   for (int v : robot.groupNamed("rarm").variables) EXPECT_NEAR(q[v], a[v] + 0.15, 1e-12);
   EXPECT_FALSE(plan.steps.empty());
+}
+
+TEST(TimeParameterization, LimitsThatAreNotFinitePositiveNumbersAreRefusedNotIgnored) {
+  const auto& robot = *test::hironx();
+  for (double bad : {std::nan(""), 0.0, -1.0, std::numeric_limits<double>::infinity()}) {
+    TimingOptions options;
+    options.max_velocity = bad;
+    EXPECT_THROW(timingLimits(robot, options), geometry::InputError) << bad;
+    options = {};
+    options.safety_factor = bad;
+    EXPECT_THROW(timingLimits(robot, options), geometry::InputError) << bad;
+  }
+  TimingOptions over;
+  over.safety_factor = 1.5;  // above the robot's own limits
+  EXPECT_THROW(timingLimits(robot, over), geometry::InputError);
 }
 
 }  // namespace
