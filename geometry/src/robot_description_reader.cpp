@@ -1,10 +1,11 @@
 // The robot description file (format "cellplan.robot"): a URDF plus groups, arms, named poses
 // and the self-collision matrix file, all paths relative to the description file.
 
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 #include "geometry/robot_loader.h"
 #include "geometry/self_collision.h"
 
@@ -14,12 +15,11 @@ namespace {
 using nlohmann::json;
 
 json readJson(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot open file");
+  const std::string text = readJsonText(file);
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::exception& e) {
-    throw InputError(file.string() + ": malformed JSON: " + e.what());
+    throw InputError(file.string() + ": malformed JSON: " + printable(e.what()));
   }
 }
 

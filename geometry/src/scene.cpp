@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 #include "geometry/mesh_io.h"
 #include "geometry/polygon2d.h"
 
@@ -14,11 +17,59 @@ namespace {
 
 using nlohmann::json;
 
-Eigen::Vector3d vec3(const json& j) {
+// Three finite numbers within the cell's scale (a coordinate, or with `scale` an angle's bound).
+Eigen::Vector3d vec3(const json& j, double scale = kCellScale) {
   const auto v = j.get<std::vector<double>>();
   if (v.size() != 3) throw InputError("expected 3 numbers, got " + std::to_string(v.size()));
+  for (double x : v) finiteIn(x, -scale, scale, "a coordinate");
   return {v[0], v[1], v[2]};
 }
+
+// A direction: finite, of length 1 within 1e-3 (what a writer's rounding leaves), normalised.
+Eigen::Vector3d unitVector(const json& j, const std::string& what) {
+  const Eigen::Vector3d v = vec3(j);
+  if (std::abs(v.norm() - 1.0) > 1e-3) {
+    std::ostringstream s;
+    s << what << " [" << v.transpose() << "] is not a unit vector (length " << v.norm() << ")";
+    throw InputError(s.str());
+  }
+  return v.normalized();
+}
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Whether segments ab and cd cross at a point inside both (touching ends do not count).
+bool properlyCross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+// A support polygon the planners can use: 3 or more distinct corners, a positive area seen from
+// above (counter-clockwise), no two edges crossing.
+void checkPolygon(const SupportSurface& surface) {
+  const Polygon2d p = surface.polygon2d();
+  std::size_t distinct = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if ((p[i] - p[(i + 1) % p.size()]).norm() > 1e-9) ++distinct;
+  if (distinct < 3) throw InputError("polygon has fewer than 3 distinct corners");
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j)
+      if (!(i == 0 && j == n - 1) && properlyCross(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]))
+        throw InputError("polygon edges " + std::to_string(i) + " and " + std::to_string(j) + " cross");
+  if (!(signedArea(p) > 1e-8)) throw InputError("polygon has no area seen from above (or runs clockwise)");
+}
+
+// An obstacle's mesh file: relative to the scene, inside its folder.
+std::filesystem::path meshPathOf(const std::filesystem::path& scene_file, const std::string& name) {
+  const std::filesystem::path relative(name);
+  if (relative.empty() || relative.is_absolute()) throw InputError("mesh '" + name + "' must be a path relative to the scene");
+  for (const auto& part : relative.lexically_normal())
+    if (part == "..") throw InputError("mesh '" + name + "' is outside the scene's folder");
+  return scene_file.parent_path() / relative;
+}
+
+const std::set<std::string> kObstacleKinds{"convex", "support_slab", "wall_slab", "mesh", "unknown"};
 
 }  // namespace
 
@@ -61,47 +112,58 @@ const SupportSurface& Scene::surface(const std::string& id) const {
 }
 
 Scene readScene(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot open scene");
+  const std::string text = readJsonText(file);
   Scene scene;
   scene.source = file;
   std::string where = "";
   try {
-    const json j = json::parse(in);
-    if (j.value("format", "") != "cellplan.scene" || j.value("version", 0) != 1) {
+    const json j = json::parse(text);
+    if (!j.is_object() || j.value("format", "") != "cellplan.scene" || j.value("version", 0) != 1) {
       throw InputError("expected \"format\": \"cellplan.scene\", \"version\": 1");
     }
     scene.frame = j.value("frame", "WAIST");
-    if (j.contains("up")) scene.up = vec3(j.at("up")).normalized();
+    if (j.contains("up")) scene.up = unitVector(j.at("up"), "up");
     if (j.contains("camera_pose")) {
       where = "camera_pose: ";
-      scene.camera_pose = poseFromXyzRpy(vec3(j.at("camera_pose").at("xyz")), vec3(j.at("camera_pose").at("rpy")));
+      scene.camera_pose = poseFromXyzRpy(vec3(j.at("camera_pose").at("xyz")), vec3(j.at("camera_pose").at("rpy"), 100.0));
     }
+    where = "environment_mesh: ";
     scene.environment_mesh = j.value("environment_mesh", "");
+    std::set<std::string> ids;
     for (const auto& s : j.at("support_surfaces")) {
       SupportSurface surface;
       surface.id = s.at("id").get<std::string>();
       where = "support surface '" + surface.id + "': ";
-      surface.normal = vec3(s.at("normal"));
-      if (std::abs(surface.normal.norm() - 1.0) > 1e-6) throw InputError("normal is not a unit vector");
-      surface.offset = s.at("offset").get<double>();
+      if (surface.id.empty() || !ids.insert(surface.id).second) throw InputError("the id is empty or not unique");
+      surface.normal = unitVector(s.at("normal"), "normal");
+      surface.offset = finiteIn(s.at("offset").get<double>(), -kCellScale, kCellScale, "offset");
       for (const auto& p : s.at("polygon")) surface.polygon.push_back(vec3(p));
       if (surface.polygon.size() < 3) throw InputError("polygon has fewer than 3 corners");
-      surface.area_m2 = s.value("area_m2", 0.0);
-      surface.height = s.value("height", 0.0);
+      checkPolygon(surface);
+      surface.area_m2 = finiteIn(s.value("area_m2", 0.0), 0, kCellScale * kCellScale, "area_m2");
+      surface.height = finiteIn(s.value("height", 0.0), -kCellScale, kCellScale, "height");
       scene.support_surfaces.push_back(std::move(surface));
     }
+    ids.clear();
     for (const auto& o : j.value("obstacles", json::array())) {
       Obstacle obstacle;
       obstacle.id = o.at("id").get<std::string>();
       where = "obstacle '" + obstacle.id + "': ";
+      if (obstacle.id.empty() || !ids.insert(obstacle.id).second) throw InputError("the id is empty or not unique");
       obstacle.kind = o.value("kind", "mesh");
-      obstacle.mesh_file = file.parent_path() / o.at("mesh").get<std::string>();
-      obstacle.mesh = std::make_shared<const TriangleMesh>(loadMesh(obstacle.mesh_file));
+      if (!kObstacleKinds.count(obstacle.kind))
+        throw InputError("kind '" + obstacle.kind + "' is not one of convex, support_slab, wall_slab, mesh, unknown");
+      obstacle.mesh_file = meshPathOf(file, o.at("mesh").get<std::string>());
+      TriangleMesh mesh = loadMesh(obstacle.mesh_file);
+      for (const Eigen::Vector3d& v : mesh.vertices) {
+        if (v.cwiseAbs().maxCoeff() > kCellScale)
+          throw InputError(obstacle.mesh_file.string() + ": a vertex is more than 100 m out (a mesh in millimetres?)");
+      }
+      obstacle.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
       scene.obstacles.push_back(std::move(obstacle));
     }
   } catch (const json::exception& e) {
-    throw InputError(file.string() + ": " + where + e.what());
+    throw InputError(file.string() + ": " + where + printable(e.what()));
   } catch (const InputError& e) {
     throw InputError(file.string() + ": " + where + e.what());
   }
