@@ -6,19 +6,21 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::perception {
 namespace {
 
 using geometry::InputError;
 
-double number(const YAML::Node& node, const std::string& key, const std::string& where) {
+constexpr std::uintmax_t kMaxCameraFileBytes = 1u << 20;  // a calibration is a few hundred bytes
+
+double number(const YAML::Node& node, const std::string& key, const std::string& where, geometry::NumberRange range) {
   const YAML::Node value = node[key];
   if (!value) throw InputError(where + ": missing '" + key + "'");
   try {
-    const double x = value.as<double>();
-    if (!std::isfinite(x)) throw InputError(where + ": '" + key + "' is not finite");
-    return x;
+    return geometry::finiteIn(value.as<double>(), range, where + ": '" + key + "'");
   } catch (const YAML::Exception&) {
     throw InputError(where + ": '" + key + "' is not a number");
   }
@@ -62,28 +64,27 @@ geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], con
 CameraCalibration readCameraCalibration(const std::filesystem::path& file) {
   const std::string where = file.string();
   if (!std::filesystem::is_regular_file(file)) throw InputError(where + ": no such camera file");
+  geometry::checkInputFile(file, kMaxCameraFileBytes);
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
   } catch (const YAML::Exception& e) {
-    throw InputError(where + ": not valid YAML (" + std::string(e.what()) + ")");
+    throw InputError(where + ": not valid YAML (" + geometry::printable(e.what()) + ")");
   }
   if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "cellplan.camera")
     throw InputError(where + ": not a camera file (expected 'format: cellplan.camera')");
   CameraCalibration c;
   CameraIntrinsics& k = c.intrinsics;
-  k.width = static_cast<int>(number(root, "width", where));
-  k.height = static_cast<int>(number(root, "height", where));
-  k.fx = number(root, "fx", where);
-  k.fy = number(root, "fy", where);
-  k.cx = number(root, "cx", where);
-  k.cy = number(root, "cy", where);
-  k.depth_scale = number(root, "depth_scale", where);
-  if (root["depth_min"]) k.depth_min = number(root, "depth_min", where);
-  if (root["depth_max"]) k.depth_max = number(root, "depth_max", where);
-  if (k.width <= 0 || k.height <= 0) throw InputError(where + ": width and height must be positive");
-  if (k.fx <= 0 || k.fy <= 0) throw InputError(where + ": fx and fy must be positive");
-  if (k.depth_scale <= 0) throw InputError(where + ": depth_scale must be positive");
+  k.width = static_cast<int>(number(root, "width", where, {1, kMaxImageSide}));
+  k.height = static_cast<int>(number(root, "height", where, {1, kMaxImageSide}));
+  // A focal length is positive and, in pixels, within a few image widths of any real lens.
+  k.fx = number(root, "fx", where, {1e-3, 1e5});
+  k.fy = number(root, "fy", where, {1e-3, 1e5});
+  k.cx = number(root, "cx", where, {-kMaxImageSide, 2.0 * kMaxImageSide});
+  k.cy = number(root, "cy", where, {-kMaxImageSide, 2.0 * kMaxImageSide});
+  k.depth_scale = number(root, "depth_scale", where, {1e-6, 1e9});
+  if (root["depth_min"]) k.depth_min = number(root, "depth_min", where, {0, geometry::kCellScale});
+  if (root["depth_max"]) k.depth_max = number(root, "depth_max", where, {0, geometry::kCellScale});
   if (k.depth_min >= k.depth_max) throw InputError(where + ": depth_min must be below depth_max");
   if (root["camera_pose"]) c.camera_pose = pose(root["camera_pose"], where + ": camera_pose");
   if (root["world_pose"]) c.world_pose = pose(root["world_pose"], where + ": world_pose");
@@ -98,9 +99,9 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& fla
     try {
       std::size_t used = 0;
       v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
+      if (used != item.size() || !std::isfinite(v.back())) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw InputError(flag + " '" + text + "': '" + item + "' is not a number");
+      throw InputError(flag + " '" + text + "': '" + item + "' is not a finite number");
     }
   }
   if (count && v.size() != count) throw InputError(flag + " '" + text + "': expected " + std::to_string(count) + " numbers");
@@ -118,6 +119,8 @@ CameraIntrinsics parseIntrinsics(const std::string& text, const std::string& fla
   k.cy = v[3];
   if (v.size() == 5) k.depth_scale = v[4];
   if (k.fx <= 0 || k.fy <= 0 || k.depth_scale <= 0) throw InputError(flag + ": focal lengths and scale must be positive");
+  if (std::abs(k.cx) > 2.0 * kMaxImageSide || std::abs(k.cy) > 2.0 * kMaxImageSide)
+    throw InputError(flag + ": the principal point is far outside any image");
   k.width = 0;  // unknown until the image is read: checked against the principal point then
   k.height = 0;
   return k;

@@ -4,9 +4,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "frame_file_checks.h"
 #include "geometry/errors.h"
+#include "geometry/input_checks.h"
 #include "perception/cloud_ops.h"
 #include "perception/dataset.h"
 
@@ -20,13 +24,10 @@ std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_st
 
 PointCloud readDepthPng(const fs::path& file, CameraIntrinsics camera, bool exact_size) {
   if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such depth image");
+  checkDepthPngFile(file);
   const cv::Mat image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (image.empty()) throw InputError(file.string() + ": not a readable PNG (corrupt or not an image)");
-  if (image.channels() != 1)
-    throw InputError(file.string() + ": " + std::to_string(image.channels()) + " channels; a depth image has one");
-  if (image.depth() != CV_16U)
-    throw InputError(file.string() + ": " + (image.depth() == CV_8U ? std::string("8-bit") : std::string("not 16-bit")) +
-                     " depth; expected 16-bit unsigned depth (e.g. 5000 units per metre)");
+  // checkDepthPngFile let only 16-bit greyscale through: one channel of CV_16U.
   if (exact_size) {
     if (image.cols != camera.width || image.rows != camera.height)
       throw InputError(file.string() + ": image is " + sizeText(image.cols, image.rows) + " but the camera is " +
@@ -56,6 +57,7 @@ int fieldIndex(const pcl::PCLPointCloud2& cloud, const std::string& name) {
 
 PointCloud readPcd(const fs::path& file) {
   if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such PCD file");
+  const PcdViewpoint viewpoint = checkPcdFile(file);
   pcl::PCLPointCloud2 raw;
   pcl::PCDReader reader;
   Eigen::Vector4f origin;
@@ -64,10 +66,9 @@ PointCloud readPcd(const fs::path& file) {
   if (reader.read(file.string(), raw, origin, orientation, version) < 0)
     throw InputError(file.string() + ": not a readable PCD file (corrupt header or data)");
   const int ix = fieldIndex(raw, "x"), iy = fieldIndex(raw, "y"), iz = fieldIndex(raw, "z");
-  if (ix < 0 || iy < 0 || iz < 0) throw InputError(file.string() + ": has no x, y, z fields");
-  for (int i : {ix, iy, iz})
-    if (raw.fields[i].datatype != pcl::PCLPointField::FLOAT32)
-      throw InputError(file.string() + ": x, y, z must be 32-bit floats");
+  // checkPcdFile saw them; PCL must have read what it was given.
+  if (ix < 0 || iy < 0 || iz < 0 || raw.data.size() < std::size_t{raw.width} * raw.height * raw.point_step)
+    throw InputError(file.string() + ": not a readable PCD file (corrupt header or data)");
   const int il = fieldIndex(raw, "label");
 
   PointCloud cloud;
@@ -84,6 +85,15 @@ PointCloud readPcd(const fs::path& file) {
     std::memcpy(&xyz[1], p + raw.fields[iy].offset, 4);
     std::memcpy(&xyz[2], p + raw.fields[iz].offset, 4);
     cloud.points[i] = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
+    if (!cloud.points[i].allFinite()) {
+      // NaN is how organised clouds mark "no reading"; an infinity is taken as the same.
+      cloud.points[i].setConstant(std::numeric_limits<float>::quiet_NaN());
+    } else if (cloud.points[i].cwiseAbs().maxCoeff() > geometry::kCellScale) {
+      std::ostringstream s;
+      s << file.string() << ": point " << i << " is at (" << xyz[0] << ", " << xyz[1] << ", " << xyz[2]
+        << "), more than 100 m away: not metres, or a corrupt file";
+      throw InputError(s.str());
+    }
     if (il >= 0) {
       std::uint32_t label = 0;
       std::memcpy(&label, p + raw.fields[il].offset, std::min<std::size_t>(4, pcl::getFieldSize(raw.fields[il].datatype)));
@@ -91,10 +101,11 @@ PointCloud readPcd(const fs::path& file) {
     }
   }
   // The sensor's pose the file itself records (VIEWPOINT); identity in camera-frame clouds.
-  if (!origin.head<3>().isZero() || !orientation.coeffs().isApprox(Eigen::Quaternionf::Identity().coeffs())) {
+  // Taken from the checked header rather than PCL's copy, which keeps a NaN as it is.
+  if (!viewpoint.identity()) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = orientation.cast<double>().normalized().toRotationMatrix();
-    T.translation() = origin.head<3>().cast<double>();
+    T.linear() = viewpoint.orientation.toRotationMatrix();
+    T.translation() = viewpoint.origin;
     transformCloud(cloud, T);
   }
   return cloud;

@@ -6,7 +6,6 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -195,10 +194,8 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
 }
 
 void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
-  const fs::path target = fs::absolute(dir).lexically_normal();
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  const fs::path tmp = geometry::temporarySibling(dir);
   std::error_code ec;
-  fs::remove_all(tmp, ec);
   try {
     fs::create_directories(tmp / "meshes");
     geometry::TriangleMesh environment;
@@ -219,14 +216,10 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     geometry::Scene scene = cell.scene;
     if (cell.scene.obstacles.empty()) scene.environment_mesh.clear();
     geometry::writeFileAtomically(tmp / "scene.json", geometry::sceneJson(scene, stats.dump()));
-    // Into place: the old output (if any) is moved aside first and removed only once the new one is there.
-    const fs::path old = target.parent_path() / ("." + target.filename().string() + ".old-" + std::to_string(::getpid()));
-    if (fs::exists(target)) fs::rename(target, old);
-    fs::rename(tmp, target);
-    fs::remove_all(old, ec);
+    geometry::replaceFolder(tmp, dir);
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(tmp, ec);
-    throw geometry::InputError(target.string() + ": cannot write the output (" + std::string(e.code().message()) + ")");
+    throw geometry::InputError(dir.string() + ": cannot write the output (" + std::string(e.code().message()) + ")");
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -13,6 +13,10 @@
 
 namespace cellplan::perception {
 
+// Depth images and calibrations with a side longer than this are refused: Kinect-class sensors
+// have 640 or 1920 pixels; a header claiming 1e6 x 1e6 would ask for terabytes.
+constexpr int kMaxImageSide = 8192;
+
 struct CameraIntrinsics {
   int width = 640;
   int height = 480;
