@@ -4,6 +4,7 @@
 
 #include "geometry/convex_hull.h"
 #include "geometry/errors.h"
+#include "geometry/input_checks.h"
 #include "geometry/mesh_io.h"
 
 namespace cellplan::planning {
@@ -12,6 +13,8 @@ using geometry::InputError;
 
 ObjectModel makeObject(std::string name, geometry::TriangleMesh mesh, const ObjectOptions& options) {
   if (mesh.empty()) throw InputError(name + ": the mesh has no triangles");
+  geometry::finiteIn(options.scale, 1e-6, 1e3, name + ": scale");
+  if (options.mass) geometry::finiteIn(*options.mass, 1e-4, 100, name + ": mass (kg)");
   for (auto& v : mesh.vertices) v *= options.scale;
   ObjectModel object;
   object.name = std::move(name);
@@ -53,7 +56,6 @@ ObjectModel makeObject(std::string name, geometry::TriangleMesh mesh, const Obje
     mass = geometry::massProperties(object.hull, options.density);
   }
   if (options.mass) {
-    if (!(*options.mass > 0.0)) throw InputError(object.name + ": mass must be positive");
     mass.inertia *= *options.mass / mass.mass;
     mass.mass = *options.mass;
   }
@@ -75,7 +77,11 @@ geometry::CollisionGeometry hullGeometry(const ObjectModel& object) {
 
 ObjectModel loadObject(const std::filesystem::path& file, const ObjectOptions& options) {
   try {
-    return makeObject(file.stem().string(), geometry::loadMesh(file), options);
+    geometry::MeshFile read = geometry::readMeshFile(file);
+    ObjectModel object = makeObject(file.stem().string(), std::move(read.mesh), options);
+    if (read.degenerate_triangles > 0)
+      object.warnings.push_back(std::to_string(read.degenerate_triangles) + " degenerate triangles dropped");
+    return object;
   } catch (const InputError& e) {
     const std::string what = e.what();
     throw InputError(what.rfind(file.string(), 0) == 0 ? what : file.string() + ": " + what);

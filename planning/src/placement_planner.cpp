@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::planning {
 
@@ -151,23 +152,26 @@ PlacementTarget parsePlacementTarget(const std::string& spec) {
     const auto eq = field.find('=');
     if (eq == std::string::npos) throw geometry::InputError("target '" + spec + "': field '" + field + "' is not KEY=VALUE");
     const std::string key = field.substr(0, eq), value = field.substr(eq + 1);
-    auto number = [&]() {
+    // x and y within the cell's scale (metres), a yaw within two turns (degrees).
+    auto number = [&](double bound) {
       try {
         std::size_t used = 0;
         const double v = std::stod(value, &used);
-        if (used == value.size() && std::isfinite(v)) return v;
+        if (used == value.size() && std::abs(v) <= bound) return v;
       } catch (const std::exception&) {
       }
-      throw geometry::InputError("target '" + spec + "': " + key + " = '" + value + "' is not a number");
+      std::ostringstream s;
+      s << "target '" << spec << "': " << key << " = '" << value << "' is not a number within +-" << bound;
+      throw geometry::InputError(s.str());
     };
     if (key == "surface") {
       target.surface = value;
     } else if (key == "x") {
-      target.point.x() = number(), has_x = true;
+      target.point.x() = number(geometry::kCellScale), has_x = true;
     } else if (key == "y") {
-      target.point.y() = number(), has_y = true;
+      target.point.y() = number(geometry::kCellScale), has_y = true;
     } else if (key == "yaw") {
-      target.yaw = number() * std::numbers::pi / 180.0;
+      target.yaw = number(720) * std::numbers::pi / 180.0;
     } else if (key == "down") {
       const auto& faces = namedFaces();
       const auto face = std::find_if(faces.begin(), faces.end(), [&](const NamedFace& f) { return value == f.name; });

@@ -8,11 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "geometry/input_checks.h"
 #include "geometry/pose.h"
 #include "planning/object_model.h"
 #include "planning/placement_planner.h"
 
 namespace cellplan::planning {
+
+// The planner's time limit, from a task or the command line: a query needs some time, and an
+// hour is beyond any cell job (the planner is not interruptible in between).
+inline constexpr geometry::NumberRange kPlannerTimeLimit{0.01, 3600};
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
