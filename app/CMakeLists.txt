@@ -2,7 +2,7 @@
 add_library(cellplan_cli STATIC src/configuration_input.cpp)
 target_include_directories(cellplan_cli PUBLIC src)
 target_compile_definitions(cellplan_cli PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_link_libraries(cellplan_cli PUBLIC cellplan::geometry PRIVATE cellplan_warnings)
+target_link_libraries(cellplan_cli PUBLIC cellplan::geometry CLI11::CLI11 PRIVATE cellplan_warnings)
 
 # The cell job's stages and settings, shared by `cellplan run` and the operator console.
 add_library(cellplan_cell STATIC src/cell_config.cpp src/cell_stages.cpp)

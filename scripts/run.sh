@@ -6,4 +6,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-exec build/app/cellplan run --out out/run "$@"
+exec build/app/cellplan run --out out/run --force "$@"

@@ -15,6 +15,7 @@
 #include "execution/time_parameterization.h"
 #include "perception/perceive.h"
 #include "planning/task_planner.h"
+#include "cell_config.h"
 #include "configuration_input.h"
 
 namespace cellplan::app {
@@ -103,8 +104,10 @@ void addBenchCommand(CLI::App& app, int& exit_code) {
                                               "parameterisation, execution in scaled time), medians over repeats");
   cmd->add_option("--dataset", in->dataset, "depth dataset")->capture_default_str();
   cmd->add_option("--task", in->task, "task.json")->capture_default_str();
-  cmd->add_option("--repeats", in->repeats, "how many times")->capture_default_str();
-  cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")->capture_default_str();
+  cmd->add_option("--repeats", in->repeats, "how many times")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kTimeScaleRange));
   cmd->callback([in, &exit_code] { exit_code = bench(*in); });
 }
 

@@ -17,7 +17,17 @@
 #include <optional>
 #include <string>
 
+#include "geometry/input_checks.h"
+#include "planning/task.h"
+
 namespace cellplan::app {
+
+// The ranges of the numbers cell.yaml and the command line share; both refuse a value outside.
+inline constexpr geometry::NumberRange kTimeScaleRange{0.01, 1000};   // simulated seconds per real second
+inline constexpr geometry::NumberRange kTimeLimitRange = planning::kPlannerTimeLimit;  // planner seconds
+inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};   // on the robot's velocity limits
+inline constexpr geometry::NumberRange kMaxVelocityRange{0.01, 10};   // rad/s; HiroNX joints reach ~3
+inline constexpr geometry::NumberRange kMaxAccelerationRange{0.01, 50};  // rad/s^2
 
 struct CellSettings {
   std::optional<std::string> dataset, task, target, out, robot_at, controller, datasets;

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::app {
 
@@ -38,10 +40,10 @@ double parseNumber(const std::string& text, const std::string& what) {
   try {
     std::size_t used = 0;
     const double v = std::stod(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
+    if (used != text.size() || !std::isfinite(v)) throw std::invalid_argument(text);
     return v;
   } catch (const std::exception&) {
-    throw InputError(what + ": '" + text + "' is not a number");
+    throw InputError(what + ": '" + text + "' is not a finite number");
   }
 }
 
@@ -55,6 +57,7 @@ Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const Co
       throw InputError("--q needs " + std::to_string(robot.variableCount()) + " values, got " +
                        std::to_string(input.q.size()));
     }
+    for (double v : input.q) geometry::finiteIn(v, -1e6, 1e6, "--q");
     q = Eigen::Map<const Eigen::VectorXd>(input.q.data(), robot.variableCount()) * unit;
   } else if (!input.pose.empty()) {
     q = robot.namedPose(input.pose);
@@ -92,6 +95,36 @@ std::string formatPose(const geometry::Pose& T) {
   out << std::fixed << std::setprecision(5) << "xyz [" << p.x() << " " << p.y() << " " << p.z() << "] m, rpy ["
       << rpy.x() << " " << rpy.y() << " " << rpy.z() << "] rad";
   return out.str();
+}
+
+CLI::Validator finiteNumberIn(double lo, double hi) {
+  std::ostringstream range;
+  range << "in [" << lo << ", " << hi << "]";
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used != text.size()) return "'" + text + "' is not a number";
+          return geometry::outOfRange(v, lo, hi).value_or("");
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a number";
+        }
+      },
+      range.str());
+}
+
+CLI::Validator outputFile() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          geometry::checkOutputFile(text, "output file");
+          return {};
+        } catch (const geometry::InputError& e) {
+          return e.what();
+        }
+      },
+      "FILE to write");
 }
 
 }  // namespace cellplan::app

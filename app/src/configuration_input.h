@@ -1,10 +1,12 @@
 #pragma once
-// Robot configurations and poses as a user types them on the command line.
+// Robot configurations, poses and numbers as a user types them on the command line.
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "geometry/input_checks.h"
 #include "geometry/robot_model.h"
 
 namespace cellplan::app {
@@ -31,6 +33,13 @@ struct ConfigurationInput {
 // Throws InputError naming the offending value.
 Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const ConfigurationInput& input);
 
-std::string formatPose(const geometry::Pose& T);  // "xyz [x y z] m, rpy [r p y] rad"
+std::string formatPose(const geometry::Pose& T);
+
+// The one check of every numeric option: a finite number in [lo, hi] (its help says the range).
+// CLI::PositiveNumber and CLI::Range let "nan" through; a bad value is a usage error, exit 2.
+CLI::Validator finiteNumberIn(double lo, double hi);
+inline CLI::Validator finiteNumberIn(geometry::NumberRange range) { return finiteNumberIn(range.lo, range.hi); }
+// An output file option: refused at parse time when it names a folder or a missing folder's file.
+CLI::Validator outputFile();  // "xyz [x y z] m, rpy [r p y] rad"
 
 }  // namespace cellplan::app

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cell_config.h"
 #include "configuration_input.h"
 #include "execution/dry_run_controller.h"
 #include "execution/executor.h"
@@ -127,17 +128,17 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "execute", "Run a plan on a controller (hironx-sim) or as a dry run, or export .pos files for the real one");
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
+  cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str()->check(CLI::ExistingFile);
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
   cmd->add_flag("--dry-run", in->dry_run, "Validate every command against the limits and log, without a controller");
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
-  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here");
+  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
   cmd->add_option("--resume-from", in->resume_from, "First step to run (after a fault)");
   cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
-      ->capture_default_str()->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
+  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));
+  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxAccelerationRange));
   cmd->callback([in, &exit_code] { exit_code = execute(*in); });
 }
 

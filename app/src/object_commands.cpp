@@ -5,6 +5,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "configuration_input.h"
 #include "geometry/robot_loader.h"
@@ -22,23 +23,26 @@ using namespace planning;
 struct ObjectInput {
   std::string file;
   double scale = 1.0;
-  double mass = 0.0;  // 0: from the mesh and the density
+  std::optional<double> mass;  // none: from the mesh and the density
   std::string robot = defaultRobotPath();
   std::string out;
 };
 
 void addObjectOptions(CLI::App& cmd, ObjectInput& o) {
   cmd.add_option("OBJECT", o.file, "Object mesh (STL, OBJ, PLY)")->required()->check(CLI::ExistingFile);
-  cmd.add_option("--scale", o.scale, "Mesh units to metres (0.001 for millimetres)")->capture_default_str();
-  cmd.add_option("--mass", o.mass, "Mass in kg (default: from the closed mesh at 700 kg/m^3)");
-  cmd.add_option("--robot", o.robot, "Robot description")->capture_default_str();
-  cmd.add_option("-o,--output", o.out, "Write the JSON here");
+  cmd.add_option("--scale", o.scale, "Mesh units to metres (0.001 for millimetres)")
+      ->capture_default_str()
+      ->check(finiteNumberIn(1e-6, 1e3));
+  cmd.add_option("--mass", o.mass, "Mass in kg (default: from the closed mesh at 700 kg/m^3)")
+      ->check(finiteNumberIn(1e-4, 100));
+  cmd.add_option("--robot", o.robot, "Robot description")->capture_default_str()->check(CLI::ExistingFile);
+  cmd.add_option("-o,--output", o.out, "Write the JSON here")->check(outputFile());
 }
 
 ObjectModel load(const ObjectInput& o) {
   ObjectOptions options;
   options.scale = o.scale;
-  if (o.mass > 0) options.mass = o.mass;
+  options.mass = o.mass;
   ObjectModel object = loadObject(o.file, options);
   std::cout << "object " << object.name << ": " << std::fixed << std::setprecision(3) << object.extent.x() << " x "
             << object.extent.y() << " x " << object.extent.z() << " m, " << std::setprecision(1)
@@ -142,7 +146,7 @@ void addObjectCommands(CLI::App& app, int& exit_code) {
   CLI::App* placements_cmd =
       app.add_subcommand("placements", "Stable poses of an object and its placements on a scene's support surfaces");
   addObjectOptions(*placements_cmd, *object);
-  placements_cmd->add_option("--scene", placement->scene, "scene.json")->capture_default_str();
+  placements_cmd->add_option("--scene", placement->scene, "scene.json")->capture_default_str()->check(CLI::ExistingFile);
   placements_cmd->add_option("--target", placement->target,
                              "surface=ID,x=X,y=Y[,yaw=DEG][,down=+x|-x|+y|-y|+z|-z]: the candidates there, and which "
                              "grasps each arm reaches them with");

@@ -5,7 +5,9 @@
 #include <map>
 #include <sstream>
 
+#include "configuration_input.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "perception/perceive.h"
 
 namespace cellplan::app {
@@ -19,16 +21,18 @@ struct PerceiveInput {
   std::string up = "auto";
   std::string crop;
   float voxel = 0.005f;
+  bool force = false;  // replace a non-empty output folder
 };
 
 int perceive(const PerceiveInput& in) {
+  // Before any work: a perception takes seconds, and its output must not land on what the user keeps.
+  geometry::checkOutputFolder(in.out, in.force, "-o");
   perception::DatasetOptions dataset_options;
   if (!in.camera.empty()) dataset_options.camera_file = in.camera;
   if (!in.intrinsics.empty()) dataset_options.intrinsics = perception::parseIntrinsics(in.intrinsics, "--intrinsics");
   const perception::Dataset dataset = perception::openDataset(in.input, dataset_options);
 
   perception::PerceptionOptions options;
-  if (in.voxel <= 0) throw geometry::InputError("--voxel must be positive");
   options.voxel = in.voxel;
   if (in.up != "auto") {
     const auto v = perception::parseNumbers(in.up, "--up", 3);
@@ -70,7 +74,7 @@ int perceive(const PerceiveInput& in) {
   for (const auto& [kind, count] : kinds) std::cout << " " << count << " " << kind;
   std::cout << "\ntime: read " << s.seconds_read << " s, fuse " << s.seconds_fuse << " s, surfaces "
             << s.seconds_surfaces << " s, obstacles " << s.seconds_obstacles << " s\n";
-  std::cout << "written to " << in.out << "/scene.json\n";
+  std::cout << "written to " << (std::filesystem::path(in.out) / "scene.json").string() << "\n";
   return cell.surfaces.empty() ? 1 : 0;
 }
 
@@ -81,12 +85,15 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "perceive", "Reconstruct the cell from a depth dataset: support surfaces and obstacle polyhedra (scene.json)");
   cmd->add_option("input", in->input, "a TUM RGB-D folder, a PCD file or folder of them, or a 16-bit depth PNG")->required();
-  cmd->add_option("-o,--out", in->out, "output folder (scene.json, meshes/, environment.obj, cloud.ply)")->required();
+  cmd->add_option("-o,--out", in->out, "output folder (scene.json, meshes/, environment.obj, cloud.ply); a non-empty one only with --force")
+      ->required();
   cmd->add_option("--camera", in->camera, "camera.yaml (intrinsics, depth scale, camera pose in WAIST)");
   cmd->add_option("--intrinsics", in->intrinsics, "fx,fy,cx,cy[,depth_scale] for a lone depth PNG");
   cmd->add_option("--up", in->up, "auto, or X,Y,Z: the up direction in the data's frame")->capture_default_str();
   cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
-  cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")->capture_default_str();
+  // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.
+  cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")->capture_default_str()->check(finiteNumberIn(0.001, 0.1));
+  cmd->add_flag("--force", in->force, "replace a non-empty output folder (as a whole, once the new one is complete)");
   cmd->callback([in, &exit_code] { exit_code = perceive(*in); });
 }
 

@@ -4,7 +4,9 @@
 #include <iomanip>
 #include <iostream>
 
+#include "cell_config.h"
 #include "cell_stages.h"
+#include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "planning/task_planner.h"
@@ -26,7 +28,6 @@ int plan(const PlanInput& in) {
   planning::ManipulationOptions options;
   options.seed = in.seed.value_or(task.options.seed);
   options.time_limit = in.time_limit.value_or(task.options.time_limit);
-  if (options.time_limit <= 0) throw geometry::InputError("--time-limit must be positive");
   if (in.search == "depth-first") options.mode = planning::SearchMode::kDepthFirst;
   else if (in.search != "fewest-regrasps") throw geometry::InputError("--search: expected fewest-regrasps or depth-first");
 
@@ -87,9 +88,10 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<PlanInput>();
   CLI::App* cmd = app.add_subcommand("plan", "Plan a task (task.json) with the dual-arm manipulation graph");
   cmd->add_option("task", in->task, "task.json")->required()->check(CLI::ExistingFile);
-  cmd->add_option("-o,--out", in->out, "plan.json to write");
+  cmd->add_option("-o,--out", in->out, "plan.json to write")->check(outputFile());
   cmd->add_option("--seed", in->seed, "random seed (default: the task's)");
-  cmd->add_option("--time-limit", in->time_limit, "seconds for the whole query (default: the task's)");
+  cmd->add_option("--time-limit", in->time_limit, "seconds for the whole query (default: the task's)")
+      ->check(finiteNumberIn(kTimeLimitRange));
   cmd->add_option("--search", in->search, "fewest-regrasps (default) or depth-first (the paper's, then merging)");
   cmd->add_flag("--explain", in->explain, "print the path through the graph's components and write the graph (Graphviz)");
   cmd->callback([in, &exit_code] { exit_code = plan(*in); });

@@ -7,12 +7,13 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <fstream>
 
 #include "configuration_input.h"
 #include "geometry/arm_ik.h"
 #include "geometry/collision_world.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 #include "geometry/kinematics.h"
 #include "geometry/robot_loader.h"
 #include "geometry/self_collision.h"
@@ -29,12 +30,14 @@ struct RobotOptions {
 };
 
 void addRobotOption(CLI::App& cmd, RobotOptions& o) {
-  cmd.add_option("--robot", o.robot, "Robot description (.robot.json) or URDF")->capture_default_str();
+  cmd.add_option("--robot", o.robot, "Robot description (.robot.json) or URDF")->capture_default_str()->check(CLI::ExistingFile);
 }
 
 void addConfigurationOptions(CLI::App& cmd, RobotOptions& o) {
   cmd.add_option("--pose", o.configuration.pose, "Named pose to start from (default: initial)");
-  cmd.add_option("--q", o.configuration.q, "All joint values, in the robot's variable order")->expected(1, -1);
+  cmd.add_option("--q", o.configuration.q, "All joint values, in the robot's variable order")
+      ->expected(1, -1)
+      ->check(finiteNumberIn(-1e3, 1e3));
   cmd.add_option("--set", o.configuration.set, "NAME=VALUE for a joint, GROUP=v1,v2,... for a group");
   cmd.add_flag("--deg", o.configuration.degrees, "Joint values and angles in degrees");
 }
@@ -236,7 +239,7 @@ int reach(const RobotOptions& o, const ReachOptions& r) {
       std::vector<int> cells(map.reachable[a].begin(), map.reachable[a].end());
       j["arms"][map.arms[a]] = cells;
     }
-    std::ofstream(r.json) << j.dump() << "\n";
+    writeFileAtomically(r.json, j.dump() + "\n");
     std::cout << "map written to " << r.json << "\n";
   }
   return 0;
@@ -265,8 +268,14 @@ void addRobotCommands(CLI::App& app, int& exit_code) {
   addRobotOption(*ik_cmd, *options);
   addConfigurationOptions(*ik_cmd, *options);
   ik_cmd->add_option("--arm", ik_options->arm, "right or left")->capture_default_str();
-  ik_cmd->add_option("--xyz", ik_options->xyz, "TCP position in the WAIST frame, m")->expected(3)->required();
-  ik_cmd->add_option("--rpy", ik_options->rpy, "TCP roll pitch yaw (rad, or deg with --deg)")->expected(3)->required();
+  ik_cmd->add_option("--xyz", ik_options->xyz, "TCP position in the WAIST frame, m")
+      ->expected(3)
+      ->required()
+      ->check(finiteNumberIn(-kCellScale, kCellScale));
+  ik_cmd->add_option("--rpy", ik_options->rpy, "TCP roll pitch yaw (rad, or deg with --deg)")
+      ->expected(3)
+      ->required()
+      ->check(finiteNumberIn(-720, 720));
   ik_cmd->add_flag("--free-chest", ik_options->free_chest, "Let the chest joint turn too");
   ik_cmd->callback([options, ik_options, &exit_code] { exit_code = ik(*options, *ik_options); });
 
@@ -281,7 +290,7 @@ void addRobotCommands(CLI::App& app, int& exit_code) {
   auto write = std::make_shared<bool>(false);
   CLI::App* sc_cmd = robot->add_subcommand("self-collision", "Compute the self-collision matrix by sampling");
   addRobotOption(*sc_cmd, *options);
-  sc_cmd->add_option("--samples", *samples, "Random configurations")->capture_default_str()->check(CLI::PositiveNumber);
+  sc_cmd->add_option("--samples", *samples, "Random configurations")->capture_default_str()->check(CLI::Range(1, 10000000));
   sc_cmd->add_flag("--write", *write, "Store it beside the robot description");
   sc_cmd->callback([options, samples, write, &exit_code] { exit_code = selfCollision(*options, *samples, *write); });
 
@@ -290,11 +299,16 @@ void addRobotCommands(CLI::App& app, int& exit_code) {
   addRobotOption(*reach_cmd, *options);
   addConfigurationOptions(*reach_cmd, *options);
   reach_cmd->add_option("--table-height", reach_options->table.height, "Table top z in the WAIST frame, m")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteNumberIn(-2, 2));
   reach_cmd->add_option("--grasp-height", reach_options->request.grasp_height, "TCP above the table top, m")
-      ->capture_default_str();
-  reach_cmd->add_option("--step", reach_options->request.step, "Cell size, m")->capture_default_str()->check(CLI::PositiveNumber);
-  reach_cmd->add_option("--json", reach_options->json, "Write the map as JSON");
+      ->capture_default_str()
+      ->check(finiteNumberIn(0, 1));
+  // Below 5 mm the map has millions of cells, each a set of IK calls.
+  reach_cmd->add_option("--step", reach_options->request.step, "Cell size, m")
+      ->capture_default_str()
+      ->check(finiteNumberIn(0.005, 1));
+  reach_cmd->add_option("--json", reach_options->json, "Write the map as JSON")->check(outputFile());
   reach_cmd->callback([options, reach_options, &exit_code] { exit_code = reach(*options, *reach_options); });
 }
 

@@ -1,7 +1,5 @@
 #include "run_command.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <fstream>
 #include <iomanip>
@@ -40,6 +38,7 @@ struct RunInput {
   std::string config;      // cell.yaml
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
   std::optional<double> time_limit;
+  bool force = false;  // replace a non-empty --out
 };
 
 // The cell's defaults from cell.yaml (cell_config.h) for every flag not given on the command line.
@@ -74,10 +73,8 @@ int run(const RunInput& in) {
   const auto start = Clock::now();
   // Everything goes to a temporary sibling folder, renamed into place at the end: a failed run
   // leaves no half-written output.
-  const fs::path out = fs::absolute(in.out).lexically_normal();
-  fs::create_directories(out.parent_path());
-  const fs::path work = out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(work);
+  const fs::path out = geometry::checkOutputFolder(in.out, in.force, "--out");
+  const fs::path work = geometry::temporarySibling(out);
   fs::create_directories(work);
   std::vector<std::pair<std::string, std::string>> figures;
   const auto fail = [&](int code, const std::string& why) {
@@ -154,10 +151,7 @@ int run(const RunInput& in) {
     ReportInput report{&cell.scene, setup.robot.get(), &result.plan, object_path, task.initial_pose, result.placed.T_world_object,
                        figures, graph_file};
     writeReport(work, report);
-    const fs::path old = out.parent_path() / ("." + out.filename().string() + ".old-" + std::to_string(::getpid()));
-    if (fs::exists(out)) fs::rename(out, old);
-    fs::rename(work, out);
-    fs::remove_all(old);
+    geometry::replaceFolder(work, out);
     std::cout << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfaces << ")\n"
               << "style: " << result.plan.style << ", re-grasps: " << result.stats.regrasps << "\n"
               << "planning time: " << fixed(plan_s) << " s, motion time: " << fixed(done.motion_time) << " s\n"
@@ -165,12 +159,12 @@ int run(const RunInput& in) {
               << "outputs in " << in.out << " (report.html)\n"
               << "total " << fixed(since(start)) << " s\n";
     return 0;
-  } catch (const geometry::InputError&) {
-    std::error_code ec;
-    fs::remove_all(work, ec);
-    throw;
   } catch (const execution::ControllerError& e) {
     return fail(1, std::string("controller: ") + e.what());
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(work, ec);  // whatever went wrong, nothing half-written stays
+    throw;
   }
 }
 
@@ -184,16 +178,24 @@ void addRunCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--target", in->target, "surface=ID,x=X,y=Y[,yaw=DEG][,down=+z]: overrides the task's target (a surface not in the "
                                           "perceived scene means the one under the point)");
-  cmd->add_option("--out", in->out, "output folder (replaced as a whole when the run succeeds)")->capture_default_str();
-  cmd->add_option("--time-scale", in->time_scale, "simulated controller's speed-up")->capture_default_str();
+  cmd->add_option("--out", in->out, "output folder, written whole when the run succeeds; a non-empty one only with --force")
+      ->capture_default_str();
+  cmd->add_flag("--force", in->force, "replace a non-empty --out folder (as a whole, once the run succeeded)");
+  cmd->add_option("--time-scale", in->time_scale, "simulated controller's speed-up")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kTimeScaleRange));
   cmd->add_option("--seed", in->seed, "planner seed (default: the task's)");
   cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
                                               "table, moving the task's object between two free spots of it");
   cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
-  cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)");
-  cmd->add_option("--safety-factor", in->timing.safety_factor, "on the robot's velocity limits")->capture_default_str();
-  cmd->add_option("--max-velocity", in->timing.max_velocity, "rad/s cap for the arms")->capture_default_str();
+  cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));
+  cmd->add_option("--safety-factor", in->timing.safety_factor, "on the robot's velocity limits")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kSafetyFactorRange));
+  cmd->add_option("--max-velocity", in->timing.max_velocity, "rad/s cap for the arms")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kMaxVelocityRange));
   cmd->callback([cmd, in, &exit_code] {
     applyCellConfig(*cmd, *in);
     exit_code = run(*in);

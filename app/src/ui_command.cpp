@@ -73,8 +73,11 @@ void addUiCommand(CLI::App& app, int& exit_code) {
                   "the folder the operator picks recordings from (default: the config's, else datasets/recordings)");
   cmd->add_option("--dataset", in->dataset, "the recording perceived at start, by its name in the datasets folder");
   cmd->add_option("--out", in->out, "where every perception, plan and execution log is kept")->capture_default_str();
-  cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up (default: the config's, else 1)");
-  cmd->add_option("--max-body", in->max_body, "bytes a request body may have")->capture_default_str();
+  cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up (default: the config's, else 1)")
+      ->check(finiteNumberIn(kTimeScaleRange));
+  cmd->add_option("--max-body", in->max_body, "bytes a request body may have")
+      ->capture_default_str()
+      ->check(CLI::Range(1024, 64 << 20));
   cmd->add_option(
       "--controller", in->controller,
       "HOST:PORT of a running controller to execute on (default: the config's, else a hironx-sim of its own)");
