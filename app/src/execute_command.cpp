@@ -128,7 +128,7 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "execute", "Run a plan on a controller (hironx-sim) or as a dry run, or export .pos files for the real one");
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
   cmd->add_flag("--dry-run", in->dry_run, "Validate every command against the limits and log, without a controller");
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");

@@ -2,6 +2,7 @@
 // Exit codes: 0 done, 1 a negative answer (unreachable, in collision, no plan), 2 bad input.
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 #include <malloc.h>
 
@@ -38,6 +39,11 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   } catch (const cellplan::geometry::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that the file system refuses (too long, no permission, a file where a
+    // folder must be): theirs to fix, and the message names it.
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

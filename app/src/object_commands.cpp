@@ -35,7 +35,7 @@ void addObjectOptions(CLI::App& cmd, ObjectInput& o) {
       ->check(finiteNumberIn(1e-6, 1e3));
   cmd.add_option("--mass", o.mass, "Mass in kg (default: from the closed mesh at 700 kg/m^3)")
       ->check(finiteNumberIn(1e-4, 100));
-  cmd.add_option("--robot", o.robot, "Robot description")->capture_default_str()->check(CLI::ExistingFile);
+  cmd.add_option("--robot", o.robot, "Robot description")->capture_default_str();
   cmd.add_option("-o,--output", o.out, "Write the JSON here")->check(outputFile());
 }
 

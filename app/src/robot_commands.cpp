@@ -30,7 +30,7 @@ struct RobotOptions {
 };
 
 void addRobotOption(CLI::App& cmd, RobotOptions& o) {
-  cmd.add_option("--robot", o.robot, "Robot description (.robot.json) or URDF")->capture_default_str()->check(CLI::ExistingFile);
+  cmd.add_option("--robot", o.robot, "Robot description (.robot.json) or URDF")->capture_default_str();
 }
 
 void addConfigurationOptions(CLI::App& cmd, RobotOptions& o) {

@@ -192,7 +192,8 @@ void checkPlyFile(const std::filesystem::path& file) {
 }  // namespace
 
 MeshFile readMeshFile(const std::filesystem::path& file, const Eigen::Vector3d& scale) {
-  if (!std::filesystem::is_regular_file(file)) {
+  std::error_code ec;  // a name too long for the file system is no mesh either, not an exception
+  if (!std::filesystem::is_regular_file(file, ec)) {
     throw InputError(file.string() + ": mesh file not found");
   }
   checkInputFile(file, kMaxMeshFileBytes);

@@ -40,6 +40,10 @@ geometry::Pose pose(const YAML::Node& node, const std::string& where) {
   return poseFromQuaternion(t, r, where);
 }
 
+// The calibration's fields from camera.yaml's root; throws InputError, or a YAML::Exception for a
+// field of the wrong kind.
+CameraCalibration calibrationOf(const YAML::Node& root, const std::string& where);
+
 }  // namespace
 
 geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], const std::string& what) {
@@ -63,7 +67,8 @@ geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], con
 
 CameraCalibration readCameraCalibration(const std::filesystem::path& file) {
   const std::string where = file.string();
-  if (!std::filesystem::is_regular_file(file)) throw InputError(where + ": no such camera file");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(where + ": no such camera file");
   geometry::checkInputFile(file, kMaxCameraFileBytes);
   YAML::Node root;
   try {
@@ -71,6 +76,17 @@ CameraCalibration readCameraCalibration(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw InputError(where + ": not valid YAML (" + geometry::printable(e.what()) + ")");
   }
+  try {
+    return calibrationOf(root, where);
+  } catch (const YAML::Exception& e) {
+    // A field of the wrong kind (a pose given as a scalar, a list where a map belongs).
+    throw InputError(where + ": " + geometry::printable(e.what()));
+  }
+}
+
+namespace {
+
+CameraCalibration calibrationOf(const YAML::Node& root, const std::string& where) {
   if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "cellplan.camera")
     throw InputError(where + ": not a camera file (expected 'format: cellplan.camera')");
   CameraCalibration c;
@@ -90,6 +106,8 @@ CameraCalibration readCameraCalibration(const std::filesystem::path& file) {
   if (root["world_pose"]) c.world_pose = pose(root["world_pose"], where + ": world_pose");
   return c;
 }
+
+}  // namespace
 
 std::vector<double> parseNumbers(const std::string& text, const std::string& flag, std::size_t count) {
   std::vector<double> v;

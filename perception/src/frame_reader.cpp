@@ -23,7 +23,8 @@ using geometry::InputError;
 std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 PointCloud readDepthPng(const fs::path& file, CameraIntrinsics camera, bool exact_size) {
-  if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such depth image");
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such depth image");
   checkDepthPngFile(file);
   const cv::Mat image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (image.empty()) throw InputError(file.string() + ": not a readable PNG (corrupt or not an image)");
@@ -56,7 +57,8 @@ int fieldIndex(const pcl::PCLPointCloud2& cloud, const std::string& name) {
 }
 
 PointCloud readPcd(const fs::path& file) {
-  if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such PCD file");
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such PCD file");
   const PcdViewpoint viewpoint = checkPcdFile(file);
   pcl::PCLPointCloud2 raw;
   pcl::PCDReader reader;
