@@ -20,6 +20,7 @@ endfunction()
 cellplan_test(test_geometry
   geometry/test_arm_ik.cpp
   geometry/test_collision_world.cpp
+  geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
   geometry/test_robot_loader.cpp
 )
@@ -105,7 +106,7 @@ cellplan_cli_test(cli_grasps_missing_file 2 "exit=2" grasps nonexistent.stl)
 cellplan_cli_test(cli_placements_default_scene 0 "left_box: [1-9]" placements ${BOX})
 cellplan_cli_test(cli_placements_target 0 "right: [1-9]" placements ${BOX} --target surface=table,x=0.30,y=-0.05 -o ${CMAKE_CURRENT_BINARY_DIR}/placements.json)
 cellplan_cli_test(cli_placements_target_off_surface 1 "no placement: .*does not fit" placements ${BOX} --target surface=table,x=0.9,y=0)
-cellplan_cli_test(cli_perceive_default 0 "table +height -0.200 m" perceive ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell -o ${CMAKE_CURRENT_BINARY_DIR}/perceived_paper_cell)
+cellplan_cli_test(cli_perceive_default 0 "table +height -0.200 m" perceive ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell -o ${CMAKE_CURRENT_BINARY_DIR}/perceived_paper_cell --force)
 cellplan_cli_test(cli_perceive_missing 2 "error: .*no such file or folder" perceive ${CMAKE_CURRENT_BINARY_DIR}/no_such_dataset -o ${CMAKE_CURRENT_BINARY_DIR}/never_written)
 cellplan_cli_test(cli_perceive_png_without_camera 2 "needs its camera" perceive ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell/depth/1.000000.png -o ${CMAKE_CURRENT_BINARY_DIR}/never_written)
 set(TASKS ${PROJECT_SOURCE_DIR}/datasets/tasks)
@@ -117,13 +118,13 @@ cellplan_cli_test(cli_plan_missing_task 2 "exit=2" plan ${TASKS}/no_such_task.js
 # `cellplan run`: the three paper tasks end to end on the default recordings, and its failures.
 set(RECORDINGS ${PROJECT_SOURCE_DIR}/datasets/recordings)
 set(RUN_OK "style: right, re-grasps: 0.*object placed 0\\.[0-9] mm, 0\\.[0-9] deg")
-cellplan_cli_test(cli_run_task1 0 "${RUN_OK}" run --out ${CMAKE_CURRENT_BINARY_DIR}/run_task1 --time-scale 50)
+cellplan_cli_test(cli_run_task1 0 "${RUN_OK}" run --out ${CMAKE_CURRENT_BINARY_DIR}/run_task1 --force --time-scale 50)
 cellplan_cli_test(cli_run_task2 0 "style: (handover|place-regrasp), re-grasps: 1.*object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run
-  --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task2 --time-scale 50)
+  --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task2 --force --time-scale 50)
 cellplan_cli_test(cli_run_task3 0 "style: [a-z+-]+, re-grasps: [1-9].*object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run
-  --dataset ${RECORDINGS}/tray_cell --task ${TASKS}/task3_tray_to_box_upside_down.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task3 --time-scale 50)
+  --dataset ${RECORDINGS}/tray_cell --task ${TASKS}/task3_tray_to_box_upside_down.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task3 --force --time-scale 50)
 cellplan_cli_test(cli_run_cell_config 0 "style: (handover|place-regrasp), re-grasps: 1" run --config ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/cell.yaml
-  --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_config --time-scale 50)
+  --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_config --force --time-scale 50)
 cellplan_cli_test(cli_run_bad_config 2 "error: .*unknown setting 'surface'" run --config ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
 cellplan_cli_test(cli_bench 0 "graph planning +[0-9.]+.*all stages" bench --repeats 1)
@@ -140,7 +141,7 @@ cellplan_cli_test(cli_run_no_controller 1 "run failed: controller: .*not written
 # between two free spots around the real objects.
 foreach(frame learn0 learn10 learn33)
   cellplan_cli_test(cli_run_mosd_${frame} 0 "object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run --robot-at auto
-    --dataset ${PROJECT_SOURCE_DIR}/../shared/data/kinect/mosd-learn/${frame}.pcd --out ${CMAKE_CURRENT_BINARY_DIR}/run_mosd_${frame} --time-scale 50)
+    --dataset ${PROJECT_SOURCE_DIR}/../shared/data/kinect/mosd-learn/${frame}.pcd --out ${CMAKE_CURRENT_BINARY_DIR}/run_mosd_${frame} --force --time-scale 50)
   set_tests_properties(cli_run_mosd_${frame} PROPERTIES SKIP_REGULAR_EXPRESSION "mosd-learn/${frame}.pcd: no such file")
 endforeach()
 cellplan_cli_test(cli_placements_unknown_surface 2 "no support surface 'shelf'" placements ${BOX} --target surface=shelf,x=0.3,y=0)
@@ -183,3 +184,62 @@ if(NODE_EXECUTABLE)
   # the page's and not the other tests'.
   set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,
+# default 3; scripts/fuzz.sh runs longer ones).
+cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
+target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io opencv_core opencv_imgcodecs)
+
+# Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
+set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated_inputs)
+file(MAKE_DIRECTORY ${GENERATED})
+file(WRITE ${GENERATED}/empty.pcd "")
+set(PCD_HEADER "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
+file(WRITE ${GENERATED}/huge_width.pcd "${PCD_HEADER}WIDTH 4000000000\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4000000000\nDATA binary\n")
+file(WRITE ${GENERATED}/nan_viewpoint.pcd
+  "${PCD_HEADER}WIDTH 3\nHEIGHT 1\nVIEWPOINT nan 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0 1\n0 0.1 1\n0 0 1.1\n")
+file(WRITE ${GENERATED}/unnormalised_viewpoint.pcd
+  "${PCD_HEADER}WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 2 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0 1\n0 0.1 1\n0 0 1.1\n")
+string(REPEAT "[" 100000 DEEP_BRACKETS)
+file(WRITE ${GENERATED}/deep.json "${DEEP_BRACKETS}")
+cellplan_cli_test(cli_perceive_empty_pcd 2 "error: .*empty.pcd: not a PCD file" perceive ${GENERATED}/empty.pcd -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_random_pcd 2 "error: .*random_bytes.pcd: not a PCD file" perceive ${DATA}/random_bytes.pcd -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_huge_width 2 "error: .*huge_width.pcd: WIDTH: '4000000000' is not a whole number in \\[1, 50000000\\]"
+  perceive ${GENERATED}/huge_width.pcd -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_nan_viewpoint 2 "error: .*nan_viewpoint.pcd: VIEWPOINT: 'nan' is not a finite number"
+  perceive ${GENERATED}/nan_viewpoint.pcd -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_unnormalised_viewpoint 2 "error: .*unnormalised_viewpoint.pcd: VIEWPOINT: the quaternion's norm is 2"
+  perceive ${GENERATED}/unnormalised_viewpoint.pcd -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_huge_png 2 "error: .*huge_1e6_by_1e6.png: 1000000x1000000 pixels; a depth image has 1 to 8192 a side"
+  perceive ${DATA}/huge_1e6_by_1e6.png --intrinsics 525,525,319.5,239.5 -o ${GENERATED}/never)
+cellplan_cli_test(cli_perceive_nan_intrinsics 2 "--intrinsics .*'nan' is not a finite number"
+  perceive ${DATA}/huge_1e6_by_1e6.png --intrinsics nan,525,319.5,239.5 -o ${GENERATED}/never)
+cellplan_cli_test(cli_placements_nan_wall 2 "error: .*nan_wall/scene.json: obstacle 'cage_wall': .*nan_wall/cage_wall.obj: vertex 0 .*not finite"
+  placements ${BOX} --scene ${DATA}/nan_wall/scene.json)
+cellplan_cli_test(cli_plan_nan_wall 2 "error: .*nan_wall/scene.json: obstacle 'cage_wall': .*cage_wall.obj: vertex 0 .*not finite"
+  plan ${DATA}/task_nan_wall.json)
+add_test(NAME cli_sim_nan_wall COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2
+  "error: .*nan_wall/scene.json: obstacle 'cage_wall': .*not finite" $<TARGET_FILE:hironx-sim> --port 0 --scene ${DATA}/nan_wall/scene.json)
+cellplan_cli_test(cli_placements_scene_up_zero 2 "error: .*scene_up_zero.json: up \\[0 0 0\\] is not a unit vector"
+  placements ${BOX} --scene ${DATA}/scene_up_zero.json)
+cellplan_cli_test(cli_placements_corners_1e300 2 "error: .*scene_corners_1e300.json: support surface 'table': .*1e\\+300 is not a finite number in \\[-100, 100\\]"
+  placements ${BOX} --scene ${DATA}/scene_corners_1e300.json)
+cellplan_cli_test(cli_placements_deep_json 2 "error: .*deep.json: JSON nested more than 64 levels deep" placements ${BOX} --scene ${GENERATED}/deep.json)
+cellplan_cli_test(cli_plan_deep_json 2 "error: .*deep.json: JSON nested more than 64 levels deep" plan ${GENERATED}/deep.json)
+cellplan_cli_test(cli_plan_task_negative_mass 2 "error: .*task_negative_mass.json: object: mass \\(kg\\): -1 is not a finite number"
+  plan ${DATA}/task_negative_mass.json)
+cellplan_cli_test(cli_plan_task_zero_time_limit 2 "error: .*task_zero_time_limit.json: options: time_limit \\(s\\): 0 is not a finite number in \\[0.01, 3600\\]"
+  plan ${DATA}/task_zero_time_limit.json)
+cellplan_cli_test(cli_plan_time_limit_nan 2 "--time-limit: nan is not a finite number in \\[0.01, 3600\\]" plan ${TASKS}/task1_right_cage_to_table.json --time-limit nan)
+cellplan_cli_test(cli_grasps_mass_negative 2 "--mass: -1 is not a finite number" grasps ${BOX} --mass -1)
+cellplan_cli_test(cli_grasps_scale_negative 2 "--scale: -1 is not a finite number" grasps ${BOX} --scale -1)
+cellplan_cli_test(cli_grasps_robot_folder 2 "error: .*/datasets: not a regular file" grasps ${BOX} --robot ${PROJECT_SOURCE_DIR}/datasets)
+cellplan_cli_test(cli_run_max_velocity_nan 2 "--max-velocity: nan is not a finite number in \\[0.01, 10\\]" run --max-velocity nan)
+cellplan_cli_test(cli_reach_step_nan 2 "--step: nan is not a finite number" robot reach --step nan)
+cellplan_cli_test(cli_fk_set_nan 2 "--set RARM_JOINT0: 'nan' is not a finite number" robot fk --set RARM_JOINT0=nan)
+cellplan_execute_test(cli_execute_max_velocity_nan 2 "--max-velocity: nan is not a finite number" execute ${EXAMPLE_PLAN} --dry-run --max-velocity nan)
+add_test(NAME cli_output_folders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_folders.sh $<TARGET_FILE:cellplan>
+  ${PROJECT_SOURCE_DIR}/datasets ${DATA} ${CMAKE_CURRENT_BINARY_DIR}/output_folders)

@@ -2,10 +2,13 @@
 // turns it into exit code 2), and perceive writes nothing.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "perception/perceive.h"
 #include "test_support.h"
 
@@ -101,6 +104,91 @@ TEST_F(BadDataset, TimestampsOutOfOrder) {
 TEST_F(BadDataset, PoseMissingForAFrame) {
   write("groundtruth.txt", "5.0 1 0 0.5 0 0 0 1\n");
   EXPECT_NE(error().find("no pose within"), std::string::npos) << error();
+}
+
+TEST_F(BadDataset, TruncatedPng) {
+  const std::string png = geometry::readTextFile(dir / "depth/1.png");
+  std::ofstream(dir / "depth/1.png", std::ios::binary | std::ios::trunc) << png.substr(0, png.size() / 2);
+  EXPECT_NE(error().find("1.png: not a readable PNG (truncated"), std::string::npos) << error();
+}
+
+TEST_F(BadDataset, ColourPng) {
+  cv::imwrite((dir / "depth/1.png").string(), cv::Mat(480, 640, CV_16UC3, cv::Scalar(100, 100, 100)));
+  EXPECT_NE(error().find("PNG colour type 2; a depth image is one channel"), std::string::npos) << error();
+}
+
+TEST_F(BadDataset, CameraFileValuesOutOfRange) {
+  const std::string camera = geometry::readTextFile(dir / "camera.yaml");
+  const auto spoilt = [&](const std::string& key, const std::string& value) {
+    std::string text = camera;
+    const std::size_t at = text.find("\n" + key + ":");
+    EXPECT_NE(at, std::string::npos) << key;
+    text.replace(at, text.find('\n', at + 1) - at, "\n" + key + ": " + value);
+    write("camera.yaml", text);
+    return error();
+  };
+  EXPECT_NE(spoilt("fx", "-525").find("'fx': -525 is not a finite number"), std::string::npos) << error();
+  EXPECT_NE(spoilt("fy", ".nan").find("'fy': nan is not a finite number"), std::string::npos) << error();
+  EXPECT_NE(spoilt("width", "1000000").find("'width': 1e+06 is not a finite number in [1, 8192]"), std::string::npos) << error();
+  EXPECT_NE(spoilt("depth_scale", "0").find("'depth_scale'"), std::string::npos) << error();
+}
+
+// A small PCD file of the given header lines and body, in the temporary folder.
+class BadPcdFile : public ::testing::Test {
+ protected:
+  fs::path file = fs::temp_directory_path() / ("cellplan_pcd_" + std::to_string(::getpid()) + ".pcd");
+  void TearDown() override { fs::remove(file); }
+  std::string read(const std::string& size_lines, const std::string& data, const std::string& viewpoint = "0 0 0 1 0 0 0") {
+    std::ofstream(file, std::ios::binary | std::ios::trunc)
+        << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n" << size_lines
+        << "VIEWPOINT " << viewpoint << "\n" << data;
+    try {
+      cloud = perception::readFrame(perception::openDataset(file), 0);
+      return "";
+    } catch (const geometry::InputError& e) {
+      return e.what();
+    }
+  }
+  perception::PointCloud cloud;
+};
+
+TEST_F(BadPcdFile, HeaderChecksBeforePclReads) {
+  const std::string two = "WIDTH 2\nHEIGHT 1\nPOINTS 2\n";
+  EXPECT_EQ(read(two, "DATA ascii\n0 0 1\n0.1 0 1\n"), "");
+  EXPECT_NE(read("WIDTH 2\nHEIGHT 1\nPOINTS 3\n", "DATA ascii\n0 0 1\n0.1 0 1\n").find("POINTS 3 is not WIDTH x HEIGHT = 2"),
+            std::string::npos);
+  EXPECT_NE(read("WIDTH 100000\nHEIGHT 100000\nPOINTS 10000000000\n", "DATA binary\n").find("WIDTH x HEIGHT = 10000000000 points"),
+            std::string::npos);
+  EXPECT_NE(read("WIDTH 4000000000\nHEIGHT 1\nPOINTS 4000000000\n", "DATA binary\n").find("WIDTH: '4000000000'"), std::string::npos);
+  EXPECT_NE(read("WIDTH 10000\nHEIGHT 10000\nPOINTS 100000000\n", "DATA binary\n").find("more than 50000000"), std::string::npos);
+  EXPECT_NE(read(two, "DATA ascii\n0 0 1\n").find("1 points of data, the header says 2"), std::string::npos);
+  EXPECT_NE(read(two, "DATA ascii\n0 0 1\n0 1\n").find("point 1 has 2 values"), std::string::npos);
+  EXPECT_NE(read(two, "DATA binary\n12345678").find("8 bytes of binary data, the header says 24"), std::string::npos);
+  EXPECT_NE(read(two, std::string("DATA binary_compressed\n") + std::string("\x04\0\0\0\x18\0\0\0", 8) + "ab")
+                .find("binary_compressed: 4 compressed bytes"),
+            std::string::npos);
+  EXPECT_NE(read(two, "DATA lzma\n").find("DATA 'lzma'"), std::string::npos);
+}
+
+TEST_F(BadPcdFile, ViewpointMustBeAFinitePoseWithAUnitQuaternion) {
+  const std::string two = "WIDTH 2\nHEIGHT 1\nPOINTS 2\n", data = "DATA ascii\n0 0 1\n0.1 0 1\n";
+  // The same file read five times gives the same answer (a NaN viewpoint gave three scenes).
+  for (int i = 0; i < 5; ++i) EXPECT_NE(read(two, data, "nan 0 0 1 0 0 0").find("VIEWPOINT: 'nan' is not a finite number"), std::string::npos);
+  EXPECT_NE(read(two, data, "0 0 0 1 0 0 0.5").find("VIEWPOINT: the quaternion's norm is 1.1"), std::string::npos);
+  EXPECT_NE(read(two, data, "0 0 0 1 0 0").find("VIEWPOINT needs 7 numbers"), std::string::npos);
+  EXPECT_EQ(read(two, data, "0 0 1 0 0 0 1"), "");  // turned half round z, lifted 1 m
+  EXPECT_NEAR(cloud.points[1].x(), -0.1f, 1e-6);
+  EXPECT_NEAR(cloud.points[1].z(), 2.0f, 1e-6);
+}
+
+TEST_F(BadPcdFile, NanPointsStayInfinitePointsAreMissingAbsurdOnesRefused) {
+  const std::string three = "WIDTH 3\nHEIGHT 1\nPOINTS 3\n";
+  EXPECT_EQ(read(three, "DATA ascii\n0 0 1\nnan nan nan\n0.1 0 1\n"), "");  // a Kinect cloud's missing reading
+  EXPECT_EQ(cloud.validCount(), 2u);
+  EXPECT_EQ(read(three, "DATA ascii\n0 0 1\ninf 0 1\n0.1 0 1\n"), "");
+  EXPECT_EQ(cloud.validCount(), 2u);
+  EXPECT_NE(read(three, "DATA ascii\n0 0 1\n1e30 0 1\n0.1 0 1\n").find("point 1 is at (1e+30, 0, 1), more than 100 m away"),
+            std::string::npos);
 }
 
 TEST(BadPcd, CorruptFileIsNamed) {
