@@ -1,12 +1,12 @@
 #include "geometry/self_collision.h"
 
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "geometry/collision_world.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::geometry {
 namespace {
@@ -68,12 +68,13 @@ SelfCollisionMatrix computeSelfCollisionMatrix(const RobotModel& model, const Se
 }
 
 SelfCollisionMatrix readSelfCollisionMatrix(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) {
     throw InputError(file.string() + ": self-collision matrix not found; create it with `cellplan robot self-collision --write`");
   }
+  const std::string text = readJsonText(file);
   try {
-    const json j = json::parse(in);
+    const json j = json::parse(text);
     if (j.value("format", "") != "cellplan.self_collision" || j.value("version", 0) != 1) {
       throw InputError(file.string() + ": expected \"format\": \"cellplan.self_collision\", \"version\": 1");
     }
@@ -85,7 +86,7 @@ SelfCollisionMatrix readSelfCollisionMatrix(const std::filesystem::path& file) {
     }
     return m;
   } catch (const json::exception& e) {
-    throw InputError(file.string() + ": " + e.what());
+    throw InputError(file.string() + ": " + printable(e.what()));
   }
 }
 

@@ -47,8 +47,10 @@ CameraCalibration calibrationOf(const YAML::Node& root, const std::string& where
 }  // namespace
 
 geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], const std::string& what) {
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(xyz[i])) throw InputError(what + ": the position is not finite");
+    if (std::abs(xyz[i]) > geometry::kCellScale) throw InputError(what + ": the position is more than 100 m away");
+  }
   for (int i = 0; i < 4; ++i)
     if (!std::isfinite(xyzw[i])) throw InputError(what + ": the quaternion is not finite");
   Eigen::Quaterniond q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);

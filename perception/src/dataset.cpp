@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 
 namespace cellplan::perception {
 namespace {
@@ -25,6 +26,7 @@ struct ListLine {
 
 // Lines of a TUM-style text file, comments (#) and blank lines skipped.
 std::vector<ListLine> readListing(const fs::path& file) {
+  geometry::checkInputFile(file, 64u << 20);  // a listing has a line per frame: a few hundred kB
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot be read");
   std::vector<ListLine> lines;

@@ -54,7 +54,13 @@ struct Scene {
   const SupportSurface* largestSurface() const;                 // by area (the table); nullptr when there is none
 };
 
-// Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field.
+// Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field
+// (and the obstacle and mesh file) for: JSON over 256 MiB or nested over 64 levels; `up` or a
+// normal not a unit vector within 1e-3 (normalised when it is); a coordinate, offset or height not
+// finite within 100 m; a polygon of fewer than 3 distinct corners, with crossing edges, or without
+// a positive area seen from above (counter-clockwise); an empty or repeated id; an obstacle kind
+// other than convex, support_slab, wall_slab, mesh, unknown; a mesh path absolute or out of the
+// scene's folder; a mesh readMeshFile refuses or with a vertex more than 100 m out.
 Scene readScene(const std::filesystem::path& file);
 
 // scene.json's text for the scene (obstacle meshes named by their mesh_file, relative to the

@@ -60,7 +60,7 @@ CameraIntrinsics parseIntrinsics(const std::string& text, const std::string& fla
 std::vector<double> parseNumbers(const std::string& text, const std::string& flag, std::size_t count = 0);
 
 // A pose from a translation and a quaternion (x, y, z, w); throws InputError (naming `what`) on
-// NaN or a quaternion whose norm is not 1 within 1e-3 (a sign of a corrupt or mis-ordered file).
+// NaN, a position more than 100 m away, or a quaternion whose norm is not 1 within 1e-3 (a sign of a corrupt or mis-ordered file).
 geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], const std::string& what);
 
 }  // namespace cellplan::perception

@@ -38,7 +38,9 @@ struct Task {
   PlannerOptions options;
 };
 
-// Throws InputError naming the file and the field.
+// Throws InputError naming the file and the field: JSON over 256 MiB or nested over 64 levels,
+// positions not finite within 100 m, angles beyond +-100 rad, scale outside [1e-6, 1e3], mass
+// outside [1e-4, 100] kg, a time limit outside kPlannerTimeLimit, a seed not a whole number >= 0.
 Task readTask(const std::filesystem::path& file);
 
 }  // namespace cellplan::planning
