@@ -134,7 +134,7 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
   cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
-  cmd->add_option("--resume-from", in->resume_from, "First step to run (after a fault)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--resume-from", in->resume_from, "First step to run (after a fault)")->check(finiteNumberIn(0, 1e6));
   cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
       ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
   cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));

@@ -89,7 +89,7 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("plan", "Plan a task (task.json) with the dual-arm manipulation graph");
   cmd->add_option("task", in->task, "task.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", in->out, "plan.json to write")->check(outputFile());
-  cmd->add_option("--seed", in->seed, "random seed (default: the task's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", in->seed, "random seed (default: the task's)")->check(seedRange());
   cmd->add_option("--time-limit", in->time_limit, "seconds for the whole query (default: the task's)")
       ->check(finiteNumberIn(kTimeLimitRange));
   cmd->add_option("--search", in->search, "fewest-regrasps (default) or depth-first (the paper's, then merging)");

@@ -184,7 +184,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-scale", in->time_scale, "simulated controller's speed-up")
       ->capture_default_str()
       ->check(finiteNumberIn(kTimeScaleRange));
-  cmd->add_option("--seed", in->seed, "planner seed (default: the task's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", in->seed, "planner seed (default: the task's)")->check(seedRange());
   cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
                                               "table, moving the task's object between two free spots of it");
   cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
