@@ -93,7 +93,9 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
       format = w[1];
     } else if (w.size() == 1 && w[0] == "end_header") {
       return elements;
-    } else if (w.empty() || w[0] == "comment" || w[0] == "obj_info") {
+    } else if (w.empty()) {
+      throw bad();  // assimp's reader goes wrong on a blank header line (a crash, found by fuzzing)
+    } else if (w[0] == "comment" || w[0] == "obj_info") {
       continue;
     } else if (w[0] == "element") {
       if (w.size() != 3 || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 9) throw bad();

@@ -140,6 +140,9 @@ TEST_F(InputFiles, TruncatedOrBrokenPlyIsRefusedBeforeAssimp) {
   std::string no_end = text;
   no_end.replace(no_end.find("end_header"), 10, "end_h\xd6" "ader");  // assimp looped for ever
   EXPECT_NE(inputError([&] { readMeshFile(write("noend.ply", no_end)); }).find("PLY"), std::string::npos);
+  std::string blank = text;
+  blank.insert(blank.find("property float y"), "\n\n");  // assimp crashed on it
+  EXPECT_NE(inputError([&] { readMeshFile(write("blank.ply", blank)); }).find("PLY: header line"), std::string::npos);
   EXPECT_NE(inputError([&] { readMeshFile(write("m.3ds", "x")); }).find("not a mesh file this reads"), std::string::npos);
 }
 
