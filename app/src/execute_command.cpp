@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#include "cell_config.h"
 #include "configuration_input.h"
 #include "execution/dry_run_controller.h"
 #include "execution/executor.h"
@@ -36,28 +37,21 @@ struct ExecuteInput {
   double max_acceleration = 1.5;
 };
 
-// The export's files appear whole or not at all: written to a temporary sibling, renamed into
+// The export's files appear whole or not at all: written to a temporary sibling, moved into
 // place; an existing folder with anything in it is replaced only when asked (--force).
-int exportPos(const execution::MotionChecker& checker, const planning::Plan& plan, const ExecuteInput& in,
-              const execution::TimingLimits& limits) {
-  namespace fs = std::filesystem;
-  const fs::path out = fs::absolute(in.export_pos).lexically_normal();
-  const fs::path folder = out.filename().empty() ? out.parent_path() : out;
-  if (fs::exists(folder) && !fs::is_directory(folder)) throw geometry::InputError(in.export_pos + ": is a file, not a folder");
-  if (fs::exists(folder) && !fs::is_empty(folder) && !in.force)
-    throw geometry::InputError(in.export_pos + ": the folder is not empty (--force replaces it)");
-  const fs::path work = folder.parent_path() / ("." + folder.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  std::error_code ec;
+int exportPos(const execution::MotionChecker& checker, const planning::Plan& plan, const std::filesystem::path& folder,
+              const execution::TimingLimits& limits, const std::string& shown) {
+  const std::filesystem::path work = geometry::temporarySibling(folder);
   try {
-    fs::create_directories(work);
+    std::filesystem::create_directories(work);
     const double total = execution::writePosFiles(work, checker, plan, limits);
-    fs::remove_all(folder, ec);
-    fs::rename(work, folder);
+    geometry::replaceFolder(work, folder);
     std::cout << plan.steps.size() << " .pos files, " << std::fixed << std::setprecision(2) << total
-              << " s of motion, written to " << in.export_pos << " (sequence.txt lists the order and the hand commands)\n";
+              << " s of motion, written to " << shown << " (sequence.txt lists the order and the hand commands)\n";
     return 0;
   } catch (...) {
-    fs::remove_all(work, ec);
+    std::error_code ec;
+    std::filesystem::remove_all(work, ec);
     throw;
   }
 }
@@ -125,6 +119,8 @@ int execute(const ExecuteInput& in) {
   options.timing.max_acceleration = in.max_acceleration;
   const execution::TimingLimits limits = execution::timingLimits(*robot, options.timing);
   const std::optional<std::size_t> given = givenStep(in, plan);
+  const std::filesystem::path export_folder =
+      in.export_pos.empty() ? std::filesystem::path() : geometry::checkOutputFolder(in.export_pos, in.force, "--export-pos");
   const auto refused = [](const execution::ControllerError& e) {
     std::cout << "refused: " << e.what() << "\nnothing written or sent\n";
     return 1;
@@ -134,7 +130,7 @@ int execute(const ExecuteInput& in) {
       execution::writeTrajectory(in.trajectory, checker, plan, limits);
       std::cout << "trajectory written to " << in.trajectory << "\n";
     }
-    if (!in.export_pos.empty()) return exportPos(checker, plan, in, limits);
+    if (!export_folder.empty()) return exportPos(checker, plan, export_folder, limits, in.export_pos);
   } catch (const execution::ControllerError& e) {
     return refused(e);
   }
@@ -199,16 +195,16 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
   cmd->add_flag("--dry-run", in->dry_run, "Validate every command against the limits and log, without a controller");
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
-  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here");
+  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
   cmd->add_option("--resume-from", in->resume_from,
                   "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
   cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")->check(CLI::ExistingFile);
   cmd->add_flag("--force", in->force, "--export-pos: replace a folder that is not empty");
   cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
-      ->capture_default_str()->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
+  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));
+  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxAccelerationRange));
   cmd->callback([in, &exit_code] { exit_code = execute(*in); });
 }
 

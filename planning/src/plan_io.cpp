@@ -64,11 +64,10 @@ std::string_view toString(StepKind kind) {
 }
 
 Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& robot) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot open plan");
+  const std::string text = geometry::readJsonText(file);  // a file, of a sane size and depth
   std::string where;
   try {
-    const json j = json::parse(in);
+    const json j = json::parse(text);
     if (j.value("format", "") != "cellplan.plan" || j.value("version", 0) != 1) {
       throw InputError("expected \"format\": \"cellplan.plan\", \"version\": 1");
     }

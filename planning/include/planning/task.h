@@ -8,11 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "geometry/input_checks.h"
 #include "geometry/pose.h"
 #include "planning/object_model.h"
 #include "planning/placement_planner.h"
 
 namespace cellplan::planning {
+
+// The planner's time limit, from a task or the command line: a query needs some time, and an
+// hour is beyond any cell job (the planner is not interruptible in between).
+inline constexpr geometry::NumberRange kPlannerTimeLimit{0.01, 3600};
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
@@ -33,7 +38,9 @@ struct Task {
   PlannerOptions options;
 };
 
-// Throws InputError naming the file and the field.
+// Throws InputError naming the file and the field: JSON over 256 MiB or nested over 64 levels,
+// positions not finite within 100 m, angles beyond +-100 rad, scale outside [1e-6, 1e3], mass
+// outside [1e-4, 100] kg, a time limit outside kPlannerTimeLimit, a seed not a whole number >= 0.
 Task readTask(const std::filesystem::path& file);
 
 }  // namespace cellplan::planning
