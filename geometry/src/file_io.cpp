@@ -113,9 +113,22 @@ fs::path checkOutputFolder(const fs::path& dir, bool force, const std::string& f
   return target;
 }
 
+namespace {
+
+// ".NAME.KIND-PID" beside t. Appended piece by piece: GCC 12 warns (-Wrestrict, a false
+// positive) on "." + std::string.
+fs::path hiddenSibling(const fs::path& t, const char* kind) {
+  std::string name = ".";
+  name += t.filename().string();
+  name += kind;
+  name += std::to_string(::getpid());
+  return t.parent_path() / name;
+}
+
+}  // namespace
+
 fs::path temporarySibling(const fs::path& target) {
-  const fs::path t = folderPath(target);
-  const fs::path tmp = t.parent_path() / ("." + t.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  const fs::path tmp = hiddenSibling(folderPath(target), ".tmp-");
   std::error_code ec;
   fs::remove_all(tmp, ec);
   return tmp;
@@ -123,7 +136,7 @@ fs::path temporarySibling(const fs::path& target) {
 
 void replaceFolder(const fs::path& complete, const fs::path& target) {
   const fs::path t = folderPath(target);
-  const fs::path old = t.parent_path() / ("." + t.filename().string() + ".old-" + std::to_string(::getpid()));
+  const fs::path old = hiddenSibling(t, ".old-");
   std::error_code ec;
   fs::remove_all(old, ec);
   if (fs::exists(t, ec)) {
