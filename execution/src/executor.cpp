@@ -253,8 +253,8 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
         const auto rest = remainingPath(robot, timed, here, options.sample_period, off_path);
         if (off_path > options.resume_distance) requireOnStep(robot, plan, i, here, off_path, limits, options);
         to_run = parameterize(rest, limits);
+        checker.check(to_run, options.sample_period);  // the way from where the robot is
       }
-      if (!on_start) checker.check(to_run, options.sample_period);
       sent = true;
       const double duration = runStep(robot, to_run, controller, options);
       const Eigen::VectorXd reached = controller.jointAngles();

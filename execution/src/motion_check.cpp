@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "execution/command_check.h"
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/kinematics.h"
@@ -67,17 +68,15 @@ std::string at(double t) {
   return s.str();
 }
 
-// The mean speed over a segment of tm seconds, as a controller checks a commanded point.
-void checkSegmentSpeed(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tm,
-                       double t) {
-  for (int v = 0; v < robot.variableCount(); ++v) {
-    const double speed = std::abs(b[v] - a[v]) / tm;
-    if (speed > robot.velocityLimits()[v] * (1 + 1e-6)) {
-      std::ostringstream why;
-      why << robot.variableName(v) << " at " << speed << " rad/s over its limit " << robot.velocityLimits()[v] << " "
-          << at(t);
-      throw ControllerError(ControllerError::kLimit, why.str());
-    }
+// A segment of tm seconds from a to b, as the controller checks each group's commanded point
+// (checkGroupPoint: sizes, limits, the mean speed), the time added to what it says.
+void checkSegment(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tm,
+                  std::size_t point, double t) {
+  try {
+    for (const auto& g : robot.groups())
+      checkGroupPoint(robot, g, geometry::groupValues(g, a), geometry::groupValues(g, b), tm, point);
+  } catch (const ControllerError& e) {
+    throw ControllerError(e.code(), std::string(e.what()) + ", " + at(t));
   }
 }
 
@@ -121,7 +120,7 @@ std::size_t MotionChecker::check(const TimedPath& path, double sample_period, co
       continue;
     }
     const Eigen::VectorXd& from = points[k - 1].second;
-    checkSegmentSpeed(robot(), from, q, tm, t);
+    checkSegment(robot(), from, q, tm, k, t);
     const int pieces = std::max(1, static_cast<int>(std::ceil((q - from).cwiseAbs().maxCoeff() / resolution)));
     for (int s = 1; s <= pieces; ++s) {
       const double f = static_cast<double>(s) / pieces;
