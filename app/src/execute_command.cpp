@@ -193,8 +193,8 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
-  cmd->add_flag("--dry-run", in->dry_run, "Validate every command against the limits and log, without a controller");
-  cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt) to this folder");
+  cmd->add_flag("--dry-run", in->dry_run, "Check the plan (limits, self-collision, the cell) and every command as a controller would, and log, without one");
+  cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt, trajectory.json) to this folder, once the plan passes the motion check");
   cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
   cmd->add_option("--resume-from", in->resume_from,
