@@ -1,5 +1,6 @@
 #include "plan_command.h"
 
+#include <chrono>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -40,10 +41,15 @@ int plan(const PlanInput& in) {
     std::cout << "no plan: the target has no placement: " << setup.no_target_reason << "\n";
     return 1;
   }
+  const auto started = std::chrono::steady_clock::now();
   planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
   planning::describeCell(setup, result.plan);
   const auto& st = result.stats;
   std::cout << std::fixed << std::setprecision(3);
+  // The figure a suite benchmark reads: set-up and graph, the process's start-up left out.
+  const double planning_seconds = setup.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::cout << "planning: " << planning_seconds << " s\n";
+  result.plan.stats["seconds_planning"] = planning_seconds;
   if (in.explain || !result.found) {
     std::cout << "graph: " << st.nodes << " states, " << st.edges << " edges (" << st.edges_planned << " planned, "
               << st.edges_failed << " without a motion), " << st.searches << " searches, " << st.collision_checks
