@@ -2,11 +2,16 @@ add_library(cellplan_planning
   src/grasp_planner.cpp
   src/grasp_reachability.cpp
   src/hand_model.cpp
+  src/edge_planner.cpp
+  src/graph_builder.cpp
+  src/graph_search.cpp
   src/manipulation_graph.cpp
+  src/manipulation_planner.cpp
   src/motion_planner.cpp
   src/object_carry.cpp
   src/object_model.cpp
   src/placement_planner.cpp
+  src/plan_assembly.cpp
   src/plan_io.cpp
   src/planning_io.cpp
   src/reachability.cpp

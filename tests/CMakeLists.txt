@@ -136,7 +136,9 @@ cellplan_cli_test(cli_perceive_missing 2 "error: .*no such file or folder" perce
 cellplan_cli_test(cli_perceive_png_without_camera 2 "needs its camera" perceive ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell/depth/1.000000.png -o ${CMAKE_CURRENT_BINARY_DIR}/never_written)
 set(TASKS ${PROJECT_SOURCE_DIR}/datasets/tasks)
 cellplan_cli_test(cli_plan_task1 0 "plan: style right, 0 re-grasps" plan ${TASKS}/task1_right_cage_to_table.json -o ${CMAKE_CURRENT_BINARY_DIR}/task1.plan.json)
-cellplan_cli_test(cli_plan_task2_explain 0 "path through the components.*target placement, left hand" plan ${TASKS}/task2_right_cage_to_left_box.json --explain -o ${CMAKE_CURRENT_BINARY_DIR}/task2.plan.json)
+cellplan_cli_test(cli_plan_task2_explain 0 "holds in target placement, left hand.*path through the components.*target placement" plan ${TASKS}/task2_right_cage_to_left_box.json --explain -o ${CMAKE_CURRENT_BINARY_DIR}/task2.plan.json)
+add_test(NAME cli_plan_same_seed_same_plan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_seed_same_plan.sh
+  $<TARGET_FILE:cellplan> ${TASKS}/task3_tray_to_box_upside_down.json 7)
 cellplan_cli_test(cli_plan_unreachable 1 "no plan: no hand reaches the object at any of the" plan ${TASKS}/task_unreachable_target.json)
 cellplan_cli_test(cli_plan_target_in_collision 1 "no plan: the target has no placement: .*collide" plan ${TASKS}/task_target_in_collision.json)
 cellplan_cli_test(cli_plan_missing_task 2 "exit=2" plan ${TASKS}/no_such_task.json)

@@ -171,7 +171,7 @@ PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uin
   if (out.setup.problem.targets.empty()) {
     out.result.reason = "the target has no placement: " + out.setup.no_target_reason;
   } else {
-    planning::ManipulationOptions options;
+    planning::ManipulationOptions options = planning::manipulationOptions(task);
     options.seed = seed;
     options.time_limit = time_limit;
     out.result = planning::planManipulation(out.setup.problem, options);

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "perception/perceive.h"
-#include "planning/manipulation_graph.h"
+#include "planning/manipulation_planner.h"
 #include "planning/task.h"
 #include "planning/task_planner.h"
 

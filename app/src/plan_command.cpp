@@ -26,17 +26,17 @@ struct PlanInput {
 
 int plan(const PlanInput& in) {
   const planning::Task task = planning::readTask(in.task);
-  planning::ManipulationOptions options;
+  planning::ManipulationOptions options = planning::manipulationOptions(task);
   options.seed = in.seed.value_or(task.options.seed);
   options.time_limit = in.time_limit.value_or(task.options.time_limit);
   if (in.search == "depth-first") options.mode = planning::SearchMode::kDepthFirst;
   else if (in.search != "fewest-regrasps") throw geometry::InputError("--search: expected fewest-regrasps or depth-first");
 
-  std::cerr << "plan: " << task.name << ": setting up (grasps, placements, intermediate places)\n";
+  std::cerr << "plan: " << task.name << ": setting up (grasps, target placements)\n";
   const planning::TaskSetup setup = planning::setUpTask(task);
-  std::cerr << "plan: " << setup.problem.grasps.size() << " grasps, " << setup.problem.targets.size() << " target placements, "
-            << setup.problem.intermediates.size() << " intermediate places, " << setup.problem.air.size()
-            << " hand-over poses (" << std::fixed << std::setprecision(2) << setup.seconds << " s); searching\n";
+  std::cerr << "plan: " << setup.problem.grasps.size() << " grasps, " << setup.problem.targets.size()
+            << " target placements (" << std::fixed << std::setprecision(2) << setup.seconds
+            << " s); building the graph (intermediate places and hand-over poses sampled as needed) and searching\n";
   if (setup.problem.targets.empty()) {
     std::cout << "no plan: the target has no placement: " << setup.no_target_reason << "\n";
     return 1;
@@ -51,12 +51,15 @@ int plan(const PlanInput& in) {
   std::cout << "planning: " << planning_seconds << " s\n";
   result.plan.stats["seconds_planning"] = planning_seconds;
   if (in.explain || !result.found) {
-    std::cout << "graph: " << st.nodes << " states, " << st.edges << " edges (" << st.edges_planned << " planned, "
+    std::cout << "graph: " << st.nodes << " holds, " << st.edges << " edges (" << st.edges_planned << " planned, "
               << st.edges_failed << " without a motion), " << st.searches << " searches, " << st.collision_checks
               << " collision checks\n";
+    std::cout << "samples: " << st.targets_evaluated << " of " << st.targets_total << " target placements evaluated, "
+              << st.places_kept << " of " << st.places_sampled << " intermediate places and " << st.air_kept << " of "
+              << st.air_sampled << " hand-over poses kept\n";
     for (int c = 0; c < planning::kComponents; ++c)
       if (!st.component_nodes.empty() && st.component_nodes[c] > 0)
-        std::cout << "  " << std::setw(3) << st.component_nodes[c] << " nodes in " << planning::componentName(c) << "\n";
+        std::cout << "  " << std::setw(3) << st.component_nodes[c] << " holds in " << planning::componentName(c) << "\n";
   }
   if (!result.found) {
     std::cout << "no plan: " << result.reason << "\n";

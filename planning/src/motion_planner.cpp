@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <random>
 
 namespace cellplan::planning {
 namespace ob = ompl::base;
@@ -61,13 +62,40 @@ bool free(const geometry::CollisionWorld& world, geometry::CollisionData& data, 
   return !geometry::checkCollision(world, data, q, request.objects).collision;
 }
 
-void seedOnce(std::uint64_t seed) {
+// OMPL's process-wide seed, fixed, for any generator not seeded below: then two processes given
+// the same request plan the same path.
+void quietOnce() {
   static std::once_flag once;
-  std::call_once(once, [seed] {
-    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+  std::call_once(once, [] {
+    ompl::RNG::setSeed(1);
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   });
 }
+
+// OMPL draws from process-wide seeds unless each generator is given its own: the planner's, the
+// state sampler's and the shortcutter's are all seeded from the request, so that the same request
+// gives the same path in one process or two, whatever was planned before it.
+std::uint_fast32_t localSeed(std::uint64_t seed, std::uint64_t salt) {
+  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), static_cast<std::uint32_t>(salt)};
+  std::uint32_t out[1];
+  sequence.generate(out, out + 1);
+  return out[0];
+}
+
+class SeededSbl : public og::SBL {
+ public:
+  SeededSbl(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::SBL(si) { rng_.setLocalSeed(localSeed(seed, 1)); }
+};
+
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) { rng_.setLocalSeed(seed); }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::PathSimplifier(si) { rng_.setLocalSeed(localSeed(seed, 3)); }
+};
 
 }  // namespace
 
@@ -101,7 +129,7 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
     return finish(MotionStatus::kStraightLine);
   }
 
-  seedOnce(request.seed);
+  quietOnce();
   const auto dimension = static_cast<unsigned int>(request.variables.size());
   auto space = std::make_shared<ob::RealVectorStateSpace>(dimension);
   ob::RealVectorBounds bounds(dimension);
@@ -114,6 +142,11 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   auto projection = std::make_shared<ShoulderProjection>(space.get());
   projection->setDimension(dimension);
   space->registerDefaultProjection(projection);
+  // Each sampler the planner allocates gets the next seed of this request's own sequence.
+  auto samplers = std::make_shared<std::uint64_t>(0);
+  space->setStateSamplerAllocator([seed = request.seed, samplers](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, localSeed(seed, 100 + (*samplers)++));
+  });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker([&](const ob::State* s) {
     const auto* rv = s->as<ob::RealVectorStateSpace::StateType>();
@@ -131,16 +164,21 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   }
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(from, to);
-  auto planner = std::make_shared<og::SBL>(si);
+  auto planner = std::make_shared<SeededSbl>(si, request.seed);
   planner->setProblemDefinition(pdef);
   planner->setup();
-  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(request.time_limit));
+  // Stopped after a count of iterations, so that the same seed gives the same path on a busy
+  // machine; the time limit only caps it.
+  auto iterations = std::make_shared<int>(0);
+  const ob::PlannerTerminationCondition counted([iterations, limit = request.iterations] { return ++*iterations > limit; });
+  const ob::PlannerStatus status =
+      planner->solve(ob::plannerOrTerminationCondition(counted, ob::timedPlannerTerminationCondition(request.time_limit)));
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return finish(MotionStatus::kTimeout);
 
   auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
   // The sampler's path wanders; shortened until a round gains under 5 % (one shortcut pass left
   // task 1's carry out of the cage at 10 rad of joint travel).
-  og::PathSimplifier simplifier(si);
+  SeededSimplifier simplifier(si, request.seed);
   for (int round = 0; round < 6; ++round) {
     const double before = path.length();
     simplifier.reduceVertices(path);

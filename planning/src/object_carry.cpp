@@ -23,6 +23,8 @@ void ObjectCarry::finish(const PlanStep& step) {
   } else if (step.kind == StepKind::kHandover && holder_) {
     for (const auto& a : robot_.arms())
       if (a.name != *holder_) second_ = a.name;
+  } else if (step.kind == StepKind::kRelease && second_ && step.arm == *second_) {
+    second_.reset();  // the second hand lets go; the first keeps it
   } else if (step.kind == StepKind::kRelease && holder_) {
     object_ = tcp(last, *holder_) * T_tcp_object_;
     holder_ = second_;

@@ -73,6 +73,26 @@ std::vector<Placement> PlacementPlanner::everywhere(const PlacementRequest& requ
   return all;
 }
 
+std::optional<Placement> PlacementPlanner::sample(std::mt19937_64& rng, const PlacementRequest& request) const {
+  if (scene_.support_surfaces.empty() || stable_poses_.empty()) return std::nullopt;
+  std::vector<double> areas;
+  for (const auto& s : scene_.support_surfaces) areas.push_back(std::max(s.area_m2, 1e-9));
+  std::discrete_distribution<std::size_t> which(areas.begin(), areas.end());
+  const geometry::SupportSurface& surface = scene_.support_surfaces[which(rng)];
+  const geometry::Polygon2d polygon = surface.polygon2d();
+  Eigen::Vector2d lo = polygon.front(), hi = polygon.front();
+  for (const auto& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector2d uv(lo.x() + u(rng) * (hi.x() - lo.x()), lo.y() + u(rng) * (hi.y() - lo.y()));
+  const StablePose& pose = stable_poses_[std::uniform_int_distribution<std::size_t>(0, stable_poses_.size() - 1)(rng)];
+  const double yaw = 2.0 * std::numbers::pi * u(rng);
+  if (!geometry::contains(polygon, uv)) return std::nullopt;
+  const Eigen::Vector3d point = surface.frameAt(Eigen::Vector3d::Zero(), 0.0) * Eigen::Vector3d(uv.x(), uv.y(), 0);
+  Pose T;
+  if (tryPlacement(surface, polygon, pose, point, yaw, request, T) != Fit::kFits) return std::nullopt;
+  return Placement{0, surface.id, pose.id, yaw, T};
+}
+
 bool PlacementTarget::wantsFaceOf(const StablePose& pose) const {
   return !face_down || std::acos(std::clamp(pose.face_normal.dot(face_down->normalized()), -1.0, 1.0)) <= face_tolerance;
 }

@@ -108,6 +108,7 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
       step.arm = s.value("arm", "");
       if (s.contains("grasp") && !s["grasp"].is_null()) step.grasp = s["grasp"].get<int>();
       if (s.contains("placement") && !s["placement"].is_null()) step.placement = s["placement"].get<int>();
+      if (s.contains("other_grasp") && !s["other_grasp"].is_null()) step.other_grasp = s["other_grasp"].get<int>();
       for (const auto& point : s.at("path")) {
         const auto values = point.get<std::vector<double>>();
         if (static_cast<int>(values.size()) != robot.variableCount()) {
@@ -140,6 +141,7 @@ void writePlan(const std::filesystem::path& file, const geometry::RobotModel& ro
     json step{{"kind", std::string(toString(s.kind))}, {"arm", s.arm}, {"path", json::array()}};
     step["grasp"] = s.grasp ? json(*s.grasp) : json(nullptr);
     step["placement"] = s.placement ? json(*s.placement) : json(nullptr);
+    if (s.other_grasp) step["other_grasp"] = *s.other_grasp;
     for (const auto& q : s.path) step["path"].push_back(std::vector<double>(q.data(), q.data() + q.size()));
     j["steps"].push_back(std::move(step));
   }

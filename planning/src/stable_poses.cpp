@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "geometry/convex_hull.h"
 #include "geometry/mesh_properties.h"
@@ -44,7 +45,16 @@ std::vector<StablePose> stablePoses(const ObjectModel& object, const StablePoseR
     pose.footprint = geometry::convexHull2d(all_points);
     poses.push_back(std::move(pose));
   }
-  std::stable_sort(poses.begin(), poses.end(), [](const auto& a, const auto& b) { return a.tip_angle > b.tip_angle; });
+  // Most stable first; ties (a cylinder's two end caps) broken by geometry, never by the order the
+  // hull's faces happened to come in: the margin, then the face normal.
+  const auto rounded = [](double x) { return std::llround(x * 1e6); };
+  std::sort(poses.begin(), poses.end(), [&](const auto& a, const auto& b) {
+    const auto ka = std::tuple{-rounded(a.tip_angle), -rounded(a.margin), rounded(a.face_normal.z()), rounded(a.face_normal.y()),
+                               rounded(a.face_normal.x())};
+    const auto kb = std::tuple{-rounded(b.tip_angle), -rounded(b.margin), rounded(b.face_normal.z()), rounded(b.face_normal.y()),
+                               rounded(b.face_normal.x())};
+    return ka < kb;
+  });
   for (std::size_t i = 0; i < poses.size(); ++i) poses[i].id = static_cast<int>(i);
   return poses;
 }

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <set>
+#include <tuple>
+
+#include "geometry/kinematics.h"
 
 #include "geometry/robot_loader.h"
 #include "planning/grasp_reachability.h"
@@ -11,17 +14,63 @@
 namespace cellplan::planning {
 namespace {
 
-// Every k-th of the list, so that what is kept spreads over it (yaws, positions).
-template <typename T>
-std::vector<T> spread(const std::vector<T>& all, std::size_t n) {
-  if (all.size() <= n) return all;
-  std::vector<T> out;
-  const double step = static_cast<double>(all.size()) / static_cast<double>(n);
-  for (std::size_t k = 0; k < n; ++k) out.push_back(all[static_cast<std::size_t>(k * step)]);
-  return out;
+// The target's candidates in the order they are tried: the first of each yaw, spread over the
+// turn (0, 180, 90, 270 deg...), for every stable pose, most stable first, before the next yaw;
+// ties by position. Only geometry decides the order.
+std::vector<Placement> orderTargets(std::vector<Placement> targets) {
+  const auto yawRank = [](double yaw) {
+    const int k = static_cast<int>(std::lround(yaw / (M_PI / 4))) & 7;  // eighths of a turn
+    static const int reversed[8] = {0, 4, 2, 6, 1, 5, 3, 7};
+    return reversed[k];
+  };
+  std::stable_sort(targets.begin(), targets.end(), [&](const Placement& a, const Placement& b) {
+    const auto ka = std::tuple{yawRank(a.yaw), a.stable_pose, a.T_world_object.translation().x(), a.T_world_object.translation().y()};
+    const auto kb = std::tuple{yawRank(b.yaw), b.stable_pose, b.T_world_object.translation().x(), b.T_world_object.translation().y()};
+    return ka < kb;
+  });
+  return targets;
+}
+
+// Draws intermediate places on every surface of the cell. It keeps its own copies of the scene
+// and the object, so that the problem's sampler outlives the set-up it came from.
+struct PlaceSampler {
+  PlaceSampler(geometry::Scene s, ObjectModel o, const geometry::CollisionWorld& world)
+      : scene(std::move(s)), object(std::move(o)), planner(object, stablePoses(object), scene, world) {}
+  geometry::Scene scene;
+  ObjectModel object;
+  PlacementPlanner planner;
+};
+
+// The space in front of the chest that both hands share, where hand-over poses are drawn: ahead of
+// the shoulders, between them, from above the largest surface up to shoulder height.
+std::optional<Eigen::AlignedBox3d> handoverRegion(const geometry::RobotModel& robot, const Eigen::VectorXd& home,
+                                                  const geometry::Scene& scene, double clearance) {
+  if (robot.arms().size() < 2) return std::nullopt;
+  geometry::KinematicsData kin(robot);
+  geometry::forwardKinematics(robot, home, kin);
+  Eigen::AlignedBox3d shoulders;
+  for (const auto& arm : robot.arms()) {
+    const geometry::Joint& j0 = robot.joint(robot.armGroup(arm).joints.front());
+    shoulders.extend((kin.linkPose(j0.parent) * j0.T_parent_joint).translation());
+  }
+  const double reach_ahead = shoulders.sizes().y();  // as far ahead as the shoulders are apart, and as far again
+  double floor = shoulders.min().z() - 2 * reach_ahead;
+  if (const geometry::SupportSurface* largest = scene.largestSurface()) floor = largest->height + clearance;
+  Eigen::AlignedBox3d box(Eigen::Vector3d(shoulders.max().x() + 0.5 * reach_ahead, shoulders.min().y(), floor),
+                          Eigen::Vector3d(shoulders.max().x() + 2.0 * reach_ahead, shoulders.max().y(), shoulders.min().z()));
+  if (box.isEmpty()) return std::nullopt;
+  return box;
 }
 
 }  // namespace
+
+ManipulationOptions manipulationOptions(const Task& task) {
+  ManipulationOptions o;
+  o.seed = task.options.seed;
+  o.time_limit = task.options.time_limit;
+  o.styles = task.options.styles;
+  return o;
+}
 
 TaskSetup setUpTask(const Task& task, const TaskSetupOptions& o) { return setUpTask(task, geometry::readScene(task.scene), o); }
 
@@ -40,39 +89,17 @@ TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOpti
   if (task.target_pose) {
     p.targets.push_back({0, "", 0, 0.0, *task.target_pose});
   } else {
-    std::vector<Placement> targets = placements.forTarget(*task.target);
-    if (targets.empty()) s.no_target_reason = placements.whyNot(*task.target);
-    p.targets = spread(targets, o.max_targets);
+    // Every candidate, best first: the planner evaluates them lazily, a batch at a time.
+    p.targets = orderTargets(placements.forTarget(*task.target));
+    if (p.targets.empty()) s.no_target_reason = placements.whyNot(*task.target);
   }
+  for (std::size_t i = 0; i < p.targets.size(); ++i) p.targets[i].id = static_cast<int>(i);
 
-  // Intermediate places: candidates spread over every surface, kept where both arms reach the
-  // object with some grasp (only there can a put-down change the hand).
-  PlacementRequest coarse;
-  coarse.spacing = o.intermediate_spacing;
-  coarse.yaw_samples = 4;
-  std::vector<Placement> candidates = placements.everywhere(coarse);
-  for (std::size_t i = 0; i < candidates.size(); ++i) candidates[i].id = static_cast<int>(i);
-  GraspReachRequest reach;
-  reach.seed = p.home;
-  const std::vector<Grasp> probe = spread(p.grasps, 8);
-  std::vector<std::set<std::string>> arms(candidates.size());
-  for (const ReachableGrasp& r : reachableGrasps(*s.world, s.object, probe, candidates, reach))
-    arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
-  std::vector<Placement> both;
-  for (std::size_t i = 0; i < candidates.size(); ++i)
-    if (arms[i].size() == s.robot->arms().size()) both.push_back(candidates[i]);
-  p.intermediates = spread(both, o.max_intermediates);
-
-  // Hand-overs in front of the chest, above the largest surface, in four orientations.
-  if (const geometry::SupportSurface* largest = s.scene.largestSurface()) {
-    // Between the arms (y = 0), as near the robot as the surface allows: where both reach.
-    double near_x = 1e9;
-    for (const auto& v : largest->polygon) near_x = std::min(near_x, v.x());
-    const Eigen::Vector3d at(std::max(near_x + 0.15, 0.3), 0.0, largest->height + o.air_height);
-    for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(M_PI / 2, 0, 0), Eigen::Vector3d(0, M_PI / 2, 0),
-                                       Eigen::Vector3d(0, 0, M_PI / 2)})
-      p.air.push_back(geometry::poseFromXyzRpy(at, rpy));
-  }
+  // Intermediate places and hand-over poses are drawn by the planner as it needs them.
+  auto sampler = std::make_shared<PlaceSampler>(s.scene, s.object, *s.world);
+  PlacementRequest request;
+  p.sample_place = [sampler, request](std::mt19937_64& rng) { return sampler->planner.sample(rng, request); };
+  p.handover_region = handoverRegion(*s.robot, p.home, s.scene, o.handover_clearance);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }

@@ -27,6 +27,9 @@ struct GraspReachRequest {
   std::vector<std::string> arms;  // empty: every arm
   Eigen::VectorXd seed;           // where the other joints are (e.g. the initial pose); empty: initial or neutral
   double clearance = 0.01;        // m the open fingers keep from the object on each side
+  // Where an arm reaches no grasp at a placement with the seed's chest angle, try again with the
+  // chest turned toward the object (HiroNX's way to reach across the table).
+  bool turn_chest = false;
 };
 
 // The object held by an arm's hand at a grasp: attached to the TCP, its fingers and palm allowed to touch.

@@ -1,8 +1,8 @@
 #pragma once
 // Where the object is as a plan runs: resting until a hand closes on it (a grasp step), then
 // carried by that hand with the grasp's fixed TCP-to-object transform, handed to the other hand
-// when the holder lets go (release) after a hand-over step closed the other hand on it, and
-// resting again where it was let go. What the report draws and the console animates.
+// when the holder lets go (release) after a hand-over step closed the other hand on it (kept by
+// the holder when the other hand is the one that lets go), and resting again where it was let go. What the report draws and the console animates.
 
 #include <optional>
 #include <string>

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,9 @@ class PlacementPlanner {
   std::vector<Placement> onSurface(const geometry::SupportSurface& surface, const PlacementRequest& request = {}) const;
   // Intermediate placements for re-grasping: every surface of the scene.
   std::vector<Placement> everywhere(const PlacementRequest& request = {}) const;
+  // One placement drawn at random: a surface (by area), a point on it, a stable pose and a yaw;
+  // nullopt when the draw does not fit there.
+  std::optional<Placement> sample(std::mt19937_64& rng, const PlacementRequest& request = {}) const;
   // The candidates that satisfy the target; empty when none fits there (see whyNot).
   std::vector<Placement> forTarget(const PlacementTarget& target, const PlacementRequest& request = {}) const;
   // Why a target has no candidate, in words.

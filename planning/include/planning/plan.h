@@ -24,6 +24,7 @@ struct PlanStep {
   std::optional<int> grasp;        // grasp id held or taken
   std::optional<int> placement;    // placement id left or reached
   std::vector<Eigen::VectorXd> path;  // full configurations in the robot's variable order, at least one
+  std::optional<int> other_grasp;     // the other hand's grasp id, while both hands are on the object
 };
 
 struct Plan {

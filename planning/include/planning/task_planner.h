@@ -1,7 +1,7 @@
 #pragma once
-// A task (task.json) to a manipulation plan: the cell, the robot, the object and its grasps, the
-// target's candidate placements, the intermediate places for re-grasping and the air poses for
-// hand-overs, handed to the manipulation graph.
+// A task (task.json) to a manipulation problem: the cell, the robot, the object and its grasps,
+// every candidate placement at the target (best first), and the samplers of intermediate places
+// and hand-over poses, handed to the manipulation planner.
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,7 +9,7 @@
 #include "geometry/collision_world.h"
 #include "geometry/robot_model.h"
 #include "geometry/scene.h"
-#include "planning/manipulation_graph.h"
+#include "planning/manipulation_planner.h"
 #include "planning/plan.h"
 #include "planning/task.h"
 
@@ -27,11 +27,11 @@ struct TaskSetup {
 };
 
 struct TaskSetupOptions {
-  std::size_t max_targets = 8;        // candidate target placements kept (spread over the yaws)
-  std::size_t max_intermediates = 6;  // places both arms reach, for putting down and re-grasping
-  double intermediate_spacing = 0.1;  // m between intermediate candidates on the surfaces
-  double air_height = 0.2;            // m above the largest surface where hand-overs happen
+  double handover_clearance = 0.1;  // m above the largest surface where hand-over poses start
 };
+
+// The planner's options a task gives: its seed, time limit and allowed styles.
+ManipulationOptions manipulationOptions(const Task& task);
 
 // What a plan made from this set-up carries of its cell: the scene file and the object.
 void describeCell(const TaskSetup& setup, Plan& plan);

@@ -1,0 +1,116 @@
+#include "planning/edge_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "planning/grasp_reachability.h"
+
+namespace cellplan::planning {
+
+double motionSeconds(const std::vector<Eigen::VectorXd>& path) {
+  double s = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) s += (path[k] - path[k - 1]).cwiseAbs().maxCoeff() / kEstimateSpeed;
+  return s;
+}
+
+namespace {
+bool isHandAction(StepKind kind) { return kind == StepKind::kGrasp || kind == StepKind::kRelease || kind == StepKind::kHandover; }
+}  // namespace
+
+double estimateSeconds(const Edge& edge) {
+  double s = 0.0;
+  for (const Leg& l : edge.legs) s += motionSeconds({l.from, l.to}) + (isHandAction(l.kind) ? kHandAction : 0.0);
+  return s;
+}
+
+MotionEdgePlanner::MotionEdgePlanner(const geometry::CollisionWorld& world, const ObjectModel& object, double resolution,
+                                     double edge_time_limit)
+    : world_(world),
+      object_(object),
+      geometry_(collisionGeometry(object)),
+      resolution_(resolution),
+      edge_time_limit_(edge_time_limit),
+      motion_(world),
+      data_(world) {
+  const geometry::RobotModel& robot = world.robot();
+  for (const auto& arm : robot.arms()) {
+    hands_.push_back(handModel(robot, arm));
+    arm_variables_.push_back(robot.groups()[arm.group].variables);
+    for (int v : arm.base_variables)
+      if (std::find(chest_variables_.begin(), chest_variables_.end(), v) == chest_variables_.end()) chest_variables_.push_back(v);
+  }
+}
+
+// The arms a leg has to move: those whose joints differ between its ends, and the chest when it
+// turns. The other arm keeps still, as an operator expects of a one-handed carry (planned over
+// both arms, the sampling planner swung the idle arm about: a 30 cm carry of task 1 took 24.8 s).
+std::vector<int> MotionEdgePlanner::movingVariables(const Leg& l) const {
+  std::vector<int> variables;
+  const auto differs = [&](const std::vector<int>& vars) {
+    return std::any_of(vars.begin(), vars.end(), [&](int v) { return std::abs(l.from[v] - l.to[v]) > 1e-9; });
+  };
+  if (differs(chest_variables_)) variables = chest_variables_;
+  for (const auto& vars : arm_variables_)
+    if (differs(vars)) variables.insert(variables.end(), vars.begin(), vars.end());
+  if (variables.empty()) {  // nothing to move: the leg's own arm, for the planner's checks
+    const auto& vars = arm_variables_[static_cast<std::size_t>(std::max(l.arm, 0))];
+    variables.assign(vars.begin(), vars.end());
+  }
+  return variables;
+}
+
+std::vector<geometry::MovableObject> MotionEdgePlanner::objects(const ManipulationGraph& graph, const Leg& l) const {
+  if (l.object == LegObject::kResting)
+    return {{object_.name, geometry_, std::nullopt, graph.place(l.place).placement.T_world_object, {}, false}};
+  geometry::MovableObject m = heldObject(object_, geometry_, hands_[static_cast<std::size_t>(l.holder)], l.T_object_tcp);
+  m.check_environment = l.object == LegObject::kHeld;
+  if (l.touching >= 0) {
+    const auto& other = hands_[static_cast<std::size_t>(l.touching)].links;
+    m.touching_links.insert(m.touching_links.end(), other.begin(), other.end());
+  }
+  return {m};
+}
+
+bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint64_t seed, double time_limit) {
+  if (e.status != EdgeStatus::kUnknown) return e.status == EdgeStatus::kValid;
+  const auto start = std::chrono::steady_clock::now();
+  e.paths.clear();
+  for (std::size_t k = 0; k < e.legs.size(); ++k) {
+    const Leg& l = e.legs[k];
+    MotionRequest request;
+    request.resolution = resolution_;
+    const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // The iterations decide; the time is a cap, generous so that a busy machine still gets them.
+    request.time_limit = std::max(0.05, std::min(4 * edge_time_limit_, time_limit - used));
+    request.seed = seed + k;
+    request.variables = movingVariables(l);
+    request.objects = objects(graph, l);
+    std::vector<Eigen::VectorXd> path;
+    if (isHandAction(l.kind)) {
+      path = {l.from, l.to};  // only a hand moves, onto or off the object
+    } else if (l.straight) {
+      int checks = 0;
+      const bool free = straightLineFree(world_, data_, l.from, l.to, request, checks);
+      checks_ += checks;
+      if (free) path = {l.from, l.to};
+    } else {
+      const MotionResult m = motion_.plan(l.from, l.to, request);
+      checks_ += m.collision_checks;
+      if (m.found()) path = m.path;
+    }
+    if (path.empty()) {
+      e.status = EdgeStatus::kInvalid;
+      e.paths.clear();
+      return false;
+    }
+    e.paths.push_back(std::move(path));
+  }
+  e.status = EdgeStatus::kValid;
+  e.seconds = 0.0;
+  for (std::size_t k = 0; k < e.legs.size(); ++k)
+    e.seconds += motionSeconds(e.paths[k]) + (isHandAction(e.legs[k].kind) ? kHandAction : 0.0);
+  return true;
+}
+
+}  // namespace cellplan::planning
