@@ -79,7 +79,9 @@ bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint6
   for (std::size_t k = 0; k < e.legs.size(); ++k) {
     const Leg& l = e.legs[k];
     MotionRequest request;
-    request.resolution = resolution_;
+    // A carried object sweeps farther per radian than the arm's own links (it sits past the
+    // hand): its legs are checked at half the step, that of the independent finer replay.
+    request.resolution = l.object == LegObject::kHeld ? 0.5 * resolution_ : resolution_;
     const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // The iterations decide; the time is a cap, generous so that a busy machine still gets them.
     request.time_limit = std::max(0.05, std::min(4 * edge_time_limit_, time_limit - used));

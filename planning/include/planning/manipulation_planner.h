@@ -62,7 +62,7 @@ struct ManipulationOptions {
   // seed gives the same plan on a busy machine): target batches, while the plan has re-grasps,
   // and edges planned to re-rank paths by their planned times.
   int refine_batches = 6;
-  int rerank_edges = 24;
+  int rerank_edges = 8;
   double edge_time_limit = 0.5;       // s of sampling-based planning per edge
   double resolution = 0.01;           // rad between collision checks along a path (the motion check's own)
   bool turn_chest = true;             // let the chest turn where an arm does not reach otherwise
