@@ -12,6 +12,7 @@
 #include "perceive_command.h"
 #include "plan_command.h"
 #include "run_command.h"
+#include "task_check_command.h"
 #include "bench_command.h"
 #include "robot_commands.h"
 #include "ui_command.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   cellplan::app::addPerceiveCommand(app, exit_code);
   cellplan::app::addObjectCommands(app, exit_code);
   cellplan::app::addPlanCommand(app, exit_code);
+  cellplan::app::addTaskCommands(app, exit_code);
   cellplan::app::addRunCommand(app, exit_code);
   cellplan::app::addBenchCommand(app, exit_code);
   cellplan::app::addExecuteCommand(app, exit_code);
