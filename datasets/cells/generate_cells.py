@@ -40,20 +40,27 @@ def walls(prefix, x0, x1, y0, y1, z0, z1, t):
             (f"{prefix}_wall_left", (x0, y1, z0), (x1, y1 + t, z1))]
 
 
-def table():
+def table(top=TABLE_TOP, x0=0.15, x1=0.75, y0=-0.60, y1=0.60, id_="table"):
     """The table in front of the robot, 4 cm thick: its obstacle and its support surface."""
-    return ([("table", (0.15, -0.60, TABLE_TOP - 0.04), (0.75, 0.60, TABLE_TOP), "support_slab")],
-            surface("table", 0.15, 0.75, -0.60, 0.60, TABLE_TOP))
+    return ([(id_, (x0, y0, top - 0.04), (x1, y1, top), "support_slab")],
+            surface(id_, x0, x1, y0, y1, top))
 
 
-def open_box(prefix, x0, x1, y0, y1, wall_top):
-    """An open box standing on the table: a 1 cm floor under 1 cm walls around [x0,x1] x [y0,y1]
-    inside, the walls reaching wall_top. Returns its obstacles and its floor's support surface."""
-    floor_top = TABLE_TOP + 0.01
-    obstacles = [(f"{prefix}_floor", (x0 - 0.01, y0 - 0.01, TABLE_TOP), (x1 + 0.01, y1 + 0.01, floor_top),
+def open_box(prefix, x0, x1, y0, y1, wall_top, base=TABLE_TOP):
+    """An open box standing on the table (its top at base): a 1 cm floor under 1 cm walls around
+    [x0,x1] x [y0,y1] inside, the walls reaching wall_top. Returns its obstacles and its floor's
+    support surface."""
+    floor_top = base + 0.01
+    obstacles = [(f"{prefix}_floor", (x0 - 0.01, y0 - 0.01, base), (x1 + 0.01, y1 + 0.01, floor_top),
                   "support_slab")]
     obstacles += [(n, lo, hi, "wall_slab") for n, lo, hi in walls(prefix, x0, x1, y0, y1, floor_top, wall_top, 0.01)]
     return obstacles, surface(prefix, x0, x1, y0, y1, floor_top)
+
+
+def cage(prefix, x0, x1, y0, y1, height, base=TABLE_TOP):
+    """A cage: 1 cm walls of the given height around [x0,x1] x [y0,y1], standing on the table (its
+    top at base) without a floor: what stands inside rests on the table."""
+    return [(n, lo, hi, "wall_slab") for n, lo, hi in walls(prefix, x0, x1, y0, y1, base, base + height, 0.01)]
 
 
 def left_box():
@@ -82,8 +89,7 @@ def write_cell(out, note, surfaces, obstacles):
 def paper_cell(out):
     obstacles, table_top = table()
     # Cage on the right: 16 x 16 cm inside, 8 cm walls, standing on the table.
-    obstacles += [(n, lo, hi, "wall_slab") for n, lo, hi in walls("right_cage", 0.20, 0.36, -0.36, -0.20,
-                                                                  TABLE_TOP, TABLE_TOP + 0.08, 0.01)]
+    obstacles += cage("right_cage", 0.20, 0.36, -0.36, -0.20, 0.08)
     box_obstacles, box_floor = left_box()
     write_cell(out, "ground truth of the paper's first experiment cell, written by generate_cells.py",
                [table_top, box_floor], obstacles + box_obstacles)
