@@ -26,6 +26,7 @@ add_executable(cellplan
   src/run_command.cpp
   src/bench_command.cpp
   src/robot_commands.cpp
+  src/task_check.cpp
   src/task_check_command.cpp
   src/ui_command.cpp
 )
