@@ -17,6 +17,11 @@ target_include_directories(cellplan_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
 target_link_libraries(cellplan_report PUBLIC cellplan::planning cellplan::geometry
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
 
+# A suite benchmark's figures (`cellplan bench --suite`): a library so the tests can check its arithmetic.
+add_library(cellplan_suite STATIC src/suite_summary.cpp)
+target_include_directories(cellplan_suite PUBLIC src)
+target_link_libraries(cellplan_suite PUBLIC nlohmann_json::nlohmann_json PRIVATE cellplan_warnings)
+
 add_executable(cellplan
   src/main.cpp
   src/execute_command.cpp
@@ -25,6 +30,7 @@ add_executable(cellplan
   src/plan_command.cpp
   src/run_command.cpp
   src/bench_command.cpp
+  src/suite_bench.cpp
   src/robot_commands.cpp
   src/task_check.cpp
   src/task_check_command.cpp
@@ -32,7 +38,7 @@ add_executable(cellplan
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_include_directories(cellplan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).

@@ -17,6 +17,8 @@
 #include "planning/task_planner.h"
 #include "cell_config.h"
 #include "configuration_input.h"
+#include "suite_bench.h"
+#include "suite_summary.h"
 
 namespace cellplan::app {
 namespace {
@@ -33,10 +35,7 @@ struct BenchInput {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+double median(const std::vector<double>& v) { return percentile(v, 0.5); }
 
 
 int bench(const BenchInput& in) {
@@ -100,15 +99,30 @@ int bench(const BenchInput& in) {
 
 void addBenchCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<BenchInput>();
+  auto suite = std::make_shared<SuiteBenchInput>();
   CLI::App* cmd = app.add_subcommand("bench", "Time each stage (perception, grasps and placements, graph planning, time "
-                                              "parameterisation, execution in scaled time), medians over repeats");
-  cmd->add_option("--dataset", in->dataset, "depth dataset")->capture_default_str();
-  cmd->add_option("--task", in->task, "task.json")->capture_default_str();
-  cmd->add_option("--repeats", in->repeats, "how many times")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")
-      ->capture_default_str()
-      ->check(finiteNumberIn(kTimeScaleRange));
-  cmd->callback([in, &exit_code] { exit_code = bench(*in); });
+                                              "parameterisation, execution in scaled time), medians over repeats; or, "
+                                              "with --suite, plan and dry-run every task of a suite");
+  const std::vector<CLI::Option*> stages{
+      cmd->add_option("--dataset", in->dataset, "depth dataset")->capture_default_str(),
+      cmd->add_option("--task", in->task, "task.json")->capture_default_str(),
+      cmd->add_option("--repeats", in->repeats, "how many times")->capture_default_str()->check(CLI::Range(1, 1000)),
+      cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")
+          ->capture_default_str()
+          ->check(finiteNumberIn(kTimeScaleRange))};
+  CLI::Option* suite_folder = cmd->add_option(
+      "--suite", suite->suite,
+      "suite folder (DIR/tasks/*.json): each task planned by its own process on its own core, each plan dry-run; "
+      "success rate, planning times, re-grasps, styles, failures by reason printed and written as JSON");
+  const std::vector<CLI::Option*> suite_options{
+      cmd->add_option("--jobs", suite->jobs, "--suite: tasks at a time (default: one per core)")->check(CLI::Range(1, 256)),
+      cmd->add_option("--out", suite->out, "--suite: the figures' JSON file")->capture_default_str()->check(outputFile()),
+      cmd->add_option("--time-limit", suite->time_limit, "--suite: s of wall time a task's process may take, then killed")
+          ->capture_default_str()
+          ->check(finiteNumberIn(1, 3600))};
+  for (CLI::Option* o : stages) suite_folder->excludes(o);
+  for (CLI::Option* o : suite_options) o->needs(suite_folder);
+  cmd->callback([in, suite, suite_folder, &exit_code] { exit_code = suite_folder->count() ? benchSuite(*suite) : bench(*in); });
 }
 
 }  // namespace cellplan::app
