@@ -291,3 +291,28 @@ cellplan_cli_test(cli_fk_set_nan 2 "--set RARM_JOINT0: 'nan' is not a finite num
 cellplan_execute_test(cli_execute_max_velocity_nan 2 "--max-velocity: nan is not a finite number" execute ${EXAMPLE_PLAN} --dry-run --max-velocity nan)
 add_test(NAME cli_output_folders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_folders.sh $<TARGET_FILE:cellplan>
   ${PROJECT_SOURCE_DIR}/datasets ${DATA} ${CMAKE_CURRENT_BINARY_DIR}/output_folders)
+
+# The task suite (datasets/suites/): its generator reproduces the checked-in suite (python3; skipped
+# without it), every task reads and is what its "suite" block says, `cellplan task check` and
+# `cellplan bench --suite` on a small suite and on bad input.
+set(SUITE ${PROJECT_SOURCE_DIR}/datasets/suites/default)
+add_test(NAME suite_reproduces COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite/suite_reproduces.sh $<TARGET_FILE:cellplan>
+  ${PROJECT_SOURCE_DIR}/datasets ${CMAKE_CURRENT_BINARY_DIR}/suite_regenerated)
+set_tests_properties(suite_reproduces PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+add_test(NAME suite_tasks_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite/suite_tasks_check.sh $<TARGET_FILE:cellplan> ${SUITE})
+set_tests_properties(suite_tasks_check PROPERTIES TIMEOUT 600)
+cellplan_test(test_suite_bench suite/test_suite_bench.cpp)
+target_compile_definitions(test_suite_bench PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
+target_link_libraries(test_suite_bench PRIVATE cellplan_suite nlohmann_json::nlohmann_json)
+add_dependencies(test_suite_bench cellplan)
+cellplan_cli_test(cli_task_check_reachable 0 "reachable: start and target \\(by different arms: a change of hands\\)" task check
+  ${TASKS}/task2_right_cage_to_left_box.json)
+cellplan_cli_test(cli_task_check_unreachable 1 "problem: no arm reaches the object at any of the 8 target placements" task check
+  ${TASKS}/task_unreachable_target.json)
+cellplan_cli_test(cli_task_check_json 1 "\"reachable\": false" task check ${TASKS}/task_target_in_collision.json --json)
+cellplan_cli_test(cli_task_check_not_a_task 2 "expected \"format\": \"cellplan.task\"" task check ${SUITE}/suite.json)
+cellplan_cli_test(cli_bench_suite_missing 2 "error: --suite .*no_such_suite: not a folder" bench --suite ${CMAKE_CURRENT_BINARY_DIR}/no_such_suite)
+cellplan_cli_test(cli_bench_suite_no_tasks_folder 2 "error: --suite .*: no tasks/ folder in it" bench --suite ${PROJECT_SOURCE_DIR}/datasets/cells)
+cellplan_cli_test(cli_bench_suite_with_repeats 2 "excludes" bench --suite ${SUITE} --repeats 2)
+cellplan_cli_test(cli_bench_suite_out_missing_folder 2 "does not exist" bench --suite ${SUITE} --out /nonexistent/bench.json)
+cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite" bench --jobs 2)
