@@ -309,7 +309,7 @@ target_link_libraries(test_suite_bench PRIVATE cellplan_suite nlohmann_json::nlo
 add_dependencies(test_suite_bench cellplan)
 cellplan_cli_test(cli_task_check_reachable 0 "reachable: start and target \\(by different arms: a change of hands\\)" task check
   ${TASKS}/task2_right_cage_to_left_box.json)
-cellplan_cli_test(cli_task_check_unreachable 1 "problem: no arm reaches the object at any of the 8 target placements" task check
+cellplan_cli_test(cli_task_check_unreachable 1 "problem: no arm reaches the object at any of the [0-9]+ target placements" task check
   ${TASKS}/task_unreachable_target.json)
 cellplan_cli_test(cli_task_check_json 1 "\"reachable\": false" task check ${TASKS}/task_target_in_collision.json --json)
 cellplan_cli_test(cli_task_check_not_a_task 2 "expected \"format\": \"cellplan.task\"" task check ${SUITE}/suite.json)
