@@ -75,8 +75,13 @@ std::vector<geometry::MovableObject> MotionEdgePlanner::objects(const Manipulati
 bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint64_t seed, double time_limit) {
   if (e.status != EdgeStatus::kUnknown) return e.status == EdgeStatus::kValid;
   const auto start = std::chrono::steady_clock::now();
-  e.paths.clear();
-  for (std::size_t k = 0; k < e.legs.size(); ++k) {
+  // The straight legs (approach, retreat, lift) first: they are cheap to check and fail most
+  // often, so an edge that cannot be is found out before the sampling planner runs for it.
+  std::vector<std::size_t> order(e.legs.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_partition(order.begin(), order.end(), [&](std::size_t k) { return e.legs[k].straight || isHandAction(e.legs[k].kind); });
+  std::vector<std::vector<Eigen::VectorXd>> paths(e.legs.size());
+  for (std::size_t k : order) {
     const Leg& l = e.legs[k];
     MotionRequest request;
     // A carried object sweeps farther per radian than the arm's own links (it sits past the
@@ -103,11 +108,11 @@ bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint6
     }
     if (path.empty()) {
       e.status = EdgeStatus::kInvalid;
-      e.paths.clear();
       return false;
     }
-    e.paths.push_back(std::move(path));
+    paths[k] = std::move(path);
   }
+  e.paths = std::move(paths);
   e.status = EdgeStatus::kValid;
   e.seconds = 0.0;
   for (std::size_t k = 0; k < e.legs.size(); ++k)

@@ -18,7 +18,7 @@ struct MotionRequest {
   std::vector<int> variables;                  // the configuration variables that move
   std::vector<geometry::MovableObject> objects;  // held by a hand, or resting where they are
   double resolution = 0.01;   // rad: largest joint step between two collision checks
-  int iterations = 5000;      // the sampling planner's budget, counted (the same seed, the same path)
+  int iterations = 1500;      // the sampling planner's budget, counted (the same seed, the same path)
   double time_limit = 1.0;    // s: a cap on it
   std::uint64_t seed = 1;     // every random draw of the planner and the shortcutter comes from it
 };
