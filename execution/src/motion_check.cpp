@@ -1,5 +1,6 @@
 #include "execution/motion_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -14,13 +15,26 @@
 namespace cellplan::execution {
 
 std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& path, double sample_period) {
-  const auto samples = path.sample(sample_period);
   std::vector<std::pair<double, Eigen::VectorXd>> points;
-  if (samples.empty()) return points;
-  points.emplace_back(0.0, samples.front().second);
-  for (std::size_t k = 1; k < samples.size(); ++k) {
-    const double tm = samples[k].first - samples[k - 1].first;
-    if (tm > 0.0) points.emplace_back(tm, samples[k].second);
+  if (path.waypoints().empty()) return points;
+  // Every sample period, and every waypoint: the controller moves in straight lines between the
+  // points it is sent, so a pair of samples on either side of a waypoint would cut its corner,
+  // off the segments the planner checked.
+  std::vector<double> times;
+  const double duration = path.duration();
+  const int n = std::max(1, static_cast<int>(std::ceil(duration / sample_period)));
+  for (int k = 0; k <= n; ++k) times.push_back(std::min(duration, k * sample_period));
+  times.insert(times.end(), path.waypointTimes().begin(), path.waypointTimes().end());
+  std::sort(times.begin(), times.end());
+  Eigen::VectorXd q;
+  double last = 0.0;
+  path.evaluate(0.0, q);
+  points.emplace_back(0.0, q);
+  for (double t : times) {
+    if (t - last < 1e-6) continue;  // the same instant (a waypoint on the sampling grid)
+    path.evaluate(t, q);
+    points.emplace_back(t - last, q);
+    last = t;
   }
   return points;
 }

@@ -24,23 +24,43 @@ Cost costOf(const ManipulationGraph& g, const std::vector<EdgeId>& path) {
   return c;
 }
 
-// The edges from the start to the end, from the edge each hold was reached by.
-std::vector<EdgeId> pathTo(const ManipulationGraph& g, const std::vector<std::optional<EdgeId>>& via) {
+// A carry that sets the object down at a placement, with the grasp it came with, may not be
+// followed by one that lifts it again with that grasp: it would be put down and taken up for
+// nothing, resting where no hand lets go of it. The searches run over (hold, set down) states.
+bool setsDown(const Edge& e) { return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverOut; }
+bool liftsAgain(const Edge& e) { return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverIn; }
+std::size_t stateAfter(const Edge& e) { return 2 * e.to.index() + (setsDown(e) ? 1 : 0); }
+bool mayFollow(const Edge& before, const Edge& after) { return !(setsDown(before) && liftsAgain(after)); }
+
+struct Reached {
+  std::vector<std::optional<EdgeId>> via;  // per state: the edge it was reached by
+  std::vector<std::size_t> from;           // per state: the state that edge left
+};
+
+// The edges from the start to the end state `end`.
+std::vector<EdgeId> pathTo(const Reached& r, std::size_t end) {
   std::vector<EdgeId> path;
-  for (HoldId h = ManipulationGraph::kEnd; h != ManipulationGraph::kStart; h = g.edge(*via[h.index()]).from)
-    path.push_back(*via[h.index()]);
+  for (std::size_t s = end; s != 2 * ManipulationGraph::kStart.index(); s = r.from[s]) path.push_back(*r.via[s]);
   std::reverse(path.begin(), path.end());
   return path;
+}
+
+// The end state reached, if any (a place edge sets nothing down: the object is let go).
+std::optional<std::size_t> endOf(const Reached& r) {
+  for (std::size_t s : {2 * ManipulationGraph::kEnd.index(), 2 * ManipulationGraph::kEnd.index() + 1})
+    if (r.via[s]) return s;
+  return std::nullopt;
 }
 
 std::optional<std::vector<EdgeId>> dijkstra(SearchContext& c) {
   const ManipulationGraph& g = c.graph;
   const auto t = Clock::now();
   ++c.stats.searches;
-  std::vector<Cost> best(g.holdCount(), {1 << 30, 0.0});
-  std::vector<std::optional<EdgeId>> via(g.holdCount());
-  using Item = std::pair<Cost, std::uint32_t>;
-  // Ties broken by the hold's index: the order the graph was built in, never an address.
+  const std::size_t states = 2 * g.holdCount();
+  std::vector<Cost> best(states, {1 << 30, 0.0});
+  Reached r{std::vector<std::optional<EdgeId>>(states), std::vector<std::size_t>(states, 0)};
+  using Item = std::pair<Cost, std::size_t>;
+  // Ties broken by the state's index: the order the graph was built in, never an address.
   auto worse = [](const Item& x, const Item& y) { return y.first < x.first || (!(x.first < y.first) && y.second < x.second); };
   std::priority_queue<Item, std::vector<Item>, decltype(worse)> open(worse);
   best[0] = {0, 0.0};
@@ -48,21 +68,25 @@ std::optional<std::vector<EdgeId>> dijkstra(SearchContext& c) {
   while (!open.empty()) {
     const auto [cost, s] = open.top();
     open.pop();
-    if (best[s] < cost || HoldId(s) == ManipulationGraph::kEnd) continue;
-    for (EdgeId ei : g.out(HoldId(s))) {
+    if (best[s] < cost || HoldId(static_cast<std::uint32_t>(s / 2)) == ManipulationGraph::kEnd) continue;
+    for (EdgeId ei : g.out(HoldId(static_cast<std::uint32_t>(s / 2)))) {
       const Edge& e = g.edge(ei);
       if (e.status == EdgeStatus::kInvalid || !c.usable(e)) continue;
+      if (s % 2 == 1 && liftsAgain(e)) continue;
       const Cost next = cost + costOf(e);
-      if (next < best[e.to.index()]) {
-        best[e.to.index()] = next;
-        via[e.to.index()] = ei;
-        open.push({next, e.to.value()});
+      const std::size_t to = stateAfter(e);
+      if (next < best[to]) {
+        best[to] = next;
+        r.via[to] = ei;
+        r.from[to] = s;
+        open.push({next, to});
       }
     }
   }
   c.stats.seconds_search += since(t);
-  if (!via[ManipulationGraph::kEnd.index()]) return std::nullopt;
-  return pathTo(g, via);
+  const auto end = endOf(r);
+  if (!end) return std::nullopt;
+  return pathTo(r, *end);
 }
 
 }  // namespace
@@ -116,7 +140,9 @@ SearchOutcome depthFirst(SearchContext& c) {
     visited[s.index()] = 1;
     for (EdgeId ei : c.graph.out(s)) {
       const Edge& e = c.graph.edge(ei);
-      if (visited[e.to.index()] || !c.usable(e) || !c.plan(ei)) continue;
+      if (visited[e.to.index()] || !c.usable(e)) continue;
+      if (!path.empty() && !mayFollow(c.graph.edge(path.back()), e)) continue;
+      if (!c.plan(ei)) continue;
       path.push_back(ei);
       if (visit(e.to)) return true;
       path.pop_back();
@@ -136,27 +162,31 @@ SearchOutcome exhaustive(SearchContext& c) {
   const auto t = Clock::now();
   ++c.stats.searches;
   const ManipulationGraph& g = c.graph;
-  std::vector<int> best(g.holdCount(), 1 << 30);
-  std::vector<std::optional<EdgeId>> via(g.holdCount());
-  std::deque<HoldId> open{ManipulationGraph::kStart};
+  const std::size_t states = 2 * g.holdCount();
+  std::vector<int> best(states, 1 << 30);
+  Reached r{std::vector<std::optional<EdgeId>>(states), std::vector<std::size_t>(states, 0)};
+  std::deque<std::size_t> open{0};
   best[0] = 0;
   while (!open.empty()) {
-    const HoldId s = open.front();
+    const std::size_t s = open.front();
     open.pop_front();
-    for (EdgeId ei : g.out(s)) {
+    for (EdgeId ei : g.out(HoldId(static_cast<std::uint32_t>(s / 2)))) {
       const Edge& e = g.edge(ei);
-      if (e.status != EdgeStatus::kValid) continue;
-      const int next = best[s.index()] + e.regrasps;
-      if (next >= best[e.to.index()]) continue;
-      best[e.to.index()] = next;
-      via[e.to.index()] = ei;
-      if (e.regrasps == 0) open.push_front(e.to);
-      else open.push_back(e.to);
+      if (e.status != EdgeStatus::kValid || (s % 2 == 1 && liftsAgain(e))) continue;
+      const int next = best[s] + e.regrasps;
+      const std::size_t to = stateAfter(e);
+      if (next >= best[to]) continue;
+      best[to] = next;
+      r.via[to] = ei;
+      r.from[to] = s;
+      if (e.regrasps == 0) open.push_front(to);
+      else open.push_back(to);
     }
   }
   c.stats.seconds_search += since(t);
-  if (!via[ManipulationGraph::kEnd.index()]) return {SearchStatus::kNoPath, {}};
-  return {SearchStatus::kFound, pathTo(g, via)};
+  const auto end = endOf(r);
+  if (!end) return {SearchStatus::kNoPath, {}};
+  return {SearchStatus::kFound, pathTo(r, *end)};
 }
 
 void mergePath(SearchContext& c, std::vector<EdgeId>& path) {
@@ -167,15 +197,21 @@ void mergePath(SearchContext& c, std::vector<EdgeId>& path) {
       for (std::size_t i = 0; i + span <= path.size() && !merged; ++i) {
         const std::vector<EdgeId> run(path.begin() + static_cast<long>(i), path.begin() + static_cast<long>(i + span));
         const HoldId from = c.graph.edge(run.front()).from, to = c.graph.edge(run.back()).to;
-        if (from == to) {  // the run comes back where it began: drop it
+        if (from == to && (i == 0 || i + span >= path.size() ||
+                           mayFollow(c.graph.edge(path[i - 1]), c.graph.edge(path[i + span])))) {
+          // The run comes back where it began: drop it.
           path.erase(path.begin() + static_cast<long>(i), path.begin() + static_cast<long>(i + span));
           merged = true;
           break;
         }
+        if (from == to) continue;
         const int run_regrasps = regraspsOf(c.graph, run);
         for (EdgeId ei : c.graph.out(from)) {
           const Edge& direct = c.graph.edge(ei);
-          if (direct.to != to || direct.regrasps > run_regrasps || !c.usable(direct) || !c.plan(ei)) continue;
+          if (direct.to != to || direct.regrasps > run_regrasps || !c.usable(direct)) continue;
+          if (i > 0 && !mayFollow(c.graph.edge(path[i - 1]), direct)) continue;
+          if (i + span < path.size() && !mayFollow(direct, c.graph.edge(path[i + span]))) continue;
+          if (!c.plan(ei)) continue;
           path.erase(path.begin() + static_cast<long>(i), path.begin() + static_cast<long>(i + span));
           path.insert(path.begin() + static_cast<long>(i), ei);
           merged = true;

@@ -20,6 +20,7 @@ namespace cellplan::planning {
 // keeps (the slowest arm joint, with margin). Estimates and planned paths are timed the same way.
 inline constexpr double kEstimateSpeed = 0.5;  // rad/s
 inline constexpr double kHandAction = 0.5;     // s to open or close a hand
+inline constexpr double kCarryClearance = 0.002;  // m a carried object keeps from the cell
 double motionSeconds(const std::vector<Eigen::VectorXd>& path);
 // An edge's estimated time from its legs' ends (straight lines), hand actions included.
 double estimateSeconds(const Edge& edge);
@@ -49,6 +50,11 @@ class MotionEdgePlanner final : public EdgePlanner {
   const geometry::CollisionWorld& world_;
   const ObjectModel& object_;
   geometry::CollisionGeometry geometry_;
+  // The object grown by kCarryClearance on every side, checked against the cell alone while it
+  // is carried: a discrete check misses a graze between two checks up to half the distance a
+  // point moves in one step (0.005 rad at 0.6 m: 1.5 mm); the margin covers it.
+  geometry::CollisionGeometry clearance_geometry_;
+  std::vector<geometry::LinkId> robot_links_;
   std::vector<HandModel> hands_;
   std::vector<std::vector<int>> arm_variables_;  // per arm: its own joints
   std::vector<int> chest_variables_;
