@@ -29,7 +29,7 @@
 
 namespace cellplan::execution {
 
-// The points a controller is sent for a timed path: every sample_period and the last point,
+// The points a controller is sent for a timed path: every sample_period, every waypoint and the last point,
 // each with the duration of the segment that ends there (the first point is where it starts,
 // with 0). Segments of no duration are dropped: a controller refuses them.
 std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& path, double sample_period);
