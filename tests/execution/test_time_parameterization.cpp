@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 
+#include "execution/motion_check.h"
 #include "geometry/errors.h"
 #include "test_plans.h"
 #include "test_support.h"
@@ -69,6 +70,26 @@ TEST(TimeParameterization, HundredWaypointPathPassesEveryWaypointWithinLimitsAtR
     EXPECT_LT(qd.cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT(qdd.cwiseAbs().maxCoeff(), 1e-9);
   }
+}
+
+// The points sent to a controller pass through every waypoint: the controller moves in straight
+// lines between them, so a pair of 50 ms samples on either side of a waypoint would cut its
+// corner, off the segments the planner checked for collision.
+TEST(ExecutedPoints, EveryWaypointIsSentSoNoSegmentCutsACorner) {
+  std::vector<Eigen::VectorXd> path;
+  for (int k = 0; k < 7; ++k) path.push_back(Eigen::Vector2d(0.1 * k, k % 2 ? 0.3 : 0.0));  // a zigzag
+  const TimedPath timed = parameterize(path, uniform(2, 1.0, 2.0));
+  const auto points = executedPoints(timed, 0.05);
+  double t = 0.0;
+  std::size_t next = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& [dt, q] = points[i];
+    if (i > 0) EXPECT_GT(dt, 0.0) << "a segment of no duration, which a controller refuses";
+    t += dt;
+    if (next < path.size() && (q - path[next]).norm() < 1e-9) ++next;
+  }
+  EXPECT_EQ(next, path.size()) << "waypoint " << next << " was not among the points sent";
+  EXPECT_NEAR(t, timed.duration(), 1e-9);
 }
 
 TEST(TimeParameterization, DefaultLimitsAreTheConservativeOnesAndScaleWithTheSafetyFactor) {
