@@ -139,6 +139,11 @@ cellplan_cli_test(cli_plan_task1 0 "plan: style right, 0 re-grasps" plan ${TASKS
 cellplan_cli_test(cli_plan_task2_explain 0 "holds in target placement, left hand.*path through the components.*target placement" plan ${TASKS}/task2_right_cage_to_left_box.json --explain -o ${CMAKE_CURRENT_BINARY_DIR}/task2.plan.json)
 add_test(NAME cli_plan_same_seed_same_plan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_seed_same_plan.sh
   $<TARGET_FILE:cellplan> ${TASKS}/task3_tray_to_box_upside_down.json 7)
+cellplan_cli_test(cli_unknown_command 2 "unknown command 'frobnicate'; the commands are: robot.*plan" frobnicate)
+cellplan_cli_test(cli_fk_deg 0 "right TCP: xyz [^]]*] m, rpy [^]]*] deg" robot fk --deg)
+# Refused before the perception starts: the error is the first thing said.
+cellplan_cli_test(cli_run_bad_target_before_perception 2 "^error: target 'surface=table,x=abc'" run
+  --target surface=table,x=abc --out ${CMAKE_CURRENT_BINARY_DIR}/run_bad_target)
 cellplan_cli_test(cli_plan_unreachable 1 "no plan: no hand reaches the object at any of the" plan ${TASKS}/task_unreachable_target.json)
 cellplan_cli_test(cli_plan_target_in_collision 1 "no plan: the target has no placement: .*collide" plan ${TASKS}/task_target_in_collision.json)
 cellplan_cli_test(cli_plan_missing_task 2 "exit=2" plan ${TASKS}/no_such_task.json)
@@ -233,6 +238,8 @@ if(NODE_EXECUTABLE)
   # 77: no Chromium on this machine (the test says so). Alone, so that the load time it prints is
   # the page's and not the other tests'.
   set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  add_test(NAME console_browser_help COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 0 "usage: node browser_test.mjs --cellplan"
+    ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/browser_test.mjs --help)
 endif()
 
 # The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,

@@ -88,12 +88,12 @@ Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const Co
   return q;
 }
 
-std::string formatPose(const geometry::Pose& T) {
+std::string formatPose(const geometry::Pose& T, bool degrees) {
   const Eigen::Vector3d p = T.translation();
-  const Eigen::Vector3d rpy = geometry::rpyFromRotation(T.linear());
+  const Eigen::Vector3d rpy = geometry::rpyFromRotation(T.linear()) * (degrees ? 180.0 / std::numbers::pi : 1.0);
   std::ostringstream out;
   out << std::fixed << std::setprecision(5) << "xyz [" << p.x() << " " << p.y() << " " << p.z() << "] m, rpy ["
-      << rpy.x() << " " << rpy.y() << " " << rpy.z() << "] rad";
+      << rpy.x() << " " << rpy.y() << " " << rpy.z() << "] " << (degrees ? "deg" : "rad");
   return out.str();
 }
 

@@ -33,7 +33,7 @@ struct ConfigurationInput {
 // Throws InputError naming the offending value.
 Eigen::VectorXd resolveConfiguration(const geometry::RobotModel& robot, const ConfigurationInput& input);
 
-std::string formatPose(const geometry::Pose& T);
+std::string formatPose(const geometry::Pose& T, bool degrees = false);  // the angles in degrees with --deg
 
 // The one check of every numeric option: a finite number in [lo, hi] (its help says the range).
 // CLI::PositiveNumber and CLI::Range let "nan" through; a bad value is a usage error, exit 2.

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <string>
 #include <malloc.h>
 
 #include "geometry/errors.h"
@@ -35,6 +36,21 @@ int main(int argc, char** argv) {
   cellplan::app::addBenchCommand(app, exit_code);
   cellplan::app::addExecuteCommand(app, exit_code);
   cellplan::app::addUiCommand(app, exit_code);
+  // A first word that is no command: say so and list them (CLI11 would only ask for a subcommand).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    bool known = false;
+    std::string commands;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->check_name(word);
+      commands += (commands.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "error: unknown command '" << word << "'; the commands are: " << commands
+                << " (cellplan --help, cellplan COMMAND --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

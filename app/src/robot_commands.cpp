@@ -90,9 +90,10 @@ int fk(const RobotOptions& o, const std::vector<std::string>& links) {
   std::cout << "configuration (" << (o.configuration.degrees ? "deg" : "rad") << "):\n";
   printGroupValues(*robot, q, o.configuration.degrees ? std::numbers::pi / 180 : 1.0);
   for (const auto& a : robot->arms()) {
-    std::cout << a.name << " TCP: " << formatPose(tcpPose(*robot, a, q)) << "\n";
+    std::cout << a.name << " TCP: " << formatPose(tcpPose(*robot, a, q), o.configuration.degrees) << "\n";
   }
-  for (const auto& l : links) std::cout << l << ": " << formatPose(linkPose(*robot, robot->linkNamed(l), q)) << "\n";
+  for (const auto& l : links)
+    std::cout << l << ": " << formatPose(linkPose(*robot, robot->linkNamed(l), q), o.configuration.degrees) << "\n";
   return 0;
 }
 
@@ -114,7 +115,7 @@ int ik(const RobotOptions& o, const IkOptions& k) {
   const auto start = std::chrono::steady_clock::now();
   const IkResult result = solver.solve(target, request);
   const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  std::cout << k.arm << " arm, TCP target " << formatPose(target) << "\n";
+  std::cout << k.arm << " arm, TCP target " << formatPose(target, o.configuration.degrees) << "\n";
   if (!result.solved()) {
     std::cout << "unreachable (" << toString(result.status) << "): " << result.reason << "\n";
     return 1;

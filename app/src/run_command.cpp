@@ -85,12 +85,13 @@ int run(const RunInput& in) {
     return code;
   };
   try {
+    // The task and its target first: a malformed one is refused before the long perception.
+    planning::Task requested = planning::readTask(in.task);
+    if (!in.target.empty()) requested.target = planning::parsePlacementTarget(in.target), requested.target_pose.reset();
     // 1. Perception.
     std::cerr << "[1/4] perceiving " << in.dataset << "\n";
     auto t = Clock::now();
     const perception::Dataset dataset = perception::openDataset(in.dataset);
-    planning::Task requested = planning::readTask(in.task);
-    if (!in.target.empty()) requested.target = planning::parsePlacementTarget(in.target), requested.target_pose.reset();
     const PerceivedTask perceived = perceiveForTask(dataset, std::move(requested), in.robot_at);
     const perception::PerceivedCell& cell = perceived.cell;
     const planning::Task& task = perceived.task;

@@ -8,7 +8,20 @@ import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 
+const usage = `usage: node browser_test.mjs --cellplan PATH --out DIR [--chromium /usr/bin/chromium] [--loads N [--loads-only 1]]
+  --cellplan  the cellplan binary whose console is tested (required)
+  --out       where the screenshots go (default console-screenshots)
+  --chromium  the browser to drive (default /usr/bin/chromium; exit 77 when absent)
+  --loads     N more page loads timed (median, p90); --loads-only 1 skips the rest`;
+if (process.argv.includes('--help') || process.argv.includes('-h')) {
+  console.log(usage);
+  process.exit(0);
+}
 const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+if (!args.cellplan) {
+  console.error(`error: --cellplan is required\n${usage}`);
+  process.exit(2);
+}
 const chromiumPath = args.chromium || '/usr/bin/chromium';
 if (!existsSync(chromiumPath)) {
   console.log(`SKIP: no Chromium at ${chromiumPath} (scripts/setup.sh installs Debian's chromium)`);
