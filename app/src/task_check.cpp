@@ -26,7 +26,7 @@ Eigen::VectorXd home(const planning::TaskSetup& setup) { return setup.world->rob
 // The object resting at T (touching its support), clear of the robot at home.
 bool clearOfRobot(const planning::TaskSetup& setup, const geometry::Pose& T, geometry::CollisionData& data) {
   const geometry::MovableObject resting{
-      setup.object.name, planning::collisionGeometry(setup.object), std::nullopt, T, {}, false};
+      setup.object->name, planning::collisionGeometry(*setup.object), std::nullopt, T, {}, false};
   return !geometry::checkCollision(*setup.world, data, home(setup), {resting}).collision;
 }
 
@@ -34,18 +34,18 @@ StartRest startRest(const planning::TaskSetup& setup, const geometry::Scene& sce
   StartRest rest;
   const geometry::Pose& T = setup.problem.initial.T_world_object;
   const Eigen::Vector3d down = T.linear().transpose() * -scene.up;
-  for (const planning::StablePose& pose : planning::stablePoses(setup.object))
+  for (const planning::StablePose& pose : planning::stablePoses(*setup.object))
     if (std::acos(std::clamp(pose.face_normal.dot(down), -1.0, 1.0)) <= kRestAngle) rest.stable_pose = pose.id;
-  const Eigen::Vector3d com = T * setup.object.mass.center_of_mass;
+  const Eigen::Vector3d com = T * setup.object->mass.center_of_mass;
   for (const geometry::SupportSurface& s : scene.support_surfaces) {
     double gap = 1e9;
-    for (const Eigen::Vector3d& v : setup.object.hull.vertices) gap = std::min(gap, s.normal.dot(T * v) + s.offset);
+    for (const Eigen::Vector3d& v : setup.object->hull.vertices) gap = std::min(gap, s.normal.dot(T * v) + s.offset);
     if (std::abs(gap) <= kRestGap && s.covers(com)) rest.surface = s.id;
   }
   geometry::Pose raised = T;
   raised.translation() += kClearLift * scene.up;
   const geometry::MovableObject probe{
-      setup.object.name, planning::hullGeometry(setup.object), std::nullopt, raised, {}, true};
+      setup.object->name, planning::hullGeometry(*setup.object), std::nullopt, raised, {}, true};
   rest.clear_of_cell = !geometry::collidesWithEnvironment(*setup.world, probe);
   rest.clear_of_robot = clearOfRobot(setup, T, data);
   return rest;
@@ -70,7 +70,7 @@ bool liftsOff(const planning::TaskSetup& setup, const planning::ReachableGrasp& 
   for (int v : robot.groups()[*solver.arm().hand].variables) q[v] = r.q_grasp[v];
   const planning::HandModel hand = planning::handModel(robot, solver.arm());
   geometry::MovableObject held =
-      planning::heldObject(setup.object, planning::collisionGeometry(setup.object), hand, T_object_tcp);
+      planning::heldObject(*setup.object, planning::collisionGeometry(*setup.object), hand, T_object_tcp);
   held.check_environment = true;
   return !geometry::checkCollision(*setup.world, data, q, {held}).collision;
 }
@@ -85,7 +85,7 @@ ArmCounts reachingArms(const planning::TaskSetup& setup, const std::vector<plann
   std::map<int, const planning::Placement*> by_id;
   for (const planning::Placement& p : places) by_id[p.id] = &p;
   std::map<std::string, std::set<int>> seen;
-  for (const auto& r : planning::reachableGrasps(*setup.world, setup.object, setup.problem.grasps, places))
+  for (const auto& r : planning::reachableGrasps(*setup.world, *setup.object, setup.problem.grasps, places))
     if (liftsOff(setup, r, *by_id.at(r.placement), *grasps.at(r.grasp), data))
       seen[r.arm].insert(by_place ? r.placement : r.grasp);
   for (const auto& [arm, ids] : seen) counts[arm] = static_cast<int>(ids.size());

@@ -76,13 +76,14 @@ TaskSetup setUpTask(const Task& task, const TaskSetupOptions& o) { return setUpT
 
 TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  TaskSetup s{task, geometry::loadRobot(task.robot), std::move(scene), nullptr, loadObject(task.object_mesh, task.object), {}, {}, 0.0};
+  TaskSetup s{task, geometry::loadRobot(task.robot), std::move(scene), nullptr,
+              std::make_shared<const ObjectModel>(loadObject(task.object_mesh, task.object)), {}, {}, 0.0};
   s.world = std::make_unique<geometry::CollisionWorld>(s.robot, geometry::environmentOf(s.scene));
-  const PlacementPlanner placements(s.object, stablePoses(s.object), s.scene, *s.world);
+  const PlacementPlanner placements(*s.object, stablePoses(*s.object), s.scene, *s.world);
   ManipulationProblem& p = s.problem;
   p.world = s.world.get();
-  p.object = &s.object;
-  p.grasps = planGrasps(s.object, handModel(*s.robot, s.robot->arms().front())).grasps;
+  p.object = s.object.get();
+  p.grasps = planGrasps(*s.object, handModel(*s.robot, s.robot->arms().front())).grasps;
   p.home = s.robot->defaultConfiguration();
   p.initial = {0, "", 0, 0.0, task.initial_pose};
 
@@ -96,7 +97,7 @@ TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOpti
   for (std::size_t i = 0; i < p.targets.size(); ++i) p.targets[i].id = static_cast<int>(i);
 
   // Intermediate places and hand-over poses are drawn by the planner as it needs them.
-  auto sampler = std::make_shared<PlaceSampler>(s.scene, s.object, *s.world);
+  auto sampler = std::make_shared<PlaceSampler>(s.scene, *s.object, *s.world);
   PlacementRequest request;
   p.sample_place = [sampler, request](std::mt19937_64& rng) { return sampler->planner.sample(rng, request); };
   p.handover_region = handoverRegion(*s.robot, p.home, s.scene, o.handover_clearance);

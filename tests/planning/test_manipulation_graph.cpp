@@ -38,7 +38,7 @@ struct Replay {
     const geometry::RobotModel& robot = *s.robot;
     geometry::KinematicsData kin(robot);
     geometry::CollisionData data(*s.world);
-    const geometry::CollisionGeometry geometry = collisionGeometry(s.object);
+    const geometry::CollisionGeometry geometry = collisionGeometry(*s.object);
     geometry::Pose T_world_object = s.task.initial_pose;
     std::optional<std::size_t> holder, second;  // arm indices
     geometry::Pose T_tcp_object = geometry::Pose::Identity();
@@ -65,9 +65,9 @@ struct Replay {
           if (auto v = robot.limitViolation(q, 1e-9)) return fail(k, step, *v);
           std::vector<geometry::MovableObject> objects;
           if (!holder) {
-            objects.push_back({s.object.name, geometry, std::nullopt, T_world_object, {}, false});
+            objects.push_back({s.object->name, geometry, std::nullopt, T_world_object, {}, false});
           } else {
-            geometry::MovableObject m{s.object.name, geometry, robot.arms()[*holder].tcp, T_tcp_object,
+            geometry::MovableObject m{s.object->name, geometry, robot.arms()[*holder].tcp, T_tcp_object,
                                       handModel(robot, robot.arms()[*holder]).links, true};
             if (second) {
               const auto& more = handModel(robot, robot.arms()[*second]).links;
@@ -301,6 +301,16 @@ TEST(ManipulationGraph, DepthFirstThenMergingAlsoPlans) {
   EXPECT_LE(p.result.stats.regrasps, p.result.stats.regrasps_before_merge);
   Replay replay{p.setup, {}, 0};
   EXPECT_TRUE(replay.run(p.result.plan)) << replay.failure;
+}
+
+// The problem points into its set-up (the world, the object): a moved set-up keeps them valid.
+TEST(TaskSetup, AMovedSetUpStillPointsToItsOwnObjectAndWorld) {
+  TaskSetup first = setUpTask(readTask(taskFile("task1_right_cage_to_table")));
+  const TaskSetup moved = std::move(first);
+  EXPECT_EQ(moved.problem.object, moved.object.get());
+  EXPECT_EQ(moved.problem.world, moved.world.get());
+  const ManipulationResult r = planManipulation(moved.problem, {});
+  EXPECT_TRUE(r.found) << r.reason;
 }
 
 TEST(ManipulationGraph, UnreachableTargetSaysSo) {

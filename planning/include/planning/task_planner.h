@@ -20,7 +20,8 @@ struct TaskSetup {
   std::shared_ptr<const geometry::RobotModel> robot;
   geometry::Scene scene;
   std::unique_ptr<geometry::CollisionWorld> world;
-  ObjectModel object;
+  // Held by pointer, as the world is: the problem points to both, so a moved set-up stays whole.
+  std::shared_ptr<const ObjectModel> object;
   ManipulationProblem problem;
   std::string no_target_reason;  // set when the target has no placement at all
   double seconds = 0.0;          // loading, grasps, placements
