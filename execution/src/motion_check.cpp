@@ -146,17 +146,13 @@ std::size_t MotionChecker::check(const TimedPath& path, double sample_period, co
 
 namespace {
 
-bool isHandAction(planning::StepKind kind) {
-  return kind == planning::StepKind::kGrasp || kind == planning::StepKind::kRelease || kind == planning::StepKind::kHandover;
-}
-
 // The links of the hands that may touch the object during a step: the holder's; both hands where
 // a hand closes on it or opens off it, and while the hands pass it over (a second hand comes to
 // it, or the first backs off it).
 std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, const planning::PlanStep& step,
                                             const std::optional<std::string>& holder) {
   using planning::StepKind;
-  const bool both = isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat));
+  const bool both = planning::isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat));
   std::vector<geometry::LinkId> links;
   for (const auto& arm : robot.arms()) {
     if (!arm.hand) continue;

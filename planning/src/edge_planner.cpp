@@ -32,12 +32,16 @@ ObjectModel grown(const ObjectModel& object, double margin) {
   return g;
 }
 
-bool isHandAction(StepKind kind) { return kind == StepKind::kGrasp || kind == StepKind::kRelease || kind == StepKind::kHandover; }
+// A leg's time along a path: its motion, and the hand's action if it is one.
+double legSeconds(const Leg& leg, const std::vector<Eigen::VectorXd>& path) {
+  return motionSeconds(path) + (isHandAction(leg.kind) ? kHandAction : 0.0);
+}
+
 }  // namespace
 
 double estimateSeconds(const Edge& edge) {
   double s = 0.0;
-  for (const Leg& l : edge.legs) s += motionSeconds({l.from, l.to}) + (isHandAction(l.kind) ? kHandAction : 0.0);
+  for (const Leg& l : edge.legs) s += legSeconds(l, {l.from, l.to});
   return s;
 }
 
@@ -141,8 +145,7 @@ bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint6
   e.paths = std::move(paths);
   e.status = EdgeStatus::kValid;
   e.seconds = 0.0;
-  for (std::size_t k = 0; k < e.legs.size(); ++k)
-    e.seconds += motionSeconds(e.paths[k]) + (isHandAction(e.legs[k].kind) ? kHandAction : 0.0);
+  for (std::size_t k = 0; k < e.legs.size(); ++k) e.seconds += legSeconds(e.legs[k], e.paths[k]);
   return true;
 }
 

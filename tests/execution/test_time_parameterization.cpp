@@ -84,7 +84,9 @@ TEST(ExecutedPoints, EveryWaypointIsSentSoNoSegmentCutsACorner) {
   std::size_t next = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& [dt, q] = points[i];
-    if (i > 0) EXPECT_GT(dt, 0.0) << "a segment of no duration, which a controller refuses";
+    if (i > 0) {
+      EXPECT_GT(dt, 0.0) << "a segment of no duration, which a controller refuses";
+    }
     t += dt;
     if (next < path.size() && (q - path[next]).norm() < 1e-9) ++next;
   }

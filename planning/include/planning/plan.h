@@ -17,6 +17,10 @@ namespace cellplan::planning {
 
 enum class StepKind { kTransit, kTransfer, kApproach, kRetreat, kGrasp, kRelease, kHandover };
 std::string_view toString(StepKind kind);
+// Only a hand moves (closes on the object or opens off it): grasp, release, hand-over.
+inline bool isHandAction(StepKind kind) {
+  return kind == StepKind::kGrasp || kind == StepKind::kRelease || kind == StepKind::kHandover;
+}
 
 struct PlanStep {
   StepKind kind = StepKind::kTransit;
@@ -24,7 +28,7 @@ struct PlanStep {
   std::optional<int> grasp;        // grasp id held or taken
   std::optional<int> placement;    // placement id left or reached
   std::vector<Eigen::VectorXd> path;  // full configurations in the robot's variable order, at least one
-  std::optional<int> other_grasp;     // the other hand's grasp id, while both hands are on the object
+  std::optional<int> other_grasp{};   // the other hand's grasp id, while both hands are on the object
 };
 
 struct Plan {
