@@ -9,20 +9,7 @@ namespace {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-struct Cost {
-  int regrasps = 0;
-  double seconds = 0.0;
-  bool operator<(const Cost& o) const { return regrasps != o.regrasps ? regrasps < o.regrasps : seconds < o.seconds; }
-  Cost operator+(const Cost& o) const { return {regrasps + o.regrasps, seconds + o.seconds}; }
-};
-
-Cost costOf(const Edge& e) { return {e.regrasps, e.seconds}; }
-
-Cost costOf(const ManipulationGraph& g, const std::vector<EdgeId>& path) {
-  Cost c;
-  for (EdgeId e : path) c = c + costOf(g.edge(e));
-  return c;
-}
+using Cost = PathCost;
 
 // A carry that sets the object down at a placement, with the grasp it came with, may not be
 // followed by one that lifts it again with that grasp: it would be put down and taken up for
@@ -91,6 +78,14 @@ std::optional<std::vector<EdgeId>> dijkstra(SearchContext& c) {
 
 }  // namespace
 
+PathCost costOf(const Edge& e) { return {e.regrasps, e.seconds}; }
+
+PathCost costOf(const ManipulationGraph& g, const std::vector<EdgeId>& path) {
+  PathCost c;
+  for (EdgeId e : path) c = c + costOf(g.edge(e));
+  return c;
+}
+
 bool SearchContext::plan(EdgeId id) {
   Edge& e = graph.edge(id);
   if (e.status != EdgeStatus::kUnknown) return e.status == EdgeStatus::kValid;
@@ -101,8 +96,6 @@ bool SearchContext::plan(EdgeId id) {
   stats.seconds_edges += since(t);
   return ok;
 }
-
-int regraspsOf(const ManipulationGraph& g, const std::vector<EdgeId>& path) { return costOf(g, path).regrasps; }
 
 SearchOutcome lazyShortestPath(SearchContext& c, int rerank_edges) {
   std::optional<std::vector<EdgeId>> planned;  // the cheapest path planned whole so far
@@ -205,7 +198,7 @@ void mergePath(SearchContext& c, std::vector<EdgeId>& path) {
           break;
         }
         if (from == to) continue;
-        const int run_regrasps = regraspsOf(c.graph, run);
+        const int run_regrasps = costOf(c.graph, run).regrasps;
         for (EdgeId ei : c.graph.out(from)) {
           const Edge& direct = c.graph.edge(ei);
           if (direct.to != to || direct.regrasps > run_regrasps || !c.usable(direct)) continue;

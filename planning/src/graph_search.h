@@ -22,6 +22,16 @@ struct Deadline {
   double left() const { return std::chrono::duration<double>(end - Clock::now()).count(); }
 };
 
+// What the searches rank by: re-grasps first, then motion time (estimated or planned).
+struct PathCost {
+  int regrasps = 0;
+  double seconds = 0.0;
+  bool operator<(const PathCost& o) const { return regrasps != o.regrasps ? regrasps < o.regrasps : seconds < o.seconds; }
+  PathCost operator+(const PathCost& o) const { return {regrasps + o.regrasps, seconds + o.seconds}; }
+};
+PathCost costOf(const Edge& edge);
+PathCost costOf(const ManipulationGraph& graph, const std::vector<EdgeId>& path);
+
 enum class SearchStatus { kFound, kNoPath, kTimedOut };
 
 struct SearchOutcome {
@@ -55,6 +65,5 @@ SearchOutcome exhaustive(SearchContext& context);
 // transfer, a re-grasp after a re-grasp, a pick's transit with the re-grasp after it, hand-overs.
 void mergePath(SearchContext& context, std::vector<EdgeId>& path);
 
-int regraspsOf(const ManipulationGraph& graph, const std::vector<EdgeId>& path);
 
 }  // namespace cellplan::planning

@@ -117,11 +117,6 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
     return finish({});
   }
   std::optional<std::vector<EdgeId>> best;
-  const auto cost = [&](const std::vector<EdgeId>& path) {
-    double s = 0;
-    for (EdgeId e : path) s += graph.edge(e).seconds;
-    return std::pair{regraspsOf(graph, path), s};
-  };
   int refine_batches = -1;  // target batches left to look for a better plan; -1 until there is one
   bool timed_out = false;
   while (!(timed_out = deadline.passed())) {
@@ -139,10 +134,10 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
                                 : options.mode == SearchMode::kDepthFirst   ? depthFirst(context)
                                                                             : exhaustive(context);
     if (found.status == SearchStatus::kFound) {
-      if (!best || cost(found.path) < cost(*best)) best = found.path;
+      if (!best || costOf(graph, found.path) < costOf(graph, *best)) best = found.path;
       refine_batches = refine_batches < 0 ? options.refine_batches : refine_batches - 1;
       // A plan with no re-grasp, or every candidate seen, or the batches to improve spent: done.
-      if (cost(*best).first == 0 || !builder.targetsLeft() || refine_batches <= 0) break;
+      if (costOf(graph, *best).regrasps == 0 || !builder.targetsLeft() || refine_batches <= 0) break;
       continue;
     }
     if (best) {
@@ -160,14 +155,14 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
     return finish({});
   }
   std::vector<EdgeId> path = *best;
-  st.regrasps_before_merge = regraspsOf(graph, path);
+  st.regrasps_before_merge = costOf(graph, path).regrasps;
   if (options.mode == SearchMode::kDepthFirst) {
     const auto t = Clock::now();
     mergePath(context, path);
     st.seconds_merge = since(t);
   }
   result.found = true;
-  st.regrasps = regraspsOf(graph, path);
+  st.regrasps = costOf(graph, path).regrasps;
   assemblePlan(graph, builder.grasps(), path, result);
   finish(path);
   result.plan.stats = {{"regrasps", st.regrasps}, {"regrasps_before_merge", st.regrasps_before_merge},
