@@ -102,8 +102,7 @@ bool GraphBuilder::lifted(const Place& place, HandHold& h) {
     return (a - h.q_grasp).squaredNorm() < (b - h.q_grasp).squaredNorm();
   });
   if (nearest == solutions.end()) return false;
-  Config q = withArm(h.q_grasp, *nearest, h.arm);
-  for (int v : robot_.groups()[*robot_.arms()[static_cast<std::size_t>(h.arm)].hand].variables) q[v] = h.q_grasp[v];
+  const Config& q = *nearest;  // the seed (q_grasp, hand closed) with the arm set
   geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(h.arm)], h.T_object_tcp);
   m.check_environment = true;
   ++stats_.collision_checks;

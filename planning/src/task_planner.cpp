@@ -2,13 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <set>
 #include <tuple>
 
 #include "geometry/kinematics.h"
-
 #include "geometry/robot_loader.h"
-#include "planning/grasp_reachability.h"
 #include "planning/stable_poses.h"
 
 namespace cellplan::planning {
