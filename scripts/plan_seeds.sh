@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Plans each of the paper's tasks over many seeds, one process per seed (OMPL takes its seed once
-# per process), and prints the success rate, the styles and re-grasp counts, the median and
+# Plans each of the paper's tasks over many seeds, one process per seed (a seed gives the same
+# plan in two processes; within one process SBL's paths are not yet bit-identical), and prints the success rate, the styles and re-grasp counts, the median and
 # 90th-percentile wall time of planning, and how many of the plans pass the motion check that every
 # route to a robot makes (a dry run of each, not timed). SEEDS (default 100) sets how many, TASKS
 # which. Needs a build (scripts/build.sh).
