@@ -33,6 +33,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Only the PCL components perception uses: the full set drags in VTK's visualisation stack.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters search kdtree features segmentation sample_consensus)
+find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -1,5 +1,5 @@
 # Depth datasets to clouds, fusion, filtering, plane and cluster segmentation (PCL), obstacle
-# polyhedra. PCL, OpenCV and yaml-cpp stay private: the public headers speak Eigen and our types.
+# polyhedra, occupancy (OctoMap). PCL, OpenCV, OctoMap and yaml-cpp stay private: the public headers speak Eigen and our types.
 add_library(cellplan_perception
   src/camera.cpp
   src/cloud_ops.cpp
@@ -7,15 +7,16 @@ add_library(cellplan_perception
   src/frame_file_checks.cpp
   src/frame_reader.cpp
   src/obstacles.cpp
+  src/occupancy.cpp
   src/perceive.cpp
   src/support_surfaces.cpp
 )
 add_library(cellplan::perception ALIAS cellplan_perception)
 target_include_directories(cellplan_perception PUBLIC include)
-target_include_directories(cellplan_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(cellplan_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(cellplan_perception PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(cellplan_perception
   PUBLIC cellplan::geometry
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
           pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
-          opencv_core opencv_imgproc opencv_imgcodecs)
+          opencv_core opencv_imgproc opencv_imgcodecs ${OCTOMAP_LIBRARIES})

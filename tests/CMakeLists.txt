@@ -102,7 +102,7 @@ endforeach()
 add_executable(bench_perception bench/bench_perception.cpp)
 target_compile_definitions(bench_perception PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
 target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_segmentation
+target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_filters pcl_segmentation
   pcl_sample_consensus cellplan_warnings)
 target_compile_definitions(bench_execution PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 add_dependencies(bench_execution hironx-sim)

@@ -13,13 +13,7 @@ namespace cellplan::test {
 // A box centred on the origin: 8 corners, 12 triangles.
 inline geometry::TriangleMesh boxMesh(const Eigen::Vector3d& size) {
   geometry::TriangleMesh mesh;
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
-                               (i & 4 ? 0.5 : -0.5) * size.z());
-  }
-  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& f : faces) mesh.triangles.emplace_back(f[0], f[1], f[2]);
+  geometry::appendBox(mesh, Eigen::AlignedBox3d(-size / 2, size / 2));
   return mesh;
 }
 

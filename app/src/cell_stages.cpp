@@ -18,6 +18,8 @@ namespace {
 // The perceived cell sees the object to be moved as an obstacle (and its top as a surface):
 // what lies mostly (half its box or more) within the box of the object's hull at its initial
 // pose, grown by 2 cm for the reconstruction's margins and noise, is the object and is dropped.
+// The unknown space loses that box too: the object is known to fill its inside, and the part of
+// its own shadow within 2 cm of it is the reconstruction's margin; beyond, the shadow stays.
 int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, const geometry::Pose& pose) {
   Eigen::AlignedBox3d box;
   for (const auto& v : object.hull.vertices) box.extend(pose * v);
@@ -36,7 +38,9 @@ int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, c
     return measure(own) > 0 && measure(common) >= 0.5 * measure(own);
   };
   const std::size_t before = scene.obstacles.size() + scene.support_surfaces.size();
-  std::erase_if(scene.obstacles, [&](const geometry::Obstacle& o) { return mostlyInside(o.mesh->vertices); });
+  std::erase_if(scene.obstacles, [&](const geometry::Obstacle& o) { return o.kind != "unknown" && mostlyInside(o.mesh->vertices); });
+  for (geometry::Obstacle& o : scene.obstacles)
+    if (o.kind == "unknown") o = geometry::withoutBox(o, box);
   std::erase_if(scene.support_surfaces, [&](const geometry::SupportSurface& s) { return mostlyInside(s.polygon); });
   return static_cast<int>(before - scene.obstacles.size() - scene.support_surfaces.size());
 }
@@ -127,9 +131,9 @@ void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
 }  // namespace
 
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
-                              const perception::Progress& progress) {
+                              const perception::PerceptionOptions& options, const perception::Progress& progress) {
   PerceivedTask out;
-  out.cell = perception::perceive(dataset, {}, progress);
+  out.cell = perception::perceive(dataset, options, progress);
   if (out.cell.scene.frame != "WAIST") {
     if (robot_at != "auto")
       throw geometry::InputError(dataset.source.string() +

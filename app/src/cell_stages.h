@@ -26,7 +26,7 @@ struct PerceivedTask {
 // table, and the task's object is moved between two free spots of it; otherwise such a recording
 // is refused (InputError). Throws InputError for a bad dataset or a target on no perceived surface.
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
-                              const perception::Progress& progress = {});
+                              const perception::PerceptionOptions& options = {}, const perception::Progress& progress = {});
 
 // A target's surface as the perceived scene names it: the one given if it is there under the
 // target point, else the highest surface under the point (what an operator clicking it means).

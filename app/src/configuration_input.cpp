@@ -97,6 +97,13 @@ std::string formatPose(const geometry::Pose& T, bool degrees) {
   return out.str();
 }
 
+void addUnknownOption(CLI::App& cmd, std::string& unknown) {
+  cmd.add_option("--unknown", unknown,
+                 "obstacle: the space no view observed is an obstacle for planning (the safe default); free: it is not")
+      ->check(CLI::IsMember({"obstacle", "free"}))
+      ->capture_default_str();
+}
+
 CLI::Validator finiteNumberIn(double lo, double hi) {
   std::ostringstream range;
   range << "in [" << lo << ", " << hi << "]";

@@ -41,6 +41,9 @@ CLI::Validator finiteNumberIn(double lo, double hi);
 inline CLI::Validator finiteNumberIn(geometry::NumberRange range) { return finiteNumberIn(range.lo, range.hi); }
 // A random seed: a whole number from 0 to 2^64 - 1 (CLI11 wraps a negative one round).
 inline CLI::Validator seedRange() { return finiteNumberIn(0, 18446744073709551615.0); }
+// --unknown obstacle|free: whether the space no view observed is an obstacle (perception/perceive.h).
+void addUnknownOption(CLI::App& cmd, std::string& unknown);
+
 // An output file option: refused at parse time when it names a folder or a missing folder's file.
 CLI::Validator outputFile();  // "xyz [x y z] m, rpy [r p y] rad"
 

@@ -21,6 +21,7 @@ struct PerceiveInput {
   std::string up = "auto";
   std::string crop;
   float voxel = 0.005f;
+  std::string unknown = "obstacle";
   bool force = false;  // replace a non-empty output folder
 };
 
@@ -34,6 +35,7 @@ int perceive(const PerceiveInput& in) {
 
   perception::PerceptionOptions options;
   options.voxel = in.voxel;
+  options.unknown_as_obstacle = in.unknown == "obstacle";
   if (in.up != "auto") {
     const auto v = perception::parseNumbers(in.up, "--up", 3);
     const Eigen::Vector3d up(v[0], v[1], v[2]);
@@ -72,7 +74,11 @@ int perceive(const PerceiveInput& in) {
   for (const auto& o : cell.scene.obstacles) ++kinds[o.kind];
   std::cout << "obstacles (" << cell.scene.obstacles.size() << "):";
   for (const auto& [kind, count] : kinds) std::cout << " " << count << " " << kind;
-  std::cout << "\ntime: read " << s.seconds_read << " s, fuse " << s.seconds_fuse << " s, surfaces "
+  std::cout << "\noccupancy: " << s.occupancy.free << " free, " << s.occupancy.occupied << " occupied, " << s.occupancy.unknown
+            << " unknown voxels of " << cell.occupancy_resolution * 1000 << " mm in the workspace"
+            << (options.unknown_as_obstacle ? ", the unknown as " + std::to_string(s.unknown_boxes) + " boxes of one obstacle"
+                                            : ", the unknown taken as free (--unknown free)");
+  std::cout << "\ntime: read " << s.seconds_read << " s, occupancy " << s.seconds_occupancy << " s, fuse " << s.seconds_fuse << " s, surfaces "
             << s.seconds_surfaces << " s, obstacles " << s.seconds_obstacles << " s\n";
   std::cout << "written to " << (std::filesystem::path(in.out) / "scene.json").string() << "\n";
   return cell.surfaces.empty() ? 1 : 0;
@@ -93,6 +99,7 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
   // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.
   cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")->capture_default_str()->check(finiteNumberIn(0.001, 0.1));
+  addUnknownOption(*cmd, in->unknown);
   cmd->add_flag("--force", in->force, "replace a non-empty output folder (as a whole, once the new one is complete)");
   cmd->callback([in, &exit_code] { exit_code = perceive(*in); });
 }

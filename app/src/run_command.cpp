@@ -38,6 +38,7 @@ struct RunInput {
   std::string config;      // cell.yaml
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
   std::optional<double> time_limit;
+  std::string unknown = "obstacle";  // --unknown
   bool force = false;  // replace a non-empty --out
 };
 
@@ -92,7 +93,9 @@ int run(const RunInput& in) {
     std::cerr << "[1/4] perceiving " << in.dataset << "\n";
     auto t = Clock::now();
     const perception::Dataset dataset = perception::openDataset(in.dataset);
-    const PerceivedTask perceived = perceiveForTask(dataset, std::move(requested), in.robot_at);
+    perception::PerceptionOptions perception_options;
+    perception_options.unknown_as_obstacle = in.unknown == "obstacle";
+    const PerceivedTask perceived = perceiveForTask(dataset, std::move(requested), in.robot_at, perception_options);
     const perception::PerceivedCell& cell = perceived.cell;
     const planning::Task& task = perceived.task;
     const int dropped = perceived.object_pieces;
@@ -192,6 +195,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
                                               "table, moving the task's object between two free spots of it");
   cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
+  addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
   cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));
   cmd->add_option("--safety-factor", in->timing.safety_factor, "on the robot's velocity limits")

@@ -143,7 +143,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
   cell->perceived = app::perceiveForTask(
-      dataset, std::move(task), options_.robot_at,
+      dataset, std::move(task), options_.robot_at, {},
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
   cell->robot = geometry::loadRobot(cell->perceived.task.robot);
   const planning::ObjectModel object =

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -192,10 +194,116 @@ std::string sceneJson(const Scene& scene, const std::string& stats_json) {
   return j.dump(1) + "\n";
 }
 
+std::vector<TriangleMesh> connectedPieces(const TriangleMesh& mesh) {
+  // Union-find over the vertices, joined along each triangle's edges.
+  std::vector<int> parent(mesh.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    parent[root(t[1])] = root(t[0]);
+    parent[root(t[2])] = root(t[0]);
+  }
+  std::map<int, std::size_t> piece_of_root;
+  std::vector<TriangleMesh> pieces;
+  std::vector<int> new_index(mesh.vertices.size(), -1);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const auto [it, added] = piece_of_root.emplace(root(t[0]), pieces.size());
+    if (added) pieces.emplace_back();
+    TriangleMesh& piece = pieces[it->second];
+    Eigen::Vector3i f;
+    for (int k = 0; k < 3; ++k) {
+      if (new_index[t[k]] < 0) {
+        new_index[t[k]] = static_cast<int>(piece.vertices.size());
+        piece.vertices.push_back(mesh.vertices[t[k]]);
+      }
+      f[k] = new_index[t[k]];
+    }
+    piece.triangles.push_back(f);
+  }
+  return pieces;
+}
+
+Obstacle unknownObstacle(const std::vector<Eigen::AlignedBox3d>& cells) {
+  TriangleMesh mesh;
+  for (const Eigen::AlignedBox3d& cell : cells)
+    if ((cell.sizes().array() > 1e-3).all()) appendBox(mesh, Eigen::AlignedBox3d(cell.min().array() + 1e-4, cell.max().array() - 1e-4));
+  Obstacle o;
+  o.id = "unknown";
+  o.kind = "unknown";
+  o.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+  return o;
+}
+
+namespace {
+
+// a minus b as up to six disjoint boxes: the slabs below and above b in z, then the ones beside
+// it in y within b's z range, then in x within both. Slabs under a millimetre thick are dropped:
+// no link fits through them, and unknownObstacle's shrinking would turn them inside out.
+std::vector<Eigen::AlignedBox3d> subtract(Eigen::AlignedBox3d a, const Eigen::AlignedBox3d& b) {
+  if (!a.intersects(b)) return {a};
+  std::vector<Eigen::AlignedBox3d> out;
+  constexpr double kThinnest = 1e-3;
+  for (int axis = 2; axis >= 0; --axis) {
+    if (a.min()[axis] < b.min()[axis] - kThinnest) {
+      Eigen::AlignedBox3d below = a;
+      below.max()[axis] = b.min()[axis];
+      out.push_back(below);
+      a.min()[axis] = b.min()[axis];
+    }
+    if (a.max()[axis] > b.max()[axis] + kThinnest) {
+      Eigen::AlignedBox3d above = a;
+      above.min()[axis] = b.max()[axis];
+      out.push_back(above);
+      a.max()[axis] = b.max()[axis];
+    }
+  }
+  return out;  // what is left of a lies inside b
+}
+
+}  // namespace
+
+Obstacle withoutBox(const Obstacle& unknown, const Eigen::AlignedBox3d& box) {
+  std::vector<Eigen::AlignedBox3d> cells;
+  TriangleMesh turned;  // cells that are not axis-aligned boxes, kept whole
+  for (TriangleMesh& piece : connectedPieces(*unknown.mesh)) {
+    Eigen::AlignedBox3d bounds;
+    for (const Eigen::Vector3d& v : piece.vertices) bounds.extend(v);
+    const bool aligned = piece.vertices.size() == 8 && std::all_of(piece.vertices.begin(), piece.vertices.end(), [&](const Eigen::Vector3d& v) {
+      return ((v - bounds.min()).cwiseAbs().array() < 1e-9 || (v - bounds.max()).cwiseAbs().array() < 1e-9).all();
+    });
+    if (!aligned) {
+      appendMesh(turned, piece);
+      continue;
+    }
+    // Grown back to the whole cell unknownObstacle shrank, so that the pieces shrink once more.
+    for (const Eigen::AlignedBox3d& rest : subtract(Eigen::AlignedBox3d(bounds.min().array() - 1e-4, bounds.max().array() + 1e-4), box))
+      cells.push_back(rest);
+  }
+  Obstacle out = unknownObstacle(cells);
+  out.id = unknown.id;
+  TriangleMesh mesh = *out.mesh;
+  appendMesh(mesh, turned);
+  out.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+  out.mesh_file = unknown.mesh_file;
+  return out;
+}
+
 std::vector<EnvironmentObject> environmentOf(const Scene& scene) {
   std::vector<EnvironmentObject> environment;
   for (const auto& o : scene.obstacles) {
-    environment.push_back({o.id, {PlacedShape{Mesh{o.mesh, o.convex()}, Pose::Identity()}}});
+    EnvironmentObject object{o.id, {}};
+    if (o.kind == "unknown") {
+      // One convex shape per cell: a collision model of the union, inside and out, where one
+      // mesh of it would only collide with its faces.
+      for (TriangleMesh& piece : connectedPieces(*o.mesh))
+        object.shapes.push_back(PlacedShape{Mesh{std::make_shared<const TriangleMesh>(std::move(piece)), true}, Pose::Identity()});
+    } else {
+      object.shapes.push_back(PlacedShape{Mesh{o.mesh, o.convex()}, Pose::Identity()});
+    }
+    environment.push_back(std::move(object));
   }
   return environment;
 }

@@ -4,6 +4,23 @@
 
 namespace cellplan::geometry {
 
+void appendMesh(TriangleMesh& mesh, const TriangleMesh& part) {
+  const int base = static_cast<int>(mesh.vertices.size());
+  mesh.vertices.insert(mesh.vertices.end(), part.vertices.begin(), part.vertices.end());
+  for (const Eigen::Vector3i& t : part.triangles) mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+}
+
+void appendBox(TriangleMesh& mesh, const Eigen::AlignedBox3d& box) {
+  const int base = static_cast<int>(mesh.vertices.size());
+  for (int i = 0; i < 8; ++i) {
+    mesh.vertices.emplace_back(i & 1 ? box.max().x() : box.min().x(), i & 2 ? box.max().y() : box.min().y(),
+                               i & 4 ? box.max().z() : box.min().z());
+  }
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) mesh.triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
+}
+
 std::string describe(const ShapeGeometry& shape) {
   std::ostringstream out;
   std::visit(

@@ -1,5 +1,6 @@
 #include "perception/perceive.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "geometry/file_io.h"
 #include "geometry/mesh_io.h"
 #include "perception/cloud_ops.h"
+#include "perception/occupancy.h"
 
 namespace cellplan::perception {
 namespace {
@@ -52,25 +54,19 @@ std::optional<std::pair<double, double>> rangesAlong(const FrameView& v, const E
   return std::pair{q.norm(), (v.T_camera_out * reading.cast<double>()).norm()};
 }
 
-bool hiddenInEveryView(const std::vector<FrameView>& views, const Eigen::Vector3d& p, double tolerance) {
-  bool occluded = false;
-  for (const FrameView& v : views) {
-    const auto ranges = rangesAlong(v, p);
-    if (!ranges) continue;
-    const auto [own, range] = *ranges;
-    if (range > own + tolerance) return false;  // seen through: nothing there
-    if (range < own - tolerance) occluded = true;
-    else return false;                           // seen, and not part of the plane's points
-  }
-  return occluded;
-}
-
 bool seenFreeInSomeView(const std::vector<FrameView>& views, const Eigen::Vector3d& p, double tolerance) {
   for (const FrameView& v : views) {
     const auto ranges = rangesAlong(v, p);
     if (ranges && ranges->second > ranges->first + tolerance) return true;
   }
   return false;
+}
+
+Eigen::AlignedBox3d boundsOf(const PointCloud& cloud) {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3f& p : cloud.points)
+    if (p.allFinite()) box.extend(p.cast<double>());
+  return box;
 }
 
 void writePly(const fs::path& file, const PointCloud& cloud) {
@@ -102,21 +98,25 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   std::vector<PointCloud> frames;
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  OccupancyMap occupancy(options.occupancy_resolution);
+  cell.occupancy_resolution = options.occupancy_resolution;
   for (std::size_t i = 0; i < n; ++i) {
     if (progress) progress("reading frames", i, n);
     PointCloud frame = readFrame(dataset, i);
     if (options.pixel_step > 1) frame = subsampleOrganised(frame, options.pixel_step);
     stats.points_in += frame.validCount();
     if (frame.organised()) organisedNormals(frame);
-    if (posed) {
-      transformCloud(frame, *dataset.frames[i].camera_pose);
-      viewpoint += dataset.frames[i].camera_pose->translation();
-    }
+    const Eigen::Vector3d camera = posed ? Eigen::Vector3d(dataset.frames[i].camera_pose->translation()) : Eigen::Vector3d::Zero();
+    if (posed) transformCloud(frame, *dataset.frames[i].camera_pose);
+    viewpoint += camera;
+    const auto t_map = Clock::now();
+    occupancy.insertFrame(frame, camera);
+    stats.seconds_occupancy += since(t_map);
     frames.push_back(std::move(frame));
   }
-  if (posed) viewpoint /= static_cast<double>(n);
+  viewpoint /= static_cast<double>(n);
   if (progress) progress("reading frames", n, n);
-  stats.seconds_read = since(t);
+  stats.seconds_read = since(t) - stats.seconds_occupancy;
 
   t = Clock::now();
   if (progress) progress("fusing", 0, 1);
@@ -145,7 +145,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     cell.notes.push_back("no camera pose: 'up' " + vectorText(up) + " inferred from the dominant plane (" +
                          std::to_string(on_plane) + " of " + std::to_string(cloud.size()) + " points); the scene is in the camera frame");
   }
-  // The organised frames say where a plane was hidden behind what stands on it.
+  // The organised frames say where space was seen empty (the obstacles stage asks).
   std::vector<FrameView> views;
   for (std::size_t i = 0; i < n; ++i) {
     if (!frames[i].organised()) continue;
@@ -167,10 +167,9 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     if (k) views.push_back({&frames[i], T.inverse(), *k});
   }
   const double tolerance = options.surfaces.plane_tolerance;
-  const HiddenTest hidden = [&](const Eigen::Vector3d& p) { return hiddenInEveryView(views, p, tolerance); };
   SupportSurfaceOptions surface_options = options.surfaces;
   surface_options.edge_allowance = options.voxel / 2.0;
-  cell.surfaces = findSupportSurfaces(cloud, up, surface_options, views.empty() ? HiddenTest{} : hidden);
+  cell.surfaces = findSupportSurfaces(cloud, up, surface_options);
   // The largest support surface is what a cell's users call the table.
   if (!cell.surfaces.empty()) cell.surfaces.front().surface.id = "table";
   stats.seconds_surfaces = since(t);
@@ -185,6 +184,24 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   const FreeTest seen_free = [&](const Eigen::Vector3d& p) { return seenFreeInSomeView(views, p, tolerance); };
   scene.obstacles = buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
   frames.clear();
+  const Eigen::AlignedBox3d region = crop ? crop->cast<double>() : boundsOf(cloud);
+  stats.occupancy = occupancy.count(region);
+  if (options.unknown_as_obstacle) {
+    // The voxels just under a support surface (their centre within one and a half voxels below
+    // its plane, and above it by half a voxel at most: the voxel the surface cuts) are the
+    // surface's own solid, hidden by the surface itself and modelled by its slab: unknown there,
+    // they would collide with every object set down on it.
+    const double edge = occupancy.resolution();
+    const auto underASurface = [&](const Eigen::Vector3d& p) {
+      return std::any_of(scene.support_surfaces.begin(), scene.support_surfaces.end(), [&](const geometry::SupportSurface& s) {
+        const double h = s.normal.dot(p) + s.offset;
+        return h <= 0.5 * edge && h >= -1.5 * edge && s.covers(p);
+      });
+    };
+    const std::vector<Eigen::AlignedBox3d> unknown = occupancy.unknownBoxes(region, underASurface);
+    stats.unknown_boxes = unknown.size();
+    if (!unknown.empty()) scene.obstacles.push_back(geometry::unknownObstacle(unknown));
+  }
   for (geometry::Obstacle& o : scene.obstacles) o.mesh_file = fs::path("meshes") / (o.id + ".obj");
   scene.environment_mesh = "environment.obj";
   stats.seconds_obstacles = since(t);
@@ -201,17 +218,18 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     geometry::TriangleMesh environment;
     for (const geometry::Obstacle& o : cell.scene.obstacles) {
       geometry::saveMesh(tmp / o.mesh_file, *o.mesh);
-      const int base = static_cast<int>(environment.vertices.size());
-      environment.vertices.insert(environment.vertices.end(), o.mesh->vertices.begin(), o.mesh->vertices.end());
-      for (const Eigen::Vector3i& f : o.mesh->triangles) environment.triangles.push_back(f + Eigen::Vector3i::Constant(base));
+      geometry::appendMesh(environment, *o.mesh);
     }
     if (!environment.empty()) geometry::saveMesh(tmp / cell.scene.environment_mesh, environment);
     writePly(tmp / "cloud.ply", cell.cloud);
     const PerceptionStats& s = cell.stats;
     nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
                             {"points_kept", s.points_kept}, {"cloud", "cloud.ply"},
-                            {"seconds", {{"read", s.seconds_read}, {"fuse", s.seconds_fuse}, {"surfaces", s.seconds_surfaces},
-                                         {"obstacles", s.seconds_obstacles}}},
+                            {"occupancy", {{"resolution", cell.occupancy_resolution}, {"free_voxels", s.occupancy.free},
+                                           {"occupied_voxels", s.occupancy.occupied}, {"unknown_voxels", s.occupancy.unknown},
+                                           {"unknown_boxes", s.unknown_boxes}}},
+                            {"seconds", {{"read", s.seconds_read}, {"occupancy", s.seconds_occupancy}, {"fuse", s.seconds_fuse},
+                                         {"surfaces", s.seconds_surfaces}, {"obstacles", s.seconds_obstacles}}},
                             {"notes", cell.notes}};
     geometry::Scene scene = cell.scene;
     if (cell.scene.obstacles.empty()) scene.environment_mesh.clear();

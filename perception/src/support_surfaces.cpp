@@ -9,8 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <numeric>
+#include <optional>
+#include <unordered_map>
 #include <opencv2/imgproc.hpp>
 
 #include "geometry/polygon2d.h"
@@ -60,125 +61,156 @@ struct PlaneGrid {
   bool contains(const cv::Point& c) const { return c.x >= 0 && c.y >= 0 && c.x < cols && c.y < rows; }
 };
 
-// What the cloud holds in the column over each cell of a plane's grid: whether anything was seen
-// on or above the plane there, and where on the plane the points clear of it stand.
-class Columns {
- public:
-  Columns(const PointCloud& cloud, const PlaneGrid& grid, double tolerance) : grid_(grid), seen_(cv::Mat::zeros(grid.rows, grid.cols, CV_8U)) {
-    // The points clear of the plane, by cell (a counting sort: start_[cell] .. start_[cell + 1]).
-    std::vector<std::pair<int, Eigen::Vector2d>> clear;
-    for (const Eigen::Vector3f& point : cloud.points) {
-      if (!point.allFinite()) continue;
-      const Eigen::Vector3d d = point.cast<double>() - grid.plane.centroid;
-      const double h = grid.plane.normal.dot(d);
-      if (h < -tolerance) continue;
-      const Eigen::Vector2d uv(grid.plane.u.dot(d), grid.plane.v.dot(d));
-      const cv::Point cell = grid.cellOf(uv);
-      if (!grid.contains(cell)) continue;
-      seen_.at<std::uint8_t>(cell) = 1;
-      if (h > tolerance) clear.emplace_back(cell.y * grid.cols + cell.x, uv);
-    }
-    start_.assign(static_cast<std::size_t>(grid.rows) * grid.cols + 1, 0);
-    for (const auto& [cell, uv] : clear) ++start_[cell + 1];
-    std::partial_sum(start_.begin(), start_.end(), start_.begin());
-    std::vector<int> next(start_.begin(), start_.end() - 1);
-    standing_.resize(clear.size());
-    for (const auto& [cell, uv] : clear) standing_[next[cell]++] = uv;
-  }
-  bool seen(const cv::Point& c) const { return seen_.at<std::uint8_t>(c) != 0; }
-  // Something was seen standing over the cell.
-  bool occupied(const cv::Point& c) const { return start_[index(c)] != start_[index(c) + 1]; }
-  // Something was seen standing within `radius` of the column through the cell's centre.
-  bool occupiedNearCentre(const cv::Point& c, double radius) const {
-    const Eigen::Vector2d centre = grid_.uvOf(c);
-    for (int k = start_[index(c)]; k < start_[index(c) + 1]; ++k)
-      if ((standing_[k] - centre).norm() <= radius) return true;
-    return false;
-  }
-
- private:
-  std::size_t index(const cv::Point& c) const { return static_cast<std::size_t>(c.y) * grid_.cols + c.x; }
-  const PlaneGrid& grid_;
-  cv::Mat seen_;
-  std::vector<int> start_;
-  std::vector<Eigen::Vector2d> standing_;
+// What the cloud shows of a plane, cell by cell (255 where true): where it was seen (a point on
+// it, within the tolerance, whatever its normal: a noisy or an edge point is the plane seen all
+// the same), and the footprint of what stands on it.
+struct PlaneEvidence {
+  cv::Mat seen, footprint;
 };
 
-// Beyond the hull of what was seen of a plane, walls hide strips of it (a box's floor along the
-// walls between it and the camera). A cell outside `mask` is such a strip's when it was hidden in
-// every view and nothing was seen standing over it: a wall's foot has the wall's top and faces
-// above it, the strip beside it only empty or unseen space up to the line of sight. A strip next
-// to the region is taken when what bounds it was seen: the region, or things standing on the
-// plane. One that runs into space seen through or not seen at all (or off the grid) is the shadow
-// of something over a plane that may end under it: left out. A taken strip reaches the foot of
-// what hid it: the hidden cells beside it whose centre is clear of what stands there (its points
-// sit half a voxel, `edge_allowance`, inside its faces) are the plane's too, as a seen edge's cell
-// is. Returns the number of cells added to `mask`.
-int fillHiddenStrips(const PlaneGrid& grid, const Columns& columns, const HiddenTest& hidden, double edge_allowance, cv::Mat& mask) {
-  // A cell beside the region: hidden with nothing over it (a strip's), hidden under something
-  // standing there, not hidden and something was seen there, or nothing was; kTaken: a taken strip's.
-  enum Kind : std::uint8_t { kUnknown, kRegion, kStrip, kUnderSomething, kSeen, kOpen, kTaken };
-  cv::Mat kind = cv::Mat::zeros(grid.rows, grid.cols, CV_8U);
-  const auto kindOf = [&](const cv::Point& c) {
-    std::uint8_t& k = kind.at<std::uint8_t>(c);
-    if (k != kUnknown) return static_cast<Kind>(k);
-    if (mask.at<std::uint8_t>(c)) k = kRegion;
-    else if (hidden(grid.pointOf(c))) k = columns.occupied(c) ? kUnderSomething : kStrip;
-    else k = columns.seen(c) ? kSeen : kOpen;
-    return static_cast<Kind>(k);
+// The footprint on a plane of what stands on it: the cells under the things whose lowest point
+// comes within `standing_gap` of the plane. A thing is a set of points clear of the plane that
+// touch in 3D (26-connected voxels of a grid cell's edge), so that an arm or a shelf hanging over
+// a box standing on the plane is a thing of its own: it hides the plane rather than standing on
+// it. 255 in the returned mask.
+PlaneEvidence evidenceOf(const PointCloud& cloud, const PlaneGrid& grid, double tolerance, double standing_gap) {
+  PlaneEvidence evidence{cv::Mat::zeros(grid.rows, grid.cols, CV_8U), cv::Mat::zeros(grid.rows, grid.cols, CV_8U)};
+  struct Voxel {
+    cv::Point cell;
+    int level;
+    int thing = -1;
   };
-  const cv::Point steps[] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};  // 4-connected: no slipping between a wall's diagonal cells
-  const auto besideKind = [&](const cv::Point& c, Kind k) {
-    return std::any_of(std::begin(steps), std::end(steps), [&](const cv::Point& s) { return kind.at<std::uint8_t>(c + s) == k; });
+  std::vector<Voxel> voxels;
+  std::unordered_map<std::int64_t, std::size_t> index;  // voxel key -> into voxels
+  const auto key = [&](const cv::Point& c, int level) {
+    return (static_cast<std::int64_t>(level) * grid.rows + c.y) * grid.cols + c.x;
   };
-  const auto interior = [&](const cv::Point& c) { return c.x > 0 && c.y > 0 && c.x + 1 < grid.cols && c.y + 1 < grid.rows; };
-  std::vector<cv::Point> strip, queue, feet;
-  for (int r = 1; r + 1 < grid.rows; ++r)
-    for (int col = 1; col + 1 < grid.cols; ++col) {
-      const cv::Point seed(col, r);
-      const bool beside_region = std::any_of(std::begin(steps), std::end(steps), [&](const cv::Point& s) { return mask.at<std::uint8_t>(seed + s) != 0; });
-      if (!beside_region || kindOf(seed) != kStrip) continue;  // a taken or left strip's cells are no longer kStrip
-      strip.clear(), queue.assign(1, seed);
-      kind.at<std::uint8_t>(seed) = kTaken;  // for now: marks it visited
-      bool bounded = true;
-      while (!queue.empty()) {
-        const cv::Point c = queue.back();
-        queue.pop_back();
-        strip.push_back(c);
-        for (const cv::Point& s : steps) {
-          const cv::Point n = c + s;
-          if (!interior(n)) {
-            bounded = false;
-            continue;
+  for (const Eigen::Vector3f& point : cloud.points) {
+    if (!point.allFinite()) continue;
+    const Eigen::Vector3d d = point.cast<double>() - grid.plane.centroid;
+    const double h = grid.plane.normal.dot(d);
+    if (h < -tolerance) continue;
+    const cv::Point cell = grid.cellOf({grid.plane.u.dot(d), grid.plane.v.dot(d)});
+    if (!grid.contains(cell)) continue;
+    if (h <= tolerance) {
+      evidence.seen.at<std::uint8_t>(cell) = 255;
+      continue;
+    }
+    const int level = static_cast<int>(h / grid.cell);
+    if (index.emplace(key(cell, level), voxels.size()).second) voxels.push_back({cell, level});
+  }
+  // Things by flood fill; a thing stands on the plane when its lowest voxel is within the gap.
+  std::vector<char> standing;
+  std::vector<std::size_t> queue;
+  for (std::size_t seed = 0; seed < voxels.size(); ++seed) {
+    if (voxels[seed].thing >= 0) continue;
+    const int thing = static_cast<int>(standing.size());
+    int lowest = voxels[seed].level;
+    voxels[seed].thing = thing;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const Voxel v = voxels[queue.back()];
+      queue.pop_back();
+      lowest = std::min(lowest, v.level);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const cv::Point c = v.cell + cv::Point(dx, dy);
+            if (!grid.contains(c) || v.level + dz < 0) continue;
+            const auto n = index.find(key(c, v.level + dz));
+            if (n == index.end() || voxels[n->second].thing >= 0) continue;
+            voxels[n->second].thing = thing;
+            queue.push_back(n->second);
           }
-          const Kind k = kindOf(n);
-          if (k == kOpen) bounded = false;
-          if (k != kStrip) continue;
-          kind.at<std::uint8_t>(n) = kTaken;
-          queue.push_back(n);
-        }
-      }
-      if (!bounded)
-        for (const cv::Point& c : strip) kind.at<std::uint8_t>(c) = kOpen;  // its cells bound no other strip
     }
-  int added = 0;
-  for (int r = 1; r + 1 < grid.rows; ++r)
-    for (int col = 1; col + 1 < grid.cols; ++col) {
-      const cv::Point c(col, r);
-      if (kind.at<std::uint8_t>(c) == kTaken) {
-        mask.at<std::uint8_t>(c) = 255, ++added;
-      } else if (kind.at<std::uint8_t>(c) == kUnderSomething && besideKind(c, kTaken) && !columns.occupiedNearCentre(c, edge_allowance)) {
-        feet.push_back(c);
-      }
+    standing.push_back(lowest * grid.cell <= standing_gap);
+  }
+  for (const Voxel& v : voxels)
+    if (standing[static_cast<std::size_t>(v.thing)]) evidence.footprint.at<std::uint8_t>(v.cell) = 255;
+  return evidence;
+}
+
+// A region's observed support as pieces without holes, each cell of one in `label` (k + 1 for
+// outlines[k]).
+struct Pieces {
+  cv::Mat label;
+  std::vector<std::vector<cv::Point>> outlines;
+};
+
+// Cuts `mask` open where it encloses a hole reaching more than `reach` cells from it: along the
+// column of cells through the hole's middle (the plane's minor axis, where a region is
+// narrowest), from the hole to the outside on the shorter side, so that the hole lies on the
+// outline of the pieces beside the cut. Returns whether it cut.
+bool cutOpenHoles(cv::Mat& mask, double reach) {
+  const cv::Mat background = mask == 0;
+  cv::Mat labels, stats, centroids, distance;
+  const int n = cv::connectedComponentsWithStats(background, labels, stats, centroids, 4, CV_32S);
+  cv::distanceTransform(background, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  std::vector<float> deepest(static_cast<std::size_t>(n), 0.0f);
+  std::vector<char> outside(static_cast<std::size_t>(n), 0);  // reaches the grid's border
+  for (int r = 0; r < mask.rows; ++r)
+    for (int c = 0; c < mask.cols; ++c) {
+      const int l = labels.at<int>(r, c);
+      if (l == 0) continue;
+      deepest[l] = std::max(deepest[l], distance.at<float>(r, c));
+      if (r == 0 || c == 0 || r + 1 == mask.rows || c + 1 == mask.cols) outside[l] = 1;
     }
-  for (const cv::Point& c : feet) mask.at<std::uint8_t>(c) = 255;
-  return added + static_cast<int>(feet.size());
+  bool cut = false;
+  for (int l = 1; l < n; ++l) {
+    if (outside[l] || deepest[l] <= reach) continue;
+    const int left = stats.at<int>(l, cv::CC_STAT_LEFT), width = stats.at<int>(l, cv::CC_STAT_WIDTH);
+    const int top = stats.at<int>(l, cv::CC_STAT_TOP), height = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+    // The middle column, or the nearest that holds some of the hole (it may be U-shaped).
+    const auto rowsOfHole = [&](int x, int& first, int& last) {
+      first = -1;
+      for (int r = top; r < top + height; ++r)
+        if (labels.at<int>(r, x) == l) last = r, first = first < 0 ? r : first;
+      return first >= 0;
+    };
+    int x = left + width / 2, first = -1, last = -1;
+    for (int d = 0; d < width && !rowsOfHole(x, first, last); ++d) x = left + width / 2 + (d % 2 ? -(d + 1) / 2 : (d + 1) / 2);
+    if (first < 0) continue;
+    int up = first - 1, down = last + 1;
+    while (up >= 0 && mask.at<std::uint8_t>(up, x)) --up;
+    while (down < mask.rows && mask.at<std::uint8_t>(down, x)) ++down;
+    if (first - up <= down - last) mask.col(x).rowRange(up + 1, first).setTo(0);
+    else mask.col(x).rowRange(last + 1, down).setTo(0);
+    cut = true;
+  }
+  return cut;
+}
+
+// The observed support of region `c` (contours[c], the outline of the plane's points, closed over
+// small gaps, in `region`): its cells where the plane was seen and, within its convex hull, the
+// footprints of what stands on it. Not the shadows inside its outline, which no view saw: a
+// polygon has no holes, so the region is cut open to each hole. A hole every cell of which lies
+// within `reach` cells of the plane seen around it is kept, as the gaps of missing readings are
+// bridged (the unknown obstacle still covers the space over it).
+Pieces observedPieces(const cv::Mat& region, const std::vector<std::vector<cv::Point>>& contours, std::size_t c,
+                      const PlaneEvidence& evidence, double reach) {
+  cv::Mat mask = cv::Mat::zeros(region.size(), CV_8U);
+  cv::drawContours(mask, contours, static_cast<int>(c), cv::Scalar(255), cv::FILLED);
+  mask &= region | evidence.seen;
+  std::vector<cv::Point> hull;
+  cv::convexHull(contours[c], hull);
+  cv::Mat in_hull = cv::Mat::zeros(region.size(), CV_8U);
+  cv::fillConvexPoly(in_hull, hull, cv::Scalar(255));
+  mask |= evidence.footprint & in_hull;
+  // A cut may join a hole to another one rather than to the outside: cut again.
+  for (int round = 0; round < 16 && cutOpenHoles(mask, reach); ++round) {
+  }
+  Pieces pieces;
+  cv::findContours(mask, pieces.outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  pieces.label = cv::Mat::zeros(region.size(), CV_32S);
+  for (std::size_t k = 0; k < pieces.outlines.size(); ++k)
+    cv::drawContours(pieces.label, pieces.outlines, static_cast<int>(k), cv::Scalar(static_cast<int>(k) + 1), cv::FILLED);
+  return pieces;
 }
 
 }  // namespace
 
 std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eigen::Vector3d& up_in,
-                                              const SupportSurfaceOptions& o, const HiddenTest& hidden) {
+                                              const SupportSurfaceOptions& o) {
   const Eigen::Vector3d up = up_in.normalized();
   const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
   const Eigen::Vector3f upf = up.cast<float>();
@@ -299,14 +331,13 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
       umin = std::min(umin, uv[k].x()), umax = std::max(umax, uv[k].x());
       vmin = std::min(vmin, uv[k].y()), vmax = std::max(vmax, uv[k].y());
     }
-    // The pad holds the closing's reach and, with views, the hidden strips beyond the points.
-    const int pad = o.close_cells + 2 + (hidden ? static_cast<int>(std::ceil(o.hidden_reach / o.cell)) : 0);
+    // The pad holds the closing's reach.
+    const int pad = o.close_cells + 2;
     const PlaneGrid grid{plane, umin, vmin, o.cell, pad, static_cast<int>((umax - umin) / o.cell) + 1 + 2 * pad,
                          static_cast<int>((vmax - vmin) / o.cell) + 1 + 2 * pad};
     const int rows = grid.rows, cols = grid.cols;
     const auto cellOf = [&](const Eigen::Vector2d& p) { return grid.cellOf(p); };
     const auto uvOf = [&](const cv::Point& c) { return grid.uvOf(c); };
-    std::optional<Columns> columns;  // of this plane, once a region needs them
     cv::Mat occupancy = cv::Mat::zeros(rows, cols, CV_8U);
     for (const Eigen::Vector2d& p : uv) occupancy.at<std::uint8_t>(cellOf(p)) = 255;
     if (o.close_cells > 0) {
@@ -320,40 +351,24 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
     cv::Mat region = cv::Mat::zeros(rows, cols, CV_32S);
     for (std::size_t c = 0; c < contours.size(); ++c)
       cv::drawContours(region, contours, static_cast<int>(c), cv::Scalar(static_cast<int>(c) + 1), cv::FILLED);
-    std::vector<std::vector<std::size_t>> members(contours.size());
+    std::vector<std::vector<std::size_t>> members(contours.size());  // positions in inliers
     for (std::size_t k = 0; k < inliers.size(); ++k) {
       const int r = region.at<int>(cellOf(uv[k]));
-      if (r > 0) members[r - 1].push_back(inliers[k]);
+      if (r > 0) members[r - 1].push_back(k);
     }
+    std::optional<PlaneEvidence> evidence;  // of this plane, once a region needs it
     for (std::size_t c = 0; c < contours.size(); ++c) {
       if (members[c].size() < min_points) continue;
-      std::vector<cv::Point> outline = contours[c];
-      if (hidden) {
-        // Within the hull of the region, the cells hidden behind what stands on the plane are
-        // the plane too; beyond it, the strips the walls standing on it hide.
-        std::vector<cv::Point> hull;
-        cv::convexHull(contours[c], hull);
-        cv::Mat mask = cv::Mat::zeros(rows, cols, CV_8U);
-        cv::drawContours(mask, contours, static_cast<int>(c), cv::Scalar(255), cv::FILLED);
-        const int seen_cells = cv::countNonZero(mask);
-        cv::Mat in_hull = cv::Mat::zeros(rows, cols, CV_8U);
-        cv::fillConvexPoly(in_hull, hull, cv::Scalar(255));
-        int added = 0;
-        for (int r = 0; r < rows; ++r)
-          for (int col = 0; col < cols; ++col) {
-            if (!in_hull.at<std::uint8_t>(r, col) || mask.at<std::uint8_t>(r, col)) continue;
-            if (hidden(grid.pointOf({col, r}))) mask.at<std::uint8_t>(r, col) = 255, ++added;
-          }
-        if (!columns) columns.emplace(cloud, grid, o.plane_tolerance);
-        added += fillHiddenStrips(grid, *columns, hidden, o.edge_allowance, mask);
-        // More hidden than seen is no longer "the plane goes on under what stands on it": keep
-        // what was seen.
-        if (added > 0 && added <= seen_cells) {
-          std::vector<std::vector<cv::Point>> grown;
-          cv::findContours(mask, grown, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-          outline = *std::max_element(grown.begin(), grown.end(), [](const auto& a, const auto& b) { return cv::contourArea(a) < cv::contourArea(b); });
-        }
+      if (!evidence) evidence = evidenceOf(cloud, grid, o.plane_tolerance, o.standing_gap);
+      const Pieces pieces = observedPieces(occupancy, contours, c, *evidence, o.unseen_reach / o.cell);
+      std::vector<std::vector<std::size_t>> piece_members(pieces.outlines.size());
+      for (std::size_t k : members[c]) {
+        const int piece = pieces.label.at<int>(cellOf(uv[k]));
+        if (piece > 0) piece_members[piece - 1].push_back(inliers[k]);
       }
+    for (std::size_t p = 0; p < pieces.outlines.size(); ++p) {
+      if (piece_members[p].size() < min_points) continue;
+      const std::vector<cv::Point>& outline = pieces.outlines[p];
       std::vector<cv::Point> simple;
       cv::approxPolyDP(outline, simple, o.simplify / o.cell, true);
       if (simple.size() < 3) continue;
@@ -365,7 +380,7 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
       if (area < o.min_area) continue;
 
       FoundSurface s;
-      s.inliers = members[c];
+      s.inliers = std::move(piece_members[p]);
       const PlaneFit own = fitPlane(cloud, s.inliers, up);
       if (own.normal.dot(up) < cos_tilt) continue;  // a sloped patch, not a support
       double ss = 0;
@@ -386,6 +401,7 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
       out.area_m2 = area;
       out.height = up.dot(centre / static_cast<double>(out.polygon.size()));
       found.push_back(std::move(s));
+    }
     }
   }
   std::sort(found.begin(), found.end(), [](const FoundSurface& a, const FoundSurface& b) { return a.surface.area_m2 > b.surface.area_m2; });

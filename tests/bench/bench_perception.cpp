@@ -1,11 +1,14 @@
 // Speed and accuracy of perception (issue 3 targets: one 640x480 frame to support surfaces in a
-// median under 20 ms; the whole default dataset to scene.json under 2 s), and, side by side in
-// the same run, a plain PCL SACSegmentation RANSAC plane on the same real frames with both
-// accuracies against the least-squares plane of the mOSD points labelled table. Run with
-// scripts/bench.sh (one core).
+// median under 20 ms; the whole default dataset to scene.json under 2 s; issue 15: one frame's
+// whole work, occupancy, surfaces and obstacles, in a median under 60 ms, and the support-surface
+// stage within 1.5 times PCL's voxel grid + RANSAC dominant plane on the same frame, the ratio
+// printed), and, side by side in the same run, a plain PCL SACSegmentation RANSAC plane on the
+// same real frames with both accuracies against the least-squares plane of the mOSD points
+// labelled table. Run with scripts/bench.sh (one core).
 
 #include <benchmark/benchmark.h>
 #include <pcl/ModelCoefficients.h>
+#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -13,8 +16,10 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <filesystem>
 #include <malloc.h>
+#include <map>
 
 #include "perception/cloud_ops.h"
 #include "perception/perceive.h"
@@ -57,6 +62,49 @@ BENCHMARK(BM_FrameToSupportSurfaces)->Unit(benchmark::kMillisecond)->Repetitions
       return s[static_cast<std::size_t>(0.9 * (s.size() - 1))];
     });
 
+// What the support-surface stage is measured against: PCL's voxel grid (the same 5 mm) and its
+// RANSAC dominant plane (6 mm, our plane tolerance; 500 iterations, refined) on the same frame,
+// in WAIST, from the points in memory.
+void BM_FramePclVoxelGridRansac(benchmark::State& state) {
+  const DefaultFrame& f = defaultFrame();
+  perception::PointCloud frame = f.cloud;
+  perception::transformCloud(frame, *f.dataset.frames[0].camera_pose);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : frame.points)
+    if (p.allFinite()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  std::size_t inliers_found = 0;
+  for (auto _ : state) {
+    auto fused = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setLeafSize(0.005f, 0.005f, 0.005f);
+    grid.setInputCloud(cloud);
+    grid.filter(*fused);
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setModelType(pcl::SACMODEL_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(0.006);
+    seg.setMaxIterations(500);
+    seg.setOptimizeCoefficients(true);
+    seg.setInputCloud(fused);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coefficients;
+    seg.segment(inliers, coefficients);
+    inliers_found = inliers.indices.size();
+  }
+  state.counters["plane_points"] = static_cast<double>(inliers_found);
+}
+
+// One frame's whole work as perceive() does it for every frame of a recording: the depth image
+// decoded, fused into the occupancy map, normals, voxel fusion, outliers, support surfaces,
+// obstacles and the unknown space, on a one-frame dataset of the default recording.
+void BM_OneFrameToCell(benchmark::State& state) {
+  perception::Dataset one = perception::openDataset(kDatasets / "recordings/paper_cell");
+  one.frames.resize(1);
+  std::size_t obstacles = 0;
+  for (auto _ : state) obstacles = perception::perceive(one).scene.obstacles.size();
+  state.counters["obstacles"] = static_cast<double>(obstacles);
+}
+
 void BM_DefaultDatasetToScene(benchmark::State& state) {
   const fs::path out = fs::temp_directory_path() / "cellplan_bench_scene";
   std::size_t obstacles = 0;
@@ -69,6 +117,8 @@ void BM_DefaultDatasetToScene(benchmark::State& state) {
   state.counters["obstacles"] = static_cast<double>(obstacles);
   fs::remove_all(out);
 }
+BENCHMARK(BM_FramePclVoxelGridRansac)->Unit(benchmark::kMillisecond)->Repetitions(15)->ReportAggregatesOnly(true);
+BENCHMARK(BM_OneFrameToCell)->Unit(benchmark::kMillisecond)->Repetitions(15)->ReportAggregatesOnly(true);
 BENCHMARK(BM_DefaultDatasetToScene)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The labelled table of an mOSD frame and its least-squares plane (the reference of both methods).
@@ -138,6 +188,23 @@ void BM_MosdTablePclRansac(benchmark::State& state, const char* name) {
   accuracy(state, m, Eigen::Vector3d(c[0], c[1], c[2]), c[3]);
 }
 
+// The console's report, keeping each benchmark's median (milliseconds) to compare two of them.
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs)
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median") medians_[run.run_name.function_name] = run.GetAdjustedRealTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+  double median(const std::string& name) const {
+    const auto it = medians_.find(name);
+    return it == medians_.end() ? 0.0 : it->second;
+  }
+
+ private:
+  std::map<std::string, double> medians_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -149,6 +216,11 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark((std::string("BM_MosdTablePclRansac/") + name).c_str(), BM_MosdTablePclRansac, name)->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
+  MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const double ours = reporter.median("BM_FrameToSupportSurfaces"), pcl = reporter.median("BM_FramePclVoxelGridRansac");
+  if (ours > 0 && pcl > 0)
+    std::printf("support-surface stage: %.2f ms, PCL voxel grid + RANSAC plane: %.2f ms on the same frame: ratio %.2f (issue 15: at most 1.5)\n",
+                ours, pcl, ours / pcl);
   benchmark::Shutdown();
 }

@@ -47,34 +47,4 @@ inline double coveredArea(const std::vector<Eigen::Vector2d>& points, double cel
   return static_cast<double>(cells.size()) * cell * cell;
 }
 
-// The area of the region a set of 2-D points spans: the cells of a `cell` grid holding at least
-// one point, plus the empty cells they enclose (where objects standing on a table hide it from
-// the camera: the table is there, and a support polygon has no holes).
-inline double enclosedArea(const std::vector<Eigen::Vector2d>& points, double cell) {
-  Eigen::AlignedBox2d box;
-  for (const auto& p : points) box.extend(p);
-  const int cols = static_cast<int>(box.sizes().x() / cell) + 3, rows = static_cast<int>(box.sizes().y() / cell) + 3;
-  std::vector<char> grid(static_cast<std::size_t>(cols) * rows, 0);  // 0 empty, 1 covered, 2 outside
-  for (const auto& p : points) {
-    const Eigen::Vector2d q = (p - box.min()) / cell;
-    grid[static_cast<std::size_t>(static_cast<int>(q.y()) + 1) * cols + static_cast<int>(q.x()) + 1] = 1;
-  }
-  std::vector<std::size_t> stack{0};  // flood the outside from a corner (the border row is empty)
-  grid[0] = 2;
-  while (!stack.empty()) {
-    const std::size_t i = stack.back();
-    stack.pop_back();
-    const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
-    const int next[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
-    for (const auto& n : next) {
-      if (n[0] < 0 || n[0] >= rows || n[1] < 0 || n[1] >= cols) continue;
-      const std::size_t j = static_cast<std::size_t>(n[0]) * cols + n[1];
-      if (grid[j] == 0) grid[j] = 2, stack.push_back(j);
-    }
-  }
-  std::size_t inside = 0;
-  for (char g : grid) inside += g != 2;
-  return static_cast<double>(inside) * cell * cell;
-}
-
 }  // namespace cellplan::test

@@ -100,15 +100,18 @@ std::vector<Eigen::Vector3d> seen(const perception::Dataset& d, const std::vecto
   return out;
 }
 
-// Intersection over union of two polygons on the plane z = const, rasterised at 2 mm.
-double iou(const geometry::Polygon2d& a, const geometry::Polygon2d& b) {
+// Intersection over union of the union of polygons `a` and polygon `b` on the plane z = const,
+// rasterised at 2 mm.
+double iou(const std::vector<geometry::Polygon2d>& a, const geometry::Polygon2d& b) {
   Eigen::AlignedBox2d box;
-  for (const auto& p : a) box.extend(p);
+  for (const auto& polygon : a)
+    for (const auto& p : polygon) box.extend(p);
   for (const auto& p : b) box.extend(p);
   std::size_t both = 0, either = 0;
   for (double x = box.min().x(); x <= box.max().x(); x += 0.002)
     for (double y = box.min().y(); y <= box.max().y(); y += 0.002) {
-      const bool in_a = geometry::contains(a, {x, y}), in_b = geometry::contains(b, {x, y});
+      const bool in_a = std::any_of(a.begin(), a.end(), [&](const auto& polygon) { return geometry::contains(polygon, {x, y}); });
+      const bool in_b = geometry::contains(b, {x, y});
       both += in_a && in_b;
       either += in_a || in_b;
     }
@@ -121,6 +124,12 @@ geometry::Polygon2d xy(const std::vector<Eigen::Vector3d>& polygon) {
   return out;
 }
 
+// What a surface that claims only observed support keeps of the truth: the true polygons run
+// under the cells no view saw, which are left out. The table loses little (0.97-0.99); a box's
+// floor loses the strips along the walls that hid it from every view of the sweep (0.82-0.86 on
+// the left box, 0.93 on the tray, where claiming unseen strips gave over 0.9).
+constexpr double kMinIou = 0.8;
+
 class DefaultDataset : public ::testing::TestWithParam<const char*> {
  protected:
   fs::path dir() const { return datasetsDir() / "recordings" / GetParam(); }
@@ -129,32 +138,44 @@ class DefaultDataset : public ::testing::TestWithParam<const char*> {
   }
 };
 
+// Each true support surface is found: the perceived surfaces at its height that overlap it (a
+// surface cut where a hole no view saw lies inside it is several), together, cover it with an
+// IoU of at least kMinIou, and no corner of theirs lies past its true edge.
 TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
   const Truth truth = truthOf(dir());
   const perception::PerceivedCell cell = perception::perceive(perception::openDataset(dir()));
   EXPECT_EQ(cell.scene.frame, "WAIST");
   for (const auto& t : truth.scene.support_surfaces) {
-    const geometry::SupportSurface* best = nullptr;
-    double best_iou = 0;
+    const geometry::Polygon2d truth_polygon = xy(t.polygon);
+    std::vector<const geometry::SupportSurface*> found;
+    std::vector<geometry::Polygon2d> polygons;
     for (const auto& s : cell.scene.support_surfaces) {
-      if (std::abs(s.height - t.height) > 0.02) continue;
-      const double v = iou(xy(s.polygon), xy(t.polygon));
-      if (v > best_iou) best_iou = v, best = &s;
+      if (std::abs(s.height - t.height) > 0.005 || iou({xy(s.polygon)}, truth_polygon) == 0) continue;
+      found.push_back(&s);
+      polygons.push_back(xy(s.polygon));
     }
-    ASSERT_NE(best, nullptr) << GetParam() << ": true surface " << t.id << " not found";
-    std::printf("[ %-10s ] %-10s -> %-10s height error %.1f mm, IoU %.4f, area %.4f vs %.4f m2, tilt %.2f deg\n", GetParam(),
-                t.id.c_str(), best->id.c_str(), (best->height - t.height) * 1000, best_iou, best->area_m2, t.area_m2,
-                angleDeg(best->normal, t.normal));
-    EXPECT_LT(std::abs(best->height - t.height), 0.005) << t.id;
-    EXPECT_GE(best_iou, 0.9) << t.id;  // issue 3
+    ASSERT_FALSE(found.empty()) << GetParam() << ": true surface " << t.id << " not found";
+    const double v = iou(polygons, truth_polygon);
+    double area = 0, height_error = 0, tilt = 0;
+    std::string ids;
+    for (const auto* s : found) {
+      area += s->area_m2;
+      height_error = std::max(height_error, std::abs(s->height - t.height));
+      tilt = std::max(tilt, angleDeg(s->normal, t.normal));
+      ids += (ids.empty() ? "" : "+") + s->id;
+    }
+    std::printf("[ %-10s ] %-10s -> %-24s height error %.1f mm, IoU %.4f, area %.4f vs %.4f m2, tilt %.2f deg\n", GetParam(),
+                t.id.c_str(), ids.c_str(), height_error * 1000, v, area, t.area_m2, tilt);
+    EXPECT_LT(height_error, 0.005) << t.id;
+    EXPECT_GE(v, kMinIou) << t.id;
     // Placements trust the polygon: no corner of it may lie more than two of its 1 cm cells past
     // the true edge (where a thin wall stands on the edge, its foot may join the outline).
-    const geometry::Polygon2d truth_polygon = xy(t.polygon);
-    for (const auto& v : xy(best->polygon)) {
-      if (!geometry::contains(truth_polygon, v)) {
-        EXPECT_LE(geometry::distanceToBoundary(truth_polygon, v), 0.02) << t.id << ": a corner past the true edge";
+    for (const auto& polygon : polygons)
+      for (const auto& corner : polygon) {
+        if (!geometry::contains(truth_polygon, corner)) {
+          EXPECT_LE(geometry::distanceToBoundary(truth_polygon, corner), 0.02) << t.id << ": a corner past the true edge";
+        }
       }
-    }
   }
 }
 
@@ -165,7 +186,12 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
   for (std::size_t f = 0; f < d.frames.size(); ++f) frames.push_back(perception::readFrame(d, f));
   const perception::PerceivedCell cell = perception::perceive(d);
   std::vector<ConvexSolid> built;
-  for (const auto& o : cell.scene.obstacles) built.emplace_back(*o.mesh);
+  std::vector<const geometry::Obstacle*> perceived;  // the convex ones, not the unknown space's cells
+  for (const auto& o : cell.scene.obstacles) {
+    if (o.kind == "unknown") continue;
+    built.emplace_back(*o.mesh);
+    perceived.push_back(&o);
+  }
   std::vector<ConvexSolid> solids;
   for (const auto& s : truth.solids) solids.emplace_back(s.second);
 
@@ -201,8 +227,8 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
     if (inside < 100) continue;  // thinner than the sampling resolves
     const double ratio = static_cast<double>(inside) / std::max<std::size_t>(true_inside, 1);
     if (ratio > 1.3)
-      std::printf("[ %-10s ] %-24s volume %.2f times what it holds of the truth\n", GetParam(), cell.scene.obstacles[b].id.c_str(), ratio);
-    EXPECT_LE(ratio, 1.3) << cell.scene.obstacles[b].id << " (" << cell.scene.obstacles[b].kind << ")";
+      std::printf("[ %-10s ] %-24s volume %.2f times what it holds of the truth\n", GetParam(), perceived[b]->id.c_str(), ratio);
+    EXPECT_LE(ratio, 1.3) << perceived[b]->id << " (" << perceived[b]->kind << ")";
   }
 }
 

@@ -1,6 +1,7 @@
 // Perception on real recordings (mOSD tabletop frames, ../shared): the table and the box tops.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -44,33 +45,108 @@ class MosdFrame : public ::testing::TestWithParam<const char*> {
   }
 };
 
-TEST_P(MosdFrame, TableMatchesTheLabelledTablePoints) {
+// The support surfaces in the plane of the labelled table: the table, cut in pieces where a hole
+// no view saw lies inside it.
+std::vector<const geometry::SupportSurface*> tableSurfaces(const geometry::Scene& scene, const Plane& table) {
+  std::vector<const geometry::SupportSurface*> out;
+  for (const auto& s : scene.support_surfaces)
+    if (angleDeg(s.normal, table.normal) < 3.0 && std::abs(s.normal.dot(table.centroid) + s.offset) < 0.01) out.push_back(&s);
+  return out;
+}
+
+// Whether some point lies within `radius` of p (all in one 2-D frame), by a grid of buckets.
+class NearTest {
+ public:
+  NearTest(const std::vector<Eigen::Vector2d>& points, double radius) : radius_(radius) {
+    for (const auto& p : points) buckets_[key(p)].push_back(p);
+  }
+  bool near(const Eigen::Vector2d& p) const {
+    const auto [cx, cy] = key(p);
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy) {
+        const auto it = buckets_.find({cx + dx, cy + dy});
+        if (it == buckets_.end()) continue;
+        for (const auto& q : it->second)
+          if ((q - p).norm() <= radius_) return true;
+      }
+    return false;
+  }
+
+ private:
+  std::pair<long, long> key(const Eigen::Vector2d& p) const {
+    return {std::lround(std::floor(p.x() / radius_)), std::lround(std::floor(p.y() / radius_))};
+  }
+  double radius_;
+  std::map<std::pair<long, long>, std::vector<Eigen::Vector2d>> buckets_;
+};
+
+// The table claims only observed support (issue 15): it covers the labelled table points, lies
+// near what was observed (seen from above: a footprint under a box top is near the top's points,
+// a shadow behind it is near nothing), and its area is the labelled table's plus the footprints
+// of the labelled objects standing on it.
+TEST_P(MosdFrame, TableClaimsTheObservedTableAndNoShadows) {
   const Labelled truth = labelled(mosd(GetParam()));
   ASSERT_GT(truth.table.size(), 1000u);
   const perception::PerceivedCell cell = perception::perceive(perception::openDataset(mosd(GetParam())));
-  ASSERT_FALSE(cell.surfaces.empty()) << "no support surface found";
-  const geometry::SupportSurface& table = cell.scene.surface("table");
-
   // The camera is at the origin, above the table: the true plane's normal points towards it.
   const Plane fit = leastSquaresPlane(truth.table, -truth.table.front());
-  const double angle = angleDeg(table.normal, fit.normal);
-  const double offset_error = std::abs(table.normal.dot(fit.centroid) + table.offset);  // the fit's centroid off our plane
+  const std::vector<const geometry::SupportSurface*> table = tableSurfaces(cell.scene, fit);
+  ASSERT_FALSE(table.empty()) << "no support surface in the labelled table's plane";
+  const geometry::SupportSurface& frame = *table.front();  // one 2-D frame for all of them
+  double angle = 0;
+  for (const auto* s : table) angle = std::max(angle, angleDeg(s->normal, fit.normal));
+  const double offset_error = std::abs(frame.normal.dot(fit.centroid) + frame.offset);
 
-  const geometry::Polygon2d polygon = table.polygon2d();
-  const std::vector<Eigen::Vector2d> points = onSurface(table, truth.table);
+  std::vector<geometry::Polygon2d> polygons;
+  double claimed = 0;
+  for (const auto* s : table) {
+    polygons.push_back(onSurface(frame, s->polygon));
+    claimed += s->area_m2;
+  }
+  const auto onTable = [&](const Eigen::Vector2d& p) {
+    return std::any_of(polygons.begin(), polygons.end(), [&](const auto& poly) { return geometry::contains(poly, p); });
+  };
   std::size_t inside = 0;
-  for (const auto& p : points) inside += geometry::contains(polygon, p);
-  const double inside_fraction = static_cast<double>(inside) / static_cast<double>(points.size());
-  const double covered = enclosedArea(points, 0.01);
-  const double area_ratio = table.area_m2 / covered;
-  std::printf("[ %-7s ] table: angle %.2f deg, offset %.1f mm, %.1f%% of %zu labelled points inside, area %.3f m2 vs "
-              "%.3f m2 spanned (ratio %.3f), %zu corners\n",
-              GetParam(), angle, offset_error * 1000, 100 * inside_fraction, truth.table.size(), table.area_m2, covered,
-              area_ratio, table.polygon.size());
+  const std::vector<Eigen::Vector2d> table_points = onSurface(frame, truth.table);
+  for (const auto& p : table_points) inside += onTable(p);
+  const double inside_fraction = static_cast<double>(inside) / static_cast<double>(table_points.size());
+
+  // The claimed area on a 5 mm grid: the share of it more than 3 cm from every observed point.
+  std::vector<Eigen::Vector3d> observed, standing = truth.table;
+  for (const auto& [label, points] : truth.by_label) {
+    observed.insert(observed.end(), points.begin(), points.end());
+    if (label < 20) continue;
+    double lowest = 1e9;
+    for (const auto& p : points) lowest = std::min(lowest, fit.normal.dot(p - fit.centroid));
+    if (lowest <= 0.03) standing.insert(standing.end(), points.begin(), points.end());  // stands on the table
+  }
+  const NearTest near(onSurface(frame, observed), 0.03);
+  std::size_t samples = 0, unobserved = 0;
+  const double step = 0.005;
+  for (const auto& poly : polygons) {
+    Eigen::AlignedBox2d box;
+    for (const auto& p : poly) box.extend(p);
+    for (double x = box.min().x() + step / 2; x < box.max().x(); x += step)
+      for (double y = box.min().y() + step / 2; y < box.max().y(); y += step) {
+        if (!geometry::contains(poly, {x, y})) continue;
+        ++samples;
+        unobserved += !near.near({x, y});
+      }
+  }
+  const double unobserved_share = samples ? static_cast<double>(unobserved) / static_cast<double>(samples) : 0.0;
+  const double truth_area = coveredArea(onSurface(frame, standing), 0.01);
+  const double area_ratio = claimed / truth_area;
+  std::printf("[ %-7s ] table: %zu surface(s), angle %.2f deg, offset %.1f mm, %.1f%% of %zu labelled points inside, "
+              "%.1f%% of the claimed area over 3 cm from an observed point, area %.3f m2 vs %.3f m2 table + footprints "
+              "(ratio %.3f)\n",
+              GetParam(), table.size(), angle, offset_error * 1000, 100 * inside_fraction, truth.table.size(),
+              100 * unobserved_share, claimed, truth_area, area_ratio);
   EXPECT_LT(angle, 2.0);
   EXPECT_LT(offset_error, 0.01);
   EXPECT_GE(inside_fraction, 0.90);
-  EXPECT_NEAR(area_ratio, 1.0, 0.15);
+  EXPECT_LE(unobserved_share, 0.10);
+  EXPECT_GE(area_ratio, 0.85);
+  EXPECT_LE(area_ratio, 1.3);
 }
 
 // A box top is what lies within 1 cm of an object's highest points: where that patch is level

@@ -35,11 +35,28 @@ struct SupportSurface {
 
 struct Obstacle {
   std::string id;
-  std::string kind;  // "convex" (a convex polyhedron), "support_slab", "wall_slab" (convex too), "mesh"
+  // "convex" (a convex polyhedron), "support_slab", "wall_slab" (convex too), "mesh" (any closed
+  // mesh), "unknown" (space no view observed: disjoint convex cells, each a connected piece of
+  // the mesh, an obstacle unless the user says otherwise).
+  std::string kind;
   std::filesystem::path mesh_file;
   std::shared_ptr<const TriangleMesh> mesh;
-  bool convex() const { return kind != "mesh"; }
+  bool convex() const { return kind != "mesh" && kind != "unknown"; }
 };
+
+// The connected pieces of a mesh (triangles that share vertices), each with its own vertices.
+std::vector<TriangleMesh> connectedPieces(const TriangleMesh& mesh);
+
+// The unknown space as one obstacle (id and kind "unknown") of disjoint axis-aligned cells. Each
+// is shrunk by 0.1 mm so that no two share a vertex: mesh readers that join identical vertices
+// (assimp) keep them apart, and environmentOf takes each piece as a convex cell. No link fits
+// through the 0.2 mm between two cells.
+Obstacle unknownObstacle(const std::vector<Eigen::AlignedBox3d>& cells);
+
+// The cells of an unknown obstacle that are axis-aligned boxes, minus `box` (up to six boxes
+// each); the other cells (turned out of axis with the scene) as they are. What an object known to
+// stand there takes out of the space no view saw behind and inside it.
+Obstacle withoutBox(const Obstacle& unknown, const Eigen::AlignedBox3d& box);
 
 struct Scene {
   std::filesystem::path source;

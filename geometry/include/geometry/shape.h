@@ -2,6 +2,7 @@
 // Geometric primitives and triangle meshes: the project's own shape types. FCL's types stay in src/.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <memory>
 #include <string>
 #include <variant>
@@ -17,6 +18,12 @@ struct TriangleMesh {
 
   bool empty() const { return triangles.empty(); }
 };
+
+// Adds `part`'s vertices and triangles to `mesh`.
+void appendMesh(TriangleMesh& mesh, const TriangleMesh& part);
+
+// Adds an axis-aligned box as 8 corners of its own and 12 outward-wound triangles.
+void appendBox(TriangleMesh& mesh, const Eigen::AlignedBox3d& box);
 
 struct Box {
   Eigen::Vector3d size;  // full edge lengths, centred on the shape frame

@@ -10,6 +10,7 @@
 #include "geometry/scene.h"
 #include "perception/dataset.h"
 #include "perception/obstacles.h"
+#include "perception/occupancy.h"
 #include "perception/support_surfaces.h"
 
 namespace cellplan::perception {
@@ -23,6 +24,11 @@ struct PerceptionOptions {
   std::optional<Eigen::Vector3d> up;         // absent: WAIST z when posed, else inferred
   std::optional<Eigen::AlignedBox3f> crop;   // in the output frame
   bool remove_outliers = true;
+  // The occupancy map's voxel edge (perception/occupancy.h says why 2 cm).
+  double occupancy_resolution = 0.02;
+  // The space no view observed, within the workspace (the crop; without a pose, the box of the
+  // points), is an obstacle of kind "unknown" unless this is false (`--unknown free`).
+  bool unknown_as_obstacle = true;
   SupportSurfaceOptions surfaces;
   ObstacleOptions obstacles;
 };
@@ -32,7 +38,9 @@ struct PerceptionStats {
   std::size_t points_in = 0;     // valid readings over all frames
   std::size_t points_fused = 0;  // after the voxel filter
   std::size_t points_kept = 0;   // after outlier removal and the crop
-  double seconds_read = 0, seconds_fuse = 0, seconds_surfaces = 0, seconds_obstacles = 0;
+  OccupancyCounts occupancy;     // voxels of the workspace by state
+  std::size_t unknown_boxes = 0;  // cells of the unknown obstacle
+  double seconds_read = 0, seconds_occupancy = 0, seconds_fuse = 0, seconds_surfaces = 0, seconds_obstacles = 0;
 };
 
 struct PerceivedCell {
@@ -40,6 +48,7 @@ struct PerceivedCell {
   PointCloud cloud;               // the filtered cloud segmentation ran on
   std::vector<FoundSurface> surfaces;
   PerceptionStats stats;
+  double occupancy_resolution = 0.0;
   std::vector<std::string> notes;  // what the user should know ("up inferred from ...")
 };
 

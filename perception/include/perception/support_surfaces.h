@@ -21,9 +21,15 @@ struct SupportSurfaceOptions {
   // Fused points are voxel centroids, which sit half a voxel inside the edge they sample: the
   // outline is pushed out by this much (perceive sets it to half its voxel).
   double edge_allowance = 0.0025;
-  // With views, a strip of a plane hidden beyond what was seen of it is followed this far: the
-  // strip a 10 cm wall hides 50 cm off the axis of an overhead camera 1 m up.
-  double hidden_reach = 0.05;
+  // A thing stands on a plane when its lowest seen point is within this of it: the foot of a
+  // thing's face is seen a few millimetres up (the plane's points take the first plane_tolerance),
+  // a rounded or bevelled foot a centimetre more; an arm or a shelf over the plane is higher.
+  double standing_gap = 0.02;
+  // A hole inside a surface whose every cell lies within this of the plane seen around it stays
+  // in the polygon, as gaps of missing readings are bridged: nothing standing on the plane hides
+  // in it unseen (its top would have been seen), and the unknown obstacle covers the space over
+  // it. A hole reaching farther is a shadow: the surface is cut open around it.
+  double unseen_reach = 0.03;
 };
 
 struct FoundSurface {
@@ -32,21 +38,17 @@ struct FoundSurface {
   double rms = 0.0;                  // of the inliers' distances to the plane
 };
 
-// True when a point on a plane was hidden from every view that could have seen it (something
-// stood in front of it) and no view saw through it: the surface may go on there.
-using HiddenTest = std::function<bool(const Eigen::Vector3d& point)>;
-
 // Horizontal planes of a cloud with normals, largest first, ids "surface_0", "surface_1"...
 // Candidates are the points whose normal is within max_tilt of `up`; planes are taken by peaks
 // of their height histogram, refitted by least squares, split into connected regions on the
-// plane; each region's outer boundary is its polygon. With `hidden`, the cells of a plane that
-// lie within the hull of what was seen of it and were hidden (under and behind the things that
-// stand on it) count as the plane: a table goes on under a box standing on it. Beyond that hull,
-// so do the strips of it that walls hide, where nothing was seen over them and what was seen
-// bounds them: a box's floor goes on to its walls.
+// plane. A surface claims only observed support: the cells of its region seen as the plane, and,
+// within the region's hull, the footprint of what was seen standing on it (a table goes on under
+// a box on it). Not the shadows behind what stands on it, nor the strips of a box's floor that
+// its walls hid from every view: no one saw them, something may stand there. A region with such
+// a hole inside it is cut open from the hole to its edge (a polygon has no holes), which may cut
+// it in pieces, each a surface of its own: a table may be several surfaces in one plane.
 std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eigen::Vector3d& up,
-                                              const SupportSurfaceOptions& options = {},
-                                              const HiddenTest& hidden = {});
+                                              const SupportSurfaceOptions& options = {});
 
 // The largest plane of the cloud (RANSAC), its normal turned to face `viewpoint`: "up" when the
 // dataset has no camera pose and the supporting plane dominates the view. Returns the normal and
