@@ -23,6 +23,7 @@ cellplan_test(test_geometry
   geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
   geometry/test_robot_loader.cpp
+  geometry/test_shape.cpp
 )
 target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})

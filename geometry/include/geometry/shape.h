@@ -47,4 +47,9 @@ struct PlacedShape {
 
 std::string describe(const ShapeGeometry& shape);
 
+// The shape's surface as triangles in its own frame, wound outward: a box exactly, spheres,
+// cylinders and capsules with `segments` vertices around (their vertices on the true surface: 32
+// keep the facets within 0.5 % of the radius of it, 0.2 mm on a 4 cm link), a mesh as it is.
+TriangleMesh triangulated(const ShapeGeometry& shape, int segments = 32);
+
 }  // namespace cellplan::geometry
