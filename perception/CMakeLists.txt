@@ -6,9 +6,11 @@ add_library(cellplan_perception
   src/dataset.cpp
   src/frame_file_checks.cpp
   src/frame_reader.cpp
+  src/joint_states.cpp
   src/obstacles.cpp
   src/perceive.cpp
   src/support_surfaces.cpp
+  src/text_listing.cpp
 )
 add_library(cellplan::perception ALIAS cellplan_perception)
 target_include_directories(cellplan_perception PUBLIC include)

@@ -3,12 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "text_listing.h"
 
 namespace cellplan::perception {
 namespace {
@@ -18,44 +18,6 @@ using geometry::InputError;
 
 // Association window between a depth frame and its pose line, as TUM's associate.py uses.
 constexpr double kMaxPoseOffset = 0.02;
-
-struct ListLine {
-  int line = 0;
-  std::vector<std::string> fields;
-};
-
-// Lines of a TUM-style text file, comments (#) and blank lines skipped.
-std::vector<ListLine> readListing(const fs::path& file) {
-  geometry::checkInputFile(file, 64u << 20);  // a listing has a line per frame: a few hundred kB
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot be read");
-  std::vector<ListLine> lines;
-  std::string text;
-  int number = 0;
-  while (std::getline(in, text)) {
-    ++number;
-    const auto start = text.find_first_not_of(" \t\r");
-    if (start == std::string::npos || text[start] == '#') continue;
-    std::istringstream s(text);
-    ListLine l{number, {}};
-    std::string f;
-    while (s >> f) l.fields.push_back(f);
-    lines.push_back(std::move(l));
-  }
-  return lines;
-}
-
-double toNumber(const std::string& text, const fs::path& file, int line) {
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(x)) return x;
-  } catch (const std::exception&) {
-  }
-  throw InputError(file.string() + ":" + std::to_string(line) + ": '" + text + "' is not a finite number");
-}
-
-std::string at(const fs::path& file, int line) { return file.string() + ":" + std::to_string(line); }
 
 struct StampedPose {
   double timestamp;
@@ -74,15 +36,6 @@ std::vector<StampedPose> readPoses(const fs::path& file) {
   }
   if (poses.empty()) throw InputError(file.string() + ": no poses");
   return poses;
-}
-
-const StampedPose* nearestPose(const std::vector<StampedPose>& poses, double t) {
-  auto it = std::lower_bound(poses.begin(), poses.end(), t,
-                             [](const StampedPose& p, double x) { return p.timestamp < x; });
-  const StampedPose* best = nullptr;
-  if (it != poses.end()) best = &*it;
-  if (it != poses.begin() && (!best || t - std::prev(it)->timestamp < best->timestamp - t)) best = &*std::prev(it);
-  return best && std::abs(best->timestamp - t) <= kMaxPoseOffset ? best : nullptr;
 }
 
 CameraCalibration cameraOf(const fs::path& dir, const DatasetOptions& options) {
@@ -109,7 +62,7 @@ Dataset openTum(const fs::path& dir, const DatasetOptions& options) {
   if (fs::exists(truth)) {
     const std::vector<StampedPose> poses = readPoses(truth);
     for (DepthFrame& f : d.frames) {
-      const StampedPose* p = nearestPose(poses, f.timestamp);
+      const StampedPose* p = nearestInTime(poses, f.timestamp, kMaxPoseOffset);
       if (!p) {
         std::ostringstream s;
         s.precision(17);
@@ -120,6 +73,21 @@ Dataset openTum(const fs::path& dir, const DatasetOptions& options) {
     }
   } else {
     for (DepthFrame& f : d.frames) f.camera_pose = d.camera->camera_pose;
+  }
+
+  const fs::path joints = dir / "joint_states.txt";
+  if (fs::exists(joints)) {
+    d.joint_states = readJointStates(joints);
+    for (DepthFrame& f : d.frames) {
+      const JointStateSample* s = nearestJointState(*d.joint_states, f.timestamp);
+      if (!s) {
+        std::ostringstream msg;
+        msg.precision(17);
+        msg << joints.string() << ": no joint state within " << kMaxJointStateOffset << " s of depth frame " << f.timestamp;
+        throw InputError(msg.str());
+      }
+      f.joint_state = static_cast<std::size_t>(s - d.joint_states->samples.data());
+    }
   }
   return d;
 }

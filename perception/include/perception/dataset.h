@@ -1,7 +1,7 @@
 #pragma once
 // Recorded depth datasets: what is in one (frames, their camera poses, the camera) and reading a
 // frame as a cloud. Layouts: a TUM RGB-D folder (depth.txt, depth/*.png, optional groundtruth.txt,
-// camera.yaml), a PCD file, a folder of PCD files (optional poses.txt), a lone 16-bit depth PNG.
+// camera.yaml, optional joint_states.txt: joint_states.h), a PCD file, a folder of PCD files (optional poses.txt), a lone 16-bit depth PNG.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -9,6 +9,7 @@
 
 #include "geometry/pose.h"
 #include "perception/camera.h"
+#include "perception/joint_states.h"
 #include "perception/point_cloud.h"
 
 namespace cellplan::perception {
@@ -21,6 +22,9 @@ struct DepthFrame {
   double timestamp = 0.0;
   // T_waist_camera of this frame; absent when the dataset gives no pose (a lone cloud).
   std::optional<geometry::Pose> camera_pose;
+  // The robot's joint angles when it was taken: the index of the sample nearest it in
+  // Dataset::joint_states; absent when the dataset has none.
+  std::optional<std::size_t> joint_state = std::nullopt;
 };
 
 struct Dataset {
@@ -28,6 +32,7 @@ struct Dataset {
   DatasetLayout layout = DatasetLayout::Tum;
   std::optional<CameraCalibration> camera;  // TUM and PNG always; PCD when a camera.yaml is given
   std::vector<DepthFrame> frames;
+  std::optional<JointStates> joint_states = std::nullopt;  // TUM: joint_states.txt, when there is one
   bool posed() const;  // every frame has a pose in WAIST
 };
 
@@ -37,7 +42,7 @@ struct DatasetOptions {
 };
 
 // Reads the dataset's listing and calibration and checks them (files there, timestamps in order,
-// poses finite with unit quaternions). Throws InputError naming the file and the problem.
+// poses finite with unit quaternions, a joint state within kMaxJointStateOffset of every frame). Throws InputError naming the file and the problem.
 Dataset openDataset(const std::filesystem::path& input, const DatasetOptions& options = {});
 
 // One frame in its camera's frame, organised where the file is (depth images always are).
