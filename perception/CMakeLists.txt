@@ -1,5 +1,6 @@
-# Depth datasets to clouds, fusion, filtering, plane and cluster segmentation (PCL), obstacle
-# polyhedra. PCL, OpenCV and yaml-cpp stay private: the public headers speak Eigen and our types.
+# Depth datasets to clouds, the robot self-filter, fusion, filtering, plane and cluster
+# segmentation (PCL), obstacle polyhedra. PCL, OpenCV and yaml-cpp stay private: the public
+# headers speak Eigen and our types.
 add_library(cellplan_perception
   src/camera.cpp
   src/cloud_ops.cpp
@@ -9,6 +10,7 @@ add_library(cellplan_perception
   src/joint_states.cpp
   src/obstacles.cpp
   src/perceive.cpp
+  src/robot_filter.cpp
   src/support_surfaces.cpp
   src/text_listing.cpp
 )

@@ -97,9 +97,13 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   const std::size_t n = dataset.frames.size();
   stats.frames = n;
 
-  // Frames: read, normals in the camera frame (organised ones from their pixel grid), into WAIST.
+  // Frames: read, normals in the camera frame (organised ones from their pixel grid), into WAIST,
+  // the readings on the robot's own links set apart from the cell's.
   auto t = Clock::now();
-  std::vector<PointCloud> frames;
+  const DatasetRobotFilter robot_filter(dataset, options.robot_filter);  // bad joint states: refused before reading
+  cell.notes.push_back(robot_filter.note());
+  std::vector<PointCloud> frames;       // as read: what each view saw, the robot too (it stops rays as anything does)
+  std::vector<PointCloud> cell_points;  // of each frame, the readings off the robot: what is fused
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
@@ -112,6 +116,9 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
       transformCloud(frame, *dataset.frames[i].camera_pose);
       viewpoint += dataset.frames[i].camera_pose->translation();
     }
+    const auto t_robot = Clock::now();
+    cell_points.push_back(robot_filter.cellPoints(frame, i, stats.points_robot));
+    stats.seconds_robot_filter += since(t_robot);
     frames.push_back(std::move(frame));
   }
   if (posed) viewpoint /= static_cast<double>(n);
@@ -121,8 +128,9 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   t = Clock::now();
   if (progress) progress("fusing", 0, 1);
   std::vector<const PointCloud*> all;
-  for (const PointCloud& f : frames) all.push_back(&f);
+  for (const PointCloud& f : cell_points) all.push_back(&f);
   PointCloud cloud = voxelFilter(all, options.voxel);
+  cell_points.clear();
   stats.points_fused = cloud.size();
   if (options.remove_outliers && cloud.size() > 50) cloud = removeOutliers(cloud);
   const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
@@ -209,9 +217,9 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     writePly(tmp / "cloud.ply", cell.cloud);
     const PerceptionStats& s = cell.stats;
     nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
-                            {"points_kept", s.points_kept}, {"cloud", "cloud.ply"},
+                            {"points_kept", s.points_kept}, {"points_robot", s.points_robot}, {"cloud", "cloud.ply"},
                             {"seconds", {{"read", s.seconds_read}, {"fuse", s.seconds_fuse}, {"surfaces", s.seconds_surfaces},
-                                         {"obstacles", s.seconds_obstacles}}},
+                                         {"obstacles", s.seconds_obstacles}, {"robot_filter", s.seconds_robot_filter}}},
                             {"notes", cell.notes}};
     geometry::Scene scene = cell.scene;
     if (cell.scene.obstacles.empty()) scene.environment_mesh.clear();

@@ -10,6 +10,7 @@
 #include "geometry/scene.h"
 #include "perception/dataset.h"
 #include "perception/obstacles.h"
+#include "perception/robot_filter.h"
 #include "perception/support_surfaces.h"
 
 namespace cellplan::perception {
@@ -23,6 +24,8 @@ struct PerceptionOptions {
   std::optional<Eigen::Vector3d> up;         // absent: WAIST z when posed, else inferred
   std::optional<Eigen::AlignedBox3f> crop;   // in the output frame
   bool remove_outliers = true;
+  // The robot's own links removed from each frame (posed datasets); off without a robot.
+  RobotFilterOptions robot_filter;
   SupportSurfaceOptions surfaces;
   ObstacleOptions obstacles;
 };
@@ -30,9 +33,11 @@ struct PerceptionOptions {
 struct PerceptionStats {
   std::size_t frames = 0;
   std::size_t points_in = 0;     // valid readings over all frames
+  std::size_t points_robot = 0;  // of those, removed as the robot's (robot_filter.h)
   std::size_t points_fused = 0;  // after the voxel filter
   std::size_t points_kept = 0;   // after outlier removal and the crop
   double seconds_read = 0, seconds_fuse = 0, seconds_surfaces = 0, seconds_obstacles = 0;
+  double seconds_robot_filter = 0;  // of seconds_read
 };
 
 struct PerceivedCell {
