@@ -10,6 +10,7 @@
 
 #include "execution/executor.h"
 #include "geometry/errors.h"
+#include "geometry/robot_loader.h"
 #include "execution/simulator_client.h"
 #include "execution/simulator_process.h"
 #include "execution/time_parameterization.h"
@@ -45,10 +46,12 @@ int bench(const BenchInput& in) {
   std::map<std::string, std::vector<double>> seconds;
   double motion = 0;
   const planning::Task task = planning::readTask(in.task);
+  perception::PerceptionOptions perception_options;  // the robot filtered out, as `cellplan run` perceives
+  perception_options.robot_filter.robot = geometry::loadRobot(task.robot);
   for (int r = 0; r < in.repeats; ++r) {
     std::cerr << "\rbench: repeat " << r + 1 << "/" << in.repeats << std::flush;
     auto t = Clock::now();
-    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(in.dataset));
+    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(in.dataset), perception_options);
     seconds["perception"].push_back(since(t));
     // Planned in the scene file of the task (the perceived one needs the object's pieces dropped,
     // which `cellplan run` does); what is timed is the stage, the same work either way.

@@ -90,8 +90,8 @@ void moveCell(perception::PerceivedCell& cell, const geometry::Pose& T) {
 
 // Two free spots on the table for a demonstration task: where the object stands for the right
 // hand to take, and, at least 15 cm away, where either hand can put it.
-void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
-  auto robot = geometry::loadRobot(task.robot);
+void chooseDemoTask(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
+                    planning::Task& task) {
   geometry::CollisionWorld world(robot, geometry::environmentOf(scene));
   const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
   const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world);
@@ -129,14 +129,17 @@ void chooseDemoTask(const geometry::Scene& scene, planning::Task& task) {
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
                               const perception::Progress& progress) {
   PerceivedTask out;
-  out.cell = perception::perceive(dataset, {}, progress);
+  out.robot = geometry::loadRobot(task.robot);
+  perception::PerceptionOptions options;
+  options.robot_filter.robot = out.robot;
+  out.cell = perception::perceive(dataset, options, progress);
   if (out.cell.scene.frame != "WAIST") {
     if (robot_at != "auto")
       throw geometry::InputError(dataset.source.string() +
                                  ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
     moveCell(out.cell, robotAtTable(out.cell.scene));
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
-    chooseDemoTask(out.cell.scene, task);
+    chooseDemoTask(out.cell.scene, out.robot, task);
     out.robot_placed = true;
   } else {
     const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);

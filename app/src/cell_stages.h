@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -16,12 +17,15 @@
 namespace cellplan::app {
 
 struct PerceivedTask {
+  std::shared_ptr<const geometry::RobotModel> robot;  // the task's, loaded once: perception filtered it out
   perception::PerceivedCell cell;  // scene and cloud in WAIST
   planning::Task task;             // its target surface named as the perceived scene names it
   int object_pieces = 0;           // perceived pieces taken as the object itself, dropped
   bool robot_placed = false;       // robot_at "auto": a virtual robot at the table, a demonstration task
 };
 
+// The task's robot is removed from the recording's frames (perception's robot filter, at the
+// joint angles of its joint_states.txt or the robot's named pose "initial").
 // robot_at "auto": a recording without a camera pose in WAIST gets a virtual HiroNX at its largest
 // table, and the task's object is moved between two free spots of it; otherwise such a recording
 // is refused (InputError). Throws InputError for a bad dataset or a target on no perceived surface.

@@ -8,6 +8,7 @@
 #include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "geometry/robot_loader.h"
 #include "perception/perceive.h"
 
 namespace cellplan::app {
@@ -21,6 +22,9 @@ struct PerceiveInput {
   std::string up = "auto";
   std::string crop;
   float voxel = 0.005f;
+  std::string robot = defaultRobotPath();  // removed from the frames (perception's robot filter)
+  double robot_padding = perception::RobotFilterOptions{}.padding;
+  bool no_robot_filter = false;
   bool force = false;  // replace a non-empty output folder
 };
 
@@ -34,6 +38,7 @@ int perceive(const PerceiveInput& in) {
 
   perception::PerceptionOptions options;
   options.voxel = in.voxel;
+  if (!in.no_robot_filter) options.robot_filter = {geometry::loadRobot(in.robot), in.robot_padding};
   if (in.up != "auto") {
     const auto v = perception::parseNumbers(in.up, "--up", 3);
     const Eigen::Vector3d up(v[0], v[1], v[2]);
@@ -61,7 +66,7 @@ int perceive(const PerceiveInput& in) {
   const auto& s = cell.stats;
   std::cout << std::fixed << std::setprecision(3);
   for (const std::string& note : cell.notes) std::cout << "note: " << note << "\n";
-  std::cout << "points: " << s.points_in << " read, " << s.points_fused << " fused at " << options.voxel * 1000
+  std::cout << "points: " << s.points_in << " read, " << s.points_robot << " on the robot removed, " << s.points_fused << " fused at " << options.voxel * 1000
             << " mm, " << s.points_kept << " kept\n";
   std::cout << "support surfaces (" << cell.surfaces.size() << "):\n";
   for (const auto& f : cell.surfaces)
@@ -72,7 +77,7 @@ int perceive(const PerceiveInput& in) {
   for (const auto& o : cell.scene.obstacles) ++kinds[o.kind];
   std::cout << "obstacles (" << cell.scene.obstacles.size() << "):";
   for (const auto& [kind, count] : kinds) std::cout << " " << count << " " << kind;
-  std::cout << "\ntime: read " << s.seconds_read << " s, fuse " << s.seconds_fuse << " s, surfaces "
+  std::cout << "\ntime: read " << s.seconds_read << " s (robot filter " << s.seconds_robot_filter << " s), fuse " << s.seconds_fuse << " s, surfaces "
             << s.seconds_surfaces << " s, obstacles " << s.seconds_obstacles << " s\n";
   std::cout << "written to " << (std::filesystem::path(in.out) / "scene.json").string() << "\n";
   return cell.surfaces.empty() ? 1 : 0;
@@ -93,6 +98,13 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
   // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.
   cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")->capture_default_str()->check(finiteNumberIn(0.001, 0.1));
+  cmd->add_option("--robot", in->robot, "robot description: its links are removed from the frames of a posed dataset")
+      ->capture_default_str();
+  // 20 cm: more than a HiroNX link's radius, where the filter would eat the cell around the arms.
+  cmd->add_option("--robot-padding", in->robot_padding, "metres beyond the robot's collision shapes removed with them")
+      ->capture_default_str()
+      ->check(finiteNumberIn(0, 0.2));
+  cmd->add_flag("--no-robot-filter", in->no_robot_filter, "keep the robot's own links in the data (they become obstacles)");
   cmd->add_flag("--force", in->force, "replace a non-empty output folder (as a whole, once the new one is complete)");
   cmd->callback([in, &exit_code] { exit_code = perceive(*in); });
 }

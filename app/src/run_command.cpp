@@ -100,7 +100,8 @@ int run(const RunInput& in) {
     const double perceive_s = since(t);
     std::string surfaces;
     for (const auto& s : cell.scene.support_surfaces) surfaces += (surfaces.empty() ? "" : ", ") + s.id + " at " + fixed(s.height, 3) + " m";
-    figures.push_back({"perception", std::to_string(dataset.frames.size()) + " frames, " + std::to_string(cell.stats.points_kept) +
+    figures.push_back({"perception", std::to_string(dataset.frames.size()) + " frames, " + std::to_string(cell.stats.points_robot) +
+                                         " points on the robot removed, " + std::to_string(cell.stats.points_kept) +
                                          " points kept; " + std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" +
                                          surfaces + "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
                                          std::to_string(dropped) + " pieces taken as the object itself); " + fixed(perceive_s) + " s"});

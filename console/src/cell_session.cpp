@@ -14,7 +14,6 @@
 #include "execution/trajectory_io.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
-#include "geometry/robot_loader.h"
 #include "planning/object_carry.h"
 #include "planning/planning_io.h"
 
@@ -31,8 +30,7 @@ constexpr double kTimelineStep = 0.1;          // s between the timeline's frame
 
 struct CellSession::Cell {
   std::string dataset;
-  app::PerceivedTask perceived;
-  std::shared_ptr<const geometry::RobotModel> robot;
+  app::PerceivedTask perceived;  // its robot is the cell's
   geometry::Scene planning_scene;  // scene.json as written
   std::string scene_json, cloud;
 };
@@ -145,7 +143,6 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   cell->perceived = app::perceiveForTask(
       dataset, std::move(task), options_.robot_at,
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
-  cell->robot = geometry::loadRobot(cell->perceived.task.robot);
   const planning::ObjectModel object =
       planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
   json view = sceneView(cell->perceived.cell.scene, object, cell->perceived.task.initial_pose);
@@ -159,10 +156,11 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
                    {"object_pieces_dropped", cell->perceived.object_pieces}};
   cell->scene_json = jsonText(view);
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
-  json robot = robotView(*cell->robot);
-  robot["rest"] = linkPoses(*cell->robot, cell->robot->defaultConfiguration());
+  const geometry::RobotModel& model = *cell->perceived.robot;
+  json robot = robotView(model);
+  robot["rest"] = linkPoses(model, model.defaultConfiguration());
   json joints = json::array();
-  for (int v = 0; v < cell->robot->variableCount(); ++v) joints.push_back(cell->robot->variableName(v));
+  for (int v = 0; v < model.variableCount(); ++v) joints.push_back(model.variableName(v));
   robot["joints"] = joints;  // the order of the execution's live joint angles
   const std::string robot_json = jsonText(robot);
   // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
@@ -395,7 +393,7 @@ CellSession::Stopped CellSession::stop() {
     const bool executing = job_.state == "running" && job_.kind == "execution";
     if (!executing && execution_->state != "running") return Stopped::kNothingRunning;
     address = execution_->address;
-    robot = cell_->robot;
+    robot = cell_->perceived.robot;
   }
   if (address.empty()) return Stopped::kBeforeMoving;
   // A connection of its own, so that a Stop never waits behind the page's view of the robot or
