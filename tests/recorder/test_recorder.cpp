@@ -1,5 +1,5 @@
 // The dataset recorder (datasets/recorder): the Kinect v1 model against its formulas, the ray
-// caster against the pinhole model, and the dataset files read back.
+// caster against the pinhole model, the robot in the frames, and the dataset files read back.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,7 +13,10 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "geometry/kinematics.h"
+#include "geometry/mesh_properties.h"
 #include "geometry/scene.h"
+#include "perception/dataset.h"
 #include "recorder/camera_path.h"
 #include "recorder/dataset_writer.h"
 #include "recorder/kinect_model.h"
@@ -469,6 +472,71 @@ TEST(Recording, TheSameSeedGivesIdenticalImages) {
   EXPECT_TRUE(fs::exists(tmp.path() / "a" / "ground_truth" / "box_5x5x10.obj"));
   EXPECT_NE(fileBytes(tmp.path() / "a" / "ground_truth" / "objects.json").find("\"cellplan.objects\""),
             std::string::npos);
+}
+
+TEST(RayCaster, TheRobotsLinksAreClosedSurfacesWhereForwardKinematicsPutsThem) {
+  const auto robot = test::hironx();
+  const Eigen::VectorXd q = robot->namedPose("initial");
+  const std::vector<Surface> links = robotSurfaces(*robot, q);
+  std::size_t with_shapes = 0;
+  for (const auto& l : robot->links()) with_shapes += !l.collision.empty();
+  ASSERT_EQ(links.size(), with_shapes);
+  for (const Surface& link : links) {
+    const geometry::MeshCheck check = geometry::checkMesh(link.mesh);
+    EXPECT_EQ(check.boundary_edges + check.misoriented_edges, 0u) << link.id;
+  }
+  // The right wrist's box (5 x 10 x 7 cm about a point 1 cm behind its link's origin): its eight
+  // corners half its diagonal from where FK puts that point.
+  const auto wrist = std::find_if(links.begin(), links.end(), [](const Surface& s) { return s.id == "RARM_JOINT5_Link"; });
+  ASSERT_NE(wrist, links.end());
+  ASSERT_EQ(wrist->mesh.vertices.size(), 8u);
+  const Eigen::Vector3d centre = geometry::linkPose(*robot, robot->linkNamed("RARM_JOINT5_Link"), q) * Eigen::Vector3d(-0.01, 0, 0);
+  for (const auto& v : wrist->mesh.vertices) EXPECT_NEAR((v - centre).norm(), Eigen::Vector3d(0.05, 0.1, 0.07).norm() / 2, 1e-9);
+}
+
+TEST(Recording, TheRobotIsInTheFramesAndItsJointAnglesBeside) {
+  const TempDir tmp;
+  RecordingRequest request = paperCell(tmp.path() / "robot", 1);
+  request.robot = RobotInCell{test::hironxDescription(), "initial"};
+  std::ostringstream progress;
+  record(request, progress);
+  // joint_states.txt: one sample per frame, at its timestamp, the robot's named pose.
+  const perception::Dataset d = perception::openDataset(request.output);
+  ASSERT_TRUE(d.joint_states);
+  const auto q = perception::jointConfigurations(*d.joint_states, *test::hironx());
+  ASSERT_EQ(q.size(), d.frames.size());
+  for (std::size_t f = 0; f < d.frames.size(); ++f) {
+    EXPECT_EQ(*d.frames[f].joint_state, f);
+    EXPECT_EQ(d.joint_states->samples[f].timestamp, d.frames[f].timestamp);
+    EXPECT_LT((q[f] - test::hironx()->namedPose("initial")).cwiseAbs().maxCoeff(), 1e-9);  // 10 significant digits
+  }
+  // The readings where the robot's links, cast alone, are what the ray meets: a fifth of them.
+  const RayCaster robot_alone(robotSurfaces(*test::hironx(), q[0]));
+  const TrueView truth = robot_alone.render(d.camera->intrinsics, *d.frames[0].camera_pose);
+  const DepthImage reading = readDepthPng(d.frames[0].file);
+  std::size_t readings = 0, of_robot = 0;
+  for (std::size_t i = 0; i < reading.pixels.size(); ++i) {
+    if (reading.pixels[i] <= 0) continue;
+    ++readings;
+    of_robot += truth.depth.pixels[i] > 0 && std::abs(reading.pixels[i] - truth.depth.pixels[i]) < 0.01;
+  }
+  std::printf("[ recording ] %zu of %zu readings (%.1f%%) of the robot at 'initial'\n", of_robot, readings,
+              100.0 * static_cast<double>(of_robot) / static_cast<double>(readings));
+  EXPECT_GT(static_cast<double>(of_robot), 0.1 * static_cast<double>(readings));
+}
+
+TEST(Recording, ARobotPoseItDoesNotHaveIsAnInputErrorNamingIt) {
+  const TempDir tmp;
+  RecordingRequest request = paperCell(tmp.path() / "out", 1);
+  request.robot = RobotInCell{test::hironxDescription(), "dancing"};
+  std::ostringstream progress;
+  try {
+    record(request, progress);
+    FAIL() << "expected an InputError";
+  } catch (const geometry::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no named pose 'dancing'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(tmp.path() / "out"));
 }
 
 TEST(Recording, ABadScenePathIsAnInputErrorNamingIt) {

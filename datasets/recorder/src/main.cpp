@@ -58,18 +58,26 @@ std::vector<cellplan::recorder::ObjectPlacement> placements(const std::vector<st
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "cellplan-record: renders a cell (the obstacles of a scene.json, not the robot) and objects through a "
-      "Kinect v1 model along a hand-held sweep, into a TUM RGB-D dataset with camera.yaml and the ground truth"};
+      "cellplan-record: renders a cell (the obstacles of a scene.json), objects and the robot through a "
+      "Kinect v1 model along a hand-held sweep, into a TUM RGB-D dataset with camera.yaml, the ground truth and the "
+      "robot's joint_states.txt"};
   cellplan::recorder::RecordingRequest request;
   std::vector<std::string> object_meshes;
   std::vector<std::string> object_poses;
   std::string eye = "0.6,0,1.0";
   std::string look_at = "0.45,0,-0.2";
   double arc_deg = 30.0;
+  std::string robot;
+  std::string robot_pose = cellplan::recorder::RobotInCell{}.pose;
   app.add_option("scene", request.scene, "scene.json of the cell")->required();
   app.add_option("-o,--output", request.output, "Dataset folder to write (replaced as a whole)")->required();
   app.add_option("--object", object_meshes, "Object mesh (metres) to place in the cell; repeatable");
   app.add_option("--object-pose", object_poses, "x,y,z,roll,pitch,yaw of the object in WAIST, one per --object");
+  app.add_option("--robot", robot,
+                 "Robot description (.robot.json or URDF) to render, its WAIST at the origin; its joint angles go to "
+                 "joint_states.txt (without it: the cell alone)");
+  app.add_option("--robot-pose", robot_pose, "Named pose of the --robot its links are rendered at")
+      ->capture_default_str();
   app.add_option("--frames", request.sweep.frames, "Frames along the sweep")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
@@ -88,6 +96,8 @@ int main(int argc, char** argv) {
     request.sweep.target = point(look_at, "--look-at");
     request.sweep.arc = arc_deg * std::numbers::pi / 180.0;
     request.objects = placements(object_meshes, object_poses);
+    if (!robot.empty()) request.robot = cellplan::recorder::RobotInCell{robot, robot_pose};
+    else if (app.count("--robot-pose")) throw InputError("--robot-pose needs a --robot to pose");
     cellplan::recorder::record(request, std::cerr);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;

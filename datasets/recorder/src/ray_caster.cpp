@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "geometry/errors.h"
+#include "geometry/kinematics.h"
 
 namespace cellplan::recorder {
 namespace {
@@ -36,6 +37,26 @@ geometry::TriangleMesh transformed(const geometry::TriangleMesh& mesh, const geo
   geometry::TriangleMesh out = mesh;
   for (auto& v : out.vertices) v = T * v;
   return out;
+}
+
+std::vector<Surface> robotSurfaces(const geometry::RobotModel& robot, const Eigen::VectorXd& q) {
+  geometry::KinematicsData kinematics(robot);
+  geometry::forwardKinematics(robot, q, kinematics);
+  std::vector<Surface> surfaces;
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    const geometry::Link& link = robot.links()[l];
+    if (link.collision.empty()) continue;
+    Surface surface{link.name, {}};
+    for (const geometry::PlacedShape& shape : link.collision) {
+      const geometry::TriangleMesh mesh =
+          transformed(geometry::triangulated(shape.geometry), kinematics.linkPoses()[l] * shape.pose);
+      const int base = static_cast<int>(surface.mesh.vertices.size());
+      surface.mesh.vertices.insert(surface.mesh.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+      for (const Eigen::Vector3i& t : mesh.triangles) surface.mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+    }
+    surfaces.push_back(std::move(surface));
+  }
+  return surfaces;
 }
 
 RayCaster::RayCaster(const std::vector<Surface>& surfaces) : tree_(std::make_unique<Tree>()) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/pose.h"
+#include "geometry/robot_model.h"
 #include "geometry/shape.h"
 #include "recorder/camera.h"
 #include "recorder/images.h"
@@ -20,6 +21,10 @@ struct Surface {
 
 // The mesh with its vertices mapped by T (e.g. an object's mesh by T_world_object).
 geometry::TriangleMesh transformed(const geometry::TriangleMesh& mesh, const geometry::Pose& T);
+
+// One surface per link of the robot that has collision shapes (id: the link's name), its shapes
+// triangulated and placed by forward kinematics at q, the robot's root at the world's origin.
+std::vector<Surface> robotSurfaces(const geometry::RobotModel& robot, const Eigen::VectorXd& q);
 
 class RayCaster {
  public:

@@ -1,10 +1,13 @@
 #pragma once
-// A recording: the cell of a scene.json (its obstacle meshes; not the robot) and the objects in it,
-// seen by a Kinect v1 along a hand-held sweep, written as a dataset folder with its ground truth.
+// A recording: the cell of a scene.json (its obstacle meshes), the objects in it and the robot's
+// links, seen by a Kinect v1 along a hand-held sweep, written as a dataset folder with its ground
+// truth and the robot's joint angles (joint_states.txt, perception/joint_states.h).
 
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "recorder/camera_path.h"
@@ -13,9 +16,17 @@
 
 namespace cellplan::recorder {
 
+// The robot standing in the cell: its links' collision shapes are rendered where its named pose
+// puts them (its WAIST at the world's origin), as a real recording shows the robot's arms.
+struct RobotInCell {
+  std::filesystem::path description;  // .robot.json or URDF
+  std::string pose = "initial";       // a named pose of the robot, held through the recording
+};
+
 struct RecordingRequest {
   std::filesystem::path scene;  // scene.json of the cell
   std::vector<ObjectPlacement> objects;
+  std::optional<RobotInCell> robot;  // none: the cell alone, no joint_states.txt
   std::filesystem::path output;  // the dataset folder, replaced as a whole
   SweepRequest sweep;
   KinectModel sensor;
