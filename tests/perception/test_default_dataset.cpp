@@ -1,5 +1,7 @@
 // Perception on the project's default recordings (datasets/recordings), whose true geometry is
 // known: support surfaces against the true polygons, obstacle polyhedra against the true meshes.
+// The recordings show the HiroNX, which perception removes as the application does (its robot
+// filter, at the recording's joint_states.txt).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -121,6 +123,12 @@ geometry::Polygon2d xy(const std::vector<Eigen::Vector3d>& polygon) {
   return out;
 }
 
+perception::PerceivedCell perceiveWithoutTheRobot(const perception::Dataset& d) {
+  perception::PerceptionOptions options;
+  options.robot_filter.robot = hironx();
+  return perception::perceive(d, options);
+}
+
 class DefaultDataset : public ::testing::TestWithParam<const char*> {
  protected:
   fs::path dir() const { return datasetsDir() / "recordings" / GetParam(); }
@@ -131,7 +139,7 @@ class DefaultDataset : public ::testing::TestWithParam<const char*> {
 
 TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
   const Truth truth = truthOf(dir());
-  const perception::PerceivedCell cell = perception::perceive(perception::openDataset(dir()));
+  const perception::PerceivedCell cell = perceiveWithoutTheRobot(perception::openDataset(dir()));
   EXPECT_EQ(cell.scene.frame, "WAIST");
   for (const auto& t : truth.scene.support_surfaces) {
     const geometry::SupportSurface* best = nullptr;
@@ -163,7 +171,7 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
   const perception::Dataset d = perception::openDataset(dir());
   std::vector<perception::PointCloud> frames;
   for (std::size_t f = 0; f < d.frames.size(); ++f) frames.push_back(perception::readFrame(d, f));
-  const perception::PerceivedCell cell = perception::perceive(d);
+  const perception::PerceivedCell cell = perceiveWithoutTheRobot(d);
   std::vector<ConvexSolid> built;
   for (const auto& o : cell.scene.obstacles) built.emplace_back(*o.mesh);
   std::vector<ConvexSolid> solids;
