@@ -1,15 +1,19 @@
-# Depth datasets to clouds, fusion, filtering, plane and cluster segmentation (PCL), obstacle
-# polyhedra, occupancy (OctoMap). PCL, OpenCV, OctoMap and yaml-cpp stay private: the public headers speak Eigen and our types.
+# Depth datasets to clouds, the robot self-filter, fusion, occupancy (OctoMap), filtering, plane and
+# cluster segmentation (PCL), obstacle polyhedra. PCL, OpenCV, OctoMap and yaml-cpp stay private:
+# the public headers speak Eigen and our types.
 add_library(cellplan_perception
   src/camera.cpp
   src/cloud_ops.cpp
   src/dataset.cpp
   src/frame_file_checks.cpp
   src/frame_reader.cpp
+  src/joint_states.cpp
   src/obstacles.cpp
   src/occupancy.cpp
   src/perceive.cpp
+  src/robot_filter.cpp
   src/support_surfaces.cpp
+  src/text_listing.cpp
 )
 add_library(cellplan::perception ALIAS cellplan_perception)
 target_include_directories(cellplan_perception PUBLIC include)

@@ -19,18 +19,42 @@ OccupancyMap& OccupancyMap::operator=(OccupancyMap&&) noexcept = default;
 
 double OccupancyMap::resolution() const { return impl_->tree.getResolution(); }
 
-void OccupancyMap::insertFrame(const PointCloud& frame, const Eigen::Vector3d& origin, const std::vector<char>* free_only) {
+namespace {
+
+// Where the ray from `from` (inside `box`) to `to` leaves the box, or `to` when it does not.
+Eigen::Vector3d clipped(const Eigen::Vector3d& from, const Eigen::Vector3d& to, const Eigen::AlignedBox3d& box) {
+  if (box.contains(to)) return to;
+  const Eigen::Vector3d d = to - from;
+  double t = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] > 0) t = std::min(t, (box.max()[k] - from[k]) / d[k]);
+    if (d[k] < 0) t = std::min(t, (box.min()[k] - from[k]) / d[k]);
+  }
+  return from + std::max(t, 0.0) * d;
+}
+
+}  // namespace
+
+void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin,
+                               const std::optional<Eigen::AlignedBox3d>& bounds) {
   octomap::OcTree& tree = impl_->tree;
   const octomap::point3d from(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
   // Many pixels end in one voxel: cast one ray per voxel a reading ended in (OctoMap's
   // "discretized" insertion), to its centre.
   octomap::KeySet ends, ends_free_only, free_cells;
-  for (std::size_t i = 0; i < frame.size(); ++i) {
-    const Eigen::Vector3f& p = frame.points[i];
+  const auto keysOf = [&](const PointCloud& cloud, octomap::KeySet& keys) {
+    for (const Eigen::Vector3f& p : cloud.points) {
+      octomap::OcTreeKey key;
+      if (p.allFinite() && tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) keys.insert(key);
+    }
+  };
+  keysOf(occupying, ends);
+  const bool clip = bounds && bounds->contains(origin);
+  for (const Eigen::Vector3f& p : frame.points) {
     if (!p.allFinite()) continue;
+    const Eigen::Vector3d end = clip ? clipped(origin, p.cast<double>(), *bounds) : Eigen::Vector3d(p.cast<double>());
     octomap::OcTreeKey key;
-    if (!tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) continue;
-    (free_only && (*free_only)[i] ? ends_free_only : ends).insert(key);
+    if (tree.coordToKeyChecked(octomap::point3d(end.x(), end.y(), end.z()), key)) ends_free_only.insert(key);
   }
   octomap::KeyRay ray;
   const auto castTo = [&](const octomap::OcTreeKey& key) {
@@ -38,7 +62,8 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const Eigen::Vector3d& o
     free_cells.insert(ray.begin(), ray.end());
   };
   for (const octomap::OcTreeKey& key : ends) castTo(key);
-  for (const octomap::OcTreeKey& key : ends_free_only) castTo(key);
+  for (const octomap::OcTreeKey& key : ends_free_only)
+    if (!ends.count(key)) castTo(key);
   // A voxel some reading ended in is occupied even where another ray passed through it (the
   // ray grazed the surface's voxel): OctoMap's own rule for one scan.
   for (const octomap::OcTreeKey& key : free_cells)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -69,6 +70,14 @@ Eigen::AlignedBox3d boundsOf(const PointCloud& cloud) {
   return box;
 }
 
+// Whether p falls within view v's image, in front of its camera.
+bool inField(const FrameView& v, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = v.T_camera_out * p;
+  if (q.z() <= 0) return false;
+  const Eigen::Vector2d px = v.camera.project(q);
+  return px.x() >= 0 && px.y() >= 0 && px.x() < v.camera.width && px.y() < v.camera.height;
+}
+
 void writePly(const fs::path& file, const PointCloud& cloud) {
   std::ostringstream header;
   const bool normals = cloud.hasNormals();
@@ -93,13 +102,18 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   const std::size_t n = dataset.frames.size();
   stats.frames = n;
 
-  // Frames: read, normals in the camera frame (organised ones from their pixel grid), into WAIST.
+  // Frames: read, normals in the camera frame (organised ones from their pixel grid), into WAIST,
+  // the readings on the robot's own links set apart from the cell's.
   auto t = Clock::now();
-  std::vector<PointCloud> frames;
+  const DatasetRobotFilter robot_filter(dataset, options.robot_filter);  // bad joint states: refused before reading
+  cell.notes.push_back(robot_filter.note());
+  std::vector<PointCloud> frames;       // as read: what each view saw, the robot too (it stops rays as anything does)
+  std::vector<PointCloud> cell_points;  // of each frame, the readings off the robot: what is fused
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   OccupancyMap occupancy(options.occupancy_resolution);
   cell.occupancy_resolution = options.occupancy_resolution;
+  const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
   for (std::size_t i = 0; i < n; ++i) {
     if (progress) progress("reading frames", i, n);
     PointCloud frame = readFrame(dataset, i);
@@ -109,8 +123,15 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     const Eigen::Vector3d camera = posed ? Eigen::Vector3d(dataset.frames[i].camera_pose->translation()) : Eigen::Vector3d::Zero();
     if (posed) transformCloud(frame, *dataset.frames[i].camera_pose);
     viewpoint += camera;
+    // The cell is what lies in the workspace (the crop) and off the robot. Cropped first, before
+    // the fusion's work: a real room's floor and walls can be most of a frame.
+    const auto t_robot = Clock::now();
+    cell_points.push_back(robot_filter.cellPoints(crop ? cropCloud(frame, *crop) : frame, i, stats.points_robot));
+    stats.seconds_robot_filter += since(t_robot);
+    // Every reading frees the space up to it, the robot's and the room's too; only the cell's
+    // occupy theirs.
     const auto t_map = Clock::now();
-    occupancy.insertFrame(frame, camera);
+    occupancy.insertFrame(frame, cell_points.back(), camera, crop ? std::optional(crop->cast<double>()) : std::nullopt);
     stats.seconds_occupancy += since(t_map);
     frames.push_back(std::move(frame));
   }
@@ -121,12 +142,11 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   t = Clock::now();
   if (progress) progress("fusing", 0, 1);
   std::vector<const PointCloud*> all;
-  for (const PointCloud& f : frames) all.push_back(&f);
+  for (const PointCloud& f : cell_points) all.push_back(&f);
   PointCloud cloud = voxelFilter(all, options.voxel);
+  cell_points.clear();
   stats.points_fused = cloud.size();
   if (options.remove_outliers && cloud.size() > 50) cloud = removeOutliers(cloud);
-  const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
-  if (crop) cloud = cropCloud(cloud, *crop);
   if (!cloud.hasNormals()) searchNormals(cloud, viewpoint.cast<float>());
   stats.points_kept = cloud.size();
   stats.seconds_fuse = since(t);
@@ -198,7 +218,29 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
         return h <= 0.5 * edge && h >= -1.5 * edge && s.covers(p);
       });
     };
-    const std::vector<Eigen::AlignedBox3d> unknown = occupancy.unknownBoxes(region, underASurface);
+    // Nor is the space the robot filled while the cell was recorded unknown: nothing else was there.
+    const auto onRobot = robot_filter.runs() ? robot_filter.robotVolume() : std::function<bool(const Eigen::Vector3d&)>{};
+    // The obstacle is what the cameras watched and did not see: within some view's field, the
+    // shadows behind things, the space behind what was seen, rays that came back with nothing.
+    // Outside every field no camera was meant to watch (the robot's own side of the cell when the
+    // camera faces it): reported, not an obstacle, since planning there cannot be helped by any
+    // view of this recording; a cell whose robot moves there needs a camera that watches it.
+    std::size_t unwatched = 0;
+    const auto watched = [&](const Eigen::Vector3d& p) {
+      if (views.empty()) return true;
+      const bool in = std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return inField(v, p); });
+      unwatched += !in;
+      return in;
+    };
+    const std::vector<Eigen::AlignedBox3d> unknown = occupancy.unknownBoxes(
+        region, [&](const Eigen::Vector3d& p) { return underASurface(p) || (onRobot && onRobot(p)) || !watched(p); });
+    if (unwatched > 0) {
+      std::ostringstream note;
+      note.precision(3);
+      note << std::fixed << "unknown space outside every view's field (" << unwatched * std::pow(edge, 3)
+           << " m3 of the workspace) is not an obstacle: no camera watched it";
+      cell.notes.push_back(note.str());
+    }
     stats.unknown_boxes = unknown.size();
     if (!unknown.empty()) scene.obstacles.push_back(geometry::unknownObstacle(unknown));
   }
@@ -224,12 +266,12 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     writePly(tmp / "cloud.ply", cell.cloud);
     const PerceptionStats& s = cell.stats;
     nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
-                            {"points_kept", s.points_kept}, {"cloud", "cloud.ply"},
+                            {"points_kept", s.points_kept}, {"points_robot", s.points_robot}, {"cloud", "cloud.ply"},
                             {"occupancy", {{"resolution", cell.occupancy_resolution}, {"free_voxels", s.occupancy.free},
                                            {"occupied_voxels", s.occupancy.occupied}, {"unknown_voxels", s.occupancy.unknown},
                                            {"unknown_boxes", s.unknown_boxes}}},
-                            {"seconds", {{"read", s.seconds_read}, {"occupancy", s.seconds_occupancy}, {"fuse", s.seconds_fuse},
-                                         {"surfaces", s.seconds_surfaces}, {"obstacles", s.seconds_obstacles}}},
+                            {"seconds", {{"read", s.seconds_read}, {"robot_filter", s.seconds_robot_filter}, {"occupancy", s.seconds_occupancy},
+                                         {"fuse", s.seconds_fuse}, {"surfaces", s.seconds_surfaces}, {"obstacles", s.seconds_obstacles}}},
                             {"notes", cell.notes}};
     geometry::Scene scene = cell.scene;
     if (cell.scene.obstacles.empty()) scene.environment_mesh.clear();

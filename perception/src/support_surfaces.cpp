@@ -73,7 +73,8 @@ struct PlaneEvidence {
 // touch in 3D (26-connected voxels of a grid cell's edge), so that an arm or a shelf hanging over
 // a box standing on the plane is a thing of its own: it hides the plane rather than standing on
 // it. 255 in the returned mask.
-PlaneEvidence evidenceOf(const PointCloud& cloud, const PlaneGrid& grid, double tolerance, double standing_gap) {
+PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earlier, const PlaneGrid& grid, double tolerance,
+                         double standing_gap) {
   PlaneEvidence evidence{cv::Mat::zeros(grid.rows, grid.cols, CV_8U), cv::Mat::zeros(grid.rows, grid.cols, CV_8U)};
   struct Voxel {
     cv::Point cell;
@@ -93,7 +94,8 @@ PlaneEvidence evidenceOf(const PointCloud& cloud, const PlaneGrid& grid, double 
     const cv::Point cell = grid.cellOf({grid.plane.u.dot(d), grid.plane.v.dot(d)});
     if (!grid.contains(cell)) continue;
     if (h <= tolerance) {
-      evidence.seen.at<std::uint8_t>(cell) = 255;
+      // An earlier (larger) plane's points are that plane seen, not this one's.
+      if (!earlier[static_cast<std::size_t>(&point - cloud.points.data())]) evidence.seen.at<std::uint8_t>(cell) = 255;
       continue;
     }
     const int level = static_cast<int>(h / grid.cell);
@@ -320,6 +322,7 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
         if (cell(d, cu, cv) && near[static_cast<std::size_t>(cv) * nu + cu]) inliers.push_back(i);
       }
     }
+    const std::vector<char> earlier = taken;  // the points of the planes found before this one
     for (std::size_t i : inliers) taken[i] = 1;
 
     // Regions on the plane: an occupancy grid, closed over small gaps, traced by its outer contours.
@@ -359,7 +362,7 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
     std::optional<PlaneEvidence> evidence;  // of this plane, once a region needs it
     for (std::size_t c = 0; c < contours.size(); ++c) {
       if (members[c].size() < min_points) continue;
-      if (!evidence) evidence = evidenceOf(cloud, grid, o.plane_tolerance, o.standing_gap);
+      if (!evidence) evidence = evidenceOf(cloud, earlier, grid, o.plane_tolerance, o.standing_gap);
       const Pieces pieces = observedPieces(occupancy, contours, c, *evidence, o.unseen_reach / o.cell);
       std::vector<std::vector<std::size_t>> piece_members(pieces.outlines.size());
       for (std::size_t k : members[c]) {

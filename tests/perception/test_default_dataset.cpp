@@ -1,5 +1,7 @@
 // Perception on the project's default recordings (datasets/recordings), whose true geometry is
 // known: support surfaces against the true polygons, obstacle polyhedra against the true meshes.
+// The recordings show the HiroNX, which perception removes as the application does (its robot
+// filter, at the recording's joint_states.txt).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -129,6 +131,11 @@ geometry::Polygon2d xy(const std::vector<Eigen::Vector3d>& polygon) {
 // floor loses the strips along the walls that hid it from every view of the sweep (0.82-0.86 on
 // the left box, 0.93 on the tray, where claiming unseen strips gave over 0.9).
 constexpr double kMinIou = 0.8;
+perception::PerceivedCell perceiveWithoutTheRobot(const perception::Dataset& d) {
+  perception::PerceptionOptions options;
+  options.robot_filter.robot = hironx();
+  return perception::perceive(d, options);
+}
 
 class DefaultDataset : public ::testing::TestWithParam<const char*> {
  protected:
@@ -143,7 +150,7 @@ class DefaultDataset : public ::testing::TestWithParam<const char*> {
 // IoU of at least kMinIou, and no corner of theirs lies past its true edge.
 TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
   const Truth truth = truthOf(dir());
-  const perception::PerceivedCell cell = perception::perceive(perception::openDataset(dir()));
+  const perception::PerceivedCell cell = perceiveWithoutTheRobot(perception::openDataset(dir()));
   EXPECT_EQ(cell.scene.frame, "WAIST");
   for (const auto& t : truth.scene.support_surfaces) {
     const geometry::Polygon2d truth_polygon = xy(t.polygon);
@@ -184,7 +191,7 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
   const perception::Dataset d = perception::openDataset(dir());
   std::vector<perception::PointCloud> frames;
   for (std::size_t f = 0; f < d.frames.size(); ++f) frames.push_back(perception::readFrame(d, f));
-  const perception::PerceivedCell cell = perception::perceive(d);
+  const perception::PerceivedCell cell = perceiveWithoutTheRobot(d);
   std::vector<ConvexSolid> built;
   std::vector<const geometry::Obstacle*> perceived;  // the convex ones, not the unknown space's cells
   for (const auto& o : cell.scene.obstacles) {

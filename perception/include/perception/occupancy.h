@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "perception/point_cloud.h"
@@ -27,11 +28,15 @@ class OccupancyMap {
   OccupancyMap& operator=(OccupancyMap&&) noexcept;
 
   // One frame, its points in the map's frame, seen from `origin` (the camera's centre there).
-  // Every ray frees the voxels it crossed; it marks the voxel it ended in occupied unless
-  // `free_only` is given and true for that point (a reading on the robot itself: the space up to
-  // it was seen empty, the robot is not an obstacle). Missing readings (NaN) say nothing: a
-  // Kinect gives none both for a surface too far and for one it cannot see, so no space is freed.
-  void insertFrame(const PointCloud& frame, const Eigen::Vector3d& origin, const std::vector<char>* free_only = nullptr);
+  // The ray to every reading of `frame` frees the voxels it crossed; the voxels the readings of
+  // `occupying` (a subset: the frame less the robot's own links) ended in are occupied. A reading
+  // on the robot frees the space up to it: the camera saw through it to the robot, which is no
+  // obstacle of the cell's. Missing readings (NaN) say nothing: a Kinect gives none both for a
+  // surface too far and for one it cannot see, so no space is freed.
+  // With `bounds`, a ray is followed only up to where it leaves them: the map answers for the
+  // workspace, and a room's floor 2 m off would cost most of a frame's time.
+  void insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin,
+                   const std::optional<Eigen::AlignedBox3d>& bounds = std::nullopt);
 
   Space at(const Eigen::Vector3d& point) const;
   double resolution() const;

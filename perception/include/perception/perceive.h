@@ -11,6 +11,7 @@
 #include "perception/dataset.h"
 #include "perception/obstacles.h"
 #include "perception/occupancy.h"
+#include "perception/robot_filter.h"
 #include "perception/support_surfaces.h"
 
 namespace cellplan::perception {
@@ -29,6 +30,8 @@ struct PerceptionOptions {
   // The space no view observed, within the workspace (the crop; without a pose, the box of the
   // points), is an obstacle of kind "unknown" unless this is false (`--unknown free`).
   bool unknown_as_obstacle = true;
+  // The robot's own links removed from each frame (posed datasets); off without a robot.
+  RobotFilterOptions robot_filter;
   SupportSurfaceOptions surfaces;
   ObstacleOptions obstacles;
 };
@@ -36,11 +39,13 @@ struct PerceptionOptions {
 struct PerceptionStats {
   std::size_t frames = 0;
   std::size_t points_in = 0;     // valid readings over all frames
+  std::size_t points_robot = 0;  // of those, removed as the robot's (robot_filter.h)
   std::size_t points_fused = 0;  // after the voxel filter
   std::size_t points_kept = 0;   // after outlier removal and the crop
   OccupancyCounts occupancy;     // voxels of the workspace by state
   std::size_t unknown_boxes = 0;  // cells of the unknown obstacle
   double seconds_read = 0, seconds_occupancy = 0, seconds_fuse = 0, seconds_surfaces = 0, seconds_obstacles = 0;
+  double seconds_robot_filter = 0;  // of seconds_read
 };
 
 struct PerceivedCell {
