@@ -79,13 +79,16 @@ cellplan_sim_option_test(sim_unwritable_record "error: --record /nonexistent/sto
 cellplan_test(test_recorder recorder/test_recorder.cpp)
 target_link_libraries(test_recorder PRIVATE cellplan_recorder)
 
-# Perception: real recordings (../shared), the default datasets, bad input.
+# Perception: real recordings (../shared), the default datasets, bad input, the robot self-filter.
 cellplan_test(test_perception
   perception/test_bad_input.cpp
   perception/test_default_dataset.cpp
   perception/test_real_data.cpp
+  perception/test_robot_filter.cpp
 )
-target_link_libraries(test_perception PRIVATE cellplan::perception nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+# The robot filter's tests render recordings of their own and the robot's ground truth (the recorder).
+target_link_libraries(test_perception PRIVATE cellplan::perception cellplan_recorder nlohmann_json::nlohmann_json opencv_core
+  opencv_imgcodecs)
 target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The run's report (app/src/report.cpp).
@@ -263,6 +266,22 @@ file(WRITE ${GENERATED}/unnormalised_viewpoint.pcd
   "${PCD_HEADER}WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 2 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0 1\n0 0.1 1\n0 0 1.1\n")
 string(REPEAT "[" 100000 DEEP_BRACKETS)
 file(WRITE ${GENERATED}/deep.json "${DEEP_BRACKETS}")
+# The robot self-filter: on by default on a posed recording, off on request; a joint_states.txt
+# naming a joint the robot does not have is refused before any frame is read.
+cellplan_cli_test(cli_perceive_robot_filter 0 "note: robot filter: HiroNX at the joint angles of joint_states.txt.*points: [0-9]+ read, [1-9][0-9]* on the robot removed"
+  perceive ${RECORDINGS}/paper_cell -o ${GENERATED}/perceived_robot_filter --force)
+cellplan_cli_test(cli_perceive_no_robot_filter 0 "note: no robot filter.*points: [0-9]+ read, 0 on the robot removed"
+  perceive ${RECORDINGS}/paper_cell --no-robot-filter -o ${GENERATED}/perceived_no_robot_filter --force)
+cellplan_cli_test(cli_perceive_robot_padding_nan 2 "--robot-padding: nan is not a finite number" perceive ${RECORDINGS}/paper_cell
+  --robot-padding nan -o ${GENERATED}/never)
+set(BAD_JOINTS ${GENERATED}/bad_joint_states)
+file(MAKE_DIRECTORY ${BAD_JOINTS}/depth)
+file(COPY ${RECORDINGS}/paper_cell/camera.yaml DESTINATION ${BAD_JOINTS})
+file(COPY ${RECORDINGS}/paper_cell/depth/1.000000.png DESTINATION ${BAD_JOINTS}/depth)
+file(WRITE ${BAD_JOINTS}/depth.txt "1.000000 depth/1.000000.png\n")
+file(WRITE ${BAD_JOINTS}/joint_states.txt "timestamp NECK_JOINT\n1.000000 0\n")
+cellplan_cli_test(cli_perceive_bad_joint_states 2 "error: .*joint_states.txt: joint 'NECK_JOINT' is not a joint of robot 'HiroNX'"
+  perceive ${BAD_JOINTS} -o ${GENERATED}/never)
 cellplan_cli_test(cli_perceive_empty_pcd 2 "error: .*empty.pcd: not a PCD file" perceive ${GENERATED}/empty.pcd -o ${GENERATED}/never)
 cellplan_cli_test(cli_perceive_random_pcd 2 "error: .*random_bytes.pcd: not a PCD file" perceive ${DATA}/random_bytes.pcd -o ${GENERATED}/never)
 cellplan_cli_test(cli_perceive_huge_width 2 "error: .*huge_width.pcd: WIDTH: '4000000000' is not a whole number in \\[1, 50000000\\]"

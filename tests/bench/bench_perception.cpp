@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <malloc.h>
 
+#include "geometry/robot_loader.h"
 #include "perception/cloud_ops.h"
 #include "perception/perceive.h"
 
@@ -57,11 +58,43 @@ BENCHMARK(BM_FrameToSupportSurfaces)->Unit(benchmark::kMillisecond)->Repetitions
       return s[static_cast<std::size_t>(0.9 * (s.size() - 1))];
     });
 
+std::shared_ptr<const geometry::RobotModel> hironx() {
+  static const auto robot = geometry::loadRobot(kDatasets / "robots/hironx/hironx.robot.json");
+  return robot;
+}
+
+// The robot filter on one 640 x 480 frame in WAIST (issue 15: a few ms on one core): at the
+// recording's joint angles (arms folded back, the chest in view), and at the named pose "initial",
+// the hands over the cage and the box, where most of the frame's points near the robot are the
+// cell's and go through the exact shape tests.
+void BM_RobotFilterFrame(benchmark::State& state, const char* pose) {
+  const DefaultFrame& f = defaultFrame();
+  perception::PointCloud frame = f.cloud;
+  perception::organisedNormals(frame);
+  perception::transformCloud(frame, *f.dataset.frames[0].camera_pose);
+  perception::RobotFilterOptions options{hironx()};
+  const perception::DatasetRobotFilter recorded(f.dataset, options);
+  const Eigen::VectorXd q = pose ? hironx()->namedPose(pose) : recorded.configuration(0);
+  const perception::RobotFilter filter(hironx(), options.padding);
+  std::size_t removed = 0, kept = 0;
+  for (auto _ : state) {
+    const perception::PointCloud cell = filter.withoutRobot(frame, q, &removed);
+    kept = cell.size();
+  }
+  state.counters["points"] = static_cast<double>(frame.validCount());
+  state.counters["removed"] = static_cast<double>(removed);
+  state.counters["kept"] = static_cast<double>(kept);
+}
+BENCHMARK_CAPTURE(BM_RobotFilterFrame, recorded, nullptr)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(BM_RobotFilterFrame, initial, "initial")->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
 void BM_DefaultDatasetToScene(benchmark::State& state) {
   const fs::path out = fs::temp_directory_path() / "cellplan_bench_scene";
   std::size_t obstacles = 0;
+  perception::PerceptionOptions options;  // as `cellplan run` perceives: the robot filtered out
+  options.robot_filter.robot = hironx();
   for (auto _ : state) {
-    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(kDatasets / "recordings/paper_cell"));
+    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(kDatasets / "recordings/paper_cell"), options);
     perception::writePerceivedCell(cell, out);
     obstacles = cell.scene.obstacles.size();
   }

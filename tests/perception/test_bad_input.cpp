@@ -9,6 +9,7 @@
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "perception/joint_states.h"
 #include "perception/perceive.h"
 #include "test_support.h"
 
@@ -37,10 +38,12 @@ class BadDataset : public ::testing::Test {
     fs::remove_all(dir, ec);
   }
   void write(const std::string& name, const std::string& text) { std::ofstream(dir / name) << text; }
-  // The error perceive gives (empty when it succeeds).
+  // The error perceive gives (empty when it succeeds), the robot filtered out as the app does.
   std::string error() {
     try {
-      const auto cell = perception::perceive(perception::openDataset(dir));
+      perception::PerceptionOptions options;
+      options.robot_filter.robot = hironx();
+      const auto cell = perception::perceive(perception::openDataset(dir), options);
       return "";
     } catch (const geometry::InputError& e) {
       return e.what();
@@ -115,6 +118,83 @@ TEST_F(BadDataset, TruncatedPng) {
 TEST_F(BadDataset, ColourPng) {
   cv::imwrite((dir / "depth/1.png").string(), cv::Mat(480, 640, CV_16UC3, cv::Scalar(100, 100, 100)));
   EXPECT_NE(error().find("PNG colour type 2; a depth image is one channel"), std::string::npos) << error();
+}
+
+// joint_states.txt (perception/joint_states.h): the robot at its initial pose at the frame's time,
+// spoilt by replacing `from` with `to`.
+class BadJointStates : public BadDataset {
+ protected:
+  std::string spoilt(const std::string& from, const std::string& to) {
+    const Eigen::VectorXd initial = hironx()->namedPose("initial");
+    std::string text = perception::jointStatesText(*hironx(), {1.0}, {initial}, "a test");
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from << " not in\n" << text;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    write("joint_states.txt", text);
+    return error();
+  }
+};
+
+TEST_F(BadJointStates, TheUnspoiledFileWorks) { EXPECT_EQ(spoilt("timestamp", "timestamp"), ""); }
+
+TEST_F(BadJointStates, AJointOfAnotherRobot) {
+  EXPECT_NE(spoilt("HEAD_JOINT1", "NECK_JOINT").find("joint_states.txt: joint 'NECK_JOINT' is not a joint of robot 'HiroNX'"),
+            std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, AJointMissing) {
+  const std::string e = spoilt(" LHAND_FINGER_JOINT0\n1.000000", "\n1.000000");
+  EXPECT_NE(e.find("joint_states.txt:3: 18 fields, the header has 17"), std::string::npos) << e;
+  std::string text = perception::jointStatesText(*hironx(), {1.0}, {hironx()->namedPose("initial")}, "a test");
+  text.replace(text.find(" LHAND_FINGER_JOINT0"), 20, "");
+  text.erase(text.rfind(' '));  // the last column
+  write("joint_states.txt", text + "\n");
+  EXPECT_NE(error().find("joint_states.txt: no column for joint 'LHAND_FINGER_JOINT0' of robot 'HiroNX'"), std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, AMimicJoint) {
+  EXPECT_NE(spoilt("LHAND_FINGER_JOINT0", "LHAND_FINGER_JOINT1").find("'LHAND_FINGER_JOINT1' is a mimic joint"),
+            std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, AJointNamedTwice) {
+  EXPECT_NE(spoilt("HEAD_JOINT1", "HEAD_JOINT0").find("joint_states.txt:2: joint 'HEAD_JOINT0' named twice"), std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, NoHeader) {
+  EXPECT_NE(spoilt("timestamp", "time").find("joint_states.txt:2: expected the header 'timestamp JOINT...'"), std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, AValueThatIsNotAFiniteNumber) {
+  EXPECT_NE(spoilt("1.000000 0 0 0", "1.000000 0 nan 0").find("joint_states.txt:3: 'nan' is not a finite number"),
+            std::string::npos)
+      << error();
+  EXPECT_NE(spoilt("1.000000 0 0 0", "1.000000 0 inf 0").find("'inf' is not a finite number"), std::string::npos) << error();
+}
+
+TEST_F(BadJointStates, AnAngleOutOfItsLimits) {
+  // The initial pose's RARM_JOINT2 (the elbow) is -1.745 rad; its limits are [-2.758, 0].
+  EXPECT_NE(spoilt(" -1.745329252 ", " 0.5 ").find("joint_states.txt:3: RARM_JOINT2 = 0.500000 outside"), std::string::npos)
+      << error();
+}
+
+TEST_F(BadJointStates, TimestampsOutOfOrder) {
+  const std::string line = perception::jointStatesText(*hironx(), {1.0}, {hironx()->namedPose("initial")}, "").substr(
+      perception::jointStatesText(*hironx(), {}, {}, "").size());
+  std::string later = line;
+  later.replace(0, 8, "0.990000");
+  EXPECT_NE(spoilt(line, line + later).find("joint_states.txt:4: timestamps out of order"), std::string::npos) << error();
+}
+
+TEST_F(BadJointStates, NoStateNearTheFrame) {
+  EXPECT_NE(spoilt("1.000000 ", "1.500000 ").find("joint_states.txt: no joint state within 0.02 s of depth frame 1"),
+            std::string::npos)
+      << error();
 }
 
 TEST_F(BadDataset, CameraFileValuesOutOfRange) {
