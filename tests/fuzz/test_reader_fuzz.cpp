@@ -1,6 +1,6 @@
 // A bounded random fuzz campaign of every reader of user files: mutated copies of real small
 // inputs (PCD ascii, binary and binary_compressed, a 16-bit depth PNG, OBJ and PLY meshes,
-// scene.json, task.json, camera.yaml, cell.yaml) are read in this process. Each must end in
+// scene.json, task.json, camera.yaml, joint_states.txt, cell.yaml) are read in this process. Each must end in
 // success or an InputError: any other exception fails the test, a crash kills it (the input that
 // did it is left in the file printed at the start), an input read for longer than the time bound
 // aborts it, and the resident memory at the end is printed beside the start's and bounded.
@@ -29,6 +29,7 @@
 #include "geometry/scene.h"
 #include "perception/camera.h"
 #include "perception/dataset.h"
+#include "perception/joint_states.h"
 #include "planning/object_model.h"
 #include "planning/task.h"
 #include "test_support.h"
@@ -262,6 +263,12 @@ TEST_F(ReaderFuzz, TaskJson) {
 TEST_F(ReaderFuzz, CameraYaml) {
   campaign("camera.yaml", datasetsDir() / "recordings/paper_cell/camera.yaml", dir / "input.yaml",
            [](const fs::path& f) { perception::readCameraCalibration(f); });
+}
+
+TEST_F(ReaderFuzz, JointStates) {
+  const auto robot = hironx();
+  campaign("joint_states.txt", datasetsDir() / "recordings/paper_cell/joint_states.txt", dir / "joint_states.txt",
+           [&robot](const fs::path& f) { perception::jointConfigurations(perception::readJointStates(f), *robot); });
 }
 
 TEST_F(ReaderFuzz, CellYaml) {
