@@ -30,6 +30,8 @@ find_package(CLI11 REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# libpng reads and writes every PNG (geometry/png_io.h).
+find_package(PNG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Only the PCL components perception uses: the full set drags in VTK's visualisation stack.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters search kdtree features segmentation sample_consensus)

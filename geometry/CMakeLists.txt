@@ -7,6 +7,7 @@ add_library(cellplan_geometry
   src/kinematics.cpp
   src/mesh_io.cpp
   src/mesh_properties.cpp
+  src/png_io.cpp
   src/polygon2d.cpp
   src/pose.cpp
   src/robot_description_reader.cpp
@@ -21,4 +22,4 @@ target_include_directories(cellplan_geometry PUBLIC include)
 target_include_directories(cellplan_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(cellplan_geometry
   PUBLIC Eigen3::Eigen
-  PRIVATE cellplan_warnings CGAL::CGAL fcl assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} tinyxml)
+  PRIVATE cellplan_warnings CGAL::CGAL fcl assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} tinyxml PNG::PNG)

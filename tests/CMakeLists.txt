@@ -22,10 +22,12 @@ cellplan_test(test_geometry
   geometry/test_collision_world.cpp
   geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
+  geometry/test_png_io.cpp
   geometry/test_robot_loader.cpp
 )
-target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})
+# OpenCV's PNG codec is the independent one the PNG module is checked against.
+target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES} opencv_core opencv_imgcodecs)
 
 cellplan_test(test_planning
   planning/test_grasp_planner.cpp
