@@ -18,4 +18,4 @@ target_link_libraries(cellplan_perception
   PUBLIC cellplan::geometry
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
           pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
-          opencv_core opencv_imgproc opencv_imgcodecs)
+          opencv_core opencv_imgproc)

@@ -83,10 +83,6 @@ void checkAsciiBody(std::istream& in, std::size_t points, std::size_t values, co
     throw InputError(where + ": " + std::to_string(n) + " points of data, the header says " + std::to_string(points));
 }
 
-std::uint32_t bigEndian32(const unsigned char* p) {
-  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | std::uint32_t(p[3]);
-}
-
 }  // namespace
 
 bool PcdViewpoint::identity() const {
@@ -213,43 +209,18 @@ PcdViewpoint checkPcdFile(const fs::path& file) {
   return viewpoint;
 }
 
-void checkDepthPngFile(const fs::path& file) {
+void checkDepthPngFormat(const fs::path& file, const geometry::PngFormat& format) {
   const std::string where = file.string();
-  geometry::checkInputFile(file, kMaxFrameFileBytes);
-  std::ifstream in(file, std::ios::binary);
-  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  unsigned char head[8 + 8 + 13];
-  if (!in.read(reinterpret_cast<char*>(head), sizeof(head)) || std::memcmp(head, kSignature, 8) != 0)
-    throw InputError(where + ": not a readable PNG (no PNG signature)");
-  if (bigEndian32(head + 8) != 13 || std::memcmp(head + 12, "IHDR", 4) != 0)
-    throw InputError(where + ": not a readable PNG (no IHDR first)");
-  const std::uint32_t width = bigEndian32(head + 16), height = bigEndian32(head + 20);
-  const int bit_depth = head[24], colour_type = head[25];
-  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
-    throw InputError(where + ": " + std::to_string(width) + "x" + std::to_string(height) + " pixels; a depth image has 1 to " +
-                     std::to_string(kMaxImageSide) + " a side");
-  if (colour_type != 0)
-    throw InputError(where + ": PNG colour type " + std::to_string(colour_type) +
+  const auto max_side = static_cast<std::uint32_t>(kMaxImageSide);
+  if (format.width < 1 || format.height < 1 || format.width > max_side || format.height > max_side)
+    throw InputError(where + ": " + std::to_string(format.width) + "x" + std::to_string(format.height) +
+                     " pixels; a depth image has 1 to " + std::to_string(kMaxImageSide) + " a side");
+  if (format.colour_type != 0)
+    throw InputError(where + ": PNG colour type " + std::to_string(format.colour_type) +
                      "; a depth image is one channel of grey (colour type 0)");
-  if (bit_depth != 16)
-    throw InputError(where + ": " + std::to_string(bit_depth) +
+  if (format.bit_depth != 16)
+    throw InputError(where + ": " + std::to_string(format.bit_depth) +
                      "-bit depth; expected 16-bit unsigned depth (e.g. 5000 units per metre)");
-  // The chunks after IHDR, each length + type + data + CRC, up to IEND: a truncated file ends
-  // inside one (libpng would give OpenCV a half image or an error from deep inside).
-  in.seekg(8 + 8 + 13 + 4);
-  bool image_data = false;
-  for (;;) {
-    unsigned char chunk[8];
-    if (!in.read(reinterpret_cast<char*>(chunk), 8)) throw InputError(where + ": not a readable PNG (truncated: no IEND chunk)");
-    const std::uint32_t length = bigEndian32(chunk);
-    if (std::memcmp(chunk + 4, "IEND", 4) == 0) break;
-    if (std::memcmp(chunk + 4, "IDAT", 4) == 0) image_data = true;
-    if (length > (1u << 31)) throw InputError(where + ": not a readable PNG (a chunk of " + std::to_string(length) + " bytes)");
-    in.seekg(static_cast<std::streamoff>(length) + 4, std::ios::cur);
-    if (!in || in.tellg() > static_cast<std::streamoff>(fs::file_size(file)))
-      throw InputError(where + ": not a readable PNG (truncated: a chunk runs past the end of the file)");
-  }
-  if (!image_data) throw InputError(where + ": not a readable PNG (no image data, IDAT)");
 }
 
 }  // namespace cellplan::perception

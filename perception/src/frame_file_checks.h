@@ -1,9 +1,11 @@
 #pragma once
-// Checks of a depth frame's file before PCL or OpenCV reads it: both trust the header they are
-// given (an empty PCD segfaulted PCL's reader; a PNG claiming 1e6 x 1e6 pixels asked OpenCV for a
+// Checks of a depth frame's file before its data are decoded: a header is not to be trusted (an
+// empty PCD segfaulted PCL's reader; a PNG claiming 1e6 x 1e6 pixels asked OpenCV for a
 // terabyte). Each throws InputError naming the file and the field.
 #include <Eigen/Geometry>
 #include <filesystem>
+
+#include "geometry/png_io.h"
 
 namespace cellplan::perception {
 
@@ -25,8 +27,9 @@ struct PcdViewpoint {
 // VIEWPOINT with a unit quaternion. Returns the viewpoint.
 PcdViewpoint checkPcdFile(const std::filesystem::path& file);
 
-// A PNG's signature, its IHDR (1 to kMaxImageSide pixels a side, 16-bit greyscale: a depth image)
-// and its chunks up to IEND within the file (a truncated file is refused).
-void checkDepthPngFile(const std::filesystem::path& file);
+// A depth PNG's header: 1 to kMaxImageSide pixels a side, one channel of 16-bit grey. Run before
+// any pixel is decoded (geometry::readGrey16Png's check), so a header claiming 1e6 x 1e6 pixels
+// asks for nothing; the signature, corrupt and truncated data are the PNG reader's to refuse.
+void checkDepthPngFormat(const std::filesystem::path& file, const geometry::PngFormat& format);
 
 }  // namespace cellplan::perception

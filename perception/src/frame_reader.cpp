@@ -1,4 +1,4 @@
-// Reading one frame: a 16-bit depth PNG through OpenCV, a PCD through PCL.
+// Reading one frame: a 16-bit depth PNG (geometry/png_io.h), a PCD through PCL.
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
@@ -6,10 +6,10 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "frame_file_checks.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "geometry/input_checks.h"
 #include "perception/cloud_ops.h"
 #include "perception/dataset.h"
@@ -23,31 +23,22 @@ using geometry::InputError;
 std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 PointCloud readDepthPng(const fs::path& file, CameraIntrinsics camera, bool exact_size) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such depth image");
-  checkDepthPngFile(file);
-  const cv::Mat image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw InputError(file.string() + ": not a readable PNG (corrupt or not an image)");
-  // checkDepthPngFile let only 16-bit greyscale through: one channel of CV_16U.
+  const geometry::Image<std::uint16_t> image = readDepthImage(file);
   if (exact_size) {
-    if (image.cols != camera.width || image.rows != camera.height)
-      throw InputError(file.string() + ": image is " + sizeText(image.cols, image.rows) + " but the camera is " +
+    if (image.width != camera.width || image.height != camera.height)
+      throw InputError(file.string() + ": image is " + sizeText(image.width, image.height) + " but the camera is " +
                        sizeText(camera.width, camera.height));
   } else {
     // A lone PNG's intrinsics came without a size: the principal point must be near the centre.
-    if (std::abs(camera.cx - (image.cols - 1) / 2.0) > 0.1 * image.cols ||
-        std::abs(camera.cy - (image.rows - 1) / 2.0) > 0.1 * image.rows)
-      throw InputError(file.string() + ": image is " + sizeText(image.cols, image.rows) +
+    if (std::abs(camera.cx - (image.width - 1) / 2.0) > 0.1 * image.width ||
+        std::abs(camera.cy - (image.height - 1) / 2.0) > 0.1 * image.height)
+      throw InputError(file.string() + ": image is " + sizeText(image.width, image.height) +
                        " but the principal point (" + std::to_string(camera.cx) + ", " + std::to_string(camera.cy) +
                        ") is not near its centre: the intrinsics are for another size");
-    camera.width = image.cols;
-    camera.height = image.rows;
+    camera.width = image.width;
+    camera.height = image.height;
   }
-  std::vector<std::uint16_t> depth(static_cast<std::size_t>(image.rows) * image.cols);
-  for (int r = 0; r < image.rows; ++r)
-    std::memcpy(depth.data() + static_cast<std::size_t>(r) * image.cols, image.ptr<std::uint16_t>(r),
-                sizeof(std::uint16_t) * image.cols);
-  return depthToCloud(depth, camera);
+  return depthToCloud(image.pixels, camera);
 }
 
 int fieldIndex(const pcl::PCLPointCloud2& cloud, const std::string& name) {
@@ -114,6 +105,13 @@ PointCloud readPcd(const fs::path& file) {
 }
 
 }  // namespace
+
+geometry::Image<std::uint16_t> readDepthImage(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such depth image");
+  geometry::checkInputFile(file, kMaxFrameFileBytes);
+  return geometry::readGrey16Png(file, [&](const geometry::PngFormat& format) { checkDepthPngFormat(file, format); });
+}
 
 PointCloud readFrame(const Dataset& dataset, std::size_t index) {
   const DepthFrame& frame = dataset.frames.at(index);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/image.h"
 #include "geometry/pose.h"
 #include "perception/camera.h"
 #include "perception/point_cloud.h"
@@ -47,5 +48,10 @@ Dataset openDataset(const std::filesystem::path& input, const DatasetOptions& op
 // length, a finite VIEWPOINT with a unit quaternion), a point more than 100 m out, or a frame
 // with no valid depth. NaN points are missing readings (organised clouds); so are infinite ones.
 PointCloud readFrame(const Dataset& dataset, std::size_t index);
+
+// A depth image's raw units, as readFrame reads it: a 16-bit grey PNG of 1 to kMaxImageSide
+// pixels a side. Throws InputError for an unreadable, corrupt, truncated, 8-bit, colour or larger
+// PNG, naming the file and the problem.
+geometry::Image<std::uint16_t> readDepthImage(const std::filesystem::path& file);
 
 }  // namespace cellplan::perception
