@@ -1,6 +1,7 @@
 #include "geometry/png_io.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <bit>
 #include <csetjmp>
@@ -123,8 +124,18 @@ std::vector<png_bytep> rowPointers(Image<Pixel>& image) {
   return rows;
 }
 
+void setCompression(png_structp png, PngCompression compression) {
+  if (compression == PngCompression::Smallest) {
+    png_set_compression_level(png, Z_BEST_COMPRESSION);
+  } else {
+    png_set_compression_level(png, Z_BEST_SPEED);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_compression_strategy(png, Z_RLE);
+  }
+}
+
 template <typename Pixel>
-void write(const fs::path& file, const Image<Pixel>& image) {
+void write(const fs::path& file, const Image<Pixel>& image, PngCompression compression) {
   const std::string where = file.string();
   if (image.width < 1 || image.height < 1 || image.pixels.size() != static_cast<std::size_t>(image.width) * image.height)
     throw InputError(where + ": cannot write PNG of " + std::to_string(image.width) + "x" + std::to_string(image.height) +
@@ -137,7 +148,7 @@ void write(const fs::path& file, const Image<Pixel>& image) {
   png_infop info = encoder.info();
   const bool written = guarded(png, [&] {
     png_set_write_fn(png, &bytes, appendToString, flushNothing);
-    png_set_compression_level(png, 9);
+    setCompression(png, compression);
     png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height),
                  PngLayout<Pixel>::bit_depth, PngLayout<Pixel>::colour_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
@@ -191,8 +202,10 @@ Image<std::uint16_t> readGrey16Png(const fs::path& file, const std::function<voi
   return image;
 }
 
-void writePng(const fs::path& file, const Image<std::uint16_t>& grey16) { write(file, grey16); }
-void writePng(const fs::path& file, const Image<Rgb>& rgb) { write(file, rgb); }
-void writePng(const fs::path& file, const Image<Rgba>& rgba) { write(file, rgba); }
+void writePng(const fs::path& file, const Image<std::uint16_t>& grey16, PngCompression compression) {
+  write(file, grey16, compression);
+}
+void writePng(const fs::path& file, const Image<Rgb>& rgb, PngCompression compression) { write(file, rgb, compression); }
+void writePng(const fs::path& file, const Image<Rgba>& rgba, PngCompression compression) { write(file, rgba, compression); }
 
 }  // namespace cellplan::geometry

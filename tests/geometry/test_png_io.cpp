@@ -64,6 +64,9 @@ TEST_F(PngFiles, Grey16RoundTripsAndOpenCvReadsTheSameSamples) {
   ASSERT_EQ(cv.type(), CV_16UC1);
   for (int v = 0; v < 23; ++v)
     for (int u = 0; u < 37; ++u) ASSERT_EQ(cv.at<std::uint16_t>(v, u), image.at(u, v)) << u << ", " << v;
+  // The other compression: other bytes, the same samples.
+  writePng(file, image, PngCompression::Smallest);
+  EXPECT_EQ(readGrey16Png(file, anyFormat).pixels, image.pixels);
 }
 
 TEST_F(PngFiles, ReadsWhatOpenCvWrites) {

@@ -26,11 +26,16 @@ struct PngFormat {
 // (ends before its IEND chunk), and when `check` lets through a format other than 16-bit grey.
 Image<std::uint16_t> readGrey16Png(const std::filesystem::path& file, const std::function<void(const PngFormat&)>& check);
 
-// At zlib's best compression (the recorder's frames are committed; each file is written once), and
-// atomically (geometry::writeFileAtomically). Throws InputError naming the file when it cannot be
-// written or the image is empty or its pixels do not fill width x height.
-void writePng(const std::filesystem::path& file, const Image<std::uint16_t>& grey16);
-void writePng(const std::filesystem::path& file, const Image<Rgb>& rgb);
-void writePng(const std::filesystem::path& file, const Image<Rgba>& rgba);
+// How hard zlib works. Fast: level 1, the Sub filter, run-length matches (OpenCV's default: a
+// report's picture in ~6 ms). Smallest: level 9 and libpng's filter choice, ~20% smaller and ~20x
+// slower (~0.25 s a 640x480 depth frame): for files that are committed, as the recorder's frames.
+enum class PngCompression { Fast, Smallest };
+
+// Written atomically (geometry::writeFileAtomically). Throws InputError naming the file when it
+// cannot be written or the image is empty or its pixels do not fill width x height.
+void writePng(const std::filesystem::path& file, const Image<std::uint16_t>& grey16,
+              PngCompression compression = PngCompression::Fast);
+void writePng(const std::filesystem::path& file, const Image<Rgb>& rgb, PngCompression compression = PngCompression::Fast);
+void writePng(const std::filesystem::path& file, const Image<Rgba>& rgba, PngCompression compression = PngCompression::Fast);
 
 }  // namespace cellplan::geometry
