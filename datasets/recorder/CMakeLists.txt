@@ -1,7 +1,6 @@
 # The dataset recorder: renders a described cell through a Kinect v1 model into the TUM RGB-D
-# layout (datasets/recordings/README.md). The library holds the testable parts; CGAL and OpenCV
-# stay in its sources.
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+# layout (datasets/recordings/README.md). The library holds the testable parts; CGAL stays in its
+# sources, PNG files are geometry's (geometry/png_io.h).
 
 add_library(cellplan_recorder STATIC
   src/camera_path.cpp
@@ -14,10 +13,9 @@ add_library(cellplan_recorder STATIC
   src/shading.cpp
 )
 target_include_directories(cellplan_recorder PUBLIC include)
-target_include_directories(cellplan_recorder SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cellplan_recorder
   PUBLIC cellplan::perception cellplan::geometry
-  PRIVATE cellplan_warnings CGAL::CGAL ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PRIVATE cellplan_warnings CGAL::CGAL nlohmann_json::nlohmann_json)
 
 add_executable(cellplan-record src/main.cpp)
 target_link_libraries(cellplan-record PRIVATE cellplan_recorder CLI11::CLI11 cellplan_warnings)
