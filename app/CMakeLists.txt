@@ -10,12 +10,13 @@ target_include_directories(cellplan_cell PUBLIC src)
 target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::geometry
   PRIVATE yaml-cpp cellplan_warnings)
 
-# The run's report (pictures with OpenCV): a library so the tests can check what it draws.
+# The run's report (pictures drawn with OpenCV, written by geometry/png_io.h): a library so the
+# tests can check what it draws.
 add_library(cellplan_report STATIC src/report.cpp)
 target_include_directories(cellplan_report PUBLIC src)
 target_include_directories(cellplan_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cellplan_report PUBLIC cellplan::planning cellplan::geometry
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
+  PRIVATE opencv_core opencv_imgproc cellplan_warnings)
 
 # A suite benchmark's figures (`cellplan bench --suite`): a library so the tests can check its arithmetic.
 add_library(cellplan_suite STATIC src/suite_summary.cpp)
@@ -37,9 +38,8 @@ add_executable(cellplan
   src/ui_command.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_include_directories(cellplan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
-  nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs cellplan_warnings)
+  nlohmann_json::nlohmann_json cellplan_warnings)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).
 add_executable(hironx-sim src/hironx_sim_main.cpp)

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "geometry/file_io.h"
 #include "geometry/kinematics.h"
+#include "geometry/png_io.h"
 #include "planning/object_carry.h"
 
 namespace cellplan::app {
@@ -78,6 +78,14 @@ cv::Mat drawCell(const View& view, const ReportInput& in, bool robot_too) {
   return image;
 }
 
+// OpenCV draws in B, G, R; a PNG holds R, G, B.
+void writePicture(const std::filesystem::path& file, const cv::Mat& bgr) {
+  geometry::Image<geometry::Rgb> rgb(bgr.cols, bgr.rows);
+  cv::Mat rgb_view(bgr.rows, bgr.cols, CV_8UC3, rgb.pixels.data());
+  cv::cvtColor(bgr, rgb_view, cv::COLOR_BGR2RGB);
+  geometry::writePng(file, rgb);
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const planning::Plan& plan, const geometry::Pose& initial,
@@ -105,8 +113,8 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
                  {-(box.min().y() - pad.y()), box.max().x() + pad.x()});
   // From the front, standing across the table facing the robot: its left (+y) on our right.
   const View front(1, 1.0, 2, 1.0, {box.min().y() - pad.y(), box.min().z() - pad.z()}, {box.max().y() + pad.y(), box.max().z() + pad.z()});
-  cv::imwrite((dir / "top.png").string(), drawCell(top, in, true));
-  cv::imwrite((dir / "front.png").string(), drawCell(front, in, true));
+  writePicture(dir / "top.png", drawCell(top, in, true));
+  writePicture(dir / "front.png", drawCell(front, in, true));
 
   // Key frames: the robot at the end of each step, from the front, a small panel each.
   const int cols = 4, n = static_cast<int>(in.plan->steps.size()), rows = (n + cols - 1) / cols;
@@ -123,7 +131,7 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
                 cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 160), 1, cv::LINE_AA);
     scaled.copyTo(sheet(cv::Rect((k % cols) * w, (k / cols) * h, w, h)));
   }
-  cv::imwrite((dir / "keyframes.png").string(), sheet);
+  writePicture(dir / "keyframes.png", sheet);
 
   std::string html = "<!doctype html><html><head><meta charset=\"utf-8\"><title>cellplan run</title><style>"
                      "body{font-family:sans-serif;margin:2em;max-width:1000px}table{border-collapse:collapse}"
