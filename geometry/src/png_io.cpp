@@ -77,8 +77,10 @@ class Coder {
   png_structp png_ = nullptr;
   png_infop info_ = nullptr;
   void destroy() {
-    if constexpr (kDirection == Direction::Read) png_destroy_read_struct(&png_, &info_, nullptr);
-    else png_destroy_write_struct(&png_, &info_);
+    if constexpr (kDirection == Direction::Read)
+      png_destroy_read_struct(&png_, &info_, nullptr);
+    else
+      png_destroy_write_struct(&png_, &info_);
   }
 };
 
@@ -120,7 +122,8 @@ struct PngLayout<Rgba> {
 template <typename Pixel>
 std::vector<png_bytep> rowPointers(Image<Pixel>& image) {
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
-  for (int v = 0; v < image.height; ++v) rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(&image.at(0, v));
+  for (int v = 0; v < image.height; ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(&image.at(0, v));
   return rows;
 }
 
@@ -137,9 +140,10 @@ void setCompression(png_structp png, PngCompression compression) {
 template <typename Pixel>
 void write(const fs::path& file, const Image<Pixel>& image, PngCompression compression) {
   const std::string where = file.string();
-  if (image.width < 1 || image.height < 1 || image.pixels.size() != static_cast<std::size_t>(image.width) * image.height)
-    throw InputError(where + ": cannot write PNG of " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-                     " pixels from " + std::to_string(image.pixels.size()));
+  if (image.width < 1 || image.height < 1 ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) * image.height)
+    throw InputError(where + ": cannot write PNG of " + std::to_string(image.width) + "x" +
+                     std::to_string(image.height) + " pixels from " + std::to_string(image.pixels.size()));
   // libpng takes rows of non-const bytes but only reads them.
   std::vector<png_bytep> rows = rowPointers(const_cast<Image<Pixel>&>(image));
   std::string bytes;
@@ -150,8 +154,8 @@ void write(const fs::path& file, const Image<Pixel>& image, PngCompression compr
     png_set_write_fn(png, &bytes, appendToString, flushNothing);
     setCompression(png, compression);
     png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height),
-                 PngLayout<Pixel>::bit_depth, PngLayout<Pixel>::colour_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
+                 PngLayout<Pixel>::bit_depth, PngLayout<Pixel>::colour_type, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
     if (PngLayout<Pixel>::bit_depth == 16) nativeByteOrder(png);
     png_write_image(png, rows.data());
@@ -168,7 +172,8 @@ Image<std::uint16_t> readGrey16Png(const fs::path& file, const std::function<voi
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(where + ": cannot be read");
   png_byte signature[8];
-  if (!in.read(reinterpret_cast<char*>(signature), sizeof signature) || png_sig_cmp(signature, 0, sizeof signature) != 0)
+  if (!in.read(reinterpret_cast<char*>(signature), sizeof signature) ||
+      png_sig_cmp(signature, 0, sizeof signature) != 0)
     throw InputError(where + ": not a readable PNG (no PNG signature)");
 
   Coder<Direction::Read> decoder;
@@ -205,7 +210,11 @@ Image<std::uint16_t> readGrey16Png(const fs::path& file, const std::function<voi
 void writePng(const fs::path& file, const Image<std::uint16_t>& grey16, PngCompression compression) {
   write(file, grey16, compression);
 }
-void writePng(const fs::path& file, const Image<Rgb>& rgb, PngCompression compression) { write(file, rgb, compression); }
-void writePng(const fs::path& file, const Image<Rgba>& rgba, PngCompression compression) { write(file, rgba, compression); }
+void writePng(const fs::path& file, const Image<Rgb>& rgb, PngCompression compression) {
+  write(file, rgb, compression);
+}
+void writePng(const fs::path& file, const Image<Rgba>& rgba, PngCompression compression) {
+  write(file, rgba, compression);
+}
 
 }  // namespace cellplan::geometry

@@ -85,7 +85,8 @@ TEST_F(PngFiles, RgbAndRgbaAsOpenCvReadsThem) {
     for (int u = 0; u < 5; ++u) {
       const auto c = static_cast<std::uint8_t>(40 * u + v);
       rgb.at(u, v) = {c, static_cast<std::uint8_t>(255 - c), static_cast<std::uint8_t>(u * v)};
-      rgba.at(u, v) = {c, static_cast<std::uint8_t>(255 - c), static_cast<std::uint8_t>(u * v), static_cast<std::uint8_t>(50 * v)};
+      rgba.at(u, v) = {c, static_cast<std::uint8_t>(255 - c), static_cast<std::uint8_t>(u * v),
+                       static_cast<std::uint8_t>(50 * v)};
     }
   writePng(file, rgb);
   const cv::Mat bgr = cv::imread(file.string(), cv::IMREAD_UNCHANGED);

@@ -24,7 +24,8 @@ struct PngFormat {
 // header may claim 2^31 pixels a side). Throws InputError naming the file: "not a readable PNG
 // (why)" when it has no PNG signature, is corrupt (libpng's reason; CRCs checked) or truncated
 // (ends before its IEND chunk), and when `check` lets through a format other than 16-bit grey.
-Image<std::uint16_t> readGrey16Png(const std::filesystem::path& file, const std::function<void(const PngFormat&)>& check);
+Image<std::uint16_t> readGrey16Png(const std::filesystem::path& file,
+                                   const std::function<void(const PngFormat&)>& check);
 
 // How hard zlib works. Fast: level 1, the Sub filter, run-length matches (OpenCV's default: a
 // report's picture in ~6 ms). Smallest: level 9 and libpng's filter choice, ~20% smaller and ~20x
@@ -35,7 +36,9 @@ enum class PngCompression { Fast, Smallest };
 // cannot be written or the image is empty or its pixels do not fill width x height.
 void writePng(const std::filesystem::path& file, const Image<std::uint16_t>& grey16,
               PngCompression compression = PngCompression::Fast);
-void writePng(const std::filesystem::path& file, const Image<Rgb>& rgb, PngCompression compression = PngCompression::Fast);
-void writePng(const std::filesystem::path& file, const Image<Rgba>& rgba, PngCompression compression = PngCompression::Fast);
+void writePng(const std::filesystem::path& file, const Image<Rgb>& rgb,
+              PngCompression compression = PngCompression::Fast);
+void writePng(const std::filesystem::path& file, const Image<Rgba>& rgba,
+              PngCompression compression = PngCompression::Fast);
 
 }  // namespace cellplan::geometry
