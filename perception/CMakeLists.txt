@@ -7,6 +7,7 @@ add_library(cellplan_perception
   src/frame_file_checks.cpp
   src/frame_reader.cpp
   src/obstacles.cpp
+  src/pcd_file.cpp
   src/perceive.cpp
   src/support_surfaces.cpp
 )
@@ -17,5 +18,5 @@ target_compile_definitions(cellplan_perception PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(cellplan_perception
   PUBLIC cellplan::geometry
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
-          pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
+          pcl_common pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
           opencv_core opencv_imgproc)

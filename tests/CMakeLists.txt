@@ -89,6 +89,13 @@ cellplan_test(test_perception
 target_link_libraries(test_perception PRIVATE cellplan::perception nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# The PCD reader (perception/src/pcd_file.h) against PCL's, which only the tests link.
+cellplan_test(test_pcd_file perception/test_pcd_file.cpp)
+target_include_directories(test_pcd_file PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
+target_include_directories(test_pcd_file SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_pcd_file PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(test_pcd_file PRIVATE cellplan::perception pcl_common pcl_io)
+
 # The run's report (app/src/report.cpp).
 cellplan_test(test_report cli/test_report.cpp)
 target_link_libraries(test_report PRIVATE cellplan_report opencv_core opencv_imgcodecs)
@@ -247,6 +254,7 @@ endif()
 # The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,
 # default 3; scripts/fuzz.sh runs longer ones).
 cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
+target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io opencv_core opencv_imgcodecs)

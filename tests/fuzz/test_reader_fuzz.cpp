@@ -4,10 +4,13 @@
 // success or an InputError: any other exception fails the test, a crash kills it (the input that
 // did it is left in the file printed at the start), an input read for longer than the time bound
 // aborts it, and the resident memory at the end is printed beside the start's and bounded.
+// The PCD campaigns run twice more with PCL's reader as the reference: every mutated file the
+// project's reader takes, PCL's must read as the same cloud.
 //
 // CELLPLAN_FUZZ_SECONDS sets each campaign's duration (default 3 s; scripts/fuzz.sh runs longer
 // ones), CELLPLAN_FUZZ_SEED the generator's seed (default: from the clock, printed).
 #include <gtest/gtest.h>
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -29,6 +32,7 @@
 #include "geometry/scene.h"
 #include "perception/camera.h"
 #include "perception/dataset.h"
+#include "perception/pcd_reference.h"
 #include "planning/object_model.h"
 #include "planning/task.h"
 #include "test_support.h"
@@ -219,9 +223,56 @@ class ReaderFuzz : public ::testing::Test {
   }
 };
 
+// A line of nothing but blanks, which PCL's reader takes for a point and this one skips
+// (perception/src/pcd_file.h): a file with one is no comparison.
+bool hasBlankLine(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.find_first_not_of(" \t\r") == std::string::npos) return true;
+  return false;
+}
+
+// PCL's reader reads its header on past DATA over comments, blank lines and more header lines
+// (this one refuses a header line or PCL's "# .PCD" comment right after DATA, not a header line
+// after another comment): where PCL's header ends elsewhere than after the first DATA line, it
+// reads another file: no comparison either.
+bool pclReadsAnotherHeader(const fs::path& file) {
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_at = 0;
+  if (pcl::PCDReader().readHeader(file.string(), cloud, origin, orientation, version, data_type, data_at) < 0) return false;
+  std::ifstream in(file, std::ios::binary);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("DATA", 0) == 0) return static_cast<std::streamoff>(data_at) != in.tellg();
+  return true;
+}
+
+// Reads `file` here and, when it is taken, by PCL: a difference ends the campaign with the
+// input left where it is.
+void readLikePcl(const fs::path& file) {
+  const perception::PcdFile ours = perception::readPcdFile(file);
+  if (hasBlankLine(file) || pclReadsAnotherHeader(file)) return;
+  const std::optional<PclPcd> pcl = readWithPcl(file);
+  if (!pcl) throw std::runtime_error("read here, refused by PCL");
+  const std::string difference = differenceFromPcl(ours, *pcl);
+  if (!difference.empty()) throw std::runtime_error("read otherwise than PCL reads it: " + difference);
+}
+
 TEST_F(ReaderFuzz, PcdAscii) { pcdCampaign("ascii"); }
 TEST_F(ReaderFuzz, PcdBinary) { pcdCampaign("binary"); }
 TEST_F(ReaderFuzz, PcdBinaryCompressed) { pcdCampaign("binary_compressed"); }
+
+class PcdLikePcl : public ReaderFuzz, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(PcdLikePcl, WhatIsReadHereIsWhatPclReads) {
+  // PCL's warnings on the files it reads after this reader took them are not the test's output.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  campaign("pcd " + GetParam() + " like PCL", pcdSeed(GetParam()), dir / "input.pcd", readLikePcl);
+}
+
+INSTANTIATE_TEST_SUITE_P(Encodings, PcdLikePcl, ::testing::Values("ascii", "binary", "binary_compressed"));
 
 TEST_F(ReaderFuzz, DepthPng) {
   cv::Mat depth(48, 64, CV_16U);

@@ -44,7 +44,7 @@ Dataset openDataset(const std::filesystem::path& input, const DatasetOptions& op
 // One frame in its camera's frame, organised where the file is (depth images always are).
 // Throws InputError for an unreadable, corrupt, truncated, 8-bit, colour or larger than 8192 a
 // side PNG, a size that does not match the intrinsics, a PCD whose header or data fail
-// checkPcdFile (perception/src/frame_file_checks.h: sizes, POINTS = WIDTH x HEIGHT <= 50 M, data
+// readPcdFile (perception/src/pcd_file.h: sizes, POINTS = WIDTH x HEIGHT <= 50 M, data
 // length, a finite VIEWPOINT with a unit quaternion), a point more than 100 m out, or a frame
 // with no valid depth. NaN points are missing readings (organised clouds); so are infinite ones.
 PointCloud readFrame(const Dataset& dataset, std::size_t index);
