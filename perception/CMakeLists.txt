@@ -4,7 +4,7 @@ add_library(cellplan_perception
   src/camera.cpp
   src/cloud_ops.cpp
   src/dataset.cpp
-  src/frame_file_checks.cpp
+  src/depth_image.cpp
   src/frame_reader.cpp
   src/obstacles.cpp
   src/pcd_file.cpp

@@ -3,13 +3,11 @@
 #include <limits>
 #include <sstream>
 
-#include "frame_file_checks.h"
-#include "pcd_file.h"
 #include "geometry/errors.h"
-#include "geometry/file_io.h"
 #include "geometry/input_checks.h"
 #include "perception/cloud_ops.h"
 #include "perception/dataset.h"
+#include "pcd_file.h"
 
 namespace cellplan::perception {
 namespace {
@@ -66,13 +64,6 @@ PointCloud readPcd(const fs::path& file) {
 }
 
 }  // namespace
-
-geometry::Image<std::uint16_t> readDepthImage(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such depth image");
-  geometry::checkInputFile(file, kMaxFrameFileBytes);
-  return geometry::readGrey16Png(file, [&](const geometry::PngFormat& format) { checkDepthPngFormat(file, format); });
-}
 
 PointCloud readFrame(const Dataset& dataset, std::size_t index) {
   const DepthFrame& frame = dataset.frames.at(index);

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "frame_file_checks.h"
+#include "frame_limits.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/input_checks.h"
