@@ -32,9 +32,12 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 # libpng reads and writes every PNG (geometry/png_io.h).
 find_package(PNG REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-# Only the PCL components perception uses: the full set drags in VTK's visualisation stack.
-find_package(PCL 1.12 REQUIRED COMPONENTS common io filters search kdtree features segmentation sample_consensus)
+# The product draws and rasterises with OpenCV; it reads and writes PNGs with libpng
+# (geometry/png_io.h): imgcodecs, which loads 139 shared libraries (GDAL and its kin), is the tests'.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+# Only the PCL components perception's sources include: io, which brings VTK's 29 libraries
+# among 67, is the tests' (perception reads PCD files itself, perception/src/pcd_file.h).
+find_package(PCL 1.12 REQUIRED COMPONENTS common filters search features segmentation sample_consensus)
 find_package(ompl REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -18,5 +18,5 @@ target_compile_definitions(cellplan_perception PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(cellplan_perception
   PUBLIC cellplan::geometry
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
-          pcl_common pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
+          pcl_common pcl_filters pcl_search pcl_features pcl_segmentation pcl_sample_consensus
           opencv_core opencv_imgproc)

@@ -5,8 +5,8 @@
 # Campaigns: a name and the test that runs it for $CELLPLAN_FUZZ_SECONDS. Add yours to the table.
 #   protocol  hironx-sim's JSON-RPC protocol (tests/execution/test_simulator_stress.cpp)
 #   readers   every reader of user files (tests/fuzz/test_reader_fuzz.cpp): pcd ascii, binary and
-#             binary_compressed, depth png, obj, ply, scene.json, task.json, camera.yaml, cell.yaml;
-#             SECONDS is each reader's share
+#             binary_compressed, depth png, obj, ply, scene.json, task.json, camera.yaml, cell.yaml,
+#             and the three pcd ones again against PCL's reader; SECONDS is each campaign's share
 # Each prints the inputs tried and the resident memory at its start and end, and fails on the
 # first crash, hang or wrong exception. Needs a build (scripts/build.sh).
 set -euo pipefail

@@ -10,7 +10,7 @@ packages=(
   liburdfdom-dev liburdfdom-headers-dev
   libassimp-dev nlohmann-json3-dev libcli11-dev libconsole-bridge-dev libtinyxml-dev
   libcgal-dev libompl-dev
-  libpcl-dev libopencv-dev libyaml-cpp-dev
+  libpcl-dev libopencv-dev libyaml-cpp-dev libpng-dev
   graphviz
   # The console: its HTTP server; Chromium for its browser test, with fonts, and Mesa's EGL and
   # llvmpipe for WebGL without a GPU.

@@ -1,5 +1,9 @@
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# The tests' own: OpenCV's PNG codec (the independent check of geometry/png_io.h, and fixtures in
+# formats the product never writes) and PCL's PCD reader (the reference for perception's).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 include(GoogleTest)
 
 # Where tests find the project's datasets and the shared reference material (which CI lays
@@ -252,12 +256,12 @@ if(NODE_EXECUTABLE)
 endif()
 
 # The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,
-# default 3; scripts/fuzz.sh runs longer ones).
+# default 3; scripts/fuzz.sh runs longer ones), the PCD ones also against PCL's reader.
 cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
 target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
-target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io opencv_core opencv_imgcodecs)
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io)
 
 # Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)

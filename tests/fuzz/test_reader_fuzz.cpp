@@ -21,7 +21,6 @@
 #include <functional>
 #include <iostream>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <thread>
 
@@ -29,6 +28,7 @@
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/mesh_io.h"
+#include "geometry/png_io.h"
 #include "geometry/scene.h"
 #include "perception/camera.h"
 #include "perception/dataset.h"
@@ -46,7 +46,7 @@ using Clock = std::chrono::steady_clock;
 // One input read for longer than this is a hang: the largest seed reads in milliseconds.
 constexpr auto kInputTimeBound = std::chrono::seconds(10);
 // Resident memory may grow this much over a campaign (allocator pools, assimp's importer, PCL's
-// and OpenCV's caches) but not with the number of inputs.
+// caches) but not with the number of inputs.
 constexpr long kMaxRssGrowthKb = 200 * 1024;
 
 double envNumber(const char* name, double fallback) {
@@ -275,11 +275,11 @@ TEST_P(PcdLikePcl, WhatIsReadHereIsWhatPclReads) {
 INSTANTIATE_TEST_SUITE_P(Encodings, PcdLikePcl, ::testing::Values("ascii", "binary", "binary_compressed"));
 
 TEST_F(ReaderFuzz, DepthPng) {
-  cv::Mat depth(48, 64, CV_16U);
-  for (int r = 0; r < depth.rows; ++r)
-    for (int c = 0; c < depth.cols; ++c) depth.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(5000 + 10 * r + c);
+  geometry::Image<std::uint16_t> depth(64, 48);
+  for (int v = 0; v < depth.height; ++v)
+    for (int u = 0; u < depth.width; ++u) depth.at(u, v) = static_cast<std::uint16_t>(5000 + 10 * v + u);
   const fs::path seed = dir / "seed.png";
-  cv::imwrite(seed.string(), depth);
+  geometry::writePng(seed, depth);
   perception::DatasetOptions options;
   options.intrinsics = perception::parseIntrinsics("52.5,52.5,31.5,23.5", "intrinsics");
   campaign("depth png", seed, dir / "input.png", [&](const fs::path& f) {

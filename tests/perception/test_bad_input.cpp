@@ -1,5 +1,6 @@
 // Bad datasets: each gets an InputError that names the file and the problem (the command line
-// turns it into exit code 2), and perceive writes nothing.
+// turns it into exit code 2), and perceive writes nothing. OpenCV writes the PNGs in formats the
+// project never writes (8-bit grey, 16-bit colour).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -9,6 +10,7 @@
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "geometry/png_io.h"
 #include "perception/perceive.h"
 #include "test_support.h"
 
@@ -76,12 +78,12 @@ TEST_F(BadDataset, EightBitDepth) {
 }
 
 TEST_F(BadDataset, SizeNotMatchingTheIntrinsics) {
-  cv::imwrite((dir / "depth/1.png").string(), cv::Mat(240, 320, CV_16U, cv::Scalar(5000)));
+  geometry::writePng(dir / "depth/1.png", geometry::Image<std::uint16_t>(320, 240, 5000));
   EXPECT_NE(error().find("image is 320x240 but the camera is 640x480"), std::string::npos) << error();
 }
 
 TEST_F(BadDataset, NoValidDepth) {
-  cv::imwrite((dir / "depth/1.png").string(), cv::Mat(480, 640, CV_16U, cv::Scalar(0)));
+  geometry::writePng(dir / "depth/1.png", geometry::Image<std::uint16_t>(640, 480, 0));
   EXPECT_NE(error().find("no valid depth"), std::string::npos) << error();
 }
 
