@@ -94,11 +94,14 @@ void readFromStream(png_structp png, png_bytep data, std::size_t length) {
 // Into memory: the file is then written whole, atomically.
 void appendToString(png_structp png, png_bytep data, std::size_t length) {
   auto* bytes = static_cast<std::string*>(png_get_io_ptr(png));
+  bool appended = true;
   try {
     bytes->append(reinterpret_cast<const char*>(data), length);
   } catch (const std::bad_alloc&) {
-    png_error(png, "out of memory");  // no exception may cross libpng's frames
+    appended = false;
   }
+  // No exception may cross libpng's frames, and no jump may leave a handler: libpng's error after it.
+  if (!appended) png_error(png, "out of memory");
 }
 
 void flushNothing(png_structp) {}
