@@ -400,8 +400,12 @@ void lzfDecompress(const std::vector<std::uint8_t>& in, std::vector<std::uint8_t
       length += 2;
       if (back > op) throw corrupt(control_at, "a copy from before the start");
       if (op + length > out.size()) throw corrupt(control_at, "more data than the header says");
-      // Byte by byte: source and destination overlap when the copy is longer than its distance.
-      for (std::size_t k = 0; k < length; ++k, ++op) out[op] = out[op - back];
+      if (back >= length) {
+        std::memcpy(out.data() + op, out.data() + op - back, length);
+        op += length;
+      } else {  // byte by byte: a copy longer than its distance repeats what it has just written
+        for (std::size_t k = 0; k < length; ++k, ++op) out[op] = out[op - back];
+      }
     }
   }
   if (op != out.size())
