@@ -117,6 +117,11 @@ target_compile_definitions(bench_perception PRIVATE ${CELLPLAN_TEST_DEFINITIONS}
 target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_segmentation
   pcl_sample_consensus cellplan_warnings)
+# cellplan's start-up (`cellplan --help`, median of 20): the dynamic loader's share of every command.
+add_executable(bench_startup bench/bench_startup.cpp)
+target_compile_definitions(bench_startup PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
+target_link_libraries(bench_startup PRIVATE benchmark::benchmark cellplan_warnings)
+add_dependencies(bench_startup cellplan)
 target_compile_definitions(bench_execution PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 add_dependencies(bench_execution hironx-sim)
 
