@@ -5,11 +5,12 @@ add_library(cellplan_perception
   src/camera.cpp
   src/cloud_ops.cpp
   src/dataset.cpp
-  src/frame_file_checks.cpp
+  src/depth_image.cpp
   src/frame_reader.cpp
   src/joint_states.cpp
   src/obstacles.cpp
   src/occupancy.cpp
+  src/pcd_file.cpp
   src/perceive.cpp
   src/robot_filter.cpp
   src/support_surfaces.cpp
@@ -22,5 +23,5 @@ target_compile_definitions(cellplan_perception PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(cellplan_perception
   PUBLIC cellplan::geometry
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
-          pcl_common pcl_io pcl_filters pcl_search pcl_kdtree pcl_features pcl_segmentation pcl_sample_consensus
-          opencv_core opencv_imgproc opencv_imgcodecs ${OCTOMAP_LIBRARIES})
+          pcl_common pcl_filters pcl_search pcl_features pcl_segmentation pcl_sample_consensus
+          opencv_core opencv_imgproc ${OCTOMAP_LIBRARIES})

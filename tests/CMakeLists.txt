@@ -1,5 +1,9 @@
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# The tests' own: OpenCV's PNG codec (the independent check of geometry/png_io.h, and fixtures in
+# formats the product never writes) and PCL's PCD reader (the reference for perception's).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 include(GoogleTest)
 
 # Where tests find the project's datasets and the shared reference material (which CI lays
@@ -22,11 +26,13 @@ cellplan_test(test_geometry
   geometry/test_collision_world.cpp
   geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
+  geometry/test_png_io.cpp
   geometry/test_robot_loader.cpp
   geometry/test_shape.cpp
 )
-target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES})
+# OpenCV's PNG codec is the independent one the PNG module is checked against.
+target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES} opencv_core opencv_imgcodecs)
 
 cellplan_test(test_planning
   planning/test_grasp_planner.cpp
@@ -91,6 +97,13 @@ target_link_libraries(test_perception PRIVATE cellplan::perception cellplan_reco
   opencv_imgcodecs)
 target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# The PCD reader (perception/src/pcd_file.h) against PCL's, which only the tests link.
+cellplan_test(test_pcd_file perception/test_pcd_file.cpp)
+target_include_directories(test_pcd_file PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
+target_include_directories(test_pcd_file SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_pcd_file PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(test_pcd_file PRIVATE cellplan::perception pcl_common pcl_io)
+
 # The run's report (app/src/report.cpp).
 cellplan_test(test_report cli/test_report.cpp)
 target_link_libraries(test_report PRIVATE cellplan_report opencv_core opencv_imgcodecs)
@@ -108,6 +121,11 @@ target_compile_definitions(bench_perception PRIVATE ${CELLPLAN_TEST_DEFINITIONS}
 target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_filters pcl_segmentation
   pcl_sample_consensus cellplan_warnings)
+# cellplan's start-up (`cellplan --help`, median of 20): the dynamic loader's share of every command.
+add_executable(bench_startup bench/bench_startup.cpp)
+target_compile_definitions(bench_startup PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
+target_link_libraries(bench_startup PRIVATE benchmark::benchmark cellplan_warnings)
+add_dependencies(bench_startup cellplan)
 target_compile_definitions(bench_execution PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 add_dependencies(bench_execution hironx-sim)
 
@@ -247,11 +265,12 @@ if(NODE_EXECUTABLE)
 endif()
 
 # The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,
-# default 3; scripts/fuzz.sh runs longer ones).
+# default 3; scripts/fuzz.sh runs longer ones), the PCD ones also against PCL's reader.
 cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
-target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
+target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io opencv_core opencv_imgcodecs)
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io)
 
 # Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
