@@ -66,6 +66,15 @@ cv::Mat drawCell(const View& view, const ReportInput& in, bool robot_too) {
   }
   for (const auto& o : in.scene->obstacles) {
     if (o.kind == "support_slab") continue;
+    if (o.kind == "unknown") {
+      // The space no camera saw: each cell's outline shaded grey at a quarter's strength, so that
+      // the cell stays legible under it.
+      cv::Mat shade = image.clone();
+      for (const geometry::TriangleMesh& piece : geometry::connectedPieces(*o.mesh))
+        cv::fillPoly(shade, std::vector<std::vector<cv::Point>>{outline(view, piece.vertices)}, cv::Scalar(150, 150, 150), cv::LINE_AA);
+      cv::addWeighted(shade, 0.25, image, 0.75, 0.0, image);
+      continue;
+    }
     cv::polylines(image, std::vector<std::vector<cv::Point>>{outline(view, o.mesh->vertices)}, true, cv::Scalar(110, 110, 110), 2,
                   cv::LINE_AA);
   }

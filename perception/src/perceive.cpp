@@ -206,7 +206,13 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   frames.clear();
   const Eigen::AlignedBox3d region = crop ? crop->cast<double>() : boundsOf(cloud);
   stats.occupancy = occupancy.count(region);
-  if (options.unknown_as_obstacle) {
+  // The robot's workspace is the crop: a posed dataset's default one, or the user's. A lone cloud
+  // with no pose and no crop has no workspace to bound the unknown by (where the robot stands in
+  // it is not known; `--robot-at auto` puts a virtual one there): it is counted, not an obstacle.
+  if (options.unknown_as_obstacle && !crop)
+    cell.notes.push_back("no camera pose and no --crop: the robot's workspace in the data is unknown, so the space no view "
+                         "observed is not made an obstacle");
+  if (options.unknown_as_obstacle && crop) {
     // The voxels just under a support surface (their centre within one and a half voxels below
     // its plane, and above it by half a voxel at most: the voxel the surface cuts) are the
     // surface's own solid, hidden by the surface itself and modelled by its slab: unknown there,

@@ -4,6 +4,7 @@
 // filter, at the recording's joint_states.txt).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -237,6 +238,62 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
       std::printf("[ %-10s ] %-24s volume %.2f times what it holds of the truth\n", GetParam(), perceived[b]->id.c_str(), ratio);
     EXPECT_LE(ratio, 1.3) << perceived[b]->id << " (" << perceived[b]->kind << ")";
   }
+}
+
+// The unknown obstacle (issue 15) is where no view reached and not where one did: the midpoints
+// of frame 0's rays to its readings in the workspace lie in no unknown cell; points 5 cm inside
+// the table (under its top, which no ray passes) lie in one; and more views leave less unknown.
+TEST_P(DefaultDataset, UnknownSpaceIsWhereNoViewReached) {
+  perception::Dataset d = perception::openDataset(dir());
+  perception::PerceptionOptions options;
+  options.robot_filter.robot = hironx();
+  const perception::PerceivedCell cell = perception::perceive(d, options);
+  std::vector<Eigen::AlignedBox3d> cells;
+  for (const auto& o : cell.scene.obstacles) {
+    if (o.kind != "unknown") continue;
+    for (const auto& piece : geometry::connectedPieces(*o.mesh)) {
+      Eigen::AlignedBox3d box;
+      for (const auto& v : piece.vertices) box.extend(v);
+      cells.push_back(box);
+    }
+  }
+  ASSERT_FALSE(cells.empty()) << "no unknown obstacle";
+  const auto unknown = [&](const Eigen::Vector3d& p) {
+    return std::any_of(cells.begin(), cells.end(), [&](const Eigen::AlignedBox3d& b) { return b.contains(p); });
+  };
+  perception::PointCloud frame = perception::readFrame(d, 0);
+  const geometry::Pose T = *d.frames[0].camera_pose;
+  const Eigen::Vector3d camera = T.translation();
+  const Eigen::AlignedBox3d workspace(Eigen::Vector3d(-0.6, -1.2, -0.6), Eigen::Vector3d(1.5, 1.2, 1.0));
+  std::size_t rays = 0, through_unknown = 0;
+  for (std::size_t i = 0; i < frame.size(); i += 53) {
+    if (!frame.points[i].allFinite()) continue;
+    const Eigen::Vector3d p = T * frame.points[i].cast<double>();
+    if (!workspace.contains(p)) continue;
+    ++rays;
+    through_unknown += unknown(camera + 0.5 * (p - camera));
+  }
+  const geometry::SupportSurface& table = cell.scene.surface("table");
+  std::size_t inside = 0, inside_unknown = 0;
+  Eigen::AlignedBox3d box;
+  for (const auto& v : table.polygon) box.extend(v);
+  for (double x = box.min().x(); x < box.max().x(); x += 0.03)
+    for (double y = box.min().y(); y < box.max().y(); y += 0.03) {
+      const Eigen::Vector3d p(x, y, table.height - 0.05);
+      if (!table.covers(p)) continue;
+      ++inside;
+      inside_unknown += unknown(p);
+    }
+  d.frames.resize(1);
+  const perception::PerceivedCell one = perception::perceive(d, options);
+  std::printf("[ %-10s ] unknown obstacle: %zu cells; %zu of %zu ray midpoints in it, %zu of %zu points inside the table; "
+              "unknown voxels: %zu with 1 frame, %zu with %zu\n",
+              GetParam(), cells.size(), through_unknown, rays, inside_unknown, inside, one.stats.occupancy.unknown,
+              cell.stats.occupancy.unknown, cell.stats.frames);
+  EXPECT_GT(rays, 1000u);
+  EXPECT_LE(static_cast<double>(through_unknown), 0.005 * static_cast<double>(rays)) << "unknown space where a view reached";
+  EXPECT_GE(static_cast<double>(inside_unknown), 0.99 * static_cast<double>(inside)) << "the table's inside not unknown";
+  EXPECT_GT(one.stats.occupancy.unknown, cell.stats.occupancy.unknown) << "more views must leave less unknown";
 }
 
 INSTANTIATE_TEST_SUITE_P(Recordings, DefaultDataset, ::testing::Values("paper_cell", "tray_cell"));

@@ -126,11 +126,17 @@ export class CellView {
     const obstacleMaterial = new THREE.MeshLambertMaterial({ color: 0x8a96a8, transparent: true, opacity: 0.35, depthWrite: false,
       side: THREE.DoubleSide });
     const edgeMaterial = new THREE.LineBasicMaterial({ color: 0x4a5566, transparent: true, opacity: 0.6 });
+    // The space no camera saw (kind "unknown"): a faint grey haze of its cells, no edges (a few
+    // hundred boxes), an obstacle all the same.
+    const unknownMaterial = new THREE.MeshLambertMaterial({ color: 0xb4b4b4, transparent: true, opacity: 0.12, depthWrite: false,
+      side: THREE.DoubleSide });
     for (const o of scene.obstacles) {
       const g = meshGeometry(o.mesh);
-      const m = new THREE.Mesh(g, obstacleMaterial);
+      const unknown = o.kind === 'unknown';
+      const m = new THREE.Mesh(g, unknown ? unknownMaterial : obstacleMaterial);
       m.userData = { obstacle: o.id };
-      this.cell.add(m, new THREE.LineSegments(new THREE.EdgesGeometry(g, 20), edgeMaterial));
+      this.cell.add(m);
+      if (!unknown) this.cell.add(new THREE.LineSegments(new THREE.EdgesGeometry(g, 20), edgeMaterial));
     }
     const surfaceMaterial = new THREE.MeshLambertMaterial({ color: 0x35b05a, transparent: true, opacity: 0.55, side: THREE.DoubleSide,
       depthWrite: false });

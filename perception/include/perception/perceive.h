@@ -27,8 +27,9 @@ struct PerceptionOptions {
   bool remove_outliers = true;
   // The occupancy map's voxel edge (perception/occupancy.h says why 2 cm).
   double occupancy_resolution = 0.02;
-  // The space no view observed, within the workspace (the crop; without a pose, the box of the
-  // points), is an obstacle of kind "unknown" unless this is false (`--unknown free`).
+  // The space no view observed, within the robot's workspace (the crop: a posed dataset's default
+  // one, or the one given; a lone cloud with neither has no workspace, and its unknown space is
+  // only counted), is an obstacle of kind "unknown" unless this is false (`--unknown free`).
   bool unknown_as_obstacle = true;
   // The robot's own links removed from each frame (posed datasets); off without a robot.
   RobotFilterOptions robot_filter;
