@@ -42,13 +42,10 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
   // Many pixels end in one voxel: cast one ray per voxel a reading ended in (OctoMap's
   // "discretized" insertion), to its centre.
   octomap::KeySet ends, ends_free_only, free_cells;
-  const auto keysOf = [&](const PointCloud& cloud, octomap::KeySet& keys) {
-    for (const Eigen::Vector3f& p : cloud.points) {
-      octomap::OcTreeKey key;
-      if (p.allFinite() && tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) keys.insert(key);
-    }
-  };
-  keysOf(occupying, ends);
+  for (const Eigen::Vector3f& p : occupying.points) {
+    octomap::OcTreeKey key;
+    if (p.allFinite() && tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) ends.insert(key);
+  }
   const bool clip = bounds && bounds->contains(origin);
   for (const Eigen::Vector3f& p : frame.points) {
     if (!p.allFinite()) continue;
@@ -70,12 +67,6 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     if (!ends.count(key)) tree.updateNode(key, false, true);
   for (const octomap::OcTreeKey& key : ends) tree.updateNode(key, true, true);
   tree.updateInnerOccupancy();
-}
-
-Space OccupancyMap::at(const Eigen::Vector3d& p) const {
-  const octomap::OcTreeNode* node = impl_->tree.search(p.x(), p.y(), p.z());
-  if (!node) return Space::Unknown;
-  return impl_->tree.isNodeOccupied(node) ? Space::Occupied : Space::Free;
 }
 
 OccupancyMap::Grid OccupancyMap::gridOf(const Eigen::AlignedBox3d& region) const {

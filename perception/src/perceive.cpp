@@ -42,17 +42,25 @@ struct FrameView {
   CameraIntrinsics camera;
 };
 
-// Where view v saw along the ray through p: (p's range, the reading's range), or nothing when p
-// is out of its image or it has no reading there.
-std::optional<std::pair<double, double>> rangesAlong(const FrameView& v, const Eigen::Vector3d& p) {
+// The pixel of view v that p falls in (its index in the organised frame), or nothing when p is
+// behind the camera or outside its image.
+std::optional<std::size_t> pixelOf(const FrameView& v, const Eigen::Vector3d& p) {
   const Eigen::Vector3d q = v.T_camera_out * p;
   if (q.z() <= 0) return std::nullopt;
   const Eigen::Vector2d px = v.camera.project(q);
   const long c = std::lround(px.x()), r = std::lround(px.y());
   if (c < 0 || r < 0 || c >= v.camera.width || r >= v.camera.height) return std::nullopt;
-  const Eigen::Vector3f& reading = v.cloud->points[static_cast<std::size_t>(r) * v.camera.width + c];
+  return static_cast<std::size_t>(r) * v.camera.width + c;
+}
+
+// Where view v saw along the ray through p: (p's range, the reading's range), or nothing when p
+// is out of its image or it has no reading there.
+std::optional<std::pair<double, double>> rangesAlong(const FrameView& v, const Eigen::Vector3d& p) {
+  const std::optional<std::size_t> pixel = pixelOf(v, p);
+  if (!pixel) return std::nullopt;
+  const Eigen::Vector3f& reading = v.cloud->points[*pixel];
   if (!reading.allFinite()) return std::nullopt;
-  return std::pair{q.norm(), (v.T_camera_out * reading.cast<double>()).norm()};
+  return std::pair{(v.T_camera_out * p).norm(), (v.T_camera_out * reading.cast<double>()).norm()};
 }
 
 bool seenFreeInSomeView(const std::vector<FrameView>& views, const Eigen::Vector3d& p, double tolerance) {
@@ -68,14 +76,6 @@ Eigen::AlignedBox3d boundsOf(const PointCloud& cloud) {
   for (const Eigen::Vector3f& p : cloud.points)
     if (p.allFinite()) box.extend(p.cast<double>());
   return box;
-}
-
-// Whether p falls within view v's image, in front of its camera.
-bool inField(const FrameView& v, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d q = v.T_camera_out * p;
-  if (q.z() <= 0) return false;
-  const Eigen::Vector2d px = v.camera.project(q);
-  return px.x() >= 0 && px.y() >= 0 && px.x() < v.camera.width && px.y() < v.camera.height;
 }
 
 void writePly(const fs::path& file, const PointCloud& cloud) {
@@ -114,6 +114,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   OccupancyMap occupancy(options.occupancy_resolution);
   cell.occupancy_resolution = options.occupancy_resolution;
   const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
+  const std::optional<Eigen::AlignedBox3d> workspace = crop ? std::optional(crop->cast<double>()) : std::nullopt;
   for (std::size_t i = 0; i < n; ++i) {
     if (progress) progress("reading frames", i, n);
     PointCloud frame = readFrame(dataset, i);
@@ -131,7 +132,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     // Every reading frees the space up to it, the robot's and the room's too; only the cell's
     // occupy theirs.
     const auto t_map = Clock::now();
-    occupancy.insertFrame(frame, cell_points.back(), camera, crop ? std::optional(crop->cast<double>()) : std::nullopt);
+    occupancy.insertFrame(frame, cell_points.back(), camera, workspace);
     stats.seconds_occupancy += since(t_map);
     frames.push_back(std::move(frame));
   }
@@ -204,15 +205,15 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   const FreeTest seen_free = [&](const Eigen::Vector3d& p) { return seenFreeInSomeView(views, p, tolerance); };
   scene.obstacles = buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
   frames.clear();
-  const Eigen::AlignedBox3d region = crop ? crop->cast<double>() : boundsOf(cloud);
+  const Eigen::AlignedBox3d region = workspace ? *workspace : boundsOf(cloud);
   stats.occupancy = occupancy.count(region);
   // The robot's workspace is the crop: a posed dataset's default one, or the user's. A lone cloud
   // with no pose and no crop has no workspace to bound the unknown by (where the robot stands in
   // it is not known; `--robot-at auto` puts a virtual one there): it is counted, not an obstacle.
-  if (options.unknown_as_obstacle && !crop)
+  if (options.unknown_as_obstacle && !workspace)
     cell.notes.push_back("no camera pose and no --crop: the robot's workspace in the data is unknown, so the space no view "
                          "observed is not made an obstacle");
-  if (options.unknown_as_obstacle && crop) {
+  if (options.unknown_as_obstacle && workspace) {
     // The voxels just under a support surface (their centre within one and a half voxels below
     // its plane, and above it by half a voxel at most: the voxel the surface cuts) are the
     // surface's own solid, hidden by the surface itself and modelled by its slab: unknown there,
@@ -234,7 +235,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     std::size_t unwatched = 0;
     const auto watched = [&](const Eigen::Vector3d& p) {
       if (views.empty()) return true;
-      const bool in = std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return inField(v, p); });
+      const bool in = std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
       unwatched += !in;
       return in;
     };

@@ -54,10 +54,6 @@ struct PlaneGrid {
     return {static_cast<int>((p.x() - umin) / cell) + pad, static_cast<int>((p.y() - vmin) / cell) + pad};
   }
   Eigen::Vector2d uvOf(const cv::Point& c) const { return {umin + (c.x - pad + 0.5) * cell, vmin + (c.y - pad + 0.5) * cell}; }
-  Eigen::Vector3d pointOf(const cv::Point& c) const {
-    const Eigen::Vector2d q = uvOf(c);
-    return plane.centroid + q.x() * plane.u + q.y() * plane.v;
-  }
   bool contains(const cv::Point& c) const { return c.x >= 0 && c.y >= 0 && c.x < cols && c.y < rows; }
 };
 
@@ -68,11 +64,11 @@ struct PlaneEvidence {
   cv::Mat seen, footprint;
 };
 
-// The footprint on a plane of what stands on it: the cells under the things whose lowest point
-// comes within `standing_gap` of the plane. A thing is a set of points clear of the plane that
-// touch in 3D (26-connected voxels of a grid cell's edge), so that an arm or a shelf hanging over
-// a box standing on the plane is a thing of its own: it hides the plane rather than standing on
-// it. 255 in the returned mask.
+// The plane's evidence. Points of `earlier` planes (larger ones found before) do not count as
+// this plane seen. The footprint is the cells under the things whose lowest point comes within
+// `standing_gap` of the plane. A thing is a set of points clear of the plane that touch in 3D
+// (26-connected voxels of a grid cell's edge), so that an arm or a shelf hanging over a box
+// standing on the plane is a thing of its own: it hides the plane rather than standing on it.
 PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earlier, const PlaneGrid& grid, double tolerance,
                          double standing_gap) {
   PlaneEvidence evidence{cv::Mat::zeros(grid.rows, grid.cols, CV_8U), cv::Mat::zeros(grid.rows, grid.cols, CV_8U)};
@@ -94,7 +90,6 @@ PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earli
     const cv::Point cell = grid.cellOf({grid.plane.u.dot(d), grid.plane.v.dot(d)});
     if (!grid.contains(cell)) continue;
     if (h <= tolerance) {
-      // An earlier (larger) plane's points are that plane seen, not this one's.
       if (!earlier[static_cast<std::size_t>(&point - cloud.points.data())]) evidence.seen.at<std::uint8_t>(cell) = 255;
       continue;
     }

@@ -63,6 +63,30 @@ BENCHMARK(BM_FrameToSupportSurfaces)->Unit(benchmark::kMillisecond)->Repetitions
       return s[static_cast<std::size_t>(0.9 * (s.size() - 1))];
     });
 
+// A cloud's valid points as PCL's.
+pcl::PointCloud<pcl::PointXYZ>::Ptr pclCloudOf(const perception::PointCloud& cloud) {
+  auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : cloud.points)
+    if (p.allFinite()) out->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  return out;
+}
+
+// PCL's RANSAC plane (SACSegmentation, refined), as a PCL tutorial runs it; fills `coefficients`
+// and returns the number of inliers.
+std::size_t pclRansacPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, double threshold, int iterations,
+                           pcl::ModelCoefficients& coefficients) {
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(threshold);
+  seg.setMaxIterations(iterations);
+  seg.setOptimizeCoefficients(true);
+  seg.setInputCloud(cloud);
+  pcl::PointIndices inliers;
+  seg.segment(inliers, coefficients);
+  return inliers.indices.size();
+}
+
 // What the support-surface stage is measured against: PCL's voxel grid (the same 5 mm) and its
 // RANSAC dominant plane (6 mm, our plane tolerance; 500 iterations, refined) on the same frame,
 // in WAIST, from the points in memory.
@@ -70,9 +94,7 @@ void BM_FramePclVoxelGridRansac(benchmark::State& state) {
   const DefaultFrame& f = defaultFrame();
   perception::PointCloud frame = f.cloud;
   perception::transformCloud(frame, *f.dataset.frames[0].camera_pose);
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  for (const auto& p : frame.points)
-    if (p.allFinite()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  const auto cloud = pclCloudOf(frame);
   std::size_t inliers_found = 0;
   for (auto _ : state) {
     auto fused = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -80,17 +102,8 @@ void BM_FramePclVoxelGridRansac(benchmark::State& state) {
     grid.setLeafSize(0.005f, 0.005f, 0.005f);
     grid.setInputCloud(cloud);
     grid.filter(*fused);
-    pcl::SACSegmentation<pcl::PointXYZ> seg;
-    seg.setModelType(pcl::SACMODEL_PLANE);
-    seg.setMethodType(pcl::SAC_RANSAC);
-    seg.setDistanceThreshold(0.006);
-    seg.setMaxIterations(500);
-    seg.setOptimizeCoefficients(true);
-    seg.setInputCloud(fused);
-    pcl::PointIndices inliers;
     pcl::ModelCoefficients coefficients;
-    seg.segment(inliers, coefficients);
-    inliers_found = inliers.indices.size();
+    inliers_found = pclRansacPlane(fused, 0.006, 500, coefficients);
   }
   state.counters["plane_points"] = static_cast<double>(inliers_found);
 }
@@ -202,21 +215,9 @@ void BM_MosdTableOurs(benchmark::State& state, const char* name) {
 void BM_MosdTablePclRansac(benchmark::State& state, const char* name) {
   if (!fs::exists(kShared / "data/kinect/mosd-learn")) return state.SkipWithError("../shared/data/kinect absent");
   const MosdFrame m = mosd(name);
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  for (const auto& p : m.cloud.points)
-    if (p.allFinite()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  const auto cloud = pclCloudOf(m.cloud);
   pcl::ModelCoefficients coefficients;
-  for (auto _ : state) {
-    pcl::SACSegmentation<pcl::PointXYZ> seg;
-    seg.setModelType(pcl::SACMODEL_PLANE);
-    seg.setMethodType(pcl::SAC_RANSAC);
-    seg.setDistanceThreshold(0.01);
-    seg.setMaxIterations(1000);
-    seg.setOptimizeCoefficients(true);
-    seg.setInputCloud(cloud);
-    pcl::PointIndices inliers;
-    seg.segment(inliers, coefficients);
-  }
+  for (auto _ : state) pclRansacPlane(cloud, 0.01, 1000, coefficients);
   const auto& c = coefficients.values;
   accuracy(state, m, Eigen::Vector3d(c[0], c[1], c[2]), c[3]);
 }

@@ -1,13 +1,20 @@
 #pragma once
-// What the perception tests share: plane fits and polygon areas computed independently of the
-// code under test (plain least squares and rasterisation), to compare its answers with.
+// What the perception tests share: the fixture over the rendered recordings, and plane fits and
+// polygon areas computed independently of the code under test (plain least squares and
+// rasterisation), to compare its answers with.
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <set>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
 #include "geometry/polygon2d.h"
 #include "geometry/scene.h"
+#include "test_support.h"
 
 namespace cellplan::test {
 
@@ -46,5 +53,15 @@ inline double coveredArea(const std::vector<Eigen::Vector2d>& points, double cel
   for (const auto& p : points) cells.insert({std::lround(std::floor(p.x() / cell)), std::lround(std::floor(p.y() / cell))});
   return static_cast<double>(cells.size()) * cell * cell;
 }
+
+// Tests over the rendered default recordings (datasets/recordings/NAME), skipped when one is
+// not recorded.
+class RecordingTest : public ::testing::TestWithParam<const char*> {
+ protected:
+  std::filesystem::path dir() const { return datasetsDir() / "recordings" / GetParam(); }
+  void SetUp() override {
+    if (!std::filesystem::exists(dir() / "depth.txt")) GTEST_SKIP() << dir() << " not recorded";
+  }
+};
 
 }  // namespace cellplan::test

@@ -138,13 +138,7 @@ perception::PerceivedCell perceiveWithoutTheRobot(const perception::Dataset& d) 
   return perception::perceive(d, options);
 }
 
-class DefaultDataset : public ::testing::TestWithParam<const char*> {
- protected:
-  fs::path dir() const { return datasetsDir() / "recordings" / GetParam(); }
-  void SetUp() override {
-    if (!fs::exists(dir() / "depth.txt")) GTEST_SKIP() << dir() << " not recorded";
-  }
-};
+class DefaultDataset : public RecordingTest {};
 
 // Each true support surface is found: the perceived surfaces at its height that overlap it (a
 // surface cut where a hole no view saw lies inside it is several), together, cover it with an

@@ -20,6 +20,7 @@
 #include "perception/perceive.h"
 #include "recorder/ray_caster.h"
 #include "recorder/recording.h"
+#include "perception_test_support.h"
 #include "test_support.h"
 
 namespace cellplan::test {
@@ -271,13 +272,7 @@ void expectTheRobotFilteredOut(const fs::path& recording, const std::string& nam
   EXPECT_NEAR(with.scene.support_surfaces.front().height, -0.2, 0.005);
 }
 
-class DefaultRecording : public ::testing::TestWithParam<const char*> {
- protected:
-  fs::path dir() const { return datasetsDir() / "recordings" / GetParam(); }
-  void SetUp() override {
-    if (!fs::exists(dir() / "depth.txt")) GTEST_SKIP() << dir() << " not recorded";
-  }
-};
+class DefaultRecording : public RecordingTest {};
 
 TEST_P(DefaultRecording, NoObstacleOrSupportSurfaceOnTheRobotWithTheFilterAndSomeWithout) {
   expectTheRobotFilteredOut(dir(), GetParam());

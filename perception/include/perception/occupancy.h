@@ -38,7 +38,6 @@ class OccupancyMap {
   void insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin,
                    const std::optional<Eigen::AlignedBox3d>& bounds = std::nullopt);
 
-  Space at(const Eigen::Vector3d& point) const;
   double resolution() const;
 
   // The voxels of `region` in each state.

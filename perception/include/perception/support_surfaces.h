@@ -2,7 +2,6 @@
 // Support surfaces: the horizontal planes things can be put on (table, tray floor, box floor,
 // box tops), each as a polygon that follows the data (concave where the data is).
 #include <Eigen/Core>
-#include <functional>
 #include <string>
 #include <vector>
 
