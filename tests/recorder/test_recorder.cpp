@@ -525,32 +525,30 @@ TEST(Recording, TheRobotIsInTheFramesAndItsJointAnglesBeside) {
   EXPECT_GT(static_cast<double>(of_robot), 0.1 * static_cast<double>(readings));
 }
 
-TEST(Recording, ARobotPoseItDoesNotHaveIsAnInputErrorNamingIt) {
-  const TempDir tmp;
-  RecordingRequest request = paperCell(tmp.path() / "out", 1);
-  request.robot = RobotInCell{test::hironxDescription(), "dancing"};
+// The request is refused with an InputError whose message names `named`, and writes nothing.
+void expectRefusedNaming(const RecordingRequest& request, const std::string& named) {
   std::ostringstream progress;
   try {
     record(request, progress);
     FAIL() << "expected an InputError";
   } catch (const geometry::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no named pose 'dancing'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
   }
-  EXPECT_FALSE(fs::exists(tmp.path() / "out"));
+  EXPECT_FALSE(fs::exists(request.output));
+}
+
+TEST(Recording, ARobotPoseItDoesNotHaveIsAnInputErrorNamingIt) {
+  const TempDir tmp;
+  RecordingRequest request = paperCell(tmp.path() / "out", 1);
+  request.robot = RobotInCell{test::hironxDescription(), "dancing"};
+  expectRefusedNaming(request, "no named pose 'dancing'");
 }
 
 TEST(Recording, ABadScenePathIsAnInputErrorNamingIt) {
   const TempDir tmp;
   RecordingRequest request = paperCell(tmp.path() / "out", 1);
   request.scene = tmp.path() / "no_such_scene.json";
-  std::ostringstream progress;
-  try {
-    record(request, progress);
-    FAIL() << "expected an InputError";
-  } catch (const geometry::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no_such_scene.json"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(tmp.path() / "out"));
+  expectRefusedNaming(request, "no_such_scene.json");
 }
 
 }  // namespace
