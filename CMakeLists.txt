@@ -45,6 +45,8 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # OMPL's config lists Boost's development libraries too, which its Debian package does not need
 # at link time (libompl.so carries its own dependencies): link the library alone.
 find_library(CELLPLAN_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} REQUIRED)
+# ROS 1 for the real cell (bags, topics, actions): cellplan_ros1 and cellplan_rosbag.
+include(cmake/Ros1.cmake)
 
 add_subdirectory(geometry)
 add_subdirectory(perception)

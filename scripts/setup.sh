@@ -16,6 +16,13 @@ packages=(
   # llvmpipe for WebGL without a GPU.
   libcpp-httplib-dev chromium fonts-liberation libgl1-mesa-dri libegl1 libegl-mesa0
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The real cell's ROS 1, as Debian ships it: a master (rosmaster from ros-core) for the tests,
+  # roscpp/actionlib/tf2 for topics and actions, rosbag for recordings, the message packages, and
+  # genmsg/gencpp to generate the messages Debian does not ship (control_msgs).
+  ros-core libroscpp-dev libactionlib-dev libactionlib-msgs-dev libtf2-ros-dev libtf2-msgs-dev
+  librosbag-dev librosbag-storage-dev libroslz4-dev libsensor-msgs-dev libtrajectory-msgs-dev
+  libgeometry-msgs-dev libstd-msgs-dev libvisualization-msgs-dev python3-genmsg python3-gencpp
+  pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
 )
 
 missing=()
