@@ -89,13 +89,15 @@ target_link_libraries(test_recorder PRIVATE cellplan_recorder)
 cellplan_test(test_perception
   perception/test_bad_input.cpp
   perception/test_default_dataset.cpp
+  perception/test_occupancy.cpp
+  perception/test_outliers.cpp
   perception/test_real_data.cpp
   perception/test_robot_filter.cpp
 )
 # The robot filter's tests render recordings of their own and the robot's ground truth (the recorder).
 target_link_libraries(test_perception PRIVATE cellplan::perception cellplan_recorder nlohmann_json::nlohmann_json opencv_core
-  opencv_imgcodecs)
-target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  opencv_imgcodecs ${OCTOMAP_LIBRARIES} pcl_common pcl_filters)
+target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 
 # The PCD reader (perception/src/pcd_file.h) against PCL's, which only the tests link.
 cellplan_test(test_pcd_file perception/test_pcd_file.cpp)

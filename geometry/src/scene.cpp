@@ -94,8 +94,16 @@ std::vector<Eigen::Vector2d> SupportSurface::polygon2d() const {
   return out;
 }
 
-bool SupportSurface::covers(const Eigen::Vector3d& p) const {
-  return contains(polygon2d(), (frameAt(Eigen::Vector3d::Zero(), 0.0).inverse() * p).head<2>());
+bool SupportSurface::covers(const Eigen::Vector3d& p) const { return SurfaceCover(*this).covers(p); }
+
+SurfaceCover::SurfaceCover(const SupportSurface& surface)
+    : T_plane_world_(surface.frameAt(Eigen::Vector3d::Zero(), 0.0).inverse()), polygon_(surface.polygon2d()) {
+  for (const Eigen::Vector2d& q : polygon_) box_.extend(q);
+}
+
+bool SurfaceCover::covers(const Eigen::Vector3d& p) const {
+  const Eigen::Vector2d q = (T_plane_world_ * p).head<2>();
+  return box_.contains(q) && contains(polygon_, q);
 }
 
 const SupportSurface* Scene::largestSurface() const {

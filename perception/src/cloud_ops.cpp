@@ -1,15 +1,16 @@
 #include "perception/cloud_ops.h"
 
 #include <pcl/features/normal_3d.h>
-#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "pcl_conversions.h"
+#include "voxel_hash.h"
 
 namespace cellplan::perception {
 namespace {
@@ -173,7 +174,6 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
     std::uint32_t label = 0;
   };
   std::vector<Accumulator> voxels;
-  const float inv = 1.0f / leaf;
   bool labels = true, normals = true;
   std::size_t total = 0;
   for (const PointCloud* c : clouds) {
@@ -181,51 +181,14 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
     normals = normals && c->hasNormals();
     total += c->size();
   }
-  // Open addressing on the voxel key (a power-of-two table at most half full): the voxel grid
-  // is the hot loop of fusion, and a node-based map spends its time allocating.
-  std::size_t capacity = 1024;
-  while (capacity < total / 2) capacity <<= 1;  // grown below if the voxels outnumber a quarter of the points
-  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  std::vector<std::uint64_t> keys(capacity, kEmpty);
-  std::vector<std::uint32_t> slots(capacity);
-  std::size_t mask = capacity - 1;
-  const auto slotOf = [&](std::uint64_t k) {
-    std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask;
-    while (keys[h] != kEmpty && keys[h] != k) h = (h + 1) & mask;
-    return h;
-  };
-  const auto grow = [&] {
-    std::vector<std::uint64_t> old_keys = std::move(keys);
-    std::vector<std::uint32_t> old_slots = std::move(slots);
-    capacity <<= 1;
-    mask = capacity - 1;
-    keys.assign(capacity, kEmpty);
-    slots.assign(capacity, 0);
-    for (std::size_t i = 0; i < old_keys.size(); ++i)
-      if (old_keys[i] != kEmpty) {
-        const std::size_t h = slotOf(old_keys[i]);
-        keys[h] = old_keys[i];
-        slots[h] = old_slots[i];
-      }
-  };
-  const auto key = [&](float x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv)) + (1 << 20)) & 0x1FFFFF; };
+  VoxelHash hash(leaf, total / 4);  // grown if the voxels outnumber a quarter of the points
   for (const PointCloud* c : clouds) {
     for (std::size_t i = 0; i < c->size(); ++i) {
       const Eigen::Vector3f& p = c->points[i];
       if (!finite(p)) continue;
-      // 21 bits a coordinate: +-5 km at 5 mm, far beyond any cell.
-      const std::uint64_t k = key(p.x()) | key(p.y()) << 21 | key(p.z()) << 42;
-      std::size_t h = slotOf(k);
-      if (keys[h] == kEmpty) {
-        if (2 * (voxels.size() + 1) > capacity) {
-          grow();
-          h = slotOf(k);
-        }
-        keys[h] = k;
-        slots[h] = static_cast<std::uint32_t>(voxels.size());
-        voxels.emplace_back();
-      }
-      Accumulator& a = voxels[slots[h]];
+      const std::uint32_t slot = hash.insert(hash.keyOf(p));
+      if (slot == voxels.size()) voxels.emplace_back();
+      Accumulator& a = voxels[slot];
       a.sum += p;
       ++a.count;
       if (normals && finite(c->normals[i])) {
@@ -252,17 +215,44 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
   return out;
 }
 
-PointCloud removeOutliers(const PointCloud& cloud, int k, double stddev) {
-  auto pcl_cloud = toPcl(cloud);
-  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> filter;
-  filter.setInputCloud(pcl_cloud);
-  filter.setMeanK(k);
-  filter.setStddevMulThresh(stddev);
-  pcl::Indices kept;
-  filter.filter(kept);
-  std::vector<char> keep(cloud.size(), 0);
-  for (int i : kept) keep[static_cast<std::size_t>(i)] = 1;
-  return selectPoints(cloud, [&](std::size_t i) { return keep[i] != 0; });
+PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double stddev) {
+  if (cloud.size() <= static_cast<std::size_t>(k)) return cloud;
+  // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel, so the
+  // neighbours within two voxels are found by 124 table lookups rather than a tree search.
+  VoxelHash hash(leaf, cloud.size());
+  std::vector<std::uint64_t> keys(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    keys[i] = hash.keyOf(cloud.points[i]);
+    hash.insert(keys[i]);
+  }
+  std::vector<std::uint32_t> index_of(hash.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) index_of[hash.slot(keys[i])] = static_cast<std::uint32_t>(i);
+  // A neighbour not found within two voxels is at least that far: counted at 2.5 voxels.
+  const float beyond = 2.5f * leaf;
+  std::vector<float> mean_distance(cloud.size());
+  std::vector<float> d;
+  d.reserve(125);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    d.clear();
+    for (int dz = -2; dz <= 2; ++dz)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          if ((dx | dy | dz) == 0) continue;
+          const std::uint32_t slot = hash.slot(VoxelHash::offset(keys[i], dx, dy, dz));
+          if (slot != VoxelHash::kAbsent) d.push_back((cloud.points[index_of[slot]] - cloud.points[i]).norm());
+        }
+    const std::size_t found = std::min<std::size_t>(d.size(), static_cast<std::size_t>(k));
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(found), d.end());
+    float sum = 0;
+    for (std::size_t j = 0; j < found; ++j) sum += std::min(d[j], beyond);
+    mean_distance[i] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+  }
+  double mean = 0, square = 0;
+  for (const float m : mean_distance) mean += m, square += static_cast<double>(m) * m;
+  mean /= static_cast<double>(cloud.size());
+  const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(cloud.size()) - mean * mean));
+  const double limit = mean + stddev * deviation;
+  return selectPoints(cloud, [&](std::size_t i) { return mean_distance[i] <= limit; });
 }
 
 PointCloud cropCloud(const PointCloud& cloud, const Eigen::AlignedBox3f& box) {

@@ -4,112 +4,187 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
+
+#include "geometry/errors.h"
 
 namespace cellplan::perception {
-
-struct OccupancyMap::Impl {
-  explicit Impl(double resolution) : tree(resolution) {}
-  octomap::OcTree tree;
-};
-
-OccupancyMap::OccupancyMap(double resolution) : impl_(std::make_unique<Impl>(resolution)) {}
-OccupancyMap::~OccupancyMap() = default;
-OccupancyMap::OccupancyMap(OccupancyMap&&) noexcept = default;
-OccupancyMap& OccupancyMap::operator=(OccupancyMap&&) noexcept = default;
-
-double OccupancyMap::resolution() const { return impl_->tree.getResolution(); }
-
 namespace {
 
-// Where the ray from `from` (inside `box`) to `to` leaves the box, or `to` when it does not.
-Eigen::Vector3d clipped(const Eigen::Vector3d& from, const Eigen::Vector3d& to, const Eigen::AlignedBox3d& box) {
-  if (box.contains(to)) return to;
-  const Eigen::Vector3d d = to - from;
-  double t = 1.0;
+// OctoMap's default sensor model, so that the map means what an OctoMap user expects: a hit
+// (probability 0.7) and a miss (0.4) in log-odds, clamped to [0.12, 0.97], occupied above 0.5.
+constexpr float kHitLogOdds = 0.847298f;
+constexpr float kMissLogOdds = -0.405465f;
+constexpr float kMinLogOdds = -1.99243f;
+constexpr float kMaxLogOdds = 3.47610f;
+
+// One frame's marks on a voxel.
+constexpr unsigned char kPassed = 1;    // a ray crossed it
+constexpr unsigned char kHit = 2;       // a cell reading ended in it
+constexpr unsigned char kCastEnd = 4;   // the ray to a reading in it was cast
+constexpr unsigned char kCastExit = 8;  // the ray through it out of the region was cast
+
+constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+
+// The parameters t in [0, 1] of a + t (b - a) inside `box`, or nothing.
+std::optional<std::pair<double, double>> clipToBox(const Eigen::Vector3d& a, const Eigen::Vector3d& d, const Eigen::AlignedBox3d& box) {
+  double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 3; ++k) {
-    if (d[k] > 0) t = std::min(t, (box.max()[k] - from[k]) / d[k]);
-    if (d[k] < 0) t = std::min(t, (box.min()[k] - from[k]) / d[k]);
+    if (std::abs(d[k]) < 1e-15) {
+      if (a[k] < box.min()[k] || a[k] > box.max()[k]) return std::nullopt;
+      continue;
+    }
+    double lo = (box.min()[k] - a[k]) / d[k], hi = (box.max()[k] - a[k]) / d[k];
+    if (lo > hi) std::swap(lo, hi);
+    t0 = std::max(t0, lo);
+    t1 = std::min(t1, hi);
   }
-  return from + std::max(t, 0.0) * d;
+  if (t0 > t1) return std::nullopt;
+  return std::pair{t0, t1};
 }
 
 }  // namespace
 
-void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin,
-                               const std::optional<Eigen::AlignedBox3d>& bounds) {
-  octomap::OcTree& tree = impl_->tree;
-  const octomap::point3d from(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
-  // Many pixels end in one voxel: cast one ray per voxel a reading ended in (OctoMap's
-  // "discretized" insertion), to its centre.
-  octomap::KeySet ends, ends_free_only, free_cells;
-  for (const Eigen::Vector3f& p : occupying.points) {
-    octomap::OcTreeKey key;
-    if (p.allFinite() && tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) ends.insert(key);
-  }
-  const bool clip = bounds && bounds->contains(origin);
-  for (const Eigen::Vector3f& p : frame.points) {
-    if (!p.allFinite()) continue;
-    const Eigen::Vector3d end = clip ? clipped(origin, p.cast<double>(), *bounds) : Eigen::Vector3d(p.cast<double>());
-    octomap::OcTreeKey key;
-    if (tree.coordToKeyChecked(octomap::point3d(end.x(), end.y(), end.z()), key)) ends_free_only.insert(key);
-  }
-  octomap::KeyRay ray;
-  const auto castTo = [&](const octomap::OcTreeKey& key) {
-    if (!tree.computeRayKeys(from, tree.keyToCoord(key), ray)) return;
-    free_cells.insert(ray.begin(), ray.end());
-  };
-  for (const octomap::OcTreeKey& key : ends) castTo(key);
-  for (const octomap::OcTreeKey& key : ends_free_only)
-    if (!ends.count(key)) castTo(key);
-  // A voxel some reading ended in is occupied even where another ray passed through it (the
-  // ray grazed the surface's voxel): OctoMap's own rule for one scan.
-  for (const octomap::OcTreeKey& key : free_cells)
-    if (!ends.count(key)) tree.updateNode(key, false, true);
-  for (const octomap::OcTreeKey& key : ends) tree.updateNode(key, true, true);
-  tree.updateInnerOccupancy();
+OccupancyMap::OccupancyMap(const Eigen::AlignedBox3d& region, double resolution) : edge_(resolution), region_(region) {
+  if (!(resolution > 0) || region.isEmpty()) throw geometry::InputError("occupancy map: an empty region or a resolution that is not positive");
+  grid_ = gridOf(region);
+  const std::size_t n = static_cast<std::size_t>(grid_.n.prod());
+  log_odds_.assign(n, kUnknown);
+  scratch_.assign(n, 0);
 }
 
 OccupancyMap::Grid OccupancyMap::gridOf(const Eigen::AlignedBox3d& region) const {
-  // Aligned with the tree's voxels, whose faces lie at whole multiples of the resolution.
-  const double edge = resolution();
+  // Aligned with OctoMap's voxels, whose faces lie at whole multiples of the resolution.
   Grid g;
-  g.edge = edge;
-  const Eigen::Vector3d lo = (region.min() / edge).array().floor().matrix() * edge;
-  const Eigen::Vector3d hi = (region.max() / edge).array().ceil().matrix() * edge;
+  g.edge = edge_;
+  const Eigen::Vector3d lo = (region.min() / edge_).array().floor().matrix() * edge_;
+  const Eigen::Vector3d hi = (region.max() / edge_).array().ceil().matrix() * edge_;
   g.origin = lo;
-  g.n = ((hi - lo) / edge).array().round().cast<int>().max(0).matrix();
+  g.n = ((hi - lo) / edge_).array().round().cast<int>().max(0).matrix();
   return g;
 }
 
-std::vector<Space> OccupancyMap::states(const Eigen::AlignedBox3d& region) const {
-  const Grid g = gridOf(region);
-  std::vector<Space> state(static_cast<std::size_t>(g.n.prod()), Space::Unknown);
-  if (state.empty()) return state;
-  const octomap::OcTree& tree = impl_->tree;
-  const Eigen::Vector3d top = g.origin + g.edge * g.n.cast<double>();
-  const octomap::point3d lo(g.origin.x(), g.origin.y(), g.origin.z()), hi(top.x(), top.y(), top.z());
-  for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it) {
-    // A leaf is a voxel or, where the tree was pruned, a cube of 2^k of them.
-    const double half = it.getSize() / 2;
-    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-    const Eigen::Vector3i first = (((c.array() - half - g.origin.array()) / g.edge).round().cast<int>()).max(0).matrix();
-    const Eigen::Vector3i last = (((c.array() + half - g.origin.array()) / g.edge).round().cast<int>()).min(g.n.array()).matrix();
-    const Space s = tree.isNodeOccupied(*it) ? Space::Occupied : Space::Free;
-    for (int z = first.z(); z < last.z(); ++z)
-      for (int y = first.y(); y < last.y(); ++y)
-        for (int x = first.x(); x < last.x(); ++x) state[g.index(x, y, z)] = s;
+Space OccupancyMap::at(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d q = (p - grid_.origin) / edge_;
+  const Eigen::Vector3i v = q.array().floor().cast<int>();
+  if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return Space::Unknown;
+  return stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]);
+}
+
+void OccupancyMap::mark(std::size_t i, unsigned char bit) {
+  if (scratch_[i] == 0) touched_.push_back(i);
+  scratch_[i] |= bit;
+}
+
+void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end) {
+  // Amanatides and Woo's voxel walk along the segment, in its parameter t in [0, 1].
+  const Eigen::Vector3d d = b - a;
+  const Eigen::AlignedBox3d box(grid_.origin, grid_.origin + edge_ * grid_.n.cast<double>());
+  const auto span = clipToBox(a, d, box);
+  if (!span) return;
+  const auto voxelAt = [&](double t) {
+    const Eigen::Vector3d q = (a + t * d - grid_.origin) / edge_;
+    return Eigen::Vector3i(q.array().floor().cast<int>().max(0).min(grid_.n.array() - 1));
+  };
+  Eigen::Vector3i v = voxelAt(span->first);
+  const Eigen::Vector3i end = voxelAt(span->second);
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  for (int k = 0; k < 3; ++k) {
+    step[k] = d[k] > 0 ? 1 : d[k] < 0 ? -1 : 0;
+    if (step[k] == 0) {
+      t_max[k] = t_delta[k] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const double boundary = grid_.origin[k] + (v[k] + (step[k] > 0 ? 1 : 0)) * edge_;
+    t_max[k] = (boundary - a[k]) / d[k];
+    t_delta[k] = edge_ / std::abs(d[k]);
   }
-  return state;
+  for (int guard = grid_.n.sum() + 3; guard > 0; --guard) {
+    const bool last = v == end;
+    if (!(last && to_end)) mark(grid_.index(v.x(), v.y(), v.z()), kPassed);
+    if (last) return;
+    int k = 0;
+    if (t_max[1] < t_max[k]) k = 1;
+    if (t_max[2] < t_max[k]) k = 2;
+    if (t_max[k] > span->second + 1e-9) return;
+    v[k] += step[k];
+    if (v[k] < 0 || v[k] >= grid_.n[k]) return;
+    t_max[k] += t_delta[k];
+  }
+}
+
+void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin) {
+  const Eigen::AlignedBox3d box(grid_.origin, grid_.origin + edge_ * grid_.n.cast<double>());
+  const auto indexOf = [&](const Eigen::Vector3d& p) -> std::optional<std::size_t> {
+    const Eigen::Vector3i v = ((p - grid_.origin) / edge_).array().floor().cast<int>();
+    if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return std::nullopt;
+    return grid_.index(v.x(), v.y(), v.z());
+  };
+  const auto centreOf = [&](std::size_t i) {
+    const int x = static_cast<int>(i % grid_.n.x()), y = static_cast<int>(i / grid_.n.x() % grid_.n.y());
+    return grid_.centre(x, y, static_cast<int>(i / (static_cast<std::size_t>(grid_.n.x()) * grid_.n.y())));
+  };
+  for (const Eigen::Vector3f& p : occupying.points)
+    if (p.allFinite())
+      if (const auto i = indexOf(p.cast<double>())) mark(*i, kHit);
+  // Many pixels end in one voxel: one ray per voxel a reading ended in, to its centre (OctoMap's
+  // "discretized" insertion), and one per voxel a ray left the region through.
+  const auto cast = [&](const Eigen::Vector3f& p) {
+    if (!p.allFinite()) return;
+    const Eigen::Vector3d end = p.cast<double>();
+    if (const auto i = indexOf(end)) {
+      if (scratch_[*i] & kCastEnd) return;
+      mark(*i, kCastEnd);
+      castRay(origin, centreOf(*i), true);
+      return;
+    }
+    const Eigen::Vector3d d = end - origin;
+    const auto span = clipToBox(origin, d, box);
+    if (!span) return;
+    const Eigen::Vector3d exit = origin + (span->second - 1e-9) * d;
+    const auto i = indexOf(exit);
+    if (!i || (scratch_[*i] & kCastExit)) return;
+    mark(*i, kCastExit);
+    castRay(origin, centreOf(*i), false);
+  };
+  for (const Eigen::Vector3f& p : frame.points) cast(p);
+  for (const Eigen::Vector3f& p : occupying.points) cast(p);
+  // A voxel some reading ended in is occupied even where another ray passed through it (the
+  // ray grazed the surface's voxel): OctoMap's own rule for one scan.
+  for (const std::size_t i : touched_) {
+    const unsigned char s = scratch_[i];
+    scratch_[i] = 0;
+    if (!(s & (kHit | kPassed))) continue;
+    float& l = log_odds_[i];
+    l = std::clamp((std::isnan(l) ? 0.0f : l) + ((s & kHit) ? kHitLogOdds : kMissLogOdds), kMinLogOdds, kMaxLogOdds);
+  }
+  touched_.clear();
 }
 
 OccupancyCounts OccupancyMap::count(const Eigen::AlignedBox3d& region) const {
   OccupancyCounts counts;
-  for (const Space s : states(region)) {
+  forEachVoxel(gridOf(region), [&](std::size_t, Space s, int, int, int) {
     if (s == Space::Unknown) ++counts.unknown;
     else if (s == Space::Free) ++counts.free;
     else ++counts.occupied;
-  }
+  });
   return counts;
+}
+
+void OccupancyMap::writeOcTree(const std::filesystem::path& file) const {
+  octomap::OcTree tree(edge_);
+  for (int z = 0; z < grid_.n.z(); ++z)
+    for (int y = 0; y < grid_.n.y(); ++y)
+      for (int x = 0; x < grid_.n.x(); ++x) {
+        const float l = log_odds_[grid_.index(x, y, z)];
+        if (std::isnan(l)) continue;
+        const Eigen::Vector3d c = grid_.centre(x, y, z);
+        tree.setNodeValue(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())), l, true);
+      }
+  tree.updateInnerOccupancy();
+  if (!tree.writeBinary(file.string())) throw geometry::InputError(file.string() + ": cannot write the occupancy map");
 }
 
 std::vector<Eigen::AlignedBox3d> OccupancyMap::mergeIntoBoxes(const Grid& g, std::vector<char>& cells) {

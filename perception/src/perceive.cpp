@@ -111,10 +111,13 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   std::vector<PointCloud> cell_points;  // of each frame, the readings off the robot: what is fused
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
-  OccupancyMap occupancy(options.occupancy_resolution);
   cell.occupancy_resolution = options.occupancy_resolution;
   const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
   const std::optional<Eigen::AlignedBox3d> workspace = crop ? std::optional(crop->cast<double>()) : std::nullopt;
+  // The map covers the workspace; without one (a lone cloud), what the first frame spans from its
+  // camera, which is where every unposed frame is taken from.
+  std::optional<OccupancyMap> occupancy;
+  if (workspace) occupancy.emplace(*workspace, options.occupancy_resolution);
   for (std::size_t i = 0; i < n; ++i) {
     if (progress) progress("reading frames", i, n);
     PointCloud frame = readFrame(dataset, i);
@@ -132,7 +135,8 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     // Every reading frees the space up to it, the robot's and the room's too; only the cell's
     // occupy theirs.
     const auto t_map = Clock::now();
-    occupancy.insertFrame(frame, cell_points.back(), camera, workspace);
+    if (!occupancy) occupancy.emplace(boundsOf(frame).extend(camera), options.occupancy_resolution);
+    occupancy->insertFrame(frame, cell_points.back(), camera);
     stats.seconds_occupancy += since(t_map);
     frames.push_back(std::move(frame));
   }
@@ -147,7 +151,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   PointCloud cloud = voxelFilter(all, options.voxel);
   cell_points.clear();
   stats.points_fused = cloud.size();
-  if (options.remove_outliers && cloud.size() > 50) cloud = removeOutliers(cloud);
+  if (options.remove_outliers && cloud.size() > 50) cloud = removeOutliers(cloud, options.voxel);
   if (!cloud.hasNormals()) searchNormals(cloud, viewpoint.cast<float>());
   stats.points_kept = cloud.size();
   stats.seconds_fuse = since(t);
@@ -206,7 +210,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   scene.obstacles = buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
   frames.clear();
   const Eigen::AlignedBox3d region = workspace ? *workspace : boundsOf(cloud);
-  stats.occupancy = occupancy.count(region);
+  stats.occupancy = occupancy->count(region);
   // The robot's workspace is the crop: a posed dataset's default one, or the user's. A lone cloud
   // with no pose and no crop has no workspace to bound the unknown by (where the robot stands in
   // it is not known; `--robot-at auto` puts a virtual one there): it is counted, not an obstacle.
@@ -218,12 +222,16 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
     // its plane, and above it by half a voxel at most: the voxel the surface cuts) are the
     // surface's own solid, hidden by the surface itself and modelled by its slab: unknown there,
     // they would collide with every object set down on it.
-    const double edge = occupancy.resolution();
+    const double edge = occupancy->resolution();
+    std::vector<geometry::SurfaceCover> covers;
+    for (const geometry::SupportSurface& s : scene.support_surfaces) covers.emplace_back(s);
     const auto underASurface = [&](const Eigen::Vector3d& p) {
-      return std::any_of(scene.support_surfaces.begin(), scene.support_surfaces.end(), [&](const geometry::SupportSurface& s) {
+      for (std::size_t k = 0; k < covers.size(); ++k) {
+        const geometry::SupportSurface& s = scene.support_surfaces[k];
         const double h = s.normal.dot(p) + s.offset;
-        return h <= 0.5 * edge && h >= -1.5 * edge && s.covers(p);
-      });
+        if (h <= 0.5 * edge && h >= -1.5 * edge && covers[k].covers(p)) return true;
+      }
+      return false;
     };
     // Nor is the space the robot filled while the cell was recorded unknown: nothing else was there.
     const auto onRobot = robot_filter.runs() ? robot_filter.robotVolume() : std::function<bool(const Eigen::Vector3d&)>{};
@@ -239,7 +247,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
       unwatched += !in;
       return in;
     };
-    const std::vector<Eigen::AlignedBox3d> unknown = occupancy.unknownBoxes(
+    const std::vector<Eigen::AlignedBox3d> unknown = occupancy->unknownBoxes(
         region, [&](const Eigen::Vector3d& p) { return underASurface(p) || (onRobot && onRobot(p)) || !watched(p); });
     if (unwatched > 0) {
       std::ostringstream note;
@@ -256,6 +264,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   stats.seconds_obstacles = since(t);
   if (progress) progress("obstacles", 1, 1);
   cell.cloud = std::move(cloud);
+  cell.occupancy = std::make_shared<const OccupancyMap>(std::move(*occupancy));
   return cell;
 }
 
@@ -271,10 +280,11 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     }
     if (!environment.empty()) geometry::saveMesh(tmp / cell.scene.environment_mesh, environment);
     writePly(tmp / "cloud.ply", cell.cloud);
+    if (cell.occupancy) cell.occupancy->writeOcTree(tmp / "occupancy.bt");
     const PerceptionStats& s = cell.stats;
     nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
                             {"points_kept", s.points_kept}, {"points_robot", s.points_robot}, {"cloud", "cloud.ply"},
-                            {"occupancy", {{"resolution", cell.occupancy_resolution}, {"free_voxels", s.occupancy.free},
+                            {"occupancy", {{"map", "occupancy.bt"}, {"resolution", cell.occupancy_resolution}, {"free_voxels", s.occupancy.free},
                                            {"occupied_voxels", s.occupancy.occupied}, {"unknown_voxels", s.occupancy.unknown},
                                            {"unknown_boxes", s.unknown_boxes}}},
                             {"seconds", {{"read", s.seconds_read}, {"robot_filter", s.seconds_robot_filter}, {"occupancy", s.seconds_occupancy},

@@ -33,6 +33,19 @@ struct SupportSurface {
   bool covers(const Eigen::Vector3d& p) const;
 };
 
+// A support surface's polygon set up once for many covers() tests (each SupportSurface::covers
+// call builds the plane's frame and the polygon in it anew).
+class SurfaceCover {
+ public:
+  explicit SurfaceCover(const SupportSurface& surface);
+  bool covers(const Eigen::Vector3d& p) const;
+
+ private:
+  Pose T_plane_world_;
+  std::vector<Eigen::Vector2d> polygon_;
+  Eigen::AlignedBox2d box_;
+};
+
 struct Obstacle {
   std::string id;
   // "convex" (a convex polyhedron), "support_slab", "wall_slab" (convex too), "mesh" (any closed

@@ -41,10 +41,13 @@ void transformCloud(PointCloud& cloud, const geometry::Pose& T_target_source);
 PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
                        std::vector<std::uint32_t>* counts = nullptr);
 
-// Statistical outlier removal (PCL): drops points whose mean distance to their k neighbours is
-// more than `stddev` deviations above the cloud's mean.
-PointCloud removeOutliers(const PointCloud& cloud, int k = 12, double stddev = 2.0);
-
+// Statistical outlier removal on a cloud voxel-filtered at `leaf`: drops the points whose mean
+// distance to their k nearest neighbours is more than `stddev` deviations above the cloud's mean
+// (PCL's StatisticalOutlierRemoval), the neighbours sought within two voxels and those not found
+// there counted at two and a half: a point so sparse is far above the mean either way. Several
+// times faster than PCL's tree search on a frame; the decisions differ from PCL's on 0.06-0.96 %
+// of the points of real and rendered frames (test_perception: OutlierRemoval).
+PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k = 12, double stddev = 2.0);
 PointCloud cropCloud(const PointCloud& cloud, const Eigen::AlignedBox3f& box);
 
 }  // namespace cellplan::perception

@@ -1,10 +1,17 @@
 #pragma once
-// Space in three states: the frames fused into an occupancy map (OctoMap) by casting each frame's
-// rays from its camera. A voxel a ray passed through is free, one a ray ended in is occupied, one
-// no ray reached is unknown: no claim is made about it, so planning treats it as an obstacle.
+// Space in three states: the frames fused into an occupancy map by casting each frame's rays from
+// its camera. A voxel a ray passed through is free, one a ray ended in is occupied, one no ray
+// reached is unknown: no claim is made about it, so planning treats it as an obstacle.
+//
+// The map covers a fixed region (the robot's workspace) as a dense grid: a cell's workspace is a
+// few million voxels at most, and a dense grid updates a frame's hundreds of thousands of free
+// voxels in a few milliseconds where an octree (OctoMap) spends a hundred (measured: 114 ms against
+// 9 ms for one 640x480 frame, bench_perception). Updates follow OctoMap's sensor model (its
+// default hit and miss log-odds and clamping), and writeOcTree hands the map to OctoMap, the
+// format MoveIt and RViz users load.
 #include <Eigen/Geometry>
 #include <cstddef>
-#include <memory>
+#include <filesystem>
 #include <optional>
 #include <vector>
 
@@ -20,27 +27,26 @@ struct OccupancyCounts {
 
 class OccupancyMap {
  public:
-  // `resolution`: the voxel edge. 2 cm fuses a 640x480 frame in about 30 ms on one core (1 cm
-  // takes eight times as long), and 2 cm is the margin a collision model of unseen space needs.
-  explicit OccupancyMap(double resolution = 0.02);
-  ~OccupancyMap();
-  OccupancyMap(OccupancyMap&&) noexcept;
-  OccupancyMap& operator=(OccupancyMap&&) noexcept;
+  // The voxels of edge `resolution` that meet `region`, aligned with OctoMap's (faces at whole
+  // multiples of the resolution). 2 cm is the margin a collision model of unseen space needs;
+  // 1 cm costs eight times the memory and time.
+  OccupancyMap(const Eigen::AlignedBox3d& region, double resolution = 0.02);
 
   // One frame, its points in the map's frame, seen from `origin` (the camera's centre there).
   // The ray to every reading of `frame` frees the voxels it crossed; the voxels the readings of
   // `occupying` (a subset: the frame less the robot's own links) ended in are occupied. A reading
   // on the robot frees the space up to it: the camera saw through it to the robot, which is no
   // obstacle of the cell's. Missing readings (NaN) say nothing: a Kinect gives none both for a
-  // surface too far and for one it cannot see, so no space is freed.
-  // With `bounds`, a ray is followed only up to where it leaves them: the map answers for the
-  // workspace, and a room's floor 2 m off would cost most of a frame's time.
-  void insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin,
-                   const std::optional<Eigen::AlignedBox3d>& bounds = std::nullopt);
+  // surface too far and for one it cannot see, so no space is freed. Rays are followed only
+  // inside the map's region; a reading beyond it frees the whole crossing.
+  void insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin);
 
-  double resolution() const;
+  double resolution() const { return edge_; }
+  const Eigen::AlignedBox3d& region() const { return region_; }
 
-  // The voxels of `region` in each state.
+  Space at(const Eigen::Vector3d& p) const;  // outside the region: Unknown
+
+  // The voxels of `region` in each state (those outside the map's region are unknown).
   OccupancyCounts count(const Eigen::AlignedBox3d& region) const;
 
   // The unknown voxels of `region` merged into disjoint axis-aligned boxes (greedily: runs along
@@ -48,17 +54,16 @@ class OccupancyMap {
   // voxels whose centre `excluded` returns true for. A box covers whole voxels.
   template <class Excluded>
   std::vector<Eigen::AlignedBox3d> unknownBoxes(const Eigen::AlignedBox3d& region, Excluded excluded) const {
-    const std::vector<Space> state = states(region);
     const Grid g = gridOf(region);
-    std::vector<char> grid(state.size(), 0);
-    for (int z = 0; z < g.n.z(); ++z)
-      for (int y = 0; y < g.n.y(); ++y)
-        for (int x = 0; x < g.n.x(); ++x) {
-          const std::size_t i = g.index(x, y, z);
-          grid[i] = state[i] == Space::Unknown && !excluded(g.centre(x, y, z));
-        }
-    return mergeIntoBoxes(g, grid);
+    std::vector<char> cells(static_cast<std::size_t>(g.n.prod()), 0);
+    forEachVoxel(g, [&](std::size_t i, Space s, int x, int y, int z) {
+      cells[i] = s == Space::Unknown && !excluded(g.centre(x, y, z));
+    });
+    return mergeIntoBoxes(g, cells);
   }
+
+  // The map as an OctoMap octree file (.bt: free and occupied voxels, the unknown left out).
+  void writeOcTree(const std::filesystem::path& file) const;
 
  private:
   struct Grid {
@@ -69,11 +74,31 @@ class OccupancyMap {
     Eigen::Vector3d centre(int x, int y, int z) const { return origin + edge * (Eigen::Vector3d(x, y, z).array() + 0.5).matrix(); }
   };
   Grid gridOf(const Eigen::AlignedBox3d& region) const;
-  std::vector<Space> states(const Eigen::AlignedBox3d& region) const;  // by Grid::index
+  // f(index in g, state, x, y, z) for every voxel of g, which lies on the map's lattice.
+  template <class F>
+  void forEachVoxel(const Grid& g, F f) const {
+    const Eigen::Vector3i shift = ((g.origin - grid_.origin) / edge_).array().round().cast<int>();
+    for (int z = 0; z < g.n.z(); ++z)
+      for (int y = 0; y < g.n.y(); ++y)
+        for (int x = 0; x < g.n.x(); ++x) {
+          const Eigen::Vector3i v = shift + Eigen::Vector3i(x, y, z);
+          const bool inside = (v.array() >= 0).all() && (v.array() < grid_.n.array()).all();
+          f(g.index(x, y, z), inside ? stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]) : Space::Unknown, x, y, z);
+        }
+  }
+  static Space stateOf(float log_odds) { return log_odds != log_odds ? Space::Unknown : log_odds > 0 ? Space::Occupied : Space::Free; }
   static std::vector<Eigen::AlignedBox3d> mergeIntoBoxes(const Grid& grid, std::vector<char>& cells);
+  // Marks the voxels the segment a -> b crosses (clipped to the grid) in scratch_ with `bit`; the
+  // voxel b lies in is left out when `to_end` (the reading's own voxel).
+  void castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end);
+  void mark(std::size_t i, unsigned char bit);
 
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  double edge_;
+  Eigen::AlignedBox3d region_;
+  Grid grid_;
+  std::vector<float> log_odds_;         // NaN: unknown
+  std::vector<unsigned char> scratch_;  // one frame's marks (kPassed, kHit, kCast), cleared after it
+  std::vector<std::size_t> touched_;    // the voxels scratch_ marks
 };
 
 }  // namespace cellplan::perception

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,6 +56,7 @@ struct PerceivedCell {
   std::vector<FoundSurface> surfaces;
   PerceptionStats stats;
   double occupancy_resolution = 0.0;
+  std::shared_ptr<const OccupancyMap> occupancy;  // the fused map, written as occupancy.bt
   std::vector<std::string> notes;  // what the user should know ("up inferred from ...")
 };
 

@@ -1,0 +1,85 @@
+#pragma once
+// Voxel keys of a cubic grid and an open-addressing table from key to a dense slot: the voxel grid
+// is the hot loop of fusion and of the isolated-point filter, and a node-based map spends its
+// time allocating.
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace cellplan::perception {
+
+class VoxelHash {
+ public:
+  static constexpr std::uint32_t kAbsent = ~std::uint32_t{0};
+
+  VoxelHash(float leaf, std::size_t expected) : inv_(1.0f / leaf) {
+    while (capacity_ < 2 * expected) capacity_ <<= 1;  // at most half full
+    keys_.assign(capacity_, kEmpty);
+    slots_.assign(capacity_, 0);
+  }
+
+  // 21 bits a coordinate: +-5 km at 5 mm, far beyond any cell.
+  std::uint64_t keyOf(const Eigen::Vector3f& p) const { return pack(cell(p.x()), cell(p.y()), cell(p.z())); }
+  // The key of the voxel `dx, dy, dz` voxels away from `key`'s.
+  static std::uint64_t offset(std::uint64_t key, int dx, int dy, int dz) {
+    return pack(static_cast<std::int64_t>(key & kMask) + dx, static_cast<std::int64_t>(key >> 21 & kMask) + dy,
+                static_cast<std::int64_t>(key >> 42 & kMask) + dz);
+  }
+
+  // The slot of `key`, a new one (the count so far) when it was absent.
+  std::uint32_t insert(std::uint64_t key) {
+    std::size_t h = find(key);
+    if (keys_[h] == kEmpty) {
+      if (2 * (size_ + 1) > capacity_) {
+        grow();
+        h = find(key);
+      }
+      keys_[h] = key;
+      slots_[h] = static_cast<std::uint32_t>(size_++);
+    }
+    return slots_[h];
+  }
+  std::uint32_t slot(std::uint64_t key) const {
+    const std::size_t h = find(key);
+    return keys_[h] == kEmpty ? kAbsent : slots_[h];
+  }
+  std::size_t size() const { return size_; }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static constexpr std::uint64_t kMask = 0x1FFFFF;
+
+  std::int64_t cell(float x) const { return static_cast<std::int64_t>(std::floor(x * inv_)) + (1 << 20); }
+  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) & kMask) | (static_cast<std::uint64_t>(y) & kMask) << 21 |
+           (static_cast<std::uint64_t>(z) & kMask) << 42;
+  }
+  std::size_t find(std::uint64_t key) const {
+    const std::size_t mask = capacity_ - 1;
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    while (keys_[h] != kEmpty && keys_[h] != key) h = (h + 1) & mask;
+    return h;
+  }
+  void grow() {
+    std::vector<std::uint64_t> old_keys = std::move(keys_);
+    std::vector<std::uint32_t> old_slots = std::move(slots_);
+    capacity_ <<= 1;
+    keys_.assign(capacity_, kEmpty);
+    slots_.assign(capacity_, 0);
+    for (std::size_t i = 0; i < old_keys.size(); ++i)
+      if (old_keys[i] != kEmpty) {
+        const std::size_t h = find(old_keys[i]);
+        keys_[h] = old_keys[i];
+        slots_[h] = old_slots[i];
+      }
+  }
+
+  float inv_;
+  std::size_t capacity_ = 1024;
+  std::size_t size_ = 0;
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> slots_;
+};
+
+}  // namespace cellplan::perception
