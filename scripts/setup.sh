@@ -23,6 +23,10 @@ packages=(
   librosbag-dev librosbag-storage-dev libroslz4-dev libsensor-msgs-dev libtrajectory-msgs-dev
   libgeometry-msgs-dev libstd-msgs-dev libvisualization-msgs-dev python3-genmsg python3-gencpp
   pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
+  # The message definitions genmsg reads to generate the carried ones (execution/ros_msgs), and
+  # shape_msgs, which moveit_msgs/CollisionObject names.
+  ros-std-msgs ros-geometry-msgs ros-trajectory-msgs ros-sensor-msgs ros-actionlib-msgs ros-shape-msgs
+  libshape-msgs-dev
 )
 
 missing=()

@@ -364,3 +364,8 @@ cellplan_cli_test(cli_bench_suite_no_tasks_folder 2 "error: --suite .*: no tasks
 cellplan_cli_test(cli_bench_suite_with_repeats 2 "excludes" bench --suite ${SUITE} --repeats 2)
 cellplan_cli_test(cli_bench_suite_out_missing_folder 2 "does not exist" bench --suite ${SUITE} --out /nonexistent/bench.json)
 cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite" bench --jobs 2)
+
+# ROS 1 (C++17 targets, cmake/Ros1.cmake): the carried messages' md5sums against upstream's.
+cellplan_test(test_ros_messages ros/test_ros_messages.cpp)
+target_link_libraries(test_ros_messages PRIVATE cellplan_ros_messages)
+cellplan_ros_target(test_ros_messages cellplan_ros1)

@@ -1,0 +1,6 @@
+# moveit_msgs/AttachedCollisionObject (0.10): needed only because RobotState names it.
+string link_name
+CollisionObject object
+string[] touch_links
+trajectory_msgs/JointTrajectory detach_posture
+float64 weight

@@ -1,0 +1,3 @@
+# moveit_msgs/RobotTrajectory (0.10).
+trajectory_msgs/JointTrajectory joint_trajectory
+trajectory_msgs/MultiDOFJointTrajectory multi_dof_joint_trajectory
