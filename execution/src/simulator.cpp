@@ -668,11 +668,13 @@ class Server {
   bool alarm_raised_ = false;
 };
 
-void require(bool ok, const std::string& what) {
+}  // namespace
+
+static void require(bool ok, const std::string& what) {
   if (!ok) throw geometry::InputError(what);
 }
 
-void validate(const SimulatorOptions& o) {
+void sim::checkOptions(const SimulatorOptions& o) {
   require(o.port >= 0 && o.port <= 65535, "--port " + std::to_string(o.port) + ": must be in [0, 65535]");
   require(std::isfinite(o.time_scale) && o.time_scale >= 1e-3 && o.time_scale <= 1e4,
           "--time-scale: must be a finite number in [0.001, 10000]");
@@ -684,15 +686,7 @@ void validate(const SimulatorOptions& o) {
           "--idle-timeout: must be a finite number of seconds in [0.1, 86400]");
 }
 
-}  // namespace
-
-int runSimulator(const SimulatorOptions& options) {
-  validate(options);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(options.port));
-  require(::inet_pton(AF_INET, options.host.c_str(), &address.sin_addr) == 1,
-          "--host '" + options.host + "': not an IPv4 address");
+std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& options) {
   auto robot = geometry::loadRobot(options.robot);
   std::vector<geometry::EnvironmentObject> environment;
   try {
@@ -700,7 +694,30 @@ int runSimulator(const SimulatorOptions& options) {
   } catch (const std::exception& e) {  // a scene that cannot be used is the user's to fix, whatever failed
     throw geometry::InputError("--scene " + options.scene + ": " + e.what());
   }
-  sim::MotionModel model(robot, std::move(environment));
+  return std::make_unique<sim::MotionModel>(robot, std::move(environment));
+}
+
+void sim::interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop) {
+  // Real time drives the motion: each step advances by the time that really passed, so a late
+  // wake-up does not slow the robot down.
+  auto last = Clock::now();
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(kTickSeconds));
+    const auto now = Clock::now();
+    model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * time_scale);
+    last = now;
+  }
+}
+
+int runSimulator(const SimulatorOptions& options) {
+  sim::checkOptions(options);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(options.port));
+  require(::inet_pton(AF_INET, options.host.c_str(), &address.sin_addr) == 1,
+          "--host '" + options.host + "': not an IPv4 address");
+  const auto model_owned = sim::motionModelFor(options);
+  sim::MotionModel& model = *model_owned;
   StopLog log(options.record);
 
   int wake[2];
@@ -721,17 +738,7 @@ int runSimulator(const SimulatorOptions& options) {
   ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
   std::cout << "hironx-sim listening on " << options.host << ":" << ntohs(address.sin_port) << std::endl;
 
-  // Real time drives the motion: each step advances by the time that really passed, so a late
-  // wake-up does not slow the robot down.
-  std::thread interpolator([&] {
-    auto last = Clock::now();
-    while (!stop_requested) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(kTickSeconds));
-      const auto now = Clock::now();
-      model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * options.time_scale);
-      last = now;
-    }
-  });
+  std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
   {
     Checker checker(model);
     Server server(options, model, log, checker, listener, wake[0]);

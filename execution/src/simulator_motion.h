@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "geometry/collision_world.h"
+#include "execution/simulator.h"
 #include "geometry/robot_model.h"
 
 namespace cellplan::execution::sim {
@@ -93,5 +94,12 @@ class MotionModel {
   std::uint64_t epoch_ = 0;  // counts changes of the queues other than ticks: a checked command is stale when it moved
   double sim_time_ = 0.0;
 };
+
+// What both of hironx-sim's servers (JSON-RPC and ROS) start from, in simulator.cpp: the
+// options' ranges (InputError naming the option), the robot and its cell (InputError for a bad
+// robot or scene), and the interpolation loop, in real time times time_scale, until stop.
+void checkOptions(const SimulatorOptions& options);
+std::unique_ptr<MotionModel> motionModelFor(const SimulatorOptions& options);
+void interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop);
 
 }  // namespace cellplan::execution::sim
