@@ -16,3 +16,30 @@ add_library(cellplan::execution ALIAS cellplan_execution)
 target_include_directories(cellplan_execution PUBLIC include)
 target_link_libraries(cellplan_execution PUBLIC cellplan::planning cellplan::geometry
   PRIVATE cellplan_warnings nlohmann_json::nlohmann_json Threads::Threads)
+
+# The real cell through ROS 1 (C++17, see cmake/Ros1.cmake): the ROS controller, hironx-sim's ROS
+# server and the plan's bag export, behind headers without ROS types (ros_controller.h,
+# ros_simulator.h, bag_export.h). The messages Debian lacks are generated from execution/ros_msgs.
+include(${PROJECT_SOURCE_DIR}/cmake/RosMessages.cmake)
+cellplan_ros_messages(cellplan_ros_messages ROOT ${CMAKE_CURRENT_SOURCE_DIR}/ros_msgs
+  FILES
+    control_msgs/msg/JointTolerance.msg
+    control_msgs/action/FollowJointTrajectory.action
+    object_recognition_msgs/msg/ObjectType.msg
+    moveit_msgs/msg/CollisionObject.msg
+    moveit_msgs/msg/AttachedCollisionObject.msg
+    moveit_msgs/msg/RobotState.msg
+    moveit_msgs/msg/RobotTrajectory.msg
+    moveit_msgs/msg/DisplayTrajectory.msg
+    cellplan_msgs/srv/SetHandWidth.srv
+  DEPENDS std_msgs geometry_msgs trajectory_msgs actionlib_msgs sensor_msgs shape_msgs)
+add_library(cellplan_execution_ros
+  src/ros/bag_export.cpp
+  src/ros/ros_controller.cpp
+  src/ros/ros_simulator.cpp
+  src/ros/ros_wire.cpp
+)
+add_library(cellplan::execution_ros ALIAS cellplan_execution_ros)
+target_include_directories(cellplan_execution_ros PRIVATE src)
+target_link_libraries(cellplan_execution_ros PUBLIC cellplan::execution PRIVATE cellplan_ros_messages cellplan_rosbag cellplan_warnings Threads::Threads)
+cellplan_ros_target(cellplan_execution_ros cellplan_ros1)

@@ -1,0 +1,292 @@
+// hironx-sim's ROS server. Threads, and who owns what:
+// - the spinner (4 threads) runs the action servers' goal and cancel callbacks and the hand
+//   services; a goal callback only validates the message and hands the motion on, so a cancel
+//   never waits behind a collision check (actionlib holds its server's lock during callbacks);
+// - the checker thread runs MotionModel::command (limits, collisions: many ms for a long
+//   trajectory), one command at a time, as the JSON server's checker does;
+// - the interpolation thread moves the robot (sim::interpolate);
+// - the main thread publishes /joint_states at 100 Hz and finishes goals whose group came to rest.
+// Goal handles are never touched under this file's mutex by a thread that does not already hold
+// actionlib's lock (the checker and the main thread take the goal out first, then answer it), so
+// the two locks are always taken in one order.
+
+#include "execution/ros_simulator.h"
+
+#include <actionlib/server/action_server.h>
+#include <cellplan_msgs/SetHandWidth.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <deque>
+#include <functional>
+#include <future>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "execution/command_check.h"
+#include "execution/ros_controller.h"
+#include "geometry/errors.h"
+#include "ros_wire.h"
+#include "simulator_motion.h"
+
+namespace cellplan::execution {
+namespace {
+
+using Action = control_msgs::FollowJointTrajectoryAction;
+using Server = actionlib::ActionServer<Action>;
+using Result = control_msgs::FollowJointTrajectoryResult;
+
+constexpr int kRosClient = 1;        // the motion model's client id of every ROS command
+constexpr double kMaxTm = 3600.0;    // s: the longest segment, as the JSON server
+constexpr double kStatePeriod = 0.01;  // s between /joint_states messages
+
+std::atomic<bool> stop_requested{false};
+void onSignal(int) { stop_requested = true; }
+
+// Motion commands checked and queued one at a time, off the callbacks (MotionModel::command must
+// be called from one thread). done gets the error, if any.
+class CommandQueue {
+ public:
+  using Done = std::function<void(std::optional<ControllerError>)>;
+  explicit CommandQueue(sim::MotionModel& model) : model_(model), thread_([this] { run(); }) {}
+  ~CommandQueue() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    ready_.notify_all();
+    thread_.join();
+  }
+  void submit(std::vector<sim::GroupMotion> motion, Done done) {
+    {
+      std::lock_guard lock(mutex_);
+      jobs_.push_back({std::move(motion), std::move(done)});
+    }
+    ready_.notify_all();
+  }
+
+ private:
+  void run() {
+    for (;;) {
+      std::unique_lock lock(mutex_);
+      ready_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+      if (stopping_) return;
+      auto [motion, done] = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      std::optional<ControllerError> error;
+      try {
+        model_.command(kRosClient, motion, stopping_);
+      } catch (const ControllerError& e) {
+        error = e;
+      } catch (const std::exception& e) {
+        error = ControllerError(-32603, std::string("internal error: ") + e.what());
+      }
+      done(error);
+    }
+  }
+  sim::MotionModel& model_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<std::pair<std::vector<sim::GroupMotion>, Done>> jobs_;
+  std::atomic<bool> stopping_{false};
+  std::thread thread_;  // last: starts once the rest is built
+};
+
+void logStop(const std::string& cause, const sim::StopResult& r) {
+  std::cerr << "hironx-sim: stop (" << cause << ") at sim time " << r.state.time << " s, "
+            << (r.moving ? "was moving" : "nothing was moving") << std::endl;
+}
+
+Result failure(int error_code, const ControllerError& e) {
+  Result r;
+  r.error_code = error_code;
+  r.error_string = ros1::encodeError(e);
+  return r;
+}
+
+// One body group's action server and the goal it runs.
+class GroupServer {
+ public:
+  GroupServer(ros::NodeHandle& node, const std::string& action, const geometry::JointGroup& group, sim::MotionModel& model,
+              CommandQueue& commands)
+      : group_(group), model_(model), commands_(commands),
+        server_(node, action, [this](Server::GoalHandle g) { onGoal(g); }, [this](Server::GoalHandle g) { onCancel(g); }, false) {
+    server_.start();
+  }
+
+  // Called at every joint-state tick: the goal whose motion is queued and done succeeds.
+  void finishIfDone() {
+    std::optional<Server::GoalHandle> done;
+    {
+      std::lock_guard lock(mutex_);
+      if (goal_ && queued_ && model_.idle(&group_)) done = std::exchange(goal_, std::nullopt);
+    }
+    if (done) done->setSucceeded(Result());
+  }
+
+ private:
+  void onGoal(Server::GoalHandle g) {
+    std::vector<sim::GroupMotion> motion(1);
+    motion[0].group = &group_;
+    try {
+      ros1::groupPoints(model_.robot(), group_, g.getGoal()->trajectory, motion[0].angles, motion[0].tms);
+    } catch (const ControllerError& e) {
+      return g.setRejected(failure(Result::INVALID_JOINTS, e), e.what());
+    }
+    for (double tm : motion[0].tms) {
+      if (tm > kMaxTm) {
+        const ControllerError e(kInvalidParams, group_.name + ": a segment's time must be at most 3600 s");
+        return g.setRejected(failure(Result::INVALID_GOAL, e), e.what());
+      }
+    }
+    std::lock_guard lock(mutex_);
+    if (goal_) {
+      const ControllerError e(ControllerError::kBusy, group_.name + " is running another goal");
+      return g.setRejected(failure(Result::INVALID_GOAL, e), e.what());
+    }
+    g.setAccepted();
+    goal_ = g, queued_ = false;
+    const std::string id = g.getGoalID().id;
+    commands_.submit(std::move(motion), [this, id](std::optional<ControllerError> error) { checked(id, error); });
+  }
+
+  // The checker's verdict on the goal `id`: queued, or aborted with the reason.
+  void checked(const std::string& id, const std::optional<ControllerError>& error) {
+    std::optional<Server::GoalHandle> failed;
+    {
+      std::lock_guard lock(mutex_);
+      if (!goal_ || goal_->getGoalID().id != id) return;  // cancelled meanwhile
+      if (!error) {
+        queued_ = true;
+        return;
+      }
+      failed = std::exchange(goal_, std::nullopt);
+    }
+    std::cerr << "hironx-sim: " << group_.name << "'s goal aborted: " << error->what() << std::endl;
+    failed->setAborted(failure(Result::INVALID_GOAL, *error), error->what());
+  }
+
+  // A cancel stops the group first, then answers: the stop never waits for the bookkeeping.
+  void onCancel(Server::GoalHandle g) {
+    logStop("cancel: " + group_.name, model_.stop(&group_));
+    std::lock_guard lock(mutex_);
+    if (goal_ && goal_->getGoalID().id == g.getGoalID().id) goal_.reset();
+    g.setCanceled(Result(), "stopped");
+  }
+
+  const geometry::JointGroup& group_;
+  sim::MotionModel& model_;
+  CommandQueue& commands_;
+  std::mutex mutex_;
+  std::optional<Server::GoalHandle> goal_;
+  bool queued_ = false;
+  Server server_;  // last: its callbacks use the members above
+};
+
+// A hand's service: the opening checked and queued like any motion command, then answered.
+ros::ServiceServer handService(ros::NodeHandle& node, const std::string& name, const geometry::JointGroup& hand,
+                               sim::MotionModel& model, CommandQueue& commands) {
+  using Srv = cellplan_msgs::SetHandWidth;
+  const std::function<bool(Srv::Request&, Srv::Response&)> serve = [&hand, &model, &commands](Srv::Request& req, Srv::Response& res) {
+    const geometry::RobotModel& robot = model.robot();
+    const int finger = hand.variables.front();
+    std::promise<std::optional<ControllerError>> verdict;
+    if (!std::isfinite(req.width) || req.width < 2 * robot.lowerLimits()[finger] || req.width > 2 * robot.upperLimits()[finger] ||
+        !(req.tm > 0.0) || req.tm > kMaxTm) {
+      verdict.set_value(ControllerError(kInvalidParams, hand.name + ": width within twice the finger's limits and tm in (0, 3600] s"));
+    } else {
+      sim::GroupMotion m{&hand, {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(hand.variables.size()), 0.5 * req.width)}, {req.tm}};
+      commands.submit({m}, [&verdict](std::optional<ControllerError> e) { verdict.set_value(e); });
+    }
+    const auto error = verdict.get_future().get();
+    res.ok = !error;
+    res.message = error ? ros1::encodeError(*error) : "";
+    return true;
+  };
+  return node.advertiseService<Srv::Request, Srv::Response>(name, serve);
+}
+
+sensor_msgs::JointState jointStateMessage(const geometry::RobotModel& robot, const sim::JointState& now, const sim::JointState& before) {
+  sensor_msgs::JointState m;
+  m.header.stamp = ros::Time::now();
+  const double dt = now.time - before.time;
+  for (int v = 0; v < robot.variableCount(); ++v) {
+    m.name.push_back(robot.variableName(v));
+    m.position.push_back(now.q[v]);
+    m.velocity.push_back(dt > 0 ? (now.q[v] - before.q[v]) / dt : 0.0);
+  }
+  return m;
+}
+
+void refuseJsonOnly(const SimulatorOptions& o) {
+  const SimulatorOptions json_defaults;
+  const auto refuse = [](bool given, const char* option) {
+    if (given) throw geometry::InputError(std::string(option) + " is the JSON-RPC server's: not served with --ros");
+  };
+  refuse(!o.record.empty(), "--record");
+  refuse(o.drop_after != json_defaults.drop_after, "--drop-after");
+  refuse(o.delay_ms != json_defaults.delay_ms, "--delay-ms");
+  refuse(o.alarm_after != json_defaults.alarm_after, "--alarm-after");
+  refuse(o.port != json_defaults.port, "--port");
+}
+
+}  // namespace
+
+int runRosSimulator(const SimulatorOptions& options) {
+  sim::checkOptions(options);
+  refuseJsonOnly(options);
+  const auto model_owned = sim::motionModelFor(options);
+  sim::MotionModel& model = *model_owned;
+  const geometry::RobotModel& robot = model.robot();
+  model.take(kRosClient);
+  try {
+    ros1::joinRos("hironx_sim", 5.0);
+  } catch (const ControllerError& e) {
+    throw geometry::InputError(std::string("--ros: ") + e.what());
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
+  {
+    ros::CallbackQueue queue;
+    ros::NodeHandle node;
+    node.setCallbackQueue(&queue);
+    CommandQueue commands(model);
+    std::vector<std::unique_ptr<GroupServer>> servers;
+    const RosControllerOptions names;
+    for (const auto& [group, action] : names.actions)
+      if (const auto* g = robot.findGroup(group)) servers.push_back(std::make_unique<GroupServer>(node, action, *g, model, commands));
+    std::vector<ros::ServiceServer> hands;
+    for (const auto& [hand, service] : names.hands)
+      if (const auto* g = robot.findGroup(hand)) hands.push_back(handService(node, service, *g, model, commands));
+    ros::Publisher joint_states = node.advertise<sensor_msgs::JointState>(names.joint_states, 10);
+    ros::AsyncSpinner spinner(4, &queue);
+    spinner.start();
+    std::cout << "hironx-sim serving ROS at " << ros::master::getURI() << std::endl;
+
+    sim::JointState before = model.state();
+    while (!stop_requested && ros::ok()) {
+      ros::WallDuration(kStatePeriod).sleep();
+      const sim::JointState now = model.state();
+      joint_states.publish(jointStateMessage(robot, now, before));
+      before = now;
+      for (auto& s : servers) s->finishIfDone();
+    }
+    spinner.stop();
+    servers.clear();
+  }
+  stop_requested = true;
+  interpolator.join();
+  ros::shutdown();
+  return 0;
+}
+
+}  // namespace cellplan::execution
