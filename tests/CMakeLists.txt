@@ -369,3 +369,14 @@ cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite
 cellplan_test(test_ros_messages ros/test_ros_messages.cpp)
 target_link_libraries(test_ros_messages PRIVATE cellplan_ros_messages)
 cellplan_ros_target(test_ros_messages cellplan_ros1)
+# End to end through ROS: its own master, hironx-sim --ros and `cellplan execute --ros` (stop
+# within 100 ms, resume, a fault): alone, as the simulator's stress tests, for its timing.
+add_executable(test_ros_execution ros/test_ros_execution.cpp)
+target_include_directories(test_ros_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_ros_execution PRIVATE ${CELLPLAN_TEST_DEFINITIONS} CELLPLAN_BINARY="$<TARGET_FILE:cellplan>"
+  CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>" CELLPLAN_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}")
+target_link_libraries(test_ros_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
+  cellplan_ros_messages cellplan_warnings)
+cellplan_ros_target(test_ros_execution cellplan_ros1)
+add_dependencies(test_ros_execution cellplan hironx-sim)
+gtest_discover_tests(test_ros_execution DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <set>
 
 #include "geometry/errors.h"
@@ -10,6 +12,35 @@
 namespace cellplan::app {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// A ROS name as roscpp takes it: a graph resource name of letters, digits, '_' and '/'.
+std::string rosName(const fs::path& file, const std::string& key, const YAML::Node& n) {
+  const std::string name = n.as<std::string>();
+  const bool ok = !name.empty() && name.size() <= 256 && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '/') &&
+                  std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/'; });
+  if (!ok) throw geometry::InputError(file.string() + ": " + key + " '" + geometry::printable(name, 60) + "' is not a ROS name");
+  return name;
+}
+
+void readRosNames(const fs::path& file, const YAML::Node& ros, CellSettings& s) {
+  if (!ros.IsMap()) throw geometry::InputError(file.string() + ": 'ros' must be a map (actions, hands, joint_states)");
+  for (const auto& item : ros) {
+    const std::string key = item.first.as<std::string>();
+    if (key == "joint_states") {
+      s.ros_joint_states = rosName(file, "ros.joint_states", item.second);
+    } else if (key == "actions" || key == "hands") {
+      if (!item.second.IsMap()) throw geometry::InputError(file.string() + ": 'ros." + key + "' must map names to ROS names");
+      auto& names = key == "actions" ? s.ros_actions : s.ros_hands;
+      for (const auto& n : item.second) names[n.first.as<std::string>()] = rosName(file, "ros." + key + "." + n.first.as<std::string>(), n.second);
+    } else {
+      throw geometry::InputError(file.string() + ": unknown setting 'ros." + geometry::printable(key, 60) + "'");
+    }
+  }
+}
+
+}  // namespace
 
 CellSettings readCellSettings(const fs::path& file) {
   geometry::checkInputFile(file, 1u << 20);  // a cell's settings are a few hundred bytes
@@ -22,7 +53,8 @@ CellSettings readCellSettings(const fs::path& file) {
   if (!root.IsMap()) throw geometry::InputError(file.string() + ": expected a map of settings");
   static const std::set<std::string> known{"dataset", "task",       "datasets", "tasks",    "target",
                                            "out",     "time_scale", "seed",     "robot_at", "controller",
-                                           "planner", "limits",     "format",   "version",  "note"};
+                                           "planner", "limits",     "format",   "version",  "note",
+                                           "ros"};
   const auto path = [&](const YAML::Node& n) {
     return (file.parent_path() / n.as<std::string>()).lexically_normal().string();
   };
@@ -56,10 +88,27 @@ CellSettings readCellSettings(const fs::path& file) {
       if (l["safety_factor"]) s.safety_factor = number(l["safety_factor"], "limits.safety_factor", kSafetyFactorRange);
       if (l["max_velocity"]) s.max_velocity = number(l["max_velocity"], "limits.max_velocity", kMaxVelocityRange);
     }
+    if (const YAML::Node r = root["ros"]) readRosNames(file, r, s);
+    if (const YAML::Node r = root["ros"]) readRosNames(file, r, s);
   } catch (const YAML::Exception& e) {
     throw geometry::InputError(file.string() + ": a setting has the wrong type (" + geometry::printable(e.what()) + ")");
   }
   return s;
+}
+
+execution::RosControllerOptions rosControllerOptions(const CellSettings& settings, const geometry::RobotModel& robot) {
+  execution::RosControllerOptions options;
+  const auto take = [&](const std::map<std::string, std::string>& given, std::map<std::string, std::string>& names, const char* what) {
+    for (const auto& [name, ros_name] : given) {
+      if (!robot.findGroup(name))
+        throw geometry::InputError("cell.yaml ros." + std::string(what) + ": the robot " + robot.name() + " has no group '" + name + "'");
+      names[name] = ros_name;
+    }
+  };
+  take(settings.ros_actions, options.actions, "actions");
+  take(settings.ros_hands, options.hands, "hands");
+  if (settings.ros_joint_states) options.joint_states = *settings.ros_joint_states;
+  return options;
 }
 
 }  // namespace cellplan::app

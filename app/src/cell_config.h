@@ -10,6 +10,8 @@
 //   tasks: {tray_cell: ../../tasks/task3.json}  # ui: the task of each recording by its name
 //   target, out, time_scale, seed, robot_at, controller,
 //   planner: {seed, time_limit}, limits: {safety_factor, max_velocity}, note, format, version
+//   ros: {actions: {rarm: /rarm_controller/follow_joint_trajectory_action, ...},   # the real cell's
+//         hands: {rhand: /rhand/set_hand_width, ...}, joint_states: /joint_states}  # (ros_controller.h)
 
 #include <cstdint>
 #include <filesystem>
@@ -17,6 +19,7 @@
 #include <optional>
 #include <string>
 
+#include "execution/ros_controller.h"
 #include "geometry/input_checks.h"
 #include "planning/task.h"
 
@@ -34,9 +37,16 @@ struct CellSettings {
   std::map<std::string, std::string> tasks;  // recording name -> task file
   std::optional<double> time_scale, time_limit, safety_factor, max_velocity;
   std::optional<std::uint64_t> seed;
+  // ros: the names of the cell's ROS interface; each given one replaces the default of its group.
+  std::map<std::string, std::string> ros_actions, ros_hands;  // group -> action, hand -> service
+  std::optional<std::string> ros_joint_states;
 };
 
 // Throws InputError naming the file and the setting.
 CellSettings readCellSettings(const std::filesystem::path& file);
+
+// The ROS controller's names: the defaults (hrpsys_ros_bridge's for HiroNX) with the cell's own
+// over them. Throws InputError for a group or hand the robot does not have.
+execution::RosControllerOptions rosControllerOptions(const CellSettings& settings, const geometry::RobotModel& robot);
 
 }  // namespace cellplan::app

@@ -8,15 +8,18 @@
 
 #include "cell_config.h"
 #include "configuration_input.h"
+#include "execution/bag_export.h"
 #include "execution/dry_run_controller.h"
 #include "execution/executor.h"
 #include "execution/pos_file.h"
+#include "execution/ros_controller.h"
 #include "execution/simulator_client.h"
 #include "execution/trajectory_io.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/robot_loader.h"
 #include "planning/plan.h"
+#include "report.h"
 
 namespace cellplan::app {
 namespace {
@@ -26,7 +29,10 @@ struct ExecuteInput {
   std::string robot = defaultRobotPath();
   bool dry_run = false;
   std::string controller;
+  bool ros = false;          // the cell's ROS interface (ROS_MASTER_URI; names from --config's ros:)
+  std::string config;        // cell.yaml, for the ROS names
   std::string export_pos;
+  std::string export_bag;
   std::string log;
   std::string trajectory;
   std::string resume_from;  // a step number, "auto", or empty: not resuming
@@ -89,12 +95,21 @@ std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning:
   return *on;
 }
 
+// The controller the command runs on: hironx-sim at --controller, or the cell's ROS interface.
+// timeout_s: how long a connection may take (a fresh one after a fault is given little).
+std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geometry::RobotModel& robot, double timeout_s) {
+  if (!in.ros) return std::make_unique<execution::SimulatorClient>(robot, in.controller, timeout_s);
+  execution::RosControllerOptions options = rosControllerOptions(in.config.empty() ? CellSettings{} : readCellSettings(in.config), robot);
+  options.connect_timeout_s = std::min(options.connect_timeout_s, timeout_s);
+  return std::make_unique<execution::RosController>(robot, options);
+}
+
 // After a lost connection the executor could not see the stop: a fresh connection looks.
 // Returns whether it saw the arms still, and what it saw.
-std::pair<bool, std::string> observeStop(const geometry::RobotModel& robot, const std::string& address) {
+std::pair<bool, std::string> observeStop(const ExecuteInput& in, const geometry::RobotModel& robot) {
   try {
-    execution::SimulatorClient fresh(robot, address, 2.0);
-    if (execution::armsStill(fresh)) return {true, "a new connection sees the arms still (the controller stopped them)"};
+    const auto fresh = connect(in, robot, 2.0);
+    if (execution::armsStill(*fresh)) return {true, "a new connection sees the arms still (the controller stopped them)"};
     return {false, "a new connection sees the arms STILL MOVING: use the emergency stop"};
   } catch (const execution::ControllerError& e) {
     return {false, std::string("the controller cannot be reached to see whether the arms stopped (") + e.what() +
@@ -102,10 +117,24 @@ std::pair<bool, std::string> observeStop(const geometry::RobotModel& robot, cons
   }
 }
 
+// --export-bag: the plan, checked, as a bag an RViz user replays (bag_export.h).
+void exportBag(const execution::MotionChecker& checker, const planning::Plan& plan, const execution::TimingLimits& limits,
+               const std::string& file) {
+  std::vector<Eigen::Vector3d> object_path;
+  if (plan.object) object_path = objectPath(checker.robot(), plan, plan.object->initial);
+  const double total = execution::writePlanBag(file, checker, plan, limits, object_path);
+  std::cout << "bag written to " << file << ": " << plan.steps.size() << " steps, " << std::fixed << std::setprecision(2) << total
+            << " s of motion (" << execution::kBagTrajectoryTopic << ", " << execution::kBagDisplayTopic << " for "
+            << checker.robot().name() << (object_path.empty() ? "; the plan names no object: no object path" : std::string(", ") + execution::kBagObjectTopic)
+            << ")\n";
+}
+
 int execute(const ExecuteInput& in) {
-  if (int(in.dry_run) + int(!in.export_pos.empty()) + int(!in.controller.empty()) != 1) {
-    throw geometry::InputError("give one of --controller HOST:PORT, --dry-run or --export-pos DIR");
+  const int modes = int(in.dry_run) + int(!in.export_pos.empty()) + int(!in.controller.empty()) + int(in.ros);
+  if (modes > 1 || (modes == 0 && in.export_bag.empty())) {
+    throw geometry::InputError("give one of --controller HOST:PORT, --ros, --dry-run or --export-pos DIR (or --export-bag alone)");
   }
+  if (!in.config.empty() && !in.ros) throw geometry::InputError("--config: only --ros reads the cell's settings here");
   const auto robot = geometry::loadRobot(in.robot);
   planning::Plan plan = planning::readPlan(in.plan, *robot);
   if (!in.scene.empty()) plan.scene = in.scene;
@@ -130,7 +159,9 @@ int execute(const ExecuteInput& in) {
       execution::writeTrajectory(in.trajectory, checker, plan, limits);
       std::cout << "trajectory written to " << in.trajectory << "\n";
     }
+    if (!in.export_bag.empty()) exportBag(checker, plan, limits, in.export_bag);
     if (!export_folder.empty()) return exportPos(checker, plan, export_folder, limits, in.export_pos);
+    if (modes == 0) return 0;
   } catch (const execution::ControllerError& e) {
     return refused(e);
   }
@@ -146,7 +177,7 @@ int execute(const ExecuteInput& in) {
     controller = std::make_unique<execution::DryRunController>(*robot, plan.steps[given.value_or(0)].path.front());
   } else {
     try {
-      controller = std::make_unique<execution::SimulatorClient>(*robot, in.controller);
+      controller = connect(in, *robot, 120.0);
     } catch (const execution::ControllerError& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
@@ -170,8 +201,8 @@ int execute(const ExecuteInput& in) {
   if (!result.ok) {
     bool confirmed = result.stop_confirmed;
     std::string stop = result.stop;
-    if (!confirmed && !in.controller.empty()) {
-      const auto [seen, how] = observeStop(*robot, in.controller);
+    if (!confirmed && !in.dry_run) {
+      const auto [seen, how] = observeStop(in, *robot);
       confirmed = seen, stop += "; " + how;
     }
     std::cerr << "execution stopped at step " << *result.failed_step << ": " << result.reason << "\n"
@@ -193,6 +224,11 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
+  cmd->add_flag("--ros", in->ros, "Run on the cell's ROS interface (hrpsys_ros_bridge or hironx-sim --ros) at ROS_MASTER_URI");
+  cmd->add_option("--config", in->config, "cell.yaml whose ros: section names the cell's action servers, hand services and joint states (with --ros)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--export-bag", in->export_bag, "Write the plan as a ROS bag (JointTrajectory, DisplayTrajectory, the object's path as markers), once it passes the motion check")
+      ->check(outputFile());
   cmd->add_flag("--dry-run", in->dry_run, "Check the plan (limits, self-collision, the cell) and every command as a controller would, and log, without one");
   cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt, trajectory.json) to this folder, once the plan passes the motion check");
   cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());

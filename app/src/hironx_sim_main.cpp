@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "configuration_input.h"
+#include "execution/ros_simulator.h"
 #include "execution/simulator.h"
 #include "geometry/errors.h"
 
@@ -23,9 +24,11 @@ int main(int argc, char** argv) {
   app.add_option("--drop-after", options.drop_after, "Fault: drop a client after N motion commands");
   app.add_option("--delay-ms", options.delay_ms, "Fault: answer every request but emergencyStop this late");
   app.add_option("--alarm-after", options.alarm_after, "Fault: servo alarm once, after N motion commands");
+  bool ros = false;
+  app.add_flag("--ros", ros, "Serve ROS instead (ROS_MASTER_URI): FollowJointTrajectory per group, /joint_states, the hand services");
   try {
     app.parse(argc, argv);
-    return cellplan::execution::runSimulator(options);
+    return ros ? cellplan::execution::runRosSimulator(options) : cellplan::execution::runSimulator(options);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const cellplan::geometry::InputError& e) {

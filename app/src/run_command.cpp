@@ -3,11 +3,13 @@
 #include <chrono>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <iostream>
 #include <optional>
 #include <sstream>
 
 #include "execution/executor.h"
+#include "execution/ros_controller.h"
 #include "execution/simulator_client.h"
 #include "execution/simulator_process.h"
 #include "execution/trajectory_io.h"
@@ -33,7 +35,7 @@ struct RunInput {
   std::string out = "out/run";
   double time_scale = 20.0;
   std::optional<std::uint64_t> seed;
-  std::string controller;  // HOST:PORT of a controller already running; empty: start hironx-sim
+  std::string controller;  // HOST:PORT of a controller already running, or "ros" (the cell's ROS interface); empty: start hironx-sim
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string config;      // cell.yaml
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
@@ -43,8 +45,8 @@ struct RunInput {
 };
 
 // The cell's defaults from cell.yaml (cell_config.h) for every flag not given on the command line.
-void applyCellConfig(CLI::App& cmd, RunInput& in) {
-  if (in.config.empty()) return;
+CellSettings applyCellConfig(CLI::App& cmd, RunInput& in) {
+  if (in.config.empty()) return {};
   const CellSettings s = readCellSettings(in.config);
   const auto take = [&](const char* flag, const auto& setting, auto& value) {
     if (setting && cmd.count(flag) == 0) value = *setting;
@@ -60,6 +62,7 @@ void applyCellConfig(CLI::App& cmd, RunInput& in) {
   take("--time-limit", s.time_limit, in.time_limit);
   take("--safety-factor", s.safety_factor, in.timing.safety_factor);
   take("--max-velocity", s.max_velocity, in.timing.max_velocity);
+  return s;
 }
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -70,7 +73,7 @@ std::string fixed(double x, int digits = 2) {
   return s.str();
 }
 
-int run(const RunInput& in) {
+int run(const RunInput& in, const CellSettings& settings) {
   const auto start = Clock::now();
   // Everything goes to a temporary sibling folder, renamed into place at the end: a failed run
   // leaves no half-written output.
@@ -128,7 +131,11 @@ int run(const RunInput& in) {
                                        " s (set-up " + fixed(setup.seconds) + " s)"});
 
     // 3. Execution on a simulated controller of our own, with the perceived cell for its collision checks.
-    std::cerr << "[3/4] executing on hironx-sim (time x" << in.time_scale << ")\n";
+    const bool ros = in.controller == "ros";
+    if (ros)
+      std::cerr << "[3/4] executing on the cell's ROS interface\n";
+    else
+      std::cerr << "[3/4] executing on hironx-sim (time x" << in.time_scale << ")\n";
     t = Clock::now();
     execution::ExecutionOptions exec;
     exec.timing = in.timing;
@@ -138,9 +145,13 @@ int run(const RunInput& in) {
     std::optional<execution::SimulatorProcess> sim;
     if (in.controller.empty())
       sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string());
-    execution::SimulatorClient controller(*setup.robot, sim ? sim->address() : in.controller);
+    std::unique_ptr<execution::Controller> controller;
+    if (ros)
+      controller = std::make_unique<execution::RosController>(*setup.robot, rosControllerOptions(settings, *setup.robot));
+    else
+      controller = std::make_unique<execution::SimulatorClient>(*setup.robot, sim ? sim->address() : in.controller);
     std::ofstream log(work / "execution.log");
-    const execution::ExecutionResult done = execution::executePlan(checker, result.plan, controller, exec,
+    const execution::ExecutionResult done = execution::executePlan(checker, result.plan, *controller, exec,
                                                                    [&](const std::string& line) { log << line << std::endl; });
     if (sim) sim->kill();
     if (!done.ok)
@@ -195,7 +206,8 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", in->seed, "planner seed (default: the task's)")->check(seedRange());
   cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
                                               "table, moving the task's object between two free spots of it");
-  cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
+  cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim, "
+                                                  "or ros: the cell's ROS interface at ROS_MASTER_URI (names from cell.yaml's ros:)");
   addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
   cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));
@@ -206,8 +218,8 @@ void addRunCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(finiteNumberIn(kMaxVelocityRange));
   cmd->callback([cmd, in, &exit_code] {
-    applyCellConfig(*cmd, *in);
-    exit_code = run(*in);
+    const CellSettings settings = applyCellConfig(*cmd, *in);
+    exit_code = run(*in, settings);
   });
 }
 

@@ -1,7 +1,9 @@
 // hironx-sim's ROS server. Threads, and who owns what:
 // - the spinner (4 threads) runs the action servers' goal and cancel callbacks and the hand
-//   services; a goal callback only validates the message and hands the motion on, so a cancel
-//   never waits behind a collision check (actionlib holds its server's lock during callbacks);
+//   services; a goal callback only validates the message and hands the motion on;
+// - the stop thread: its own subscriber on every <action>/cancel, on a callback queue of its own,
+//   stops the group (and an arm's hand) the moment a cancel arrives, whatever goal it names and
+//   whether or not a goal is running: no actionlib lock, no goal callback, no check delays it;
 // - the checker thread runs MotionModel::command (limits, collisions: many ms for a long
 //   trajectory), one command at a time, as the JSON server's checker does;
 // - the interpolation thread moves the robot (sim::interpolate);
@@ -13,11 +15,13 @@
 #include "execution/ros_simulator.h"
 
 #include <actionlib/server/action_server.h>
+#include <actionlib_msgs/GoalID.h>
 #include <cellplan_msgs/SetHandWidth.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <deque>
@@ -114,10 +118,13 @@ Result failure(int error_code, const ControllerError& e) {
 // One body group's action server and the goal it runs.
 class GroupServer {
  public:
-  GroupServer(ros::NodeHandle& node, const std::string& action, const geometry::JointGroup& group, sim::MotionModel& model,
-              CommandQueue& commands)
-      : group_(group), model_(model), commands_(commands),
+  // hand: the arm's hand, stopped with it (a step moves both); may be null.
+  GroupServer(ros::NodeHandle& node, ros::NodeHandle& stop_node, const std::string& action, const geometry::JointGroup& group,
+              const geometry::JointGroup* hand, sim::MotionModel& model, CommandQueue& commands)
+      : group_(group), hand_(hand), model_(model), commands_(commands),
         server_(node, action, [this](Server::GoalHandle g) { onGoal(g); }, [this](Server::GoalHandle g) { onCancel(g); }, false) {
+    stop_ = stop_node.subscribe<actionlib_msgs::GoalID>(action + "/cancel", 10, [this](const actionlib_msgs::GoalID::ConstPtr&) { stop(); },
+                                                        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     server_.start();
   }
 
@@ -173,20 +180,28 @@ class GroupServer {
     failed->setAborted(failure(Result::INVALID_GOAL, *error), error->what());
   }
 
-  // A cancel stops the group first, then answers: the stop never waits for the bookkeeping.
-  void onCancel(Server::GoalHandle g) {
+  void stop() {
     logStop("cancel: " + group_.name, model_.stop(&group_));
+    if (hand_) logStop("cancel: " + group_.name + "'s hand " + hand_->name, model_.stop(hand_));
+  }
+
+  // The goal's answer. The stop thread stops the group on the same message; stopped here too, so
+  // that a goal is never answered cancelled while its group still moves, whichever runs first.
+  void onCancel(Server::GoalHandle g) {
+    model_.stop(&group_);
     std::lock_guard lock(mutex_);
     if (goal_ && goal_->getGoalID().id == g.getGoalID().id) goal_.reset();
     g.setCanceled(Result(), "stopped");
   }
 
   const geometry::JointGroup& group_;
+  const geometry::JointGroup* hand_;
   sim::MotionModel& model_;
   CommandQueue& commands_;
   std::mutex mutex_;
   std::optional<Server::GoalHandle> goal_;
   bool queued_ = false;
+  ros::Subscriber stop_;
   Server server_;  // last: its callbacks use the members above
 };
 
@@ -256,20 +271,28 @@ int runRosSimulator(const SimulatorOptions& options) {
 
   std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
   {
-    ros::CallbackQueue queue;
-    ros::NodeHandle node;
+    ros::CallbackQueue queue, stop_queue;
+    ros::NodeHandle node, stop_node;
     node.setCallbackQueue(&queue);
+    stop_node.setCallbackQueue(&stop_queue);
     CommandQueue commands(model);
     std::vector<std::unique_ptr<GroupServer>> servers;
     const RosControllerOptions names;
-    for (const auto& [group, action] : names.actions)
-      if (const auto* g = robot.findGroup(group)) servers.push_back(std::make_unique<GroupServer>(node, action, *g, model, commands));
+    for (const auto& [group, action] : names.actions) {
+      const auto* g = robot.findGroup(group);
+      if (!g) continue;
+      const geometry::JointGroup* hand = nullptr;
+      for (const auto& arm : robot.arms())
+        if (&robot.groups()[arm.group] == g && arm.hand) hand = &robot.groups()[*arm.hand];
+      servers.push_back(std::make_unique<GroupServer>(node, stop_node, action, *g, hand, model, commands));
+    }
     std::vector<ros::ServiceServer> hands;
     for (const auto& [hand, service] : names.hands)
       if (const auto* g = robot.findGroup(hand)) hands.push_back(handService(node, service, *g, model, commands));
     ros::Publisher joint_states = node.advertise<sensor_msgs::JointState>(names.joint_states, 10);
-    ros::AsyncSpinner spinner(4, &queue);
+    ros::AsyncSpinner spinner(4, &queue), stopper(1, &stop_queue);
     spinner.start();
+    stopper.start();
     std::cout << "hironx-sim serving ROS at " << ros::master::getURI() << std::endl;
 
     sim::JointState before = model.state();
@@ -280,6 +303,7 @@ int runRosSimulator(const SimulatorOptions& options) {
       before = now;
       for (auto& s : servers) s->finishIfDone();
     }
+    stopper.stop();
     spinner.stop();
     servers.clear();
   }
