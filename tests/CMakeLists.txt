@@ -79,6 +79,7 @@ cellplan_sim_option_test(sim_bad_drop_after "error: --drop-after" --drop-after -
 cellplan_sim_option_test(sim_bad_host "error: --host 'localhost': not an IPv4 address" --host localhost)
 cellplan_sim_option_test(sim_missing_scene "error: --scene /nonexistent/scene.json" --scene /nonexistent/scene.json)
 cellplan_sim_option_test(sim_bad_scene "error: --scene .*bad_cell.yaml" --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml)
+cellplan_sim_option_test(sim_ros_record "error: --record is the JSON-RPC server's: not served with --ros" --ros --record stops.jsonl)
 cellplan_sim_option_test(sim_unwritable_record "error: --record /nonexistent/stops.jsonl: cannot open" --record /nonexistent/stops.jsonl)
 
 # The dataset recorder (datasets/recorder): the Kinect v1 model, ray casting, the dataset files.
@@ -214,6 +215,20 @@ cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 st
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
+cellplan_execute_test(cli_execute_export_bag 0 "bag written to .*plan.bag: 8 steps.*/move_group/display_planned_path for HiroNX" execute
+  ${EXAMPLE_PLAN} --export-bag ${CMAKE_CURRENT_BINARY_DIR}/plan.bag)
+cellplan_execute_test(cli_execute_export_bag_no_folder 2 "--export-bag: .*does not exist" execute ${EXAMPLE_PLAN}
+  --export-bag /nonexistent/folder/plan.bag)
+cellplan_execute_test(cli_execute_export_bag_folder 2 "--export-bag: .*is a folder" execute ${EXAMPLE_PLAN}
+  --export-bag ${CMAKE_CURRENT_BINARY_DIR})
+cellplan_execute_test(cli_execute_ros_bad_name 2 "ros.actions.rarm 'rarm controller/follow' is not a ROS name" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_ros_name_cell.yaml)
+cellplan_execute_test(cli_execute_ros_unknown_group 2 "ros.actions: the robot HiroNX has no group 'rleg'" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_ros_group_cell.yaml)
+cellplan_execute_test(cli_execute_ros_unknown_setting 2 "unknown setting 'ros.action'" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_ros_setting_cell.yaml)
+cellplan_execute_test(cli_execute_ros_config_alone 2 "--config: only --ros reads" execute ${EXAMPLE_PLAN} --dry-run
+  --config ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/cell.yaml)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
 cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
   --dry-run --resume-from 4x)
@@ -222,6 +237,8 @@ cellplan_execute_test(cli_execute_resume_auto 0 "resuming from step 0, where the
 # Every route to a robot checks the motion: a plan into the robot's own chest, and the example
 # plan in a cell with a crate where it picks, are refused by the dry run and the .pos export.
 set(SELF_COLLIDING_PLAN ${CMAKE_CURRENT_BINARY_DIR}/self_colliding_plan.json)
+cellplan_execute_test(cli_execute_export_bag_refused 1 "refused: .*CHEST_JOINT0_Link collides.*nothing written" execute
+  ${SELF_COLLIDING_PLAN} --export-bag ${CMAKE_CURRENT_BINARY_DIR}/never.bag)
 cellplan_execute_test(cli_execute_self_collision_dry_run 1 "CHEST_JOINT0_Link collides with RARM_JOINT1_Link" execute
   ${SELF_COLLIDING_PLAN} --dry-run)
 cellplan_execute_test(cli_execute_self_collision_export 1 "refused: step 0 \\(transit\\): CHEST_JOINT0_Link collides.*nothing written"
@@ -369,6 +386,10 @@ cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite
 cellplan_test(test_ros_messages ros/test_ros_messages.cpp)
 target_link_libraries(test_ros_messages PRIVATE cellplan_ros_messages)
 cellplan_ros_target(test_ros_messages cellplan_ros1)
+# The plan's bag export, read back with rosbag (no master).
+cellplan_test(test_bag_export ros/test_bag_export.cpp)
+target_link_libraries(test_bag_export PRIVATE cellplan::execution_ros cellplan_ros_messages cellplan_rosbag)
+cellplan_ros_target(test_bag_export cellplan_ros1)
 # End to end through ROS: its own master, hironx-sim --ros and `cellplan execute --ros` (stop
 # within 100 ms, resume, a fault): alone, as the simulator's stress tests, for its timing.
 add_executable(test_ros_execution ros/test_ros_execution.cpp)

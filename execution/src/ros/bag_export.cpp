@@ -83,7 +83,9 @@ double writePlanBag(const fs::path& file, const MotionChecker& checker, const pl
     moveit_msgs::RobotTrajectory part;
     part.joint_trajectory.header.stamp = stamp;
     part.joint_trajectory.joint_names = whole.joint_names;
-    for (const auto& [t, q] : executedPoints(timed, sample_period)) {
+    double t = 0.0;  // executedPoints gives each point's segment duration: the times are their sums
+    for (const auto& [segment, q] : executedPoints(timed, sample_period)) {
+      t += segment;
       part.joint_trajectory.points.push_back(point(q, t));
       // One time line: a step's first point is the previous step's last (the same configuration).
       if (t > 0.0 || whole.points.empty()) whole.points.push_back(point(q, start + t));

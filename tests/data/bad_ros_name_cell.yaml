@@ -1,0 +1,3 @@
+ros:
+  actions:
+    rarm: "rarm controller/follow"

@@ -1,0 +1,2 @@
+ros:
+  action: {}
