@@ -235,6 +235,37 @@ TEST_F(RosExecution, AMotionIntoACollisionOnlyTheControllerSeesIsAFaultWithTheRe
   EXPECT_EQ(out.find("STOP NOT CONFIRMED"), std::string::npos) << out;  // the arm and its opening hand both stopped
 }
 
+// The controller lost mid-motion (killed): a connection error, and no stop claimed that was not seen.
+TEST_F(RosExecution, AControllerLostMidMotionIsAConnectionFaultAndNoStopIsClaimed) {
+  auto sim = startSimulator("sim_lost", {});
+  JointStateRecorder recorder(*node_, *hironx());
+  Child execute({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros"}, folder_ / "execute_lost.log");
+  const auto started = Clock::now();
+  while (recorder.samples().empty() || armSpeed(*hironx(), recorder.samples().back()) < 0.1) {
+    ASSERT_LT(Clock::now() - started, std::chrono::seconds(30)) << execute.output();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  sim.reset();  // SIGKILL
+  const auto lost = Clock::now();
+  EXPECT_EQ(execute.wait(60), 1) << execute.output();
+  const std::string out = execute.output();
+  std::cout << "lost controller: execute ended " << std::setprecision(2)
+            << std::chrono::duration<double>(Clock::now() - lost).count() << " s after the kill\n"
+            << out.substr(out.find("execution stopped") == std::string::npos ? 0 : out.find("execution stopped"));
+  EXPECT_NE(out.find("went away"), std::string::npos) << out;
+  EXPECT_NE(out.find("STOP NOT CONFIRMED"), std::string::npos) << out;
+}
+
+// `cellplan run --controller ros`: the whole job (perceive, plan, execute) onto the ROS interface.
+TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
+  const auto sim = startSimulator("sim_run", {});
+  const auto [code, out] = run({CELLPLAN_BINARY, "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
+                               folder_ / "run.log", 600);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("executing on the cell's ROS interface"), std::string::npos) << out;
+  EXPECT_NE(out.find("object placed"), std::string::npos) << out;
+}
+
 // No master: the controller says so (kConnection), and execute exits 1 naming it.
 TEST_F(RosExecution, NoMasterIsAConnectionError) {
   const std::string saved = std::getenv("ROS_MASTER_URI");
