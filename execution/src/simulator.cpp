@@ -167,7 +167,8 @@ class StopLog {
   std::ofstream file_;
 };
 
-// Motion commands, checked and queued off the event loop, one at a time.
+// Motion commands, checked and queued off the event loop (sim::CommandQueue); the loop collects
+// the answers when the wake pipe says some are ready.
 class Checker {
  public:
   struct Job {
@@ -181,22 +182,16 @@ class Checker {
     std::optional<ControllerError> error;
   };
 
-  explicit Checker(sim::MotionModel& model) : model_(model), thread_([this] { run(); }) {}
-  ~Checker() {
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-    }
-    ready_.notify_all();
-    thread_.join();
-  }
+  explicit Checker(sim::MotionModel& model) : commands_(model) {}
 
   void submit(Job job) {
-    {
-      std::lock_guard lock(mutex_);
-      jobs_.push_back(std::move(job));
-    }
-    ready_.notify_all();
+    commands_.submit(job.client, std::move(job.motion), [this, client = job.client, id = job.id](std::optional<ControllerError> error) {
+      {
+        std::lock_guard lock(mutex_);
+        done_.push_back({client, id, std::move(error)});
+      }
+      wake();
+    });
   }
 
   std::vector<Done> finished() {
@@ -205,36 +200,9 @@ class Checker {
   }
 
  private:
-  void run() {
-    for (;;) {
-      std::unique_lock lock(mutex_);
-      ready_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
-      if (stopping_) return;
-      Job job = std::move(jobs_.front());
-      jobs_.pop_front();
-      lock.unlock();
-      Done done{job.client, job.id, std::nullopt};
-      try {
-        model_.command(job.client, job.motion, stopping_);
-      } catch (const ControllerError& e) {
-        done.error = e;
-      } catch (const std::exception& e) {
-        done.error = ControllerError(-32603, std::string("internal error: ") + e.what());
-      }
-      lock.lock();
-      done_.push_back(std::move(done));
-      lock.unlock();
-      wake();
-    }
-  }
-
-  sim::MotionModel& model_;
   std::mutex mutex_;
-  std::condition_variable ready_;
-  std::deque<Job> jobs_;
   std::vector<Done> done_;
-  std::atomic<bool> stopping_{false};
-  std::thread thread_;  // last: starts once the rest is built
+  sim::CommandQueue commands_;  // last: its thread answers into done_, and is joined first
 };
 
 struct Client {

@@ -193,4 +193,43 @@ void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::v
   }
 }
 
+CommandQueue::CommandQueue(MotionModel& model) : model_(model), thread_([this] { run(); }) {}
+
+CommandQueue::~CommandQueue() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  ready_.notify_all();
+  thread_.join();
+}
+
+void CommandQueue::submit(int client, std::vector<GroupMotion> motion, Done done) {
+  {
+    std::lock_guard lock(mutex_);
+    jobs_.push_back({client, std::move(motion), std::move(done)});
+  }
+  ready_.notify_all();
+}
+
+void CommandQueue::run() {
+  for (;;) {
+    std::unique_lock lock(mutex_);
+    ready_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+    if (stopping_) return;
+    Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    lock.unlock();
+    std::optional<ControllerError> error;
+    try {
+      model_.command(job.client, job.motion, stopping_);
+    } catch (const ControllerError& e) {
+      error = e;
+    } catch (const std::exception& e) {
+      error = ControllerError(-32603, std::string("internal error: ") + e.what());
+    }
+    job.done(error);
+  }
+}
+
 }  // namespace cellplan::execution::sim

@@ -6,6 +6,10 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <optional>
+#include <thread>
 #include <deque>
 #include <map>
 #include <memory>
@@ -14,6 +18,7 @@
 #include <vector>
 
 #include "geometry/collision_world.h"
+#include "execution/controller.h"
 #include "execution/simulator.h"
 #include "geometry/robot_model.h"
 
@@ -93,6 +98,32 @@ class MotionModel {
   int controller_ = 0;       // client id in control; 0: none
   std::uint64_t epoch_ = 0;  // counts changes of the queues other than ticks: a checked command is stale when it moved
   double sim_time_ = 0.0;
+};
+
+// Motion commands checked and queued one at a time on a thread of their own, off the servers'
+// loops and callbacks (MotionModel::command must be called from one thread, and a check takes
+// many ms for a long sequence): both of hironx-sim's servers submit to one. done runs on that
+// thread with the command's error, if any.
+class CommandQueue {
+ public:
+  using Done = std::function<void(std::optional<ControllerError>)>;
+  explicit CommandQueue(MotionModel& model);
+  ~CommandQueue();  // gives up the command being checked, drops the rest
+  void submit(int client, std::vector<GroupMotion> motion, Done done);
+
+ private:
+  struct Job {
+    int client;
+    std::vector<GroupMotion> motion;
+    Done done;
+  };
+  void run();
+  MotionModel& model_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Job> jobs_;
+  std::atomic<bool> stopping_{false};
+  std::thread thread_;  // last: starts once the rest is built
 };
 
 // What both of hironx-sim's servers (JSON-RPC and ROS) start from, in simulator.cpp: the

@@ -8,7 +8,8 @@
 //     offers no ROS interface for HiroNX's hands (hironx_client.py drives them over RTM), so this
 //     is the smallest one of our own (execution/ros_msgs/cellplan_msgs/srv/SetHandWidth.srv).
 // Stop (clearOfGroup) cancels every goal of the group's server, from the caller's thread through a
-// publisher of its own: no queued goal, callback or wait delays it.
+// publisher of its own: no queued goal, callback or wait delays it, and it may be called from
+// another thread while a wait runs (hironx-sim --ros stops an arm's hand with it).
 //
 // No state is claimed that was not seen: before the first /joint_states message, or when the last
 // one is older than `stale_after_s`, jointAngles() and status() throw ControllerError kConnection

@@ -4,8 +4,8 @@
 // - the stop thread: its own subscriber on every <action>/cancel, on a callback queue of its own,
 //   stops the group (and an arm's hand) the moment a cancel arrives, whatever goal it names and
 //   whether or not a goal is running: no actionlib lock, no goal callback, no check delays it;
-// - the checker thread runs MotionModel::command (limits, collisions: many ms for a long
-//   trajectory), one command at a time, as the JSON server's checker does;
+// - the checker thread (sim::CommandQueue, as the JSON server's) runs MotionModel::command
+//   (limits, collisions: many ms for a long trajectory), one command at a time;
 // - the interpolation thread moves the robot (sim::interpolate);
 // - the main thread publishes /joint_states at 100 Hz and finishes goals whose group came to rest.
 // Goal handles are never touched under this file's mutex by a thread that does not already hold
@@ -22,9 +22,7 @@
 
 #include <atomic>
 #include <cmath>
-#include <condition_variable>
 #include <csignal>
-#include <deque>
 #include <functional>
 #include <future>
 #include <iostream>
@@ -53,56 +51,6 @@ constexpr double kStatePeriod = 0.01;  // s between /joint_states messages
 std::atomic<bool> stop_requested{false};
 void onSignal(int) { stop_requested = true; }
 
-// Motion commands checked and queued one at a time, off the callbacks (MotionModel::command must
-// be called from one thread). done gets the error, if any.
-class CommandQueue {
- public:
-  using Done = std::function<void(std::optional<ControllerError>)>;
-  explicit CommandQueue(sim::MotionModel& model) : model_(model), thread_([this] { run(); }) {}
-  ~CommandQueue() {
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-    }
-    ready_.notify_all();
-    thread_.join();
-  }
-  void submit(std::vector<sim::GroupMotion> motion, Done done) {
-    {
-      std::lock_guard lock(mutex_);
-      jobs_.push_back({std::move(motion), std::move(done)});
-    }
-    ready_.notify_all();
-  }
-
- private:
-  void run() {
-    for (;;) {
-      std::unique_lock lock(mutex_);
-      ready_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
-      if (stopping_) return;
-      auto [motion, done] = std::move(jobs_.front());
-      jobs_.pop_front();
-      lock.unlock();
-      std::optional<ControllerError> error;
-      try {
-        model_.command(kRosClient, motion, stopping_);
-      } catch (const ControllerError& e) {
-        error = e;
-      } catch (const std::exception& e) {
-        error = ControllerError(-32603, std::string("internal error: ") + e.what());
-      }
-      done(error);
-    }
-  }
-  sim::MotionModel& model_;
-  std::mutex mutex_;
-  std::condition_variable ready_;
-  std::deque<std::pair<std::vector<sim::GroupMotion>, Done>> jobs_;
-  std::atomic<bool> stopping_{false};
-  std::thread thread_;  // last: starts once the rest is built
-};
-
 void logStop(const std::string& cause, const sim::StopResult& r) {
   std::cerr << "hironx-sim: stop (" << cause << ") at sim time " << r.state.time << " s, "
             << (r.moving ? "was moving" : "nothing was moving") << std::endl;
@@ -120,7 +68,7 @@ class GroupServer {
  public:
   // hand: the arm's hand, stopped with it (a step moves both); may be null.
   GroupServer(ros::NodeHandle& node, ros::NodeHandle& stop_node, const std::string& action, const geometry::JointGroup& group,
-              const geometry::JointGroup* hand, sim::MotionModel& model, CommandQueue& commands)
+              const geometry::JointGroup* hand, sim::MotionModel& model, sim::CommandQueue& commands)
       : group_(group), hand_(hand), model_(model), commands_(commands),
         server_(node, action, [this](Server::GoalHandle g) { onGoal(g); }, [this](Server::GoalHandle g) { onCancel(g); }, false) {
     stop_ = stop_node.subscribe<actionlib_msgs::GoalID>(action + "/cancel", 10, [this](const actionlib_msgs::GoalID::ConstPtr&) { stop(); },
@@ -161,7 +109,7 @@ class GroupServer {
     g.setAccepted();
     goal_ = g, queued_ = false;
     const std::string id = g.getGoalID().id;
-    commands_.submit(std::move(motion), [this, id](std::optional<ControllerError> error) { checked(id, error); });
+    commands_.submit(kRosClient, std::move(motion), [this, id](std::optional<ControllerError> error) { checked(id, error); });
   }
 
   // The checker's verdict on the goal `id`: queued, or aborted with the reason.
@@ -197,7 +145,7 @@ class GroupServer {
   const geometry::JointGroup& group_;
   const geometry::JointGroup* hand_;
   sim::MotionModel& model_;
-  CommandQueue& commands_;
+  sim::CommandQueue& commands_;
   std::mutex mutex_;
   std::optional<Server::GoalHandle> goal_;
   bool queued_ = false;
@@ -207,7 +155,7 @@ class GroupServer {
 
 // A hand's service: the opening checked and queued like any motion command, then answered.
 ros::ServiceServer handService(ros::NodeHandle& node, const std::string& name, const geometry::JointGroup& hand,
-                               sim::MotionModel& model, CommandQueue& commands) {
+                               sim::MotionModel& model, sim::CommandQueue& commands) {
   using Srv = cellplan_msgs::SetHandWidth;
   const std::function<bool(Srv::Request&, Srv::Response&)> serve = [&hand, &model, &commands](Srv::Request& req, Srv::Response& res) {
     const geometry::RobotModel& robot = model.robot();
@@ -218,7 +166,7 @@ ros::ServiceServer handService(ros::NodeHandle& node, const std::string& name, c
       verdict.set_value(ControllerError(kInvalidParams, hand.name + ": width within twice the finger's limits and tm in (0, 3600] s"));
     } else {
       sim::GroupMotion m{&hand, {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(hand.variables.size()), 0.5 * req.width)}, {req.tm}};
-      commands.submit({m}, [&verdict](std::optional<ControllerError> e) { verdict.set_value(e); });
+      commands.submit(kRosClient, {m}, [&verdict](std::optional<ControllerError> e) { verdict.set_value(e); });
     }
     const auto error = verdict.get_future().get();
     res.ok = !error;
@@ -275,7 +223,7 @@ int runRosSimulator(const SimulatorOptions& options) {
     ros::NodeHandle node, stop_node;
     node.setCallbackQueue(&queue);
     stop_node.setCallbackQueue(&stop_queue);
-    CommandQueue commands(model);
+    sim::CommandQueue commands(model);
     std::vector<std::unique_ptr<GroupServer>> servers;
     const RosControllerOptions names;
     for (const auto& [group, action] : names.actions) {
