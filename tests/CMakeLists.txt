@@ -247,7 +247,7 @@ cellplan_execute_test(cli_execute_self_collision_trajectory 1 "refused: .*CHEST_
   ${SELF_COLLIDING_PLAN} --dry-run --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory_never.json)
 cellplan_execute_test(cli_execute_cell_collision 1 "refused: step [0-9] \\([a-z]+\\): .*crate.*nothing written" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_never --scene ${CMAKE_CURRENT_BINARY_DIR}/crate_scene.json)
-cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
+cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --ros, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
 cellplan_execute_test(cli_execute_no_controller 1 "no controller at 127.0.0.1:1" execute ${EXAMPLE_PLAN} --controller 127.0.0.1:1)
 cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute
   ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/scene.json --dry-run)
