@@ -5,8 +5,9 @@
 //     takes a group's trajectory, and answers it: succeeded, or rejected / aborted with the reason;
 //   - /joint_states (sensor_msgs/JointState): the joint angles, the only source of the robot's state;
 //   - a hand service per hand, cellplan_msgs/SetHandWidth at /<hand>/set_hand_width: the bridge
-//     offers no ROS interface for HiroNX's hands (hironx_client.py drives them over RTM), so this
-//     is the smallest one of our own (execution/ros_msgs/cellplan_msgs/srv/SetHandWidth.srv).
+//     offers no ROS interface for HiroNX's hands (hironx_client.py drives them over RTM, through
+//     hrpsys's ServoControllerService), so this is the smallest one of our own
+//     (execution/ros_msgs/cellplan_msgs/srv/SetHandWidth.srv); a real cell needs a node serving it.
 // Stop (clearOfGroup) cancels every goal of the group's server, from the caller's thread through a
 // publisher of its own: no queued goal, callback or wait delays it, and it may be called from
 // another thread while a wait runs (hironx-sim --ros stops an arm's hand with it).
