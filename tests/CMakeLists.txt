@@ -79,6 +79,7 @@ cellplan_sim_option_test(sim_bad_drop_after "error: --drop-after" --drop-after -
 cellplan_sim_option_test(sim_bad_host "error: --host 'localhost': not an IPv4 address" --host localhost)
 cellplan_sim_option_test(sim_missing_scene "error: --scene /nonexistent/scene.json" --scene /nonexistent/scene.json)
 cellplan_sim_option_test(sim_bad_scene "error: --scene .*bad_cell.yaml" --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml)
+cellplan_sim_option_test(sim_ros_record "error: --record is the JSON-RPC server's: not served with --ros" --ros --record stops.jsonl)
 cellplan_sim_option_test(sim_unwritable_record "error: --record /nonexistent/stops.jsonl: cannot open" --record /nonexistent/stops.jsonl)
 
 # The dataset recorder (datasets/recorder): the Kinect v1 model, ray casting, the dataset files.
@@ -216,6 +217,20 @@ cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 st
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
+cellplan_execute_test(cli_execute_export_bag 0 "bag written to .*plan.bag: 8 steps.*/move_group/display_planned_path for HiroNX" execute
+  ${EXAMPLE_PLAN} --export-bag ${CMAKE_CURRENT_BINARY_DIR}/plan.bag)
+cellplan_execute_test(cli_execute_export_bag_no_folder 2 "--export-bag: .*does not exist" execute ${EXAMPLE_PLAN}
+  --export-bag /nonexistent/folder/plan.bag)
+cellplan_execute_test(cli_execute_export_bag_folder 2 "--export-bag: .*is a folder" execute ${EXAMPLE_PLAN}
+  --export-bag ${CMAKE_CURRENT_BINARY_DIR})
+cellplan_execute_test(cli_execute_ros_bad_name 2 "ros.actions.rarm 'rarm controller/follow' is not a ROS name" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_ros_name_cell.yaml)
+cellplan_execute_test(cli_execute_ros_unknown_group 2 "ros.actions: the robot HiroNX has no group 'rleg'" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_ros_group_cell.yaml)
+cellplan_execute_test(cli_execute_ros_unknown_setting 2 "unknown setting 'ros.action'" execute
+  ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_ros_setting_cell.yaml)
+cellplan_execute_test(cli_execute_ros_config_alone 2 "--config: only --ros reads" execute ${EXAMPLE_PLAN} --dry-run
+  --config ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/cell.yaml)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
 cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
   --dry-run --resume-from 4x)
@@ -224,6 +239,8 @@ cellplan_execute_test(cli_execute_resume_auto 0 "resuming from step 0, where the
 # Every route to a robot checks the motion: a plan into the robot's own chest, and the example
 # plan in a cell with a crate where it picks, are refused by the dry run and the .pos export.
 set(SELF_COLLIDING_PLAN ${CMAKE_CURRENT_BINARY_DIR}/self_colliding_plan.json)
+cellplan_execute_test(cli_execute_export_bag_refused 1 "refused: .*CHEST_JOINT0_Link collides.*nothing written" execute
+  ${SELF_COLLIDING_PLAN} --export-bag ${CMAKE_CURRENT_BINARY_DIR}/never.bag)
 cellplan_execute_test(cli_execute_self_collision_dry_run 1 "CHEST_JOINT0_Link collides with RARM_JOINT1_Link" execute
   ${SELF_COLLIDING_PLAN} --dry-run)
 cellplan_execute_test(cli_execute_self_collision_export 1 "refused: step 0 \\(transit\\): CHEST_JOINT0_Link collides.*nothing written"
@@ -232,7 +249,7 @@ cellplan_execute_test(cli_execute_self_collision_trajectory 1 "refused: .*CHEST_
   ${SELF_COLLIDING_PLAN} --dry-run --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory_never.json)
 cellplan_execute_test(cli_execute_cell_collision 1 "refused: step [0-9] \\([a-z]+\\): .*crate.*nothing written" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_never --scene ${CMAKE_CURRENT_BINARY_DIR}/crate_scene.json)
-cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
+cellplan_execute_test(cli_execute_no_mode 2 "give one of --controller HOST:PORT, --ros, --dry-run or --export-pos" execute ${EXAMPLE_PLAN})
 cellplan_execute_test(cli_execute_no_controller 1 "no controller at 127.0.0.1:1" execute ${EXAMPLE_PLAN} --controller 127.0.0.1:1)
 cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"" execute
   ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/scene.json --dry-run)
@@ -366,3 +383,23 @@ cellplan_cli_test(cli_bench_suite_no_tasks_folder 2 "error: --suite .*: no tasks
 cellplan_cli_test(cli_bench_suite_with_repeats 2 "excludes" bench --suite ${SUITE} --repeats 2)
 cellplan_cli_test(cli_bench_suite_out_missing_folder 2 "does not exist" bench --suite ${SUITE} --out /nonexistent/bench.json)
 cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite" bench --jobs 2)
+
+# ROS 1 (C++17 targets, cmake/Ros1.cmake): the carried messages' md5sums against upstream's.
+cellplan_test(test_ros_messages ros/test_ros_messages.cpp)
+target_link_libraries(test_ros_messages PRIVATE cellplan_ros_messages)
+cellplan_ros_target(test_ros_messages cellplan_ros1)
+# The plan's bag export, read back with rosbag (no master).
+cellplan_test(test_bag_export ros/test_bag_export.cpp)
+target_link_libraries(test_bag_export PRIVATE cellplan::execution_ros cellplan_ros_messages cellplan_rosbag)
+cellplan_ros_target(test_bag_export cellplan_ros1)
+# End to end through ROS: its own master, hironx-sim --ros and `cellplan execute --ros` (stop
+# within 100 ms, resume, a fault): alone, as the simulator's stress tests, for its timing.
+add_executable(test_ros_execution ros/test_ros_execution.cpp)
+target_include_directories(test_ros_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_ros_execution PRIVATE ${CELLPLAN_TEST_DEFINITIONS} CELLPLAN_BINARY="$<TARGET_FILE:cellplan>"
+  CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>" CELLPLAN_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}")
+target_link_libraries(test_ros_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
+  cellplan_ros_messages cellplan_warnings)
+cellplan_ros_target(test_ros_execution cellplan_ros1)
+add_dependencies(test_ros_execution cellplan hironx-sim)
+gtest_discover_tests(test_ros_execution DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)

@@ -167,7 +167,8 @@ class StopLog {
   std::ofstream file_;
 };
 
-// Motion commands, checked and queued off the event loop, one at a time.
+// Motion commands, checked and queued off the event loop (sim::CommandQueue); the loop collects
+// the answers when the wake pipe says some are ready.
 class Checker {
  public:
   struct Job {
@@ -181,22 +182,16 @@ class Checker {
     std::optional<ControllerError> error;
   };
 
-  explicit Checker(sim::MotionModel& model) : model_(model), thread_([this] { run(); }) {}
-  ~Checker() {
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-    }
-    ready_.notify_all();
-    thread_.join();
-  }
+  explicit Checker(sim::MotionModel& model) : commands_(model) {}
 
   void submit(Job job) {
-    {
-      std::lock_guard lock(mutex_);
-      jobs_.push_back(std::move(job));
-    }
-    ready_.notify_all();
+    commands_.submit(job.client, std::move(job.motion), [this, client = job.client, id = job.id](std::optional<ControllerError> error) {
+      {
+        std::lock_guard lock(mutex_);
+        done_.push_back({client, id, std::move(error)});
+      }
+      wake();
+    });
   }
 
   std::vector<Done> finished() {
@@ -205,36 +200,9 @@ class Checker {
   }
 
  private:
-  void run() {
-    for (;;) {
-      std::unique_lock lock(mutex_);
-      ready_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
-      if (stopping_) return;
-      Job job = std::move(jobs_.front());
-      jobs_.pop_front();
-      lock.unlock();
-      Done done{job.client, job.id, std::nullopt};
-      try {
-        model_.command(job.client, job.motion, stopping_);
-      } catch (const ControllerError& e) {
-        done.error = e;
-      } catch (const std::exception& e) {
-        done.error = ControllerError(-32603, std::string("internal error: ") + e.what());
-      }
-      lock.lock();
-      done_.push_back(std::move(done));
-      lock.unlock();
-      wake();
-    }
-  }
-
-  sim::MotionModel& model_;
   std::mutex mutex_;
-  std::condition_variable ready_;
-  std::deque<Job> jobs_;
   std::vector<Done> done_;
-  std::atomic<bool> stopping_{false};
-  std::thread thread_;  // last: starts once the rest is built
+  sim::CommandQueue commands_;  // last: its thread answers into done_, and is joined first
 };
 
 struct Client {
@@ -668,11 +636,13 @@ class Server {
   bool alarm_raised_ = false;
 };
 
-void require(bool ok, const std::string& what) {
+}  // namespace
+
+static void require(bool ok, const std::string& what) {
   if (!ok) throw geometry::InputError(what);
 }
 
-void validate(const SimulatorOptions& o) {
+void sim::checkOptions(const SimulatorOptions& o) {
   require(o.port >= 0 && o.port <= 65535, "--port " + std::to_string(o.port) + ": must be in [0, 65535]");
   require(std::isfinite(o.time_scale) && o.time_scale >= 1e-3 && o.time_scale <= 1e4,
           "--time-scale: must be a finite number in [0.001, 10000]");
@@ -684,15 +654,7 @@ void validate(const SimulatorOptions& o) {
           "--idle-timeout: must be a finite number of seconds in [0.1, 86400]");
 }
 
-}  // namespace
-
-int runSimulator(const SimulatorOptions& options) {
-  validate(options);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(options.port));
-  require(::inet_pton(AF_INET, options.host.c_str(), &address.sin_addr) == 1,
-          "--host '" + options.host + "': not an IPv4 address");
+std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& options) {
   auto robot = geometry::loadRobot(options.robot);
   std::vector<geometry::EnvironmentObject> environment;
   try {
@@ -700,7 +662,30 @@ int runSimulator(const SimulatorOptions& options) {
   } catch (const std::exception& e) {  // a scene that cannot be used is the user's to fix, whatever failed
     throw geometry::InputError("--scene " + options.scene + ": " + e.what());
   }
-  sim::MotionModel model(robot, std::move(environment));
+  return std::make_unique<sim::MotionModel>(robot, std::move(environment));
+}
+
+void sim::interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop) {
+  // Real time drives the motion: each step advances by the time that really passed, so a late
+  // wake-up does not slow the robot down.
+  auto last = Clock::now();
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(kTickSeconds));
+    const auto now = Clock::now();
+    model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * time_scale);
+    last = now;
+  }
+}
+
+int runSimulator(const SimulatorOptions& options) {
+  sim::checkOptions(options);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(options.port));
+  require(::inet_pton(AF_INET, options.host.c_str(), &address.sin_addr) == 1,
+          "--host '" + options.host + "': not an IPv4 address");
+  const auto model_owned = sim::motionModelFor(options);
+  sim::MotionModel& model = *model_owned;
   StopLog log(options.record);
 
   int wake[2];
@@ -721,17 +706,7 @@ int runSimulator(const SimulatorOptions& options) {
   ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
   std::cout << "hironx-sim listening on " << options.host << ":" << ntohs(address.sin_port) << std::endl;
 
-  // Real time drives the motion: each step advances by the time that really passed, so a late
-  // wake-up does not slow the robot down.
-  std::thread interpolator([&] {
-    auto last = Clock::now();
-    while (!stop_requested) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(kTickSeconds));
-      const auto now = Clock::now();
-      model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * options.time_scale);
-      last = now;
-    }
-  });
+  std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
   {
     Checker checker(model);
     Server server(options, model, log, checker, listener, wake[0]);
