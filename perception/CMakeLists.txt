@@ -2,6 +2,7 @@
 # cluster segmentation (PCL), obstacle polyhedra. PCL, OpenCV, OctoMap and yaml-cpp stay private:
 # the public headers speak Eigen and our types.
 add_library(cellplan_perception
+  src/bag_dataset.cpp
   src/camera.cpp
   src/cloud_ops.cpp
   src/dataset.cpp
@@ -25,3 +26,14 @@ target_link_libraries(cellplan_perception
   PRIVATE cellplan_warnings CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json
           pcl_common pcl_filters pcl_search pcl_features pcl_segmentation pcl_sample_consensus
           opencv_core opencv_imgproc ${OCTOMAP_LIBRARIES})
+
+# The bag reader's ROS part (bag/bag_module.h): C++17 (ROS 1's headers), a module perception loads
+# with dlopen on the first bag, so that no command loads rosbag and tf2 at start-up.
+add_library(cellplan_bag_module MODULE bag/bag_module.cpp)
+target_include_directories(cellplan_bag_module PRIVATE ${PROJECT_SOURCE_DIR}/geometry/include)
+target_link_libraries(cellplan_bag_module PRIVATE cellplan_warnings)
+cellplan_ros_target(cellplan_bag_module cellplan_rosbag)
+target_link_libraries(cellplan_bag_module PRIVATE cellplan_ros1)
+add_dependencies(cellplan_perception cellplan_bag_module)
+target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_BAG_MODULE="$<TARGET_FILE:cellplan_bag_module>")
+target_link_libraries(cellplan_perception PRIVATE ${CMAKE_DL_LIBS})

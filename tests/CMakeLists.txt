@@ -237,7 +237,7 @@ cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"
 
 # The operator console's HTTP API against a running `cellplan ui`, and its page in a headless
 # Chromium driven by playwright-core (both installed by scripts/setup.sh).
-cellplan_test(test_console console/test_operator_seat.cpp)
+cellplan_test(test_console console/test_dataset_folder.cpp console/test_operator_seat.cpp)
 target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
 target_link_libraries(test_console PRIVATE cellplan_console)
 cellplan_test(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
@@ -364,3 +364,26 @@ cellplan_cli_test(cli_bench_suite_no_tasks_folder 2 "error: --suite .*: no tasks
 cellplan_cli_test(cli_bench_suite_with_repeats 2 "excludes" bench --suite ${SUITE} --repeats 2)
 cellplan_cli_test(cli_bench_suite_out_missing_folder 2 "does not exist" bench --suite ${SUITE} --out /nonexistent/bench.json)
 cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite" bench --jobs 2)
+
+# perception's bag reader (its ROS module loaded on first use) against bags written by the
+# recorder and by fixtures (C++17: ROS 1's headers) with the faults a real bag may have.
+add_library(bag_fixtures STATIC perception/bag_fixtures.cpp)
+target_link_libraries(bag_fixtures PUBLIC Eigen3::Eigen)
+cellplan_ros_target(bag_fixtures cellplan_rosbag)
+target_link_libraries(bag_fixtures PRIVATE cellplan_ros1)
+cellplan_test(test_bag_dataset perception/test_bag_dataset.cpp)
+target_link_libraries(test_bag_dataset PRIVATE cellplan::perception cellplan_recorder bag_fixtures)
+# `cellplan perceive REC.bag`: the default recording as a bag, and bags that are not (exit 2).
+set(TEST_BAGS ${CMAKE_CURRENT_BINARY_DIR}/bags)
+add_test(NAME cli_make_test_bags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/make_test_bags.sh $<TARGET_FILE:cellplan-record>
+  ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell ${TEST_BAGS})
+set_tests_properties(cli_make_test_bags PROPERTIES FIXTURES_SETUP test_bags)
+cellplan_cli_test(cli_perceive_bag 0 "ROS bag, 10 frames, camera poses in WAIST.*robot filter: .*paper_cell.bag.*support surfaces"
+  perceive ${TEST_BAGS}/paper_cell.bag -o ${TEST_BAGS}/perceived --force)
+cellplan_cli_test(cli_perceive_truncated_bag 2 "error: .*truncated.bag: .*truncated" perceive ${TEST_BAGS}/truncated.bag -o ${TEST_BAGS}/out)
+cellplan_cli_test(cli_perceive_noise_bag 2 "error: .*noise.bag: not a ROS bag" perceive ${TEST_BAGS}/noise.bag -o ${TEST_BAGS}/out)
+cellplan_cli_test(cli_perceive_bag_topic 2 "error: .*--depth-topic /nothing: not a sensor_msgs/Image topic of the bag \\(its image topics: /camera/depth/image_raw\\)"
+  perceive ${TEST_BAGS}/paper_cell.bag --depth-topic /nothing -o ${TEST_BAGS}/out)
+set_tests_properties(cli_perceive_bag cli_perceive_truncated_bag cli_perceive_noise_bag cli_perceive_bag_topic PROPERTIES FIXTURES_REQUIRED test_bags)
+add_test(NAME cli_record_bag_name COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 "error: .*out.txt: a bag's name ends in .bag"
+  $<TARGET_FILE:cellplan-record> --from ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell --bag ${TEST_BAGS}/out.txt)

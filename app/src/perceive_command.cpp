@@ -19,6 +19,8 @@ struct PerceiveInput {
   std::string out;
   std::string camera;
   std::string intrinsics;
+  std::string depth_topic;
+  std::string info_topic;
   std::string up = "auto";
   std::string crop;
   float voxel = 0.005f;
@@ -35,6 +37,8 @@ int perceive(const PerceiveInput& in) {
   perception::DatasetOptions dataset_options;
   if (!in.camera.empty()) dataset_options.camera_file = in.camera;
   if (!in.intrinsics.empty()) dataset_options.intrinsics = perception::parseIntrinsics(in.intrinsics, "--intrinsics");
+  dataset_options.depth_topic = in.depth_topic;
+  dataset_options.info_topic = in.info_topic;
   const perception::Dataset dataset = perception::openDataset(in.input, dataset_options);
 
   perception::PerceptionOptions options;
@@ -55,6 +59,7 @@ int perceive(const PerceiveInput& in) {
   std::cerr << "perceive: " << dataset.source.string() << " (" << perception::toString(dataset.layout) << ", "
             << dataset.frames.size() << " frame" << (dataset.frames.size() == 1 ? "" : "s")
             << (dataset.posed() ? ", camera poses in WAIST" : ", no camera pose") << ")\n";
+  for (const std::string& note : dataset.notes) std::cout << "note: " << note << "\n";
   std::string last_stage;
   const auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (stage != last_stage && !last_stage.empty()) std::cerr << "\n";
@@ -95,11 +100,13 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<PerceiveInput>();
   CLI::App* cmd = app.add_subcommand(
       "perceive", "Reconstruct the cell from a depth dataset: support surfaces and obstacle polyhedra (scene.json)");
-  cmd->add_option("input", in->input, "a TUM RGB-D folder, a PCD file or folder of them, or a 16-bit depth PNG")->required();
+  cmd->add_option("input", in->input, "a TUM RGB-D folder, a PCD file or folder of them, a 16-bit depth PNG, or a ROS bag")->required();
   cmd->add_option("-o,--out", in->out, "output folder (scene.json, meshes/, environment.obj, cloud.ply); a non-empty one only with --force")
       ->required();
   cmd->add_option("--camera", in->camera, "camera.yaml (intrinsics, depth scale, camera pose in WAIST)");
   cmd->add_option("--intrinsics", in->intrinsics, "fx,fy,cx,cy[,depth_scale] for a lone depth PNG");
+  cmd->add_option("--depth-topic", in->depth_topic, "a bag's depth image topic, when it has several");
+  cmd->add_option("--info-topic", in->info_topic, "a bag's camera_info topic, when it has several");
   cmd->add_option("--up", in->up, "auto, or X,Y,Z: the up direction in the data's frame")->capture_default_str();
   cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
   // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.

@@ -93,6 +93,7 @@ int run(const RunInput& in) {
     std::cerr << "[1/4] perceiving " << in.dataset << "\n";
     auto t = Clock::now();
     const perception::Dataset dataset = perception::openDataset(in.dataset);
+    for (const std::string& note : dataset.notes) std::cerr << "      note: " << note << "\n";
     perception::PerceptionOptions perception_options;
     perception_options.unknown_as_obstacle = in.unknown == "obstacle";
     const PerceivedTask perceived = perceiveForTask(dataset, std::move(requested), in.robot_at, perception_options);

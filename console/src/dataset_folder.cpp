@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "geometry/errors.h"
+#include "perception/dataset_reader.h"
 
 namespace cellplan::console {
 
@@ -10,20 +11,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What kind of recording a path is, or empty when it is none.
+// What kind of recording a path is (perception's readers decide), or empty when it is none the
+// folder offers.
 std::string kindOf(const fs::path& p) {
-  std::error_code ec;
-  if (fs::is_regular_file(p, ec)) {
-    const std::string ext = p.extension().string();
-    if (ext == ".pcd") return "pcd";
-    if (ext == ".png") return "png";
-    return "";
-  }
-  if (!fs::is_directory(p, ec)) return "";
-  if (fs::exists(p / "depth.txt", ec)) return "tum";
-  // PCD files without poses are separate recordings (each offered by itself), not one.
-  if (fs::exists(p / "poses.txt", ec)) return "pcd-folder";
-  return "";
+  const perception::DatasetReader* reader = perception::datasetReaderFor(p);
+  return reader && reader->offered(p) ? reader->kind() : "";
 }
 
 bool within(const fs::path& root, const fs::path& p) {
@@ -86,7 +78,7 @@ fs::path DatasetFolder::resolve(const std::string& name) const {
   const fs::path real = fs::canonical(root_ / relative, ec);
   if (ec) throw refuse("no such recording in the datasets folder");
   if (!within(root_, real)) throw refuse("it leads out of the datasets folder (a link)");
-  if (kindOf(real).empty()) throw refuse("not a recording (a TUM RGB-D folder, a PCD file or folder, a depth PNG)");
+  if (kindOf(real).empty()) throw refuse("not a recording (a TUM RGB-D folder, a PCD file or folder, a depth PNG, a ROS bag)");
   return real;
 }
 

@@ -1,4 +1,5 @@
-// Dataset listings: which frames there are, their timestamps and camera poses.
+// Dataset listings: which frames there are, their timestamps and camera poses; the readers of the
+// layouts of a file per frame, and the list of readers.
 #include "perception/dataset.h"
 
 #include <algorithm>
@@ -6,6 +7,8 @@
 #include <map>
 #include <sstream>
 
+#include "dataset_readers.h"
+#include "frame_reader.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "text_listing.h"
@@ -76,19 +79,7 @@ Dataset openTum(const fs::path& dir, const DatasetOptions& options) {
   }
 
   const fs::path joints = dir / "joint_states.txt";
-  if (fs::exists(joints)) {
-    d.joint_states = readJointStates(joints);
-    for (DepthFrame& f : d.frames) {
-      const JointStateSample* s = nearestJointState(*d.joint_states, f.timestamp);
-      if (!s) {
-        std::ostringstream msg;
-        msg.precision(17);
-        msg << joints.string() << ": no joint state within " << kMaxJointStateOffset << " s of depth frame " << f.timestamp;
-        throw InputError(msg.str());
-      }
-      f.joint_state = static_cast<std::size_t>(s - d.joint_states->samples.data());
-    }
-  }
+  if (fs::exists(joints)) attachJointStates(d, readJointStates(joints));
   return d;
 }
 
@@ -125,7 +116,99 @@ Dataset openPcdFolder(const fs::path& dir, const DatasetOptions& options) {
   return d;
 }
 
+// The readers of the layouts whose frames are a file each.
+
+bool isDirectory(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+bool isFileWithExtension(const fs::path& p, const std::string& extension) {
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return false;
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == extension;
+}
+
+bool hasFile(const fs::path& dir, const char* name) {
+  std::error_code ec;
+  return fs::exists(dir / name, ec);
+}
+
+class TumReader final : public DatasetReader {
+ public:
+  std::string kind() const override { return "tum"; }
+  bool recognises(const fs::path& p) const override { return isDirectory(p) && hasFile(p, "depth.txt"); }
+  Dataset open(const fs::path& p, const DatasetOptions& options) const override { return openTum(p, options); }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override {
+    return readDepthPngFrame(d.frames.at(index).file, d.camera->intrinsics, true);
+  }
+};
+
+class PcdFolderReader final : public DatasetReader {
+ public:
+  std::string kind() const override { return "pcd-folder"; }
+  // Any other folder: opening one without .pcd files says that it is neither.
+  bool recognises(const fs::path& p) const override { return isDirectory(p) && !hasFile(p, "depth.txt"); }
+  // PCD files without poses are separate recordings (each offered by itself), not one.
+  bool offered(const fs::path& p) const override { return recognises(p) && hasFile(p, "poses.txt"); }
+  Dataset open(const fs::path& p, const DatasetOptions& options) const override { return openPcdFolder(p, options); }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override { return readPcdFrame(d.frames.at(index).file); }
+};
+
+class PcdFileReader final : public DatasetReader {
+ public:
+  std::string kind() const override { return "pcd"; }
+  bool recognises(const fs::path& p) const override { return isFileWithExtension(p, ".pcd"); }
+  Dataset open(const fs::path& p, const DatasetOptions& options) const override {
+    Dataset d{p, DatasetLayout::PcdFile, std::nullopt, {{p, 0.0, std::nullopt}}};
+    if (options.camera_file) {
+      d.camera = readCameraCalibration(*options.camera_file);
+      d.frames[0].camera_pose = d.camera->camera_pose;
+    }
+    return d;
+  }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override { return readPcdFrame(d.frames.at(index).file); }
+};
+
+class DepthPngReader final : public DatasetReader {
+ public:
+  std::string kind() const override { return "png"; }
+  bool recognises(const fs::path& p) const override { return isFileWithExtension(p, ".png"); }
+  Dataset open(const fs::path& p, const DatasetOptions& options) const override {
+    Dataset d{p, DatasetLayout::DepthPng, std::nullopt, {{p, 0.0, std::nullopt}}};
+    if (options.camera_file) {
+      d.camera = readCameraCalibration(*options.camera_file);
+    } else if (options.intrinsics) {
+      d.camera = CameraCalibration{*options.intrinsics, std::nullopt, geometry::Pose::Identity()};
+    } else {
+      throw InputError(p.string() + ": a depth PNG needs its camera: give --intrinsics fx,fy,cx,cy[,scale] or --camera");
+    }
+    d.frames[0].camera_pose = d.camera->camera_pose;
+    return d;
+  }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override {
+    // A calibration file gives the size; --intrinsics leave it to the image.
+    return readDepthPngFrame(d.frames.at(index).file, d.camera->intrinsics, d.camera->intrinsics.width > 0);
+  }
+};
+
 }  // namespace
+
+void attachJointStates(Dataset& d, JointStates states) {
+  for (DepthFrame& f : d.frames) {
+    const JointStateSample* s = nearestJointState(states, f.timestamp);
+    if (!s) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << states.file.string() << ": no joint state within " << kMaxJointStateOffset << " s of depth frame " << f.timestamp;
+      throw InputError(msg.str());
+    }
+    f.joint_state = static_cast<std::size_t>(s - states.samples.data());
+  }
+  d.joint_states = std::move(states);
+}
 
 std::string toString(DatasetLayout layout) {
   switch (layout) {
@@ -133,6 +216,7 @@ std::string toString(DatasetLayout layout) {
     case DatasetLayout::PcdFile: return "PCD file";
     case DatasetLayout::PcdFolder: return "folder of PCD files";
     case DatasetLayout::DepthPng: return "depth PNG";
+    case DatasetLayout::Bag: return "ROS bag";
   }
   return "?";
 }
@@ -141,35 +225,35 @@ bool Dataset::posed() const {
   return !frames.empty() && std::all_of(frames.begin(), frames.end(), [](const DepthFrame& f) { return f.camera_pose.has_value(); });
 }
 
+const std::vector<const DatasetReader*>& datasetReaders() {
+  static const TumReader tum;
+  static const PcdFolderReader pcd_folder;
+  static const PcdFileReader pcd_file;
+  static const DepthPngReader png;
+  static const std::vector<const DatasetReader*> readers{&tum, &pcd_folder, &pcd_file, &png, &bagReader()};
+  return readers;
+}
+
+const DatasetReader* datasetReaderFor(const fs::path& path) {
+  for (const DatasetReader* reader : datasetReaders())
+    if (reader->recognises(path)) return reader;
+  return nullptr;
+}
+
 Dataset openDataset(const fs::path& input, const DatasetOptions& options) {
-  if (!fs::exists(input)) throw InputError(input.string() + ": no such file or folder");
-  if (fs::is_directory(input)) {
-    if (fs::exists(input / "depth.txt")) return openTum(input, options);
-    return openPcdFolder(input, options);
-  }
-  std::string ext = input.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".pcd") {
-    Dataset d{input, DatasetLayout::PcdFile, std::nullopt, {{input, 0.0, std::nullopt}}};
-    if (options.camera_file) {
-      d.camera = readCameraCalibration(*options.camera_file);
-      d.frames[0].camera_pose = d.camera->camera_pose;
-    }
-    return d;
-  }
-  if (ext == ".png") {
-    Dataset d{input, DatasetLayout::DepthPng, std::nullopt, {{input, 0.0, std::nullopt}}};
-    if (options.camera_file) {
-      d.camera = readCameraCalibration(*options.camera_file);
-    } else if (options.intrinsics) {
-      d.camera = CameraCalibration{*options.intrinsics, std::nullopt, geometry::Pose::Identity()};
-    } else {
-      throw InputError(input.string() + ": a depth PNG needs its camera: give --intrinsics fx,fy,cx,cy[,scale] or --camera");
-    }
-    d.frames[0].camera_pose = d.camera->camera_pose;
-    return d;
-  }
-  throw InputError(input.string() + ": not a dataset (expected a TUM folder, a folder of PCD files, a .pcd or a depth .png)");
+  std::error_code ec;
+  if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
+  const DatasetReader* reader = datasetReaderFor(input);
+  if (!reader)
+    throw InputError(input.string() + ": not a dataset (expected a TUM folder, a folder of PCD files, a .pcd, a depth .png or a ROS .bag)");
+  Dataset d = reader->open(input, options);
+  d.reader = reader;
+  return d;
+}
+
+PointCloud readFrame(const Dataset& dataset, std::size_t index) {
+  if (!dataset.reader) throw std::logic_error(dataset.source.string() + ": a dataset not opened by openDataset has no reader");
+  return dataset.reader->readFrame(dataset, index);
 }
 
 }  // namespace cellplan::perception

@@ -1,4 +1,6 @@
 // Reading one frame: a 16-bit depth PNG (geometry/png_io.h) or a PCD file (pcd_file.h).
+#include "frame_reader.h"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -10,14 +12,13 @@
 #include "pcd_file.h"
 
 namespace cellplan::perception {
-namespace {
 
 namespace fs = std::filesystem;
 using geometry::InputError;
 
 std::string sizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-PointCloud readDepthPng(const fs::path& file, CameraIntrinsics camera, bool exact_size) {
+PointCloud readDepthPngFrame(const fs::path& file, CameraIntrinsics camera, bool exact_size) {
   const geometry::Image<std::uint16_t> image = readDepthImage(file);
   if (exact_size) {
     if (image.width != camera.width || image.height != camera.height)
@@ -33,10 +34,10 @@ PointCloud readDepthPng(const fs::path& file, CameraIntrinsics camera, bool exac
     camera.width = image.width;
     camera.height = image.height;
   }
-  return depthToCloud(image.pixels, camera);
+  return requireDepth(depthToCloud(image.pixels, camera), file.string());
 }
 
-PointCloud readPcd(const fs::path& file) {
+PointCloud readPcdFrame(const fs::path& file) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such PCD file");
   PcdFile pcd = readPcdFile(file);
@@ -60,21 +61,11 @@ PointCloud readPcd(const fs::path& file) {
     T.translation() = pcd.viewpoint.origin;
     transformCloud(cloud, T);
   }
-  return std::move(cloud);
+  return requireDepth(std::move(cloud), file.string());
 }
 
-}  // namespace
-
-PointCloud readFrame(const Dataset& dataset, std::size_t index) {
-  const DepthFrame& frame = dataset.frames.at(index);
-  PointCloud cloud;
-  if (frame.file.extension() == ".pcd" || frame.file.extension() == ".PCD") {
-    cloud = readPcd(frame.file);
-  } else {
-    if (!dataset.camera) throw InputError(frame.file.string() + ": no camera intrinsics for a depth image");
-    cloud = readDepthPng(frame.file, dataset.camera->intrinsics, dataset.layout == DatasetLayout::Tum || dataset.camera->intrinsics.width > 0);
-  }
-  if (cloud.validCount() == 0) throw InputError(frame.file.string() + ": the frame has no valid depth");
+PointCloud requireDepth(PointCloud cloud, const std::string& what) {
+  if (cloud.validCount() == 0) throw InputError(what + ": the frame has no valid depth");
   return cloud;
 }
 

@@ -11,7 +11,7 @@ namespace cellplan::console {
 
 struct DatasetEntry {
   std::string name;  // relative to the folder, '/'-separated
-  std::string kind;  // "tum" (a TUM RGB-D folder), "pcd", "pcd-folder", "png"
+  std::string kind;  // perception's reader's kind (dataset_reader.h): "tum", "pcd", "pcd-folder", "png", "bag"
 };
 
 class DatasetFolder {

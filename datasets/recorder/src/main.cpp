@@ -10,6 +10,7 @@
 
 #include "geometry/errors.h"
 #include "recorder/recording.h"
+#include "recorder/recording_bag.h"
 
 namespace {
 
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "cellplan-record: renders a cell (the obstacles of a scene.json), objects and the robot through a "
       "Kinect v1 model along a hand-held sweep, into a TUM RGB-D dataset with camera.yaml, the ground truth and the "
-      "robot's joint_states.txt"};
+      "robot's joint_states.txt; with --bag also as a ROS 1 bag (or, with --from, an existing recording as a bag)"};
   cellplan::recorder::RecordingRequest request;
   std::vector<std::string> object_meshes;
   std::vector<std::string> object_poses;
@@ -69,8 +70,18 @@ int main(int argc, char** argv) {
   double arc_deg = 30.0;
   std::string robot;
   std::string robot_pose = cellplan::recorder::RobotInCell{}.pose;
-  app.add_option("scene", request.scene, "scene.json of the cell")->required();
-  app.add_option("-o,--output", request.output, "Dataset folder to write (replaced as a whole)")->required();
+  std::string bag;
+  std::string from;
+  app.add_option("scene", request.scene, "scene.json of the cell (not with --from)");
+  app.add_option("-o,--output", request.output, "Dataset folder to write (replaced as a whole; not with --from)");
+  app.add_option("--bag", bag,
+                 "Also write the recording as a ROS 1 bag (depth 16UC1 mm, camera_info, /tf_static and /tf to WAIST, "
+                 "/joint_states; replaced as a whole)");
+  std::string bag_depth = "mm";
+  app.add_option("--bag-depth", bag_depth, "The bag's depth: mm (16UC1, as a Kinect's driver records) or m (32FC1, as measured)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mm", "m"}));
+  app.add_option("--from", from, "Write the --bag of this recorded dataset folder instead of rendering one");
   app.add_option("--object", object_meshes, "Object mesh (metres) to place in the cell; repeatable");
   app.add_option("--object-pose", object_poses, "x,y,z,roll,pitch,yaw of the object in WAIST, one per --object");
   app.add_option("--robot", robot,
@@ -93,6 +104,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 180.0));
   try {
     app.parse(argc, argv);
+    const auto depth = bag_depth == "m" ? cellplan::recorder::BagDepth::Metres : cellplan::recorder::BagDepth::Millimetres;
+    if (!from.empty()) {
+      if (bag.empty()) throw InputError("--from needs a --bag to write");
+      if (!request.scene.empty() || !request.output.empty()) throw InputError("--from takes no scene and no --output: it renders nothing");
+      cellplan::recorder::writeRecordingBag(from, bag, depth);
+      std::cerr << "wrote " << bag << " from " << from << "\n";
+      return 0;
+    }
+    if (request.scene.empty() || request.output.empty()) throw InputError("a scene and --output are needed (or --from and --bag)");
     request.sweep.eye = point(eye, "--eye");
     request.sweep.target = point(look_at, "--look-at");
     request.sweep.arc = arc_deg * std::numbers::pi / 180.0;
@@ -100,6 +120,10 @@ int main(int argc, char** argv) {
     if (!robot.empty()) request.robot = cellplan::recorder::RobotInCell{robot, robot_pose};
     else if (app.count("--robot-pose")) throw InputError("--robot-pose needs a --robot to pose");
     cellplan::recorder::record(request, std::cerr);
+    if (!bag.empty()) {
+      cellplan::recorder::writeRecordingBag(request.output, bag, depth);
+      std::cerr << "wrote " << bag << "\n";
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const InputError& e) {
