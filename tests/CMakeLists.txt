@@ -270,7 +270,7 @@ cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
 target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io)
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io bag_fixtures)
 
 # Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -368,7 +368,8 @@ cellplan_cli_test(cli_bench_jobs_without_suite 2 "requires --suite|needs --suite
 # perception's bag reader (its ROS module loaded on first use) against bags written by the
 # recorder and by fixtures (C++17: ROS 1's headers) with the faults a real bag may have.
 add_library(bag_fixtures STATIC perception/bag_fixtures.cpp)
-target_link_libraries(bag_fixtures PUBLIC Eigen3::Eigen)
+target_include_directories(bag_fixtures PRIVATE ${PROJECT_SOURCE_DIR}/datasets/recorder/src)
+target_link_libraries(bag_fixtures PUBLIC Eigen3::Eigen PRIVATE cellplan_recorder_bag)
 cellplan_ros_target(bag_fixtures cellplan_rosbag)
 target_link_libraries(bag_fixtures PRIVATE cellplan_ros1)
 cellplan_test(test_bag_dataset perception/test_bag_dataset.cpp)

@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using geometry::InputError;
 
 // The module's table; throws std::runtime_error when the build's module is missing or another
-// version (an installation fault, not the bag's).
+// version (an installation fault, not the bag's); a failed load is tried again on the next bag.
 const bag::Module& bagModule() {
   static const bag::Module* module = nullptr;
   static std::once_flag loaded;
@@ -32,7 +32,6 @@ const bag::Module& bagModule() {
     if (entry()->version != bag::kModuleVersion) throw std::runtime_error(std::string(CELLPLAN_BAG_MODULE) + ": another version of the bag module");
     module = entry();
   });
-  if (!module) throw std::runtime_error("the bag module failed to load before");
   return *module;
 }
 

@@ -1,5 +1,5 @@
 // A bounded random fuzz campaign of every reader of user files: mutated copies of real small
-// inputs (PCD ascii, binary and binary_compressed, a 16-bit depth PNG, OBJ and PLY meshes,
+// inputs (PCD ascii, binary and binary_compressed, a 16-bit depth PNG, a ROS bag, OBJ and PLY meshes,
 // scene.json, task.json, camera.yaml, joint_states.txt, cell.yaml) are read in this process. Each must end in
 // success or an InputError: any other exception fails the test, a crash kills it (the input that
 // did it is left in the file printed at the start), an input read for longer than the time bound
@@ -24,6 +24,7 @@
 #include <random>
 #include <thread>
 
+#include "../perception/bag_fixtures.h"
 #include "cell_config.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -285,6 +286,25 @@ TEST_F(ReaderFuzz, DepthPng) {
   options.intrinsics = perception::parseIntrinsics("52.5,52.5,31.5,23.5", "intrinsics");
   campaign("depth png", seed, dir / "input.png", [&](const fs::path& f) {
     perception::readFrame(perception::openDataset(f, options), 0);
+  });
+}
+
+TEST_F(ReaderFuzz, Bag) {
+  // Small: three 16x12 depth images with their camera_info, tf to WAIST, joint states.
+  const fs::path seed = dir / "seed.bag";
+  {
+    FixtureBag bag(seed);
+    bag.transform("WAIST", "cam", 1.0, Eigen::Isometry3d::Identity(), true);
+    for (double t : {1.0, 1.1, 1.2}) {
+      bag.cameraInfo("/camera/depth/camera_info", t, 16, 12, 12.0);
+      bag.image("/camera/depth/image_raw", "16UC1", t, "cam", 1.0 + t, 16, 12);
+      bag.jointState(t, {"J0"}, {t});
+    }
+    bag.close();
+  }
+  campaign("bag", seed, dir / "input.bag", [](const fs::path& f) {
+    const perception::Dataset d = perception::openDataset(f);
+    for (std::size_t i = 0; i < d.frames.size(); ++i) perception::readFrame(d, i);
   });
 }
 

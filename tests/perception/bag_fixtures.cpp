@@ -6,6 +6,8 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "tf_message.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -58,20 +60,8 @@ void FixtureBag::cameraInfo(const std::string& topic, double stamp, int width, i
 
 void FixtureBag::transform(const std::string& parent, const std::string& child, double stamp, const Eigen::Isometry3d& T,
                            bool is_static) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = ros::Time(stamp);
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = T.translation().x();
-  t.transform.translation.y = T.translation().y();
-  t.transform.translation.z = T.translation().z();
-  const Eigen::Quaterniond q(T.linear());
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  t.transform.rotation.w = q.w();
   tf2_msgs::TFMessage m;
-  m.transforms.push_back(t);
+  m.transforms.push_back(recorder::transformMessage(parent, child, ros::Time(stamp), T));
   bag_->bag.write(is_static ? "/tf_static" : "/tf", ros::Time(stamp), m);
 }
 

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "geometry/errors.h"
+#include "tf_message.h"
 
 namespace cellplan::recorder {
 namespace {
@@ -35,23 +36,6 @@ Eigen::Isometry3d linkToOptical() {
   return T;
 }
 
-geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child, const ros::Time& stamp,
-                                          const Eigen::Isometry3d& T) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = T.translation().x();
-  t.transform.translation.y = T.translation().y();
-  t.transform.translation.z = T.translation().z();
-  const Eigen::Quaterniond q(T.linear());
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  t.transform.rotation.w = q.w();
-  return t;
-}
-
 sensor_msgs::CameraInfo cameraInfo(const BagCamera& c, const ros::Time& stamp) {
   sensor_msgs::CameraInfo info;
   info.header.stamp = stamp;
@@ -67,6 +51,23 @@ sensor_msgs::CameraInfo cameraInfo(const BagCamera& c, const ros::Time& stamp) {
 }
 
 }  // namespace
+
+geometry_msgs::TransformStamped transformMessage(const std::string& parent, const std::string& child, const ros::Time& stamp,
+                                                 const Eigen::Isometry3d& T_parent_child) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = T_parent_child.translation().x();
+  t.transform.translation.y = T_parent_child.translation().y();
+  t.transform.translation.z = T_parent_child.translation().z();
+  const Eigen::Quaterniond q(T_parent_child.linear());
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  t.transform.rotation.w = q.w();
+  return t;
+}
 
 struct BagWriter::Bag {
   rosbag::Bag bag;
@@ -105,13 +106,13 @@ void BagWriter::addFrame(const BagFrame& frame) {
   const ros::Time stamp(frame.timestamp);
   if (last_timestamp_ < 0) {
     tf2_msgs::TFMessage fixed;
-    fixed.transforms.push_back(transform(kCameraLink, kOpticalFrame, stamp, linkToOptical()));
+    fixed.transforms.push_back(transformMessage(kCameraLink, kOpticalFrame, stamp, linkToOptical()));
     bag_->bag.write("/tf_static", stamp, fixed);
   }
   last_timestamp_ = frame.timestamp;
 
   tf2_msgs::TFMessage moving;
-  moving.transforms.push_back(transform(kBaseFrame, kCameraLink, stamp, frame.T_waist_camera * linkToOptical().inverse()));
+  moving.transforms.push_back(transformMessage(kBaseFrame, kCameraLink, stamp, frame.T_waist_camera * linkToOptical().inverse()));
   bag_->bag.write("/tf", stamp, moving);
   if (!joint_names_.empty()) {
     sensor_msgs::JointState joints;

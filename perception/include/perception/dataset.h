@@ -58,7 +58,8 @@ struct DatasetOptions {
 };
 
 // Reads the dataset's listing and calibration and checks them (files there, timestamps in order,
-// poses finite with unit quaternions, a joint state within kMaxJointStateOffset of every frame). Throws InputError naming the file and the problem.
+// poses finite with unit quaternions, a joint state within kMaxJointStateOffset of every frame; a
+// bag's refusals are in dataset_reader.h). Throws InputError naming the file and the problem.
 Dataset openDataset(const std::filesystem::path& input, const DatasetOptions& options = {});
 
 // One frame in its camera's frame, organised where the file is (depth images always are).
@@ -66,7 +67,8 @@ Dataset openDataset(const std::filesystem::path& input, const DatasetOptions& op
 // side PNG, a size that does not match the intrinsics, a PCD whose header or data fail
 // readPcdFile (perception/src/pcd_file.h: sizes, POINTS = WIDTH x HEIGHT <= 50 M, data
 // length, a finite VIEWPOINT with a unit quaternion), a point more than 100 m out, or a frame
-// with no valid depth. NaN points are missing readings (organised clouds); so are infinite ones.
+// with no valid depth, a bag image that is no longer there. NaN points are missing readings
+// (organised clouds); so are infinite ones.
 PointCloud readFrame(const Dataset& dataset, std::size_t index);
 
 // A depth image's raw units, as readFrame reads it: a 16-bit grey PNG of 1 to kMaxImageSide
