@@ -43,6 +43,8 @@ inline CLI::Validator finiteNumberIn(geometry::NumberRange range) { return finit
 inline CLI::Validator seedRange() { return finiteNumberIn(0, 18446744073709551615.0); }
 // --unknown obstacle|free: whether the space no view observed is an obstacle (perception/perceive.h).
 void addUnknownOption(CLI::App& cmd, std::string& unknown);
+// --depth-topic / --info-topic: which of a bag's topics to read (perception/dataset_reader.h).
+void addBagTopicOptions(CLI::App& cmd, std::string& depth_topic, std::string& info_topic);
 
 // An output file option: refused at parse time when it names a folder or a missing folder's file.
 CLI::Validator outputFile();  // "xyz [x y z] m, rpy [r p y] rad"

@@ -105,8 +105,7 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("--camera", in->camera, "camera.yaml (intrinsics, depth scale, camera pose in WAIST)");
   cmd->add_option("--intrinsics", in->intrinsics, "fx,fy,cx,cy[,depth_scale] for a lone depth PNG");
-  cmd->add_option("--depth-topic", in->depth_topic, "a bag's depth image topic, when it has several");
-  cmd->add_option("--info-topic", in->info_topic, "a bag's camera_info topic, when it has several");
+  addBagTopicOptions(*cmd, in->depth_topic, in->info_topic);
   cmd->add_option("--up", in->up, "auto, or X,Y,Z: the up direction in the data's frame")->capture_default_str();
   cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
   // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.

@@ -28,6 +28,7 @@ using Clock = std::chrono::steady_clock;
 
 struct RunInput {
   std::string dataset = defaultRecordingPath();
+  perception::DatasetOptions dataset_options;  // a bag's --depth-topic, --info-topic
   std::string task = defaultTaskPath();
   std::string target;
   std::string out = "out/run";
@@ -92,7 +93,7 @@ int run(const RunInput& in) {
     // 1. Perception.
     std::cerr << "[1/4] perceiving " << in.dataset << "\n";
     auto t = Clock::now();
-    const perception::Dataset dataset = perception::openDataset(in.dataset);
+    const perception::Dataset dataset = perception::openDataset(in.dataset, in.dataset_options);
     for (const std::string& note : dataset.notes) std::cerr << "      note: " << note << "\n";
     perception::PerceptionOptions perception_options;
     perception_options.unknown_as_obstacle = in.unknown == "obstacle";
@@ -182,7 +183,8 @@ int run(const RunInput& in) {
 void addRunCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<RunInput>();
   CLI::App* cmd = app.add_subcommand("run", "The whole job: perceive a dataset, plan the task in it, execute on hironx-sim, report");
-  cmd->add_option("--dataset", in->dataset, "depth dataset of the cell")->capture_default_str();
+  cmd->add_option("--dataset", in->dataset, "depth dataset of the cell (a TUM folder, PCD, depth PNG or ROS bag)")->capture_default_str();
+  addBagTopicOptions(*cmd, in->dataset_options.depth_topic, in->dataset_options.info_topic);
   cmd->add_option("--task", in->task, "task.json: robot, object, its initial pose and the target (its scene is replaced by the perceived one)")
       ->capture_default_str();
   cmd->add_option("--target", in->target, "surface=ID,x=X,y=Y[,yaw=DEG][,down=+z]: overrides the task's target (a surface not in the "
