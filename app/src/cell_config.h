@@ -25,7 +25,7 @@ namespace cellplan::app {
 // The ranges of the numbers cell.yaml and the command line share; both refuse a value outside.
 inline constexpr geometry::NumberRange kTimeScaleRange{0.01, 1000};   // simulated seconds per real second
 inline constexpr geometry::NumberRange kTimeLimitRange = planning::kPlannerTimeLimit;  // planner seconds
-inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};   // on the robot's velocity limits
+inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};   // on every velocity cap (squared on accelerations)
 inline constexpr geometry::NumberRange kMaxVelocityRange{0.01, 10};   // rad/s; HiroNX joints reach ~3
 inline constexpr geometry::NumberRange kMaxAccelerationRange{0.01, 50};  // rad/s^2
 

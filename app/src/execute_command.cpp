@@ -201,7 +201,7 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
                   "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
   cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")->check(CLI::ExistingFile);
   cmd->add_flag("--force", in->force, "--export-pos: replace a folder that is not empty");
-  cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
+  cmd->add_option("--safety-factor", in->safety_factor, "Scale on every velocity cap (the joints' real limits and --max-velocity), squared on the accelerations: the motion takes 1/f as long")
       ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
   cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));
   cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxAccelerationRange));

@@ -199,7 +199,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
   cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));
-  cmd->add_option("--safety-factor", in->timing.safety_factor, "on the robot's velocity limits")
+  cmd->add_option("--safety-factor", in->timing.safety_factor, "scale on every velocity cap (the joints' real limits and --max-velocity), squared on the accelerations: the motion takes 1/f as long")
       ->capture_default_str()
       ->check(finiteNumberIn(kSafetyFactorRange));
   cmd->add_option("--max-velocity", in->timing.max_velocity, "rad/s cap for the arms")

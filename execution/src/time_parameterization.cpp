@@ -106,11 +106,18 @@ TimingLimits timingLimits(const geometry::RobotModel& robot, const TimingOptions
       throw geometry::InputError(why.str());
     }
   }
-  TimingLimits limits{robot.velocityLimits() * options.safety_factor, Eigen::VectorXd(robot.variableCount())};
+  // The factor applies to the caps that decide, after the conservative cap: on the real limits
+  // alone it changed nothing wherever max_velocity was lower (0.5 x 3.0 rad/s is still above
+  // 1.0). Velocities scale by f, accelerations by f^2: the same motion played f times as fast,
+  // so every duration stretches by exactly 1/f (an acceleration scaled by f alone would leave
+  // acceleration-bound segments only sqrt(1/f) longer).
+  const double f = options.safety_factor;
+  TimingLimits limits{robot.velocityLimits(), Eigen::VectorXd(robot.variableCount())};
   for (int v = 0; v < robot.variableCount(); ++v) {
     const bool prismatic = robot.joint(robot.variableJoint(v)).type == geometry::JointType::kPrismatic;
     if (!prismatic) limits.velocity[v] = std::min(limits.velocity[v], options.max_velocity);
-    limits.acceleration[v] = prismatic ? options.prismatic_acceleration : options.max_acceleration;
+    limits.velocity[v] *= f;
+    limits.acceleration[v] = f * f * (prismatic ? options.prismatic_acceleration : options.max_acceleration);
   }
   return limits;
 }

@@ -100,11 +100,91 @@ TEST(TimeParameterization, DefaultLimitsAreTheConservativeOnesAndScaleWithTheSaf
   const int j0 = robot.groupNamed("rarm").variables.front();
   EXPECT_EQ(limits.velocity[j0], 1.0);  // real 3.002 rad/s, capped at the conservative 1.0
   EXPECT_EQ(limits.acceleration[j0], 1.5);
-  TimingOptions slow;
-  slow.safety_factor = 0.2;
-  EXPECT_NEAR(timingLimits(robot, slow).velocity[j0], 0.2 * 3.002, 1e-12);
   const int finger = robot.groupNamed("rhand").variables.front();
   EXPECT_EQ(limits.velocity[finger], 0.1);  // m/s, the URDF's
+  // The factor scales the cap that decides, not the real limit behind it (0.2 x 3.002 would
+  // still be over the 1.0 cap), and the accelerations by its square.
+  TimingOptions slow;
+  slow.safety_factor = 0.2;
+  const TimingLimits slowed = timingLimits(robot, slow);
+  EXPECT_NEAR(slowed.velocity[j0], 0.2 * 1.0, 1e-12);
+  EXPECT_NEAR(slowed.acceleration[j0], 0.04 * 1.5, 1e-12);
+  EXPECT_NEAR(slowed.velocity[finger], 0.2 * 0.1, 1e-12);
+  EXPECT_NEAR(slowed.acceleration[finger], 0.04 * 0.5, 1e-12);
+  TimingOptions uncapped;
+  uncapped.max_velocity = 10.0, uncapped.safety_factor = 0.5;
+  EXPECT_NEAR(timingLimits(robot, uncapped).velocity[j0], 0.5 * 3.002, 1e-12);  // the real limit decides
+}
+
+// Long swings of both arms' first joints, 1.4 rad out and back: long enough that the joints
+// reach their 1.0 rad/s caps (a rest-to-rest quintic over d at peak v needs 1.64 v^2 / d of
+// acceleration: 1.17 rad/s^2 here, under the 1.5 cap).
+planning::Plan capLimitedPlan(const geometry::RobotModel& robot) {
+  const Eigen::VectorXd start = robot.namedPose("initial");
+  Eigen::VectorXd out = start;
+  out[robot.groupNamed("rarm").variables[0]] += 1.4;
+  out[robot.groupNamed("larm").variables[0]] -= 1.4;
+  planning::Plan plan;
+  plan.steps = {{planning::StepKind::kTransit, "both", std::nullopt, std::nullopt, {start, out}},
+                {planning::StepKind::kTransit, "both", std::nullopt, std::nullopt, {out, start}}};
+  return plan;
+}
+
+double motionTime(const planning::Plan& plan, const TimingLimits& limits) {
+  double total = 0.0;
+  for (const auto& step : plan.steps) total += parameterize(step.path, limits).duration();
+  return total;
+}
+
+// The highest speed over the plan as a fraction of each joint's limit (sampled every ms).
+double peakOverLimit(const planning::Plan& plan, const TimingLimits& limits) {
+  double peak = 0.0;
+  Eigen::VectorXd q, qd;
+  for (const auto& step : plan.steps) {
+    const TimedPath timed = parameterize(step.path, limits);
+    for (double t = 0.0; t <= timed.duration(); t += 0.001) {
+      timed.evaluate(t, q, &qd);
+      peak = std::max(peak, qd.cwiseQuotient(limits.velocity).cwiseAbs().maxCoeff());
+    }
+  }
+  return peak;
+}
+
+// --safety-factor f stretches the motion by 1/f and keeps every joint within f x its cap, as
+// the controller is sent it and between, on a plan bound by the velocity caps and on one bound
+// by the acceleration caps (the hand-built pick and place: short moves).
+TEST(TimeParameterization, SafetyFactorScalesEveryCapSoMotionTimeStretchesByItsInverse) {
+  const auto& robot = *test::hironx();
+  const TimingLimits full = timingLimits(robot);
+  const planning::Plan capped = capLimitedPlan(robot), short_moves = test::rightPickAndPlace(robot);
+  ASSERT_GT(peakOverLimit(capped, full), 0.99);  // at the 1.0 rad/s cap
+  ASSERT_LT(peakOverLimit(short_moves, full), 0.9);  // the acceleration decides
+  for (const planning::Plan* plan : {&capped, &short_moves}) {
+    for (const double f : {0.5, 0.3}) {
+      TimingOptions options;
+      options.safety_factor = f;
+      const TimingLimits slow = timingLimits(robot, options);
+      // 0.5 is a power of two: every limit, duration and ratio the stretch rule compares is
+      // scaled exactly, so the times double to the last bit (1e-9 allowed). 0.3 is rounded: a
+      // comparison at a limit's edge may flip and leave one segment a 1% stretch apart (2%).
+      const double ratio = motionTime(*plan, slow) / motionTime(*plan, full);
+      if (f == 0.5) {
+        EXPECT_NEAR(ratio, 2.0, 1e-9);
+      } else {
+        EXPECT_NEAR(ratio, 1.0 / f, 0.02 / f);
+      }
+      EXPECT_LE(peakOverLimit(*plan, slow), 1.005);  // f x the caps (the stretch rule's 0.5%)
+      for (const auto& step : plan->steps) {
+        const TimedPath timed = parameterize(step.path, slow);
+        expectWithinLimits(timed, slow);
+        const auto sent = executedPoints(timed, 0.05);
+        for (std::size_t k = 1; k < sent.size(); ++k) {
+          const Eigen::VectorXd speed = (sent[k].second - sent[k - 1].second).cwiseAbs() / sent[k].first;
+          for (Eigen::Index j = 0; j < speed.size(); ++j) ASSERT_LE(speed[j], f * full.velocity[j] * (1 + 1e-9)) << j;
+        }
+      }
+    }
+  }
 }
 
 TEST(TimeParameterization, TwoArmStepMovesBothArmsOnOneTimeLine) {

@@ -9,7 +9,7 @@ planner:
   seed: 1
   time_limit: 10
 limits:
-  safety_factor: 1.0                      # on the HiroNX's velocity limits
+  safety_factor: 1.0                      # on every velocity cap (and squared on accelerations)
   max_velocity: 1.0                       # rad/s
 # The operator console (`cellplan ui`): the folder its recordings are picked from, and the task
 # (robot, object, the object's initial pose) of each recording; others get the task above.
