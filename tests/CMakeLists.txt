@@ -48,6 +48,7 @@ cellplan_test(test_planning
 cellplan_test(test_execution
   execution/test_executor.cpp
   execution/test_time_parameterization.cpp
+  execution/test_pos_file.cpp
 )
 
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
@@ -212,7 +213,7 @@ endfunction()
 cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 steps" execute ${EXAMPLE_PLAN} --dry-run
   --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory.json)
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
-cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
+cellplan_execute_test(cli_execute_export_pos 0 "6 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
 cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
@@ -222,6 +223,8 @@ cellplan_execute_test(cli_execute_resume_auto 0 "resuming from step 0, where the
 # Every route to a robot checks the motion: a plan into the robot's own chest, and the example
 # plan in a cell with a crate where it picks, are refused by the dry run and the .pos export.
 set(SELF_COLLIDING_PLAN ${CMAKE_CURRENT_BINARY_DIR}/self_colliding_plan.json)
+cellplan_execute_test(cli_execute_export_pos_lowered 0 "note: timed slower than the caps on CHEST_JOINT0 .*RARM_JOINT0 .*6 .pos files"
+  execute ${EXAMPLE_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_fast --force --max-velocity 3)
 cellplan_execute_test(cli_execute_self_collision_dry_run 1 "CHEST_JOINT0_Link collides with RARM_JOINT1_Link" execute
   ${SELF_COLLIDING_PLAN} --dry-run)
 cellplan_execute_test(cli_execute_self_collision_export 1 "refused: step 0 \\(transit\\): CHEST_JOINT0_Link collides.*nothing written"

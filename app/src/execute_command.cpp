@@ -44,10 +44,16 @@ int exportPos(const execution::MotionChecker& checker, const planning::Plan& pla
   const std::filesystem::path work = geometry::temporarySibling(folder);
   try {
     std::filesystem::create_directories(work);
-    const double total = execution::writePosFiles(work, checker, plan, limits);
+    const execution::PosExport written = execution::writePosFiles(work, checker, plan, limits);
     geometry::replaceFolder(work, folder);
-    std::cout << plan.steps.size() << " .pos files, " << std::fixed << std::setprecision(2) << total
-              << " s of motion, written to " << shown << " (sequence.txt lists the order and the hand commands)\n";
+    if (!written.lowered.empty()) {
+      std::cout << "note: timed slower than the caps on";
+      for (const auto& joint : written.lowered) std::cout << " " << joint;
+      std::cout << " (real limit / " << execution::kHoffArbibPeak
+                << "): hrpsys plays each line to rest, peaking at that much over the line's mean speed\n";
+    }
+    std::cout << written.patterns << " .pos files, " << std::fixed << std::setprecision(2) << written.motion_s
+              << " s of motion, written to " << shown << " (play.py plays them with the hand calls between; sequence.txt lists the order)\n";
     return 0;
   } catch (...) {
     std::error_code ec;

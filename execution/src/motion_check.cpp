@@ -39,6 +39,10 @@ std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& 
   return points;
 }
 
+Sampling executedSampling(double sample_period) {
+  return [sample_period](const TimedPath& path) { return executedPoints(path, sample_period); };
+}
+
 struct MotionChecker::Object {
   std::string name;
   geometry::CollisionGeometry geometry;
@@ -97,11 +101,14 @@ void checkSegment(const geometry::RobotModel& robot, const Eigen::VectorXd& a, c
 }  // namespace
 
 std::size_t MotionChecker::check(const TimedPath& path, double sample_period) const {
-  return check(path, sample_period, nullptr);
+  return check(executedPoints(path, sample_period), nullptr);
 }
 
-std::size_t MotionChecker::check(const TimedPath& path, double sample_period, const Holding* holding) const {
-  const auto points = executedPoints(path, sample_period);
+std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::VectorXd>>& points) const {
+  return check(points, nullptr);
+}
+
+std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::VectorXd>>& points, const Holding* holding) const {
   geometry::CollisionData data(*world_);
   geometry::KinematicsData kinematics(robot());
   std::vector<geometry::MovableObject> objects;
@@ -168,6 +175,11 @@ std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, c
 
 std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                       double sample_period, std::size_t first, std::size_t* failed) {
+  return checkPlan(checker, plan, limits, executedSampling(sample_period), first, failed);
+}
+
+std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
+                      const Sampling& sampling, std::size_t first, std::size_t* failed) {
   const geometry::RobotModel& robot = checker.robot();
   const MotionChecker::Object* object = checker.object_.get();
   // Where the object rests over the plan: where it starts and wherever a hand leaves it.
@@ -204,7 +216,7 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
     }
     if (i < first) continue;
     try {
-      checks += checker.check(parameterize(step.path, limits), sample_period, holding ? &*holding : nullptr);
+      checks += checker.check(sampling(parameterize(step.path, limits)), holding ? &*holding : nullptr);
     } catch (const ControllerError& e) {
       if (failed) *failed = i;
       throw ControllerError(e.code(), "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) +

@@ -30,6 +30,23 @@ void requireFormat(const std::filesystem::path& file, const json& j, const std::
   if (j.value("version", 0) != 1) throw InputError(file.string() + ": unsupported version (expected 1)");
 }
 
+// "controller": {"cycle_s": 0.005, "hands": "width" | "gripper"}.
+RobotDescription::Controller readController(const std::filesystem::path& file, const json& c) {
+  RobotDescription::Controller controller;
+  for (const auto& [key, value] : c.items()) {
+    if (key != "cycle_s" && key != "hands" && key != "note")
+      throw InputError(file.string() + ": controller: unknown setting '" + printable(key, 60) + "'");
+  }
+  controller.cycle_s = finiteIn(c.at("cycle_s").get<double>(), 1e-4, 0.1, file.string() + ": controller.cycle_s (s)");
+  const std::string hands = c.value("hands", "width");
+  if (hands == "gripper") {
+    controller.hands = RobotDescription::HandCalls::kGripper;
+  } else if (hands != "width") {
+    throw InputError(file.string() + ": controller.hands: '" + printable(hands, 60) + "' is neither width nor gripper");
+  }
+  return controller;
+}
+
 }  // namespace
 
 RobotDescription readRobotDescription(const std::filesystem::path& file, SelfCollisionMatrixUse matrix_use) {
@@ -49,6 +66,7 @@ RobotDescription readRobotDescription(const std::filesystem::path& file, SelfCol
     for (const auto& p : j.value("named_poses", json::array())) {
       d.named_poses.push_back({p.at("name").get<std::string>(), p.at("joints").get<std::map<std::string, double>>()});
     }
+    if (j.contains("controller")) d.controller = readController(file, j.at("controller"));
     if (j.contains("self_collision") && matrix_use == SelfCollisionMatrixUse::kLoad) {
       const auto matrix_file = dir / j.at("self_collision").get<std::string>();
       const SelfCollisionMatrix matrix = readSelfCollisionMatrix(matrix_file);

@@ -345,45 +345,6 @@ TEST(DryRunController, SequenceBreakingALimitIsRefusedBeforeAnythingMoves) {
   EXPECT_THROW(controller.setJointAnglesOfGroup("rarm", a, 5.0), ControllerError);
 }
 
-TEST(PosFile, PatternReadsBackToTheSameJointValuesWithinTheLimits) {
-  const auto& robot = *hironx();
-  const planning::Plan plan = test::rightPickAndPlace(robot);
-  const TimedPath timed = parameterize(plan.steps[4].path, timingLimits(robot));
-  const auto file = std::filesystem::temp_directory_path() / ("cellplan_" + std::to_string(::getpid()) + ".pos");
-  writePos(file, robot, timed, 0.05);
-  const PosPattern pattern = readPos(file);
-  std::filesystem::remove(file);
-  const auto joints = controllerJoints(robot);
-  ASSERT_EQ(pattern.times.size(), timed.sample(0.05).size());
-  Eigen::VectorXd q;
-  for (std::size_t k = 0; k < pattern.times.size(); ++k) {
-    timed.evaluate(timed.sample(0.05)[k].first, q);
-    for (std::size_t j = 0; j < joints.size(); ++j) {
-      EXPECT_NEAR(pattern.angles[k][static_cast<Eigen::Index>(j)], q[joints[j]], 1e-9);
-      EXPECT_GE(pattern.angles[k][static_cast<Eigen::Index>(j)], robot.lowerLimits()[joints[j]] - 1e-9);
-      EXPECT_LE(pattern.angles[k][static_cast<Eigen::Index>(j)], robot.upperLimits()[joints[j]] + 1e-9);
-    }
-  }
-  EXPECT_NEAR(pattern.times.back(), timed.duration(), 1e-9);
-}
-
-TEST(PosFile, MalformedPatternsNameTheLine) {
-  const auto file = std::filesystem::temp_directory_path() / ("cellplan_bad_" + std::to_string(::getpid()) + ".pos");
-  const std::string good = "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
-  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
-           {good + "0.1 0 0 0\n", ":2: 4 numbers"}, {good + "0.1 0 x 0 0 0 0 0 0 0 0 0 0 0 0 0\n", ":2: 'x'"},
-           {"1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n" + good, ":2: time goes back"}, {"", "no time points"}}) {
-    std::ofstream(file) << text;
-    try {
-      readPos(file);
-      ADD_FAILURE() << "accepted: " << text;
-    } catch (const geometry::InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
-    }
-  }
-  std::filesystem::remove(file);
-}
-
 TEST(PlanFile, WrittenPlanReadsBackAndBadPlansNameTheStep) {
   const auto& robot = *hironx();
   const planning::Plan plan = test::rightPickAndPlace(robot);

@@ -17,6 +17,7 @@
 // `support_contact` of where it rests, where it is lifted off or lowered onto its support.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -33,6 +34,11 @@ namespace cellplan::execution {
 // each with the duration of the segment that ends there (the first point is where it starts,
 // with 0). Segments of no duration are dropped: a controller refuses them.
 std::vector<std::pair<double, Eigen::VectorXd>> executedPoints(const TimedPath& path, double sample_period);
+
+// The points a route sends for a timed path, in executedPoints' form: how the motion checks see
+// the motion as each route (the controller's commands, a .pos pattern) will execute it.
+using Sampling = std::function<std::vector<std::pair<double, Eigen::VectorXd>>(const TimedPath&)>;
+Sampling executedSampling(double sample_period);  // executedPoints every sample_period
 
 class MotionChecker {
  public:
@@ -54,14 +60,16 @@ class MotionChecker {
   // The robot alone (and the cell). Throws ControllerError (kLimit, kCollision) naming the time,
   // the joint or the bodies. Returns the number of collision checks made.
   std::size_t check(const TimedPath& path, double sample_period) const;
+  // The same for the points a route sends (sampling's form).
+  std::size_t check(const std::vector<std::pair<double, Eigen::VectorXd>>& points) const;
 
   struct Object;   // the object's collision geometry and name
   struct Holding;  // where the object is during one step (see motion_check.cpp)
 
  private:
-  std::size_t check(const TimedPath& path, double sample_period, const Holding* holding) const;
-  friend std::size_t checkPlan(const MotionChecker&, const planning::Plan&, const TimingLimits&, double, std::size_t,
-                               std::size_t*);
+  std::size_t check(const std::vector<std::pair<double, Eigen::VectorXd>>& points, const Holding* holding) const;
+  friend std::size_t checkPlan(const MotionChecker&, const planning::Plan&, const TimingLimits&, const Sampling&,
+                               std::size_t, std::size_t*);
   std::shared_ptr<const geometry::RobotModel> robot_;
   std::shared_ptr<const geometry::CollisionWorld> world_;
   std::shared_ptr<const Object> object_;
@@ -73,5 +81,8 @@ class MotionChecker {
 // Returns the collision checks made.
 std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                       double sample_period, std::size_t first = 0, std::size_t* failed = nullptr);
+// The same, each step sent as `sampling` gives its points.
+std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
+                      const Sampling& sampling, std::size_t first = 0, std::size_t* failed = nullptr);
 
 }  // namespace cellplan::execution

@@ -72,6 +72,14 @@ struct RobotDescription {
     std::string link_b;
     SelfCollisionReason reason;
   };
+  // The real controller, where the robot file says ("controller"): its servo cycle, at which a
+  // motion pattern is played (hrpsys: 200 Hz on HiroNX and NEXTAGE OPEN), and how its hands
+  // are commanded from the robot's Python console.
+  enum class HandCalls { kWidth, kGripper };  // setHandWidth(hand, mm, s) | _hands.gripper_{r,l}_{open,close}()
+  struct Controller {
+    double cycle_s = 0.005;
+    HandCalls hands = HandCalls::kWidth;
+  };
 
   std::string name;
   std::filesystem::path source;  // the file the description came from, for messages
@@ -81,6 +89,7 @@ struct RobotDescription {
   std::vector<Arm> arms;
   std::vector<NamedPose> named_poses;
   std::vector<AllowedCollision> allowed_collisions;
+  std::optional<Controller> controller;  // none: not said (a bare URDF)
   std::string urdf_fingerprint;  // of the URDF text, to tell a stale self-collision matrix
 };
 
