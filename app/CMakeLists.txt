@@ -8,7 +8,7 @@ target_link_libraries(cellplan_cli PUBLIC cellplan::geometry CLI11::CLI11 PRIVAT
 add_library(cellplan_cell STATIC src/cell_config.cpp src/cell_stages.cpp)
 target_include_directories(cellplan_cell PUBLIC src)
 target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::geometry
-  PRIVATE yaml-cpp cellplan_warnings)
+  PRIVATE cellplan_cli yaml-cpp cellplan_warnings)
 
 # The run's report (pictures drawn with OpenCV, written by geometry/png_io.h): a library so the
 # tests can check what it draws.

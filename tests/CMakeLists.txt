@@ -26,6 +26,7 @@ cellplan_test(test_geometry
   geometry/test_collision_world.cpp
   geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
+  geometry/test_nextage_model.cpp
   geometry/test_png_io.cpp
   geometry/test_robot_loader.cpp
   geometry/test_shape.cpp
@@ -47,8 +48,8 @@ cellplan_test(test_planning
 
 cellplan_test(test_execution
   execution/test_executor.cpp
-  execution/test_time_parameterization.cpp
   execution/test_pos_file.cpp
+  execution/test_time_parameterization.cpp
 )
 
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
@@ -182,6 +183,13 @@ cellplan_cli_test(cli_run_cell_config 0 "style: (handover|place-regrasp), re-gra
   --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_config --force --time-scale 50)
 cellplan_cli_test(cli_run_bad_config 2 "error: .*unknown setting 'surface'" run --config ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
+# NEXTAGE OPEN chosen by name in cell.yaml; an unknown robot is refused with the known ones.
+add_test(NAME cli_run_nextage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nextage_run.sh $<TARGET_FILE:cellplan> ${PROJECT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR})
+cellplan_cli_test(cli_run_unknown_robot 2 "unknown_robot_cell.yaml: robot 'kuka' is not one of the known robots \\(hironx, nextage,"
+  run --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_robot_cell.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
+cellplan_cli_test(cli_run_unknown_robot_flag 2 "robot 'kuka' is not one of the known robots \\(hironx, nextage," run --robot kuka
+  --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
 cellplan_cli_test(cli_bench 0 "graph planning +[0-9.]+.*all stages" bench --repeats 1)
 cellplan_cli_test(cli_run_bad_dataset 2 "error: .*no such file or folder" run --dataset ${CMAKE_CURRENT_BINARY_DIR}/no_dataset
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
@@ -215,6 +223,8 @@ cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 st
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "6 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
+cellplan_execute_test(cli_execute_export_pos_lowered 0 "note: timed slower than the caps on CHEST_JOINT0 .*RARM_JOINT0 .*6 .pos files"
+  execute ${EXAMPLE_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_fast --force --max-velocity 3)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
 cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
   --dry-run --resume-from 4x)
@@ -223,8 +233,6 @@ cellplan_execute_test(cli_execute_resume_auto 0 "resuming from step 0, where the
 # Every route to a robot checks the motion: a plan into the robot's own chest, and the example
 # plan in a cell with a crate where it picks, are refused by the dry run and the .pos export.
 set(SELF_COLLIDING_PLAN ${CMAKE_CURRENT_BINARY_DIR}/self_colliding_plan.json)
-cellplan_execute_test(cli_execute_export_pos_lowered 0 "note: timed slower than the caps on CHEST_JOINT0 .*RARM_JOINT0 .*6 .pos files"
-  execute ${EXAMPLE_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_fast --force --max-velocity 3)
 cellplan_execute_test(cli_execute_self_collision_dry_run 1 "CHEST_JOINT0_Link collides with RARM_JOINT1_Link" execute
   ${SELF_COLLIDING_PLAN} --dry-run)
 cellplan_execute_test(cli_execute_self_collision_export 1 "refused: step 0 \\(transit\\): CHEST_JOINT0_Link collides.*nothing written"

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "geometry/errors.h"
+#include "configuration_input.h"
 #include "geometry/file_io.h"
 
 namespace cellplan::app {
@@ -22,7 +23,8 @@ CellSettings readCellSettings(const fs::path& file) {
   if (!root.IsMap()) throw geometry::InputError(file.string() + ": expected a map of settings");
   static const std::set<std::string> known{"dataset", "task",       "datasets", "tasks",    "target",
                                            "out",     "time_scale", "seed",     "robot_at", "controller",
-                                           "planner", "limits",     "format",   "version",  "note"};
+                                           "planner", "limits",     "format",   "version",  "note",
+                                           "robot"};
   const auto path = [&](const YAML::Node& n) {
     return (file.parent_path() / n.as<std::string>()).lexically_normal().string();
   };
@@ -47,6 +49,14 @@ CellSettings readCellSettings(const fs::path& file) {
     if (root["time_scale"]) s.time_scale = number(root["time_scale"], "time_scale", kTimeScaleRange);
     if (root["seed"]) s.seed = root["seed"].as<std::uint64_t>();
     if (root["robot_at"]) s.robot_at = root["robot_at"].as<std::string>();
+    if (root["robot"]) {
+      s.robot = root["robot"].as<std::string>();
+      try {
+        robotPathNamed(*s.robot);  // refused here, naming the file, before any stage runs
+      } catch (const geometry::InputError& e) {
+        throw geometry::InputError(file.string() + ": " + e.what());
+      }
+    }
     if (root["controller"]) s.controller = root["controller"].as<std::string>();
     if (const YAML::Node p = root["planner"]) {
       if (p["seed"]) s.seed = p["seed"].as<std::uint64_t>();

@@ -8,6 +8,7 @@
 //   task: ../../tasks/task1.json             # robot, object, its initial pose, the target
 //   datasets: ../../recordings               # ui: the folder the operator picks recordings from
 //   tasks: {tray_cell: ../../tasks/task3.json}  # ui: the task of each recording by its name
+//   robot: nextage                           # a robot of datasets/robots by name (default: the task's, HiroNX)
 //   target, out, time_scale, seed, robot_at, controller,
 //   planner: {seed, time_limit}, limits: {safety_factor, max_velocity}, note, format, version
 
@@ -31,6 +32,7 @@ inline constexpr geometry::NumberRange kMaxAccelerationRange{0.01, 50};  // rad/
 
 struct CellSettings {
   std::optional<std::string> dataset, task, target, out, robot_at, controller, datasets;
+  std::optional<std::string> robot;  // a name (robotPathNamed), checked when read
   std::map<std::string, std::string> tasks;  // recording name -> task file
   std::optional<double> time_scale, time_limit, safety_factor, max_velocity;
   std::optional<std::uint64_t> seed;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
@@ -28,10 +29,32 @@ std::string defaultRecordingPath() { return std::string(CELLPLAN_DATASETS_DIR) +
 std::string defaultCellConfigPath() { return std::string(CELLPLAN_DATASETS_DIR) + "/cells/paper_cell/cell.yaml"; }
 std::string defaultTaskPath() { return std::string(CELLPLAN_DATASETS_DIR) + "/tasks/task1_right_cage_to_table.json"; }
 
-std::string defaultRobotPath() {
+namespace {
+
+std::filesystem::path robotsDir() {
   const char* env = std::getenv("CELLPLAN_DATASETS");
-  const std::filesystem::path datasets = env ? env : CELLPLAN_DATASETS_DIR;
-  return (datasets / "robots/hironx/hironx.robot.json").string();
+  return std::filesystem::path(env ? env : CELLPLAN_DATASETS_DIR) / "robots";
+}
+
+}  // namespace
+
+std::string defaultRobotPath() { return (robotsDir() / "hironx/hironx.robot.json").string(); }
+
+std::string robotPathNamed(const std::string& name) {
+  std::vector<std::string> known;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(robotsDir(), ec)) {
+    const std::string folder = entry.path().filename().string();
+    if (std::filesystem::is_regular_file(entry.path() / (folder + ".robot.json"))) known.push_back(folder);
+  }
+  std::sort(known.begin(), known.end());
+  if (std::find(known.begin(), known.end(), name) == known.end()) {
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError("robot '" + geometry::printable(name, 60) + "' is not one of the known robots (" + list + ", in " +
+                     robotsDir().string() + ")");
+  }
+  return (robotsDir() / name / (name + ".robot.json")).string();
 }
 
 namespace {

@@ -13,6 +13,9 @@ namespace cellplan::app {
 
 // The default robot: $CELLPLAN_DATASETS/robots/hironx/hironx.robot.json, else the source tree's.
 std::string defaultRobotPath();
+// A robot of the datasets by its name (cell.yaml's `robot`, run's --robot): robots/NAME/NAME.robot.json.
+// Throws InputError listing the known names for another.
+std::string robotPathNamed(const std::string& name);
 
 // The default cell's recording and task (`cellplan run` and `cellplan bench` start from them), in
 // the source tree's datasets/.

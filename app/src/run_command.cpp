@@ -36,6 +36,7 @@ struct RunInput {
   std::string controller;  // HOST:PORT of a controller already running; empty: start hironx-sim
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string config;      // cell.yaml
+  std::string robot;       // a robot of datasets/robots by name; empty: the task's
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
   std::optional<double> time_limit;
   std::string unknown = "obstacle";  // --unknown
@@ -56,6 +57,7 @@ void applyCellConfig(CLI::App& cmd, RunInput& in) {
   take("--time-scale", s.time_scale, in.time_scale);
   take("--seed", s.seed, in.seed);
   take("--robot-at", s.robot_at, in.robot_at);
+  take("--robot", s.robot, in.robot);
   take("--controller", s.controller, in.controller);
   take("--time-limit", s.time_limit, in.time_limit);
   take("--safety-factor", s.safety_factor, in.timing.safety_factor);
@@ -89,6 +91,7 @@ int run(const RunInput& in) {
     // The task and its target first: a malformed one is refused before the long perception.
     planning::Task requested = planning::readTask(in.task);
     if (!in.target.empty()) requested.target = planning::parsePlacementTarget(in.target), requested.target_pose.reset();
+    if (!in.robot.empty()) requested.robot = robotPathNamed(in.robot);
     // 1. Perception.
     std::cerr << "[1/4] perceiving " << in.dataset << "\n";
     auto t = Clock::now();
@@ -128,7 +131,7 @@ int run(const RunInput& in) {
                                        " s (set-up " + fixed(setup.seconds) + " s)"});
 
     // 3. Execution on a simulated controller of our own, with the perceived cell for its collision checks.
-    std::cerr << "[3/4] executing on hironx-sim (time x" << in.time_scale << ")\n";
+    std::cerr << "[3/4] executing " << setup.robot->name() << "'s plan on hironx-sim (time x" << in.time_scale << ")\n";
     t = Clock::now();
     execution::ExecutionOptions exec;
     exec.timing = in.timing;
@@ -137,7 +140,7 @@ int run(const RunInput& in) {
     execution::writeTrajectory(work / "trajectory.json", checker, result.plan, limits);
     std::optional<execution::SimulatorProcess> sim;
     if (in.controller.empty())
-      sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string());
+      sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string(), task.robot.string());
     execution::SimulatorClient controller(*setup.robot, sim ? sim->address() : in.controller);
     std::ofstream log(work / "execution.log");
     const execution::ExecutionResult done = execution::executePlan(checker, result.plan, controller, exec,
@@ -160,7 +163,8 @@ int run(const RunInput& in) {
                        figures, graph_file};
     writeReport(work, report);
     geometry::replaceFolder(work, out);
-    std::cout << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfaces << ")\n"
+    std::cout << "robot: " << setup.robot->name() << " (" << task.robot.string() << ")\n"
+              << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfaces << ")\n"
               << "style: " << result.plan.style << ", re-grasps: " << result.stats.regrasps << "\n"
               << "planning time: " << fixed(plan_s) << " s, motion time: " << fixed(done.motion_time) << " s\n"
               << "object placed " << fixed(error_mm, 1) << " mm, " << fixed(error_deg, 1) << " deg from the target placement\n"
@@ -196,6 +200,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
                                               "table, moving the task's object between two free spots of it");
   cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim");
+  cmd->add_option("--robot", in->robot, "a robot of the datasets by name (hironx, nextage; default: the task's)");
   addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
   cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));

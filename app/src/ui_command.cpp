@@ -42,6 +42,7 @@ console::ConsoleOptions consoleOptions(const UiInput& in) {
   }
   o.task = s.task.value_or(defaultTaskPath());
   for (const auto& [name, task] : s.tasks) o.tasks[name] = task;
+  if (s.robot) o.robot = robotPathNamed(*s.robot);
   o.out = in.out;
   o.web = !in.web.empty() ? fs::path(in.web) : fs::path(siblingProgram("web"));
   o.robot_at = s.robot_at.value_or("auto");

@@ -138,6 +138,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   progress("reading " + name);
   const perception::Dataset dataset = perception::openDataset(path);
   planning::Task task = planning::readTask(task_file);
+  if (!options_.robot.empty()) task.robot = options_.robot;
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
   cell->perceived = app::perceiveForTask(
@@ -290,7 +291,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
         // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
         progress("starting hironx-sim");
         ex.simulator.reset();
-        ex.simulator.emplace(options_.simulator, options_.time_scale, (options_.out / "cell/scene.json").string());
+        ex.simulator.emplace(options_.simulator, options_.time_scale, (options_.out / "cell/scene.json").string(),
+                             view->planned.setup.task.robot.string());
         first = 0;
       }
       address = ex.simulator->address();

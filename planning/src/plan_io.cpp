@@ -6,6 +6,7 @@
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::planning {
 namespace {
@@ -71,6 +72,12 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
     if (j.value("format", "") != "cellplan.plan" || j.value("version", 0) != 1) {
       throw InputError("expected \"format\": \"cellplan.plan\", \"version\": 1");
     }
+    // A plan is made for one robot's kinematics: HiroNX's and NEXTAGE OPEN's share every joint
+    // name, but their hands are 7 mm apart.
+    if (j.contains("robot") && j["robot"].get<std::string>() != robot.name()) {
+      throw InputError("made for the robot '" + geometry::printable(j["robot"].get<std::string>(), 60) + "', not '" +
+                       robot.name() + "' (--robot gives the robot)");
+    }
     const auto names = j.at("joint_names").get<std::vector<std::string>>();
     if (static_cast<int>(names.size()) != robot.variableCount()) {
       throw InputError("joint_names has " + std::to_string(names.size()) + " joints, robot '" + robot.name() + "' " +
@@ -135,7 +142,7 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
 void writePlan(const std::filesystem::path& file, const geometry::RobotModel& robot, const Plan& plan) {
   json names = json::array();
   for (int v = 0; v < robot.variableCount(); ++v) names.push_back(robot.variableName(v));
-  json j{{"format", "cellplan.plan"}, {"version", 1}, {"style", plan.style}, {"joint_names", names},
+  json j{{"format", "cellplan.plan"}, {"version", 1}, {"style", plan.style}, {"robot", robot.name()}, {"joint_names", names},
          {"steps", json::array()}};
   for (const auto& s : plan.steps) {
     json step{{"kind", std::string(toString(s.kind))}, {"arm", s.arm}, {"path", json::array()}};

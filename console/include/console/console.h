@@ -43,6 +43,7 @@ struct ConsoleOptions {
   std::string dataset;                                 // the recording perceived at start (a name under datasets)
   std::filesystem::path task;                          // robot, object, its initial pose: the default task
   std::map<std::string, std::filesystem::path> tasks;  // recording name -> its task
+  std::filesystem::path robot;                         // replaces every task's robot (cell.yaml's); empty: theirs
   std::filesystem::path out = "out/ui";                // every perception, plan and execution log is kept here
   std::filesystem::path web;                           // the built page (index.html, app.js)
   std::string robot_at;                                // "auto" for recordings without a camera pose

@@ -50,6 +50,8 @@ struct Plan {
   std::map<std::string, double> stats;  // time per phase (s), graph sizes, re-grasps, collision checks
 };
 
+// plan.json names the robot it was made for ("robot": its name); a plan for another robot is
+// refused (one without the field, written before it, is read for any robot of its joints).
 // Throws InputError naming the step and the problem: joints that do not match the robot,
 // a configuration of the wrong size, a value that is not finite or outside the joint limits,
 // an unknown step kind, a scene that is named but not there.
