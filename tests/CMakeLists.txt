@@ -223,6 +223,15 @@ cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 st
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
 cellplan_execute_test(cli_execute_export_pos 0 "6 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
+# The exported play.py run against a stand-in of the robot's console client: the calls in
+# sequence.txt's order, and a refusal before anything moves when the robot is not at the start.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME cli_execute_export_pos_play COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/play_script.py
+    ${CMAKE_CURRENT_BINARY_DIR}/pos)
+  set_tests_properties(cli_execute_export_pos_play PROPERTIES DEPENDS cli_execute_export_pos FIXTURES_REQUIRED exported_pos)
+  set_tests_properties(cli_execute_export_pos PROPERTIES FIXTURES_SETUP exported_pos)
+endif()
 cellplan_execute_test(cli_execute_export_pos_lowered 0 "note: timed slower than the caps on CHEST_JOINT0 .*RARM_JOINT0 .*6 .pos files"
   execute ${EXAMPLE_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_fast --force --max-velocity 3)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
