@@ -26,6 +26,7 @@ cellplan_test(test_geometry
   geometry/test_collision_world.cpp
   geometry/test_input_files.cpp
   geometry/test_kinematics.cpp
+  geometry/test_nextage_model.cpp
   geometry/test_png_io.cpp
   geometry/test_robot_loader.cpp
   geometry/test_shape.cpp
@@ -47,6 +48,7 @@ cellplan_test(test_planning
 
 cellplan_test(test_execution
   execution/test_executor.cpp
+  execution/test_pos_file.cpp
   execution/test_time_parameterization.cpp
 )
 
@@ -184,6 +186,13 @@ cellplan_cli_test(cli_run_cell_config 0 "style: (handover|place-regrasp), re-gra
   --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_config --force --time-scale 50)
 cellplan_cli_test(cli_run_bad_config 2 "error: .*unknown setting 'surface'" run --config ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cell.yaml
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
+# NEXTAGE OPEN chosen by name in cell.yaml; an unknown robot is refused with the known ones.
+add_test(NAME cli_run_nextage COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/nextage_run.sh $<TARGET_FILE:cellplan> ${PROJECT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR})
+cellplan_cli_test(cli_run_unknown_robot 2 "unknown_robot_cell.yaml: robot 'kuka' is not one of the known robots \\(hironx, nextage,"
+  run --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_robot_cell.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
+cellplan_cli_test(cli_run_unknown_robot_flag 2 "robot 'kuka' is not one of the known robots \\(hironx, nextage," run --robot kuka
+  --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
 cellplan_cli_test(cli_bench 0 "graph planning +[0-9.]+.*all stages" bench --repeats 1)
 cellplan_cli_test(cli_run_bad_dataset 2 "error: .*no such file or folder" run --dataset ${CMAKE_CURRENT_BINARY_DIR}/no_dataset
   --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
@@ -215,7 +224,7 @@ endfunction()
 cellplan_execute_test(cli_execute_dry_run 0 "trajectory written.*plan done: 8 steps" execute ${EXAMPLE_PLAN} --dry-run
   --log ${CMAKE_CURRENT_BINARY_DIR}/execution.log --trajectory ${CMAKE_CURRENT_BINARY_DIR}/trajectory.json)
 cellplan_execute_test(cli_execute_resume 0 "plan done: 3 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 5)
-cellplan_execute_test(cli_execute_export_pos 0 "8 .pos files" execute ${EXAMPLE_PLAN}
+cellplan_execute_test(cli_execute_export_pos 0 "6 .pos files" execute ${EXAMPLE_PLAN}
   --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos --force)
 cellplan_execute_test(cli_execute_export_bag 0 "bag written to .*plan.bag: 8 steps.*/move_group/display_planned_path for HiroNX" execute
   ${EXAMPLE_PLAN} --export-bag ${CMAKE_CURRENT_BINARY_DIR}/plan.bag)
@@ -231,6 +240,17 @@ cellplan_execute_test(cli_execute_ros_unknown_setting 2 "unknown setting 'ros.ac
   ${EXAMPLE_PLAN} --ros --config ${CMAKE_CURRENT_SOURCE_DIR}/data/unknown_ros_setting_cell.yaml)
 cellplan_execute_test(cli_execute_ros_config_alone 2 "--config: only --ros reads" execute ${EXAMPLE_PLAN} --dry-run
   --config ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/cell.yaml)
+# The exported play.py run against a stand-in of the robot's console client: the calls in
+# sequence.txt's order, and a refusal before anything moves when the robot is not at the start.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME cli_execute_export_pos_play COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/play_script.py
+    ${CMAKE_CURRENT_BINARY_DIR}/pos)
+  set_tests_properties(cli_execute_export_pos_play PROPERTIES DEPENDS cli_execute_export_pos FIXTURES_REQUIRED exported_pos)
+  set_tests_properties(cli_execute_export_pos PROPERTIES FIXTURES_SETUP exported_pos)
+endif()
+cellplan_execute_test(cli_execute_export_pos_lowered 0 "note: timed slower than the caps on CHEST_JOINT0 .*RARM_JOINT0 .*6 .pos files"
+  execute ${EXAMPLE_PLAN} --export-pos ${CMAKE_CURRENT_BINARY_DIR}/pos_fast --force --max-velocity 3)
 cellplan_execute_test(cli_execute_bad_resume 2 "the plan has 8 steps" execute ${EXAMPLE_PLAN} --dry-run --resume-from 9)
 cellplan_execute_test(cli_execute_bad_resume_text 2 "--resume-from 4x: expected a step number or auto" execute ${EXAMPLE_PLAN}
   --dry-run --resume-from 4x)

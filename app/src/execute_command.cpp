@@ -50,10 +50,16 @@ int exportPos(const execution::MotionChecker& checker, const planning::Plan& pla
   const std::filesystem::path work = geometry::temporarySibling(folder);
   try {
     std::filesystem::create_directories(work);
-    const double total = execution::writePosFiles(work, checker, plan, limits);
+    const execution::PosExport written = execution::writePosFiles(work, checker, plan, limits);
     geometry::replaceFolder(work, folder);
-    std::cout << plan.steps.size() << " .pos files, " << std::fixed << std::setprecision(2) << total
-              << " s of motion, written to " << shown << " (sequence.txt lists the order and the hand commands)\n";
+    if (!written.lowered.empty()) {
+      std::cout << "note: timed slower than the caps on";
+      for (const auto& joint : written.lowered) std::cout << " " << joint;
+      std::cout << " (real limit / " << execution::kHoffArbibPeak
+                << "): hrpsys plays each line to rest, peaking at that much over the line's mean speed\n";
+    }
+    std::cout << written.patterns << " .pos files, " << std::fixed << std::setprecision(2) << written.motion_s
+              << " s of motion, written to " << shown << " (play.py plays them with the hand calls between; sequence.txt lists the order)\n";
     return 0;
   } catch (...) {
     std::error_code ec;
@@ -237,7 +243,7 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
                   "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
   cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")->check(CLI::ExistingFile);
   cmd->add_flag("--force", in->force, "--export-pos: replace a folder that is not empty");
-  cmd->add_option("--safety-factor", in->safety_factor, "Scale on the real joint velocity limits")
+  cmd->add_option("--safety-factor", in->safety_factor, "Scale on every velocity cap (the joints' real limits and --max-velocity), squared on the accelerations: the motion takes 1/f as long")
       ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
   cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));
   cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxAccelerationRange));
