@@ -24,10 +24,16 @@ PointCloud wall(double x, double half) {
   return c;
 }
 
-TEST(OccupancyMap, FreeBeforeTheWallOccupiedAtItUnknownBehindAndBeside) {
+// The map after one view from the origin of a wall 0.4 m a side at x = 1.01.
+OccupancyMap facingTheWall() {
   OccupancyMap map(kRegion, 0.02);
   const PointCloud w = wall(1.01, 0.2);
   map.insertFrame(w, w, Eigen::Vector3d::Zero());
+  return map;
+}
+
+TEST(OccupancyMap, FreeBeforeTheWallOccupiedAtItUnknownBehindAndBeside) {
+  const OccupancyMap map = facingTheWall();
   EXPECT_EQ(map.at({0.5, 0.0, 0.0}), Space::Free);
   EXPECT_EQ(map.at({0.9, 0.15, -0.15}), Space::Free);
   EXPECT_EQ(map.at({1.01, 0.0, 0.0}), Space::Occupied);
@@ -82,9 +88,7 @@ TEST(OccupancyMap, LaterViewsThatSeeThroughAVoxelFreeIt) {
 }
 
 TEST(OccupancyMap, UnknownBoxesCoverExactlyTheUnknownVoxels) {
-  OccupancyMap map(kRegion, 0.02);
-  const PointCloud w = wall(1.01, 0.2);
-  map.insertFrame(w, w, Eigen::Vector3d::Zero());
+  const OccupancyMap map = facingTheWall();
   const auto boxes = map.unknownBoxes(kRegion, [](const Eigen::Vector3d&) { return false; });
   double volume = 0;
   for (const auto& b : boxes) volume += b.volume();
@@ -94,9 +98,7 @@ TEST(OccupancyMap, UnknownBoxesCoverExactlyTheUnknownVoxels) {
 }
 
 TEST(OccupancyMap, WrittenAsAnOctoMapTheVoxelsKeepTheirState) {
-  OccupancyMap map(kRegion, 0.02);
-  const PointCloud w = wall(1.01, 0.2);
-  map.insertFrame(w, w, Eigen::Vector3d::Zero());
+  const OccupancyMap map = facingTheWall();
   const auto file = std::filesystem::temp_directory_path() / "cellplan_test_occupancy.bt";
   map.writeOcTree(file);
   octomap::OcTree tree(file.string());
