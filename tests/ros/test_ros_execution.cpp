@@ -262,7 +262,7 @@ TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
   const auto [code, out] = run({CELLPLAN_BINARY, "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
                                folder_ / "run.log", 600);
   EXPECT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("executing on the cell's ROS interface"), std::string::npos) << out;
+  EXPECT_NE(out.find("'s plan on the cell's ROS interface"), std::string::npos) << out;
   EXPECT_NE(out.find("object placed"), std::string::npos) << out;
 }
 
