@@ -85,7 +85,7 @@ int perceive(const PerceiveInput& in) {
   std::cout << "obstacles (" << cell.scene.obstacles.size() << "):";
   for (const auto& [kind, count] : kinds) std::cout << " " << count << " " << kind;
   std::cout << "\noccupancy: " << s.occupancy.free << " free, " << s.occupancy.occupied << " occupied, " << s.occupancy.unknown
-            << " unknown voxels of " << cell.occupancy_resolution * 1000 << " mm in the workspace"
+            << " unknown voxels of " << cell.occupancy->resolution() * 1000 << " mm in the workspace"
             << (options.unknown_as_obstacle ? ", the unknown as " + std::to_string(s.unknown_boxes) + " boxes of one obstacle"
                                             : ", the unknown taken as free (--unknown free)");
   std::cout << "\ntime: read " << s.seconds_read << " s (robot filter " << s.seconds_robot_filter << " s), occupancy " << s.seconds_occupancy << " s, fuse " << s.seconds_fuse << " s, surfaces "

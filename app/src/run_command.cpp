@@ -135,7 +135,8 @@ int run(const RunInput& in, const CellSettings& settings) {
                                        std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(plan_s) +
                                        " s (set-up " + fixed(setup.seconds) + " s)"});
 
-    // 3. Execution on a simulated controller of our own, with the perceived cell for its collision checks.
+    // 3. Execution: on hironx-sim (our own, with the perceived cell for its collision checks), on a
+    // running controller, or on the cell's ROS interface.
     const bool ros = in.controller == "ros";
     if (ros)
       std::cerr << "[3/4] executing " << setup.robot->name() << "'s plan on the cell's ROS interface\n";

@@ -65,11 +65,15 @@ OccupancyMap::Grid OccupancyMap::gridOf(const Eigen::AlignedBox3d& region) const
   return g;
 }
 
+std::optional<std::size_t> OccupancyMap::voxelOf(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3i v = ((p - grid_.origin) / edge_).array().floor().cast<int>();
+  if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return std::nullopt;
+  return grid_.index(v.x(), v.y(), v.z());
+}
+
 Space OccupancyMap::at(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d q = (p - grid_.origin) / edge_;
-  const Eigen::Vector3i v = q.array().floor().cast<int>();
-  if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return Space::Unknown;
-  return stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]);
+  const std::optional<std::size_t> i = voxelOf(p);
+  return i ? stateOf(log_odds_[*i]) : Space::Unknown;
 }
 
 void OccupancyMap::mark(std::size_t i, unsigned char bit) {
@@ -117,24 +121,19 @@ void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
 
 void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin) {
   const Eigen::AlignedBox3d box(grid_.origin, grid_.origin + edge_ * grid_.n.cast<double>());
-  const auto indexOf = [&](const Eigen::Vector3d& p) -> std::optional<std::size_t> {
-    const Eigen::Vector3i v = ((p - grid_.origin) / edge_).array().floor().cast<int>();
-    if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return std::nullopt;
-    return grid_.index(v.x(), v.y(), v.z());
-  };
   const auto centreOf = [&](std::size_t i) {
     const int x = static_cast<int>(i % grid_.n.x()), y = static_cast<int>(i / grid_.n.x() % grid_.n.y());
     return grid_.centre(x, y, static_cast<int>(i / (static_cast<std::size_t>(grid_.n.x()) * grid_.n.y())));
   };
   for (const Eigen::Vector3f& p : occupying.points)
     if (p.allFinite())
-      if (const auto i = indexOf(p.cast<double>())) mark(*i, kHit);
+      if (const auto i = voxelOf(p.cast<double>())) mark(*i, kHit);
   // Many pixels end in one voxel: one ray per voxel a reading ended in, to its centre (OctoMap's
   // "discretized" insertion), and one per voxel a ray left the region through.
   const auto cast = [&](const Eigen::Vector3f& p) {
     if (!p.allFinite()) return;
     const Eigen::Vector3d end = p.cast<double>();
-    if (const auto i = indexOf(end)) {
+    if (const auto i = voxelOf(end)) {
       if (scratch_[*i] & kCastEnd) return;
       mark(*i, kCastEnd);
       castRay(origin, centreOf(*i), true);
@@ -144,7 +143,7 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     const auto span = clipToBox(origin, d, box);
     if (!span) return;
     const Eigen::Vector3d exit = origin + (span->second - 1e-9) * d;
-    const auto i = indexOf(exit);
+    const auto i = voxelOf(exit);
     if (!i || (scratch_[*i] & kCastExit)) return;
     mark(*i, kCastExit);
     castRay(origin, centreOf(*i), false);

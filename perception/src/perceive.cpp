@@ -111,7 +111,6 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   std::vector<PointCloud> cell_points;  // of each frame, the readings off the robot: what is fused
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
-  cell.occupancy_resolution = options.occupancy_resolution;
   const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
   const std::optional<Eigen::AlignedBox3d> workspace = crop ? std::optional(crop->cast<double>()) : std::nullopt;
   // The map covers the workspace; without one (a lone cloud), what the first frame spans from its
@@ -280,11 +279,11 @@ void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
     }
     if (!environment.empty()) geometry::saveMesh(tmp / cell.scene.environment_mesh, environment);
     writePly(tmp / "cloud.ply", cell.cloud);
-    if (cell.occupancy) cell.occupancy->writeOcTree(tmp / "occupancy.bt");
+    cell.occupancy->writeOcTree(tmp / "occupancy.bt");
     const PerceptionStats& s = cell.stats;
     nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
                             {"points_kept", s.points_kept}, {"points_robot", s.points_robot}, {"cloud", "cloud.ply"},
-                            {"occupancy", {{"map", "occupancy.bt"}, {"resolution", cell.occupancy_resolution}, {"free_voxels", s.occupancy.free},
+                            {"occupancy", {{"map", "occupancy.bt"}, {"resolution", cell.occupancy->resolution()}, {"free_voxels", s.occupancy.free},
                                            {"occupied_voxels", s.occupancy.occupied}, {"unknown_voxels", s.occupancy.unknown},
                                            {"unknown_boxes", s.unknown_boxes}}},
                             {"seconds", {{"read", s.seconds_read}, {"robot_filter", s.seconds_robot_filter}, {"occupancy", s.seconds_occupancy},

@@ -92,6 +92,7 @@ class OccupancyMap {
   // voxel b lies in is left out when `to_end` (the reading's own voxel).
   void castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end);
   void mark(std::size_t i, unsigned char bit);
+  std::optional<std::size_t> voxelOf(const Eigen::Vector3d& p) const;  // its index in grid_, if inside
 
   double edge_;
   Eigen::AlignedBox3d region_;

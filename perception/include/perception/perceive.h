@@ -55,8 +55,7 @@ struct PerceivedCell {
   PointCloud cloud;               // the filtered cloud segmentation ran on
   std::vector<FoundSurface> surfaces;
   PerceptionStats stats;
-  double occupancy_resolution = 0.0;
-  std::shared_ptr<const OccupancyMap> occupancy;  // the fused map, written as occupancy.bt
+  std::shared_ptr<const OccupancyMap> occupancy;  // the fused map (always, from perceive()), written as occupancy.bt
   std::vector<std::string> notes;  // what the user should know ("up inferred from ...")
 };
 
