@@ -38,9 +38,15 @@ add_executable(cellplan
   src/ui_command.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution_ros cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json cellplan_warnings)
+# Only the libraries the program's own code calls are loaded at start-up (--as-needed); perceiving
+# and the ROS cell are modules loaded by the commands that use them (geometry/module_loader.h).
+target_link_options(cellplan PRIVATE LINKER:--as-needed)
+add_dependencies(cellplan cellplan_perception_module cellplan_ros_module)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).
 add_executable(hironx-sim src/hironx_sim_main.cpp)
-target_link_libraries(hironx-sim PRIVATE cellplan_cli cellplan::execution_ros cellplan::execution cellplan::geometry CLI11::CLI11 cellplan_warnings)
+target_link_libraries(hironx-sim PRIVATE cellplan_cli cellplan::execution cellplan::geometry CLI11::CLI11 cellplan_warnings)
+target_link_options(hironx-sim PRIVATE LINKER:--as-needed)
+add_dependencies(hironx-sim cellplan_ros_module)

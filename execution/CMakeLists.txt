@@ -5,6 +5,7 @@ add_library(cellplan_execution
   src/executor.cpp
   src/motion_check.cpp
   src/pos_file.cpp
+  src/ros_module_client.cpp
   src/simulator.cpp
   src/simulator_motion.cpp
   src/simulator_client.cpp
@@ -13,6 +14,7 @@ add_library(cellplan_execution
   src/trajectory_io.cpp
 )
 add_library(cellplan::execution ALIAS cellplan_execution)
+set_target_properties(cellplan_execution PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cellplan_execution PUBLIC include)
 target_link_libraries(cellplan_execution PUBLIC cellplan::planning cellplan::geometry
   PRIVATE cellplan_warnings nlohmann_json::nlohmann_json Threads::Threads)
@@ -43,3 +45,14 @@ add_library(cellplan::execution_ros ALIAS cellplan_execution_ros)
 target_include_directories(cellplan_execution_ros PRIVATE src)
 target_link_libraries(cellplan_execution_ros PUBLIC cellplan::execution PRIVATE cellplan_ros_messages cellplan_rosbag cellplan_warnings Threads::Threads)
 cellplan_ros_target(cellplan_execution_ros cellplan_ros1)
+set_target_properties(cellplan_execution_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ... and all of it as the ROS module (src/ros/ros_module.h), which ros_module_client.cpp loads on the
+# first use of the real cell's interface: no command that never speaks ROS loads ROS 1. The module
+# keeps the symbols of the archives it carries (this project's and ROS's) to itself.
+add_library(cellplan_ros_module MODULE src/ros/ros_module.cpp)
+target_include_directories(cellplan_ros_module PRIVATE src)
+target_link_libraries(cellplan_ros_module PRIVATE cellplan_execution_ros cellplan_warnings)
+cellplan_ros_target(cellplan_ros_module cellplan_ros1)
+target_link_options(cellplan_ros_module PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
+target_compile_definitions(cellplan_execution PRIVATE CELLPLAN_ROS_MODULE="$<TARGET_FILE:cellplan_ros_module>")

@@ -4,6 +4,7 @@
 add_library(cellplan_perception
   src/bag_dataset.cpp
   src/camera.cpp
+  src/cloud_normals.cpp
   src/cloud_ops.cpp
   src/dataset.cpp
   src/depth_image.cpp
@@ -13,6 +14,7 @@ add_library(cellplan_perception
   src/occupancy.cpp
   src/pcd_file.cpp
   src/perceive.cpp
+  src/perceive_client.cpp
   src/robot_filter.cpp
   src/support_surfaces.cpp
   src/text_listing.cpp
@@ -36,4 +38,13 @@ cellplan_ros_target(cellplan_bag_module cellplan_rosbag)
 target_link_libraries(cellplan_bag_module PRIVATE cellplan_ros1)
 add_dependencies(cellplan_perception cellplan_bag_module)
 target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_BAG_MODULE="$<TARGET_FILE:cellplan_bag_module>")
-target_link_libraries(cellplan_perception PRIVATE ${CMAKE_DL_LIBS})
+
+# Perceiving itself (perceive.cpp and what it calls: PCL, OpenCV, OctoMap, CGAL) as a module that
+# perceive() loads on first use (module/perception_module.h): a command that never perceives does
+# not load those libraries. The module carries its own copy of this archive and geometry's, whose
+# symbols it keeps to itself (--exclude-libs); both are position independent for it.
+set_target_properties(cellplan_perception PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(cellplan_perception_module MODULE module/perception_module.cpp)
+target_link_libraries(cellplan_perception_module PRIVATE cellplan_perception cellplan_warnings)
+target_link_options(cellplan_perception_module PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
+target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_PERCEPTION_MODULE="$<TARGET_FILE:cellplan_perception_module>")

@@ -20,6 +20,8 @@ add_library(cellplan_planning
   src/task_planner.cpp
 )
 add_library(cellplan::planning ALIAS cellplan_planning)
+# Position independent: the ROS module (execution/src/ros/ros_module.h) carries its own copy.
+set_target_properties(cellplan_planning PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cellplan_planning PUBLIC include)
 target_link_libraries(cellplan_planning PUBLIC cellplan::geometry PRIVATE cellplan_warnings nlohmann_json::nlohmann_json ${CELLPLAN_OMPL_LIBRARY})
 # OMPL's config defines no target; its headers are SYSTEM so its warnings are not ours.

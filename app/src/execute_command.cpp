@@ -107,7 +107,7 @@ std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geo
   if (!in.ros) return std::make_unique<execution::SimulatorClient>(robot, in.controller, timeout_s);
   execution::RosControllerOptions options = rosControllerOptions(in.config.empty() ? CellSettings{} : readCellSettings(in.config), robot);
   options.connect_timeout_s = std::min(options.connect_timeout_s, timeout_s);
-  return std::make_unique<execution::RosController>(robot, options);
+  return execution::connectRosController(robot, options);
 }
 
 // After a lost connection the executor could not see the stop: a fresh connection looks.

@@ -153,7 +153,7 @@ int run(const RunInput& in, const CellSettings& settings) {
       sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string(), task.robot.string());
     std::unique_ptr<execution::Controller> controller;
     if (ros)
-      controller = std::make_unique<execution::RosController>(*setup.robot, rosControllerOptions(settings, *setup.robot));
+      controller = execution::connectRosController(*setup.robot, rosControllerOptions(settings, *setup.robot));
     else
       controller = std::make_unique<execution::SimulatorClient>(*setup.robot, sim ? sim->address() : in.controller);
     std::ofstream log(work / "execution.log");

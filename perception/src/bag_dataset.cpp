@@ -2,15 +2,13 @@
 // (perception/bag/bag_module.h), loaded with dlopen the first time a bag is opened, so that the
 // commands that never see a bag do not load rosbag, tf2 and their libraries at start-up. Here, in
 // C++20: the checks of the values against the project's rules, and the Dataset.
-#include <dlfcn.h>
-
-#include <mutex>
 #include <sstream>
 
 #include "../bag/bag_module.h"
 #include "dataset_readers.h"
 #include "frame_reader.h"
 #include "geometry/errors.h"
+#include "geometry/module_loader.h"
 #include "perception/cloud_ops.h"
 
 namespace cellplan::perception {
@@ -19,21 +17,9 @@ namespace {
 namespace fs = std::filesystem;
 using geometry::InputError;
 
-// The module's table; throws std::runtime_error when the build's module is missing or another
-// version (an installation fault, not the bag's); a failed load is tried again on the next bag.
-const bag::Module& bagModule() {
-  static const bag::Module* module = nullptr;
-  static std::once_flag loaded;
-  std::call_once(loaded, [] {
-    void* handle = dlopen(CELLPLAN_BAG_MODULE, RTLD_NOW | RTLD_LOCAL);
-    if (!handle) throw std::runtime_error(std::string("cannot load the bag module: ") + dlerror());
-    const auto entry = reinterpret_cast<const bag::Module* (*)()>(dlsym(handle, "cellplan_bag_module"));
-    if (!entry) throw std::runtime_error(std::string(CELLPLAN_BAG_MODULE) + ": no cellplan_bag_module: " + dlerror());
-    if (entry()->version != bag::kModuleVersion) throw std::runtime_error(std::string(CELLPLAN_BAG_MODULE) + ": another version of the bag module");
-    module = entry();
-  });
-  return *module;
-}
+// The module's table (geometry/module_loader.h: a missing or stale module is an installation
+// fault, not the bag's, and a failed load is tried again on the next bag).
+const bag::Module& bagModule() { return geometry::loadModule<bag::Module>(CELLPLAN_BAG_MODULE, "cellplan_bag_module", bag::kModuleVersion); }
 
 CameraIntrinsics intrinsicsOf(const bag::ListResult& bag, const std::string& where) {
   const bag::CameraInfo& c = bag.camera;

@@ -1,15 +1,9 @@
 #include "perception/cloud_ops.h"
 
-#include <pcl/features/normal_3d.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 
-#include "pcl_conversions.h"
 #include "voxel_hash.h"
 
 namespace cellplan::perception {
@@ -92,70 +86,6 @@ PointCloud subsampleOrganised(const PointCloud& cloud, int step) {
       if (labels) out.labels.push_back(cloud.labels[i]);
     }
   return out;
-}
-
-void organisedNormals(PointCloud& cloud, float smoothing, float max_depth_change) {
-  // The points smoothed by a box filter over the valid pixels (sums of points and of counts),
-  // then the normal from the smoothed neighbours `step` pixels away either side: the average
-  // 3-D gradient, done with OpenCV's box filter rather than PCL's integral images, which
-  // allocate and clear a full-size buffer per call and cost ten times as much here.
-  const int w = cloud.width, h = cloud.height;
-  cv::Mat sum(h, w, CV_32FC3), count(h, w, CV_32F);
-  for (int r = 0; r < h; ++r) {
-    auto* ps = sum.ptr<cv::Vec3f>(r);
-    auto* pc = count.ptr<float>(r);
-    for (int c = 0; c < w; ++c) {
-      const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(r) * w + c];
-      const bool ok = finite(p);
-      ps[c] = ok ? cv::Vec3f(p.x(), p.y(), p.z()) : cv::Vec3f(0, 0, 0);
-      pc[c] = ok ? 1.0f : 0.0f;
-    }
-  }
-  const int k = std::max(1, static_cast<int>(std::lround(smoothing)));
-  cv::boxFilter(sum, sum, -1, cv::Size(k, k), cv::Point(-1, -1), false);
-  cv::boxFilter(count, count, -1, cv::Size(k, k), cv::Point(-1, -1), false);
-  const int step = std::max(1, k / 2);
-  const float min_count = 0.5f * static_cast<float>(k * k);
-  const auto mean = [&](int r, int c, Eigen::Vector3f& out) {
-    const float n = count.at<float>(r, c);
-    if (n < min_count) return false;
-    const cv::Vec3f& s3 = sum.at<cv::Vec3f>(r, c);
-    out = Eigen::Vector3f(s3[0], s3[1], s3[2]) / n;
-    return true;
-  };
-  cloud.normals.assign(cloud.size(), Eigen::Vector3f(kNaN, kNaN, kNaN));
-  for (int r = step; r < h - step; ++r)
-    for (int c = step; c < w - step; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * w + c;
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (!finite(p)) continue;
-      Eigen::Vector3f left, right, up, down;
-      if (!mean(r, c - step, left) || !mean(r, c + step, right) || !mean(r - step, c, up) || !mean(r + step, c, down)) continue;
-      const float limit = max_depth_change * p.z();
-      if (std::abs(left.z() - p.z()) > limit || std::abs(right.z() - p.z()) > limit || std::abs(up.z() - p.z()) > limit ||
-          std::abs(down.z() - p.z()) > limit)
-        continue;  // across a depth jump: the window mixes two surfaces
-      Eigen::Vector3f n = (right - left).cross(down - up);
-      const float norm = n.norm();
-      if (norm < 1e-12f) continue;
-      n /= norm;
-      if (n.dot(p) > 0) n = -n;  // face the camera
-      cloud.normals[i] = n;
-    }
-}
-
-void searchNormals(PointCloud& cloud, const Eigen::Vector3f& viewpoint, int k) {
-  PointCloud valid = selectPoints(cloud, [&](std::size_t i) { return finite(cloud.points[i]); });
-  auto pcl_cloud = toPcl(valid);
-  pcl::PointCloud<pcl::Normal> normals;
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-  estimator.setInputCloud(pcl_cloud);
-  estimator.setKSearch(k);
-  estimator.setViewPoint(viewpoint.x(), viewpoint.y(), viewpoint.z());
-  estimator.compute(normals);
-  valid.normals.resize(valid.size());
-  for (std::size_t i = 0; i < valid.size(); ++i) valid.normals[i] = normals[i].getNormalVector3fMap();
-  cloud = std::move(valid);
 }
 
 void transformCloud(PointCloud& cloud, const geometry::Pose& T_target_source) {

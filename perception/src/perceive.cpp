@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../module/perception_module.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/mesh_io.h"
@@ -95,7 +96,7 @@ void writePly(const fs::path& file, const PointCloud& cloud) {
 
 }  // namespace
 
-PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options, const Progress& progress) {
+PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& options, const Progress& progress) {
   PerceivedCell cell;
   PerceptionStats& stats = cell.stats;
   const bool posed = dataset.posed();
@@ -267,7 +268,7 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options,
   return cell;
 }
 
-void writePerceivedCell(const PerceivedCell& cell, const fs::path& dir) {
+void writePerceivedCellInModule(const PerceivedCell& cell, const fs::path& dir) {
   const fs::path tmp = geometry::temporarySibling(dir);
   std::error_code ec;
   try {

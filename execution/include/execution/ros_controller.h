@@ -49,6 +49,10 @@ struct RosControllerOptions {
 // The ROS error code of a cancelled goal (a stop): not one of the simulator's JSON-RPC codes.
 inline constexpr int kStopped = -32012;
 
+// The ROS controller, made by the ROS module (loaded on this first call; execution/src/ros/ros_module.h):
+// what the front ends call, so that a command that never speaks ROS does not load ROS 1.
+std::unique_ptr<Controller> connectRosController(const geometry::RobotModel& robot, const RosControllerOptions& options = {});
+
 class RosController : public Controller {
  public:
   // Connects to the master of ROS_MASTER_URI (ROS_IP / ROS_HOSTNAME as set), every action server

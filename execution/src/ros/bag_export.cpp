@@ -8,6 +8,7 @@
 #include <chrono>
 
 #include "geometry/errors.h"
+#include "ros_module.h"
 
 namespace cellplan::execution {
 namespace {
@@ -60,7 +61,7 @@ visualization_msgs::MarkerArray objectMarkers(const std::vector<Eigen::Vector3d>
 
 }  // namespace
 
-double writePlanBag(const fs::path& file, const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
+double writePlanBagInModule(const fs::path& file, const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                     const std::vector<Eigen::Vector3d>& object_path, double sample_period) {
   checkPlan(checker, plan, limits, sample_period);
   const geometry::RobotModel& robot = checker.robot();

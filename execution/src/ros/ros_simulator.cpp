@@ -34,6 +34,7 @@
 #include "execution/command_check.h"
 #include "execution/ros_controller.h"
 #include "geometry/errors.h"
+#include "ros_module.h"
 #include "ros_wire.h"
 #include "simulator_motion.h"
 
@@ -202,7 +203,7 @@ void refuseJsonOnly(const SimulatorOptions& o) {
 
 }  // namespace
 
-int runRosSimulator(const SimulatorOptions& options) {
+int runRosSimulatorInModule(const SimulatorOptions& options) {
   sim::checkOptions(options);
   refuseJsonOnly(options);
   const auto model_owned = sim::motionModelFor(options);
