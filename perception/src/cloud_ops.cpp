@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <unordered_map>
 
 #include "voxel_hash.h"
 
@@ -111,12 +113,13 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
     normals = normals && c->hasNormals();
     total += c->size();
   }
-  VoxelHash hash(leaf, total / 4);  // grown if the voxels outnumber a quarter of the points
+  const VoxelKeys grid(leaf);
+  VoxelHash hash(total / 4);  // grown if the voxels outnumber a quarter of the points
   for (const PointCloud* c : clouds) {
     for (std::size_t i = 0; i < c->size(); ++i) {
       const Eigen::Vector3f& p = c->points[i];
       if (!finite(p)) continue;
-      const std::uint32_t slot = hash.insert(hash.keyOf(p));
+      const std::uint32_t slot = hash.insert(grid.keyOf(p));
       if (slot == voxels.size()) voxels.emplace_back();
       Accumulator& a = voxels[slot];
       a.sum += p;
@@ -147,40 +150,76 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double stddev) {
   if (cloud.size() <= static_cast<std::size_t>(k)) return cloud;
-  // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel, so the
-  // neighbours within two voxels are found by 124 table lookups rather than a tree search.
-  VoxelHash hash(leaf, cloud.size());
-  std::vector<std::uint64_t> keys(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    keys[i] = hash.keyOf(cloud.points[i]);
-    hash.insert(keys[i]);
+  // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel (the grid is
+  // voxelFilter's), so its neighbours are the points of the 5 x 5 x 5 voxels around its own. With
+  // the points sorted by voxel (z, y, x), each row of voxels along x is a run; a run and its 25
+  // neighbouring runs are walked together, x ascending, so the search costs a window's
+  // comparisons per point, over memory read in order, rather than 124 table lookups or a tree's
+  // descent per point.
+  const VoxelKeys grid(leaf);
+  const std::size_t n = cloud.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);  // (voxel key: z, y, x from the top bits), index
+  for (std::size_t i = 0; i < n; ++i) sorted[i] = {grid.keyOf(cloud.points[i]), static_cast<std::uint32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<Eigen::Vector3f> points(n);
+  std::vector<int> x(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    points[r] = cloud.points[sorted[r].second];
+    x[r] = VoxelKeys::xOf(sorted[r].first);
   }
-  std::vector<std::uint32_t> index_of(hash.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) index_of[hash.slot(keys[i])] = static_cast<std::uint32_t>(i);
+  struct Run {
+    std::size_t begin, end;  // in sorted order
+  };
+  std::vector<Run> runs;
+  std::unordered_map<std::uint64_t, std::size_t> run_of;  // a row's key (its voxel at x = 0) -> its run
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::uint64_t row = VoxelKeys::rowOf(sorted[r].first);
+    if (r == 0 || row != VoxelKeys::rowOf(sorted[r - 1].first)) {
+      run_of.emplace(row, runs.size());
+      runs.push_back({r, r});
+    }
+    runs.back().end = r + 1;
+  }
+
   // A neighbour not found within two voxels is at least that far: counted at 2.5 voxels.
   const float beyond = 2.5f * leaf;
-  std::vector<float> mean_distance(cloud.size());
-  std::vector<float> d;
-  d.reserve(125);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    d.clear();
+  std::vector<float> mean_distance(n);  // by index in `cloud`
+  // The k nearest so far, as squared distances in ascending order: most candidates are farther
+  // than the k-th and cost one comparison.
+  std::vector<float> nearest(static_cast<std::size_t>(k));
+  struct Window {
+    std::size_t first, end;  // the part of a neighbouring run not yet left behind
+  };
+  std::vector<Window> windows;
+  for (const Run& run : runs) {
+    const std::uint64_t row = VoxelKeys::rowOf(sorted[run.begin].first);
+    windows.clear();
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          if ((dx | dy | dz) == 0) continue;
-          const std::uint32_t slot = hash.slot(VoxelHash::offset(keys[i], dx, dy, dz));
-          if (slot != VoxelHash::kAbsent) d.push_back((cloud.points[index_of[slot]] - cloud.points[i]).norm());
+        if (const auto it = run_of.find(VoxelKeys::offset(row, 0, dy, dz)); it != run_of.end())
+          windows.push_back({runs[it->second].begin, runs[it->second].end});
+    for (std::size_t r = run.begin; r < run.end; ++r) {
+      std::size_t found = 0;
+      for (Window& w : windows) {
+        while (w.first < w.end && x[w.first] < x[r] - 2) ++w.first;
+        for (std::size_t j = w.first; j < w.end && x[j] <= x[r] + 2; ++j) {
+          if (j == r) continue;
+          const float d2 = (points[j] - points[r]).squaredNorm();
+          if (found == nearest.size() && d2 >= nearest.back()) continue;
+          std::size_t at = found < nearest.size() ? found++ : nearest.size() - 1;
+          for (; at > 0 && nearest[at - 1] > d2; --at) nearest[at] = nearest[at - 1];
+          nearest[at] = d2;
         }
-    const std::size_t found = std::min<std::size_t>(d.size(), static_cast<std::size_t>(k));
-    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(found), d.end());
-    float sum = 0;
-    for (std::size_t j = 0; j < found; ++j) sum += std::min(d[j], beyond);
-    mean_distance[i] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+      }
+      float sum = 0;
+      for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(nearest[j]), beyond);
+      mean_distance[sorted[r].second] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+    }
   }
   double mean = 0, square = 0;
   for (const float m : mean_distance) mean += m, square += static_cast<double>(m) * m;
-  mean /= static_cast<double>(cloud.size());
-  const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(cloud.size()) - mean * mean));
+  mean /= static_cast<double>(n);
+  const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(n) - mean * mean));
   const double limit = mean + stddev * deviation;
   return selectPoints(cloud, [&](std::size_t i) { return mean_distance[i] <= limit; });
 }

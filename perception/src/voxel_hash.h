@@ -1,7 +1,6 @@
 #pragma once
 // Voxel keys of a cubic grid and an open-addressing table from key to a dense slot: the voxel grid
-// is the hot loop of fusion and of the isolated-point filter, and a node-based map spends its
-// time allocating.
+// is the hot loop of fusion, and a node-based map spends its time allocating.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -9,22 +8,44 @@
 
 namespace cellplan::perception {
 
-class VoxelHash {
+// The keys of the voxels of a cubic grid of edge `leaf` whose faces lie at whole multiples of it.
+// 21 bits a coordinate: +-5 km at 5 mm, far beyond any cell.
+class VoxelKeys {
  public:
-  static constexpr std::uint32_t kAbsent = ~std::uint32_t{0};
+  explicit VoxelKeys(float leaf) : inv_(1.0f / leaf) {}
 
-  VoxelHash(float leaf, std::size_t expected) : inv_(1.0f / leaf) {
-    while (capacity_ < 2 * expected) capacity_ <<= 1;  // at most half full
-    keys_.assign(capacity_, kEmpty);
-    slots_.assign(capacity_, 0);
-  }
-
-  // 21 bits a coordinate: +-5 km at 5 mm, far beyond any cell.
   std::uint64_t keyOf(const Eigen::Vector3f& p) const { return pack(cell(p.x()), cell(p.y()), cell(p.z())); }
   // The key of the voxel `dx, dy, dz` voxels away from `key`'s.
   static std::uint64_t offset(std::uint64_t key, int dx, int dy, int dz) {
     return pack(static_cast<std::int64_t>(key & kMask) + dx, static_cast<std::int64_t>(key >> 21 & kMask) + dy,
                 static_cast<std::int64_t>(key >> 42 & kMask) + dz);
+  }
+  // A key's voxel x (from the grid's origin), and its row: the key of the voxel at x = 0 with the
+  // same y and z. Keys ordered as integers are ordered by (z, y, x).
+  static int xOf(std::uint64_t key) { return static_cast<int>(key & kMask) - (1 << 20); }
+  static std::uint64_t rowOf(std::uint64_t key) { return (key & ~kMask) | (std::uint64_t{1} << 20); }
+
+ private:
+  static constexpr std::uint64_t kMask = 0x1FFFFF;
+
+  std::int64_t cell(float x) const { return static_cast<std::int64_t>(std::floor(x * inv_)) + (1 << 20); }
+  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) & kMask) | (static_cast<std::uint64_t>(y) & kMask) << 21 |
+           (static_cast<std::uint64_t>(z) & kMask) << 42;
+  }
+
+  float inv_;
+};
+
+// An open-addressing table from voxel key to a dense slot (0, 1, 2 ... in the order of insertion).
+class VoxelHash {
+ public:
+  static constexpr std::uint32_t kAbsent = ~std::uint32_t{0};
+
+  explicit VoxelHash(std::size_t expected) {
+    while (capacity_ < 2 * expected) capacity_ <<= 1;  // at most half full
+    keys_.assign(capacity_, kEmpty);
+    slots_.assign(capacity_, 0);
   }
 
   // The slot of `key`, a new one (the count so far) when it was absent.
@@ -48,13 +69,6 @@ class VoxelHash {
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  static constexpr std::uint64_t kMask = 0x1FFFFF;
-
-  std::int64_t cell(float x) const { return static_cast<std::int64_t>(std::floor(x * inv_)) + (1 << 20); }
-  static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t>(x) & kMask) | (static_cast<std::uint64_t>(y) & kMask) << 21 |
-           (static_cast<std::uint64_t>(z) & kMask) << 42;
-  }
   std::size_t find(std::uint64_t key) const {
     const std::size_t mask = capacity_ - 1;
     std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
@@ -75,7 +89,6 @@ class VoxelHash {
       }
   }
 
-  float inv_;
   std::size_t capacity_ = 1024;
   std::size_t size_ = 0;
   std::vector<std::uint64_t> keys_;
