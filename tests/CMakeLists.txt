@@ -447,3 +447,13 @@ cellplan_cli_test(cli_perceive_bag_topic 2 "error: .*--depth-topic /nothing: not
 set_tests_properties(cli_perceive_bag cli_perceive_truncated_bag cli_perceive_noise_bag cli_perceive_bag_topic PROPERTIES FIXTURES_REQUIRED test_bags)
 add_test(NAME cli_record_bag_name COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 "error: .*out.txt: a bag's name ends in .bag"
   $<TARGET_FILE:cellplan-record> --from ${PROJECT_SOURCE_DIR}/datasets/recordings/paper_cell --bag ${TEST_BAGS}/out.txt)
+
+# The modules a program loads at run time (geometry/module_loader.h) are built before any test
+# program, so that a test or benchmark never runs against a stale or missing one.
+get_property(test_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+foreach(target IN LISTS test_targets)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    add_dependencies(${target} cellplan_perception_module cellplan_ros_module cellplan_bag_module)
+  endif()
+endforeach()
