@@ -19,6 +19,13 @@ endif()
 # Warnings apply to our own targets only; third-party headers are SYSTEM includes.
 add_library(cellplan_warnings INTERFACE)
 target_compile_options(cellplan_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# CI builds treat warnings as errors (scripts/test.sh sets CELLPLAN_WERROR), except GCC 12's
+# -Wmaybe-uninitialized, whose reports through std::optional in inlined code are false positives
+# (GCC bug 80635): shown, not fatal.
+option(CELLPLAN_WERROR "Treat compiler warnings as errors" OFF)
+if(CELLPLAN_WERROR)
+  target_compile_options(cellplan_warnings INTERFACE -Werror -Wno-error=maybe-uninitialized)
+endif()
 
 # Eigen must be found before fcl, or fcl's imported target is incomplete.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

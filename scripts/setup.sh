@@ -6,6 +6,8 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ccache pkg-config
+  # The format check (scripts/format_check.sh) and clang-tidy (scripts/tidy.sh).
+  clang-format clang-tidy
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev
   libassimp-dev nlohmann-json3-dev libcli11-dev libconsole-bridge-dev libtinyxml-dev

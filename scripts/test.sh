@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-scripts/build.sh
+CELLPLAN_WERROR=ON scripts/build.sh
 cd build
 ctest --output-on-failure -j"${JOBS:-2}"

@@ -71,7 +71,14 @@ std::string graphviz(const ManipulationGraph& g, const std::vector<EdgeId>& solu
     const int n = sizes[static_cast<std::size_t>(c)];
     s << "  c" << c << " [label=\"" << componentName(c) << "\\n" << n << " holds\"" << (n ? "" : ", color=gray") << "];\n";
   }
-  const auto name = [](int c) { return c == -1 ? std::string("start") : c == -2 ? std::string("done") : "c" + std::to_string(c); };
+  // Appended rather than `"c" + std::to_string(c)`, which GCC 12 misreads as an overlapping copy (-Wrestrict).
+  const auto name = [](int c) -> std::string {
+    if (c == -1) return "start";
+    if (c == -2) return "done";
+    std::string n = "c";
+    n += std::to_string(c);
+    return n;
+  };
   for (const auto& [key, count] : links) {
     if (key.first == key.second && !used.count(key)) continue;
     const bool on_path = used.count(key) > 0;

@@ -60,7 +60,7 @@ TEST(NextageModel, ForwardKinematicsDiffersFromHiroNXsExactlyByTheJ5Offset) {
     const Pose& j4 = dx.linkPose(hx.linkNamed(s + "_JOINT4_Link"));
     EXPECT_LT((dn.linkPose(nx.linkNamed(s + "_JOINT4_Link")).matrix() - j4.matrix()).cwiseAbs().maxCoeff(), 1e-15);
     const Eigen::Vector3d offset = j4.linear() * Eigen::Vector3d(-0.007, 0, 0);
-    for (const std::string link : {s + "_JOINT5_Link", s + "_TCP"}) {
+    for (const std::string& link : {s + "_JOINT5_Link", s + "_TCP"}) {
       const Pose& a = dx.linkPose(hx.linkNamed(link));
       const Pose& b = dn.linkPose(nx.linkNamed(link));
       EXPECT_LT((b.translation() - a.translation() - offset).norm(), 1e-12) << link;

@@ -81,7 +81,9 @@ TEST_F(BagExport, ReadBackItIsThePlanAsTheControllerIsSentIt) {
     // Durations travel as integer nanoseconds.
     EXPECT_NEAR(whole.points[i].time_from_start.toSec(), expected[i].first, 1e-9) << "point " << i;
     EXPECT_LT((vector(whole.points[i].positions) - expected[i].second).cwiseAbs().maxCoeff(), 1e-12) << "point " << i;
-    if (i > 0) EXPECT_GT(whole.points[i].time_from_start, whole.points[i - 1].time_from_start) << "point " << i;
+    if (i > 0) {
+      EXPECT_GT(whole.points[i].time_from_start, whole.points[i - 1].time_from_start) << "point " << i;
+    }
   }
   // Where the trajectory says the robot is, it is on the plan's timed path: half way through
   // step 0, as the time parameterisation puts it.

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The sanitizer runs, each in a build folder of its own (Debug-level checks, optimised code):
+#   scripts/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer over the unit and
+#                                 command-line tests (build-asan/)
+#   scripts/sanitize.sh thread    ThreadSanitizer over the console's and the simulator's tests
+#                                 (build-tsan/): the code with threads of its own
+# Any report fails the test it happens in (halt_on_error; UBSan does not recover). Leak checking
+# is off: Debian's PCL, OMPL and ROS 1 keep allocations to process exit by design, and a
+# suppression list for three libraries' internals would hide more than it shows.
+# Benchmarks, the suite runs and the browser tests are left out: they measure or drive the
+# Release build, and under a sanitizer they take several times as long without checking more code.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode="${1:-}"
+case "$mode" in
+  address)
+    dir=build-asan
+    flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+    export ASAN_OPTIONS="halt_on_error=1:detect_leaks=0:abort_on_error=0"
+    export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+    select=(-E "^(suite_|bench_|browser_|console_browser)")
+    ;;
+  thread)
+    dir=build-tsan
+    flags="-fsanitize=thread"
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+    select=(-R "Console|console|Operator|Simulator|simulator|sim_|Stress|Executor")
+    select+=(-E "browser")
+    ;;
+  *)
+    echo "usage: scripts/sanitize.sh address|thread" >&2
+    exit 2
+    ;;
+esac
+scripts/setup.sh
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=ON -DCELLPLAN_WERROR=ON \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+  -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" >/dev/null
+cmake --build "$dir" -j"${JOBS:-2}"
+cd "$dir"
+ctest --output-on-failure -j"${JOBS:-2}" "${select[@]}"
