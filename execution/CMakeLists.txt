@@ -10,6 +10,7 @@ add_library(cellplan_execution
   src/simulator_client.cpp
   src/simulator_process.cpp
   src/time_parameterization.cpp
+  src/timed_plan.cpp
   src/trajectory_io.cpp
 )
 add_library(cellplan::execution ALIAS cellplan_execution)

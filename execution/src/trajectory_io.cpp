@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "execution/timed_plan.h"
 #include "geometry/file_io.h"
 
 namespace cellplan::execution {
@@ -13,9 +14,9 @@ void writeTrajectory(const std::filesystem::path& file, const MotionChecker& che
   const geometry::RobotModel& robot = checker.robot();
   json j{{"format", "cellplan.trajectory"}, {"version", 1}, {"style", plan.style}, {"sample_period", sample_period},
          {"steps", json::array()}};
-  double start = 0.0;
+  const TimedPlan timed_plan = timePlan(plan, limits);
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-    const TimedPath timed = parameterize(plan.steps[i].path, limits);
+    const TimedPath& timed = timed_plan.steps[i].path;
     const auto samples = timed.sample(sample_period);  // times from the step's start
     json groups = json::object();
     for (const auto& g : robot.groups()) {
@@ -31,12 +32,11 @@ void writeTrajectory(const std::filesystem::path& file, const MotionChecker& che
     j["steps"].push_back({{"step", i},
                           {"kind", std::string(planning::toString(plan.steps[i].kind))},
                           {"arm", plan.steps[i].arm},
-                          {"start_time", start},
+                          {"start_time", timed_plan.steps[i].start},
                           {"duration", timed.duration()},
                           {"groups", groups}});
-    start += timed.duration();
   }
-  j["duration"] = start;
+  j["duration"] = timed_plan.duration();
   geometry::writeFileAtomically(file, j.dump() + "\n");
 }
 

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include "execution/motion_check.h"
+#include "execution/timed_plan.h"
 #include "geometry/errors.h"
 #include "test_plans.h"
 #include "test_support.h"
@@ -215,6 +217,53 @@ TEST(TimeParameterization, LimitsThatAreNotFinitePositiveNumbersAreRefusedNotIgn
   TimingOptions over;
   over.safety_factor = 1.5;  // above the robot's own limits
   EXPECT_THROW(timingLimits(robot, over), geometry::InputError);
+}
+
+// A plan's steps one after the other; the samples a plot is drawn through hold every waypoint
+// and the fastest moment of every segment, however coarse the period.
+TEST(TimedPlan, StepsFollowOneAnotherAndCurveSamplesMissNoVelocityPeak) {
+  const auto& robot = *test::hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  const TimingLimits limits = timingLimits(robot);
+  const TimedPlan timed = timePlan(plan, limits);
+  ASSERT_EQ(timed.steps.size(), plan.steps.size());
+  double start = 0.0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    EXPECT_DOUBLE_EQ(timed.steps[i].start, start) << "step " << i;
+    EXPECT_DOUBLE_EQ(timed.steps[i].path.duration(), parameterize(plan.steps[i].path, limits).duration()) << "step " << i;
+    start += timed.steps[i].path.duration();
+  }
+  EXPECT_DOUBLE_EQ(timed.duration(), start);
+
+  const double period = 1.0;  // coarser than most segments: the waypoints and middles carry the curve
+  const std::vector<PlanSample> samples = timed.curveSamples(period);
+  Eigen::VectorXd sampled_peak = Eigen::VectorXd::Zero(robot.variableCount());
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    if (k > 0) ASSERT_GE(samples[k].t, samples[k - 1].t) << "in time order";
+    sampled_peak = sampled_peak.cwiseMax(samples[k].qd.cwiseAbs());
+  }
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const TimedPath& path = timed.steps[i].path;
+    for (std::size_t w = 0; w < path.waypoints().size(); ++w) {
+      const double t = timed.steps[i].start + path.waypointTimes()[w];
+      const bool held = std::any_of(samples.begin(), samples.end(), [&](const PlanSample& s) {
+        return s.step == i && std::abs(s.t - t) < 1e-12 && (s.q - path.waypoints()[w]).norm() < 1e-12;
+      });
+      EXPECT_TRUE(held) << "step " << i << " waypoint " << w;
+    }
+  }
+  // Against a dense sampling (1 ms): a stop-at-each segment is fastest at its middle, so the
+  // curve samples reach at least as high (and, the dense one being near the top, hardly higher:
+  // 0.1 %, a 1 ms step's distance from the peak on a 0.1 s segment).
+  Eigen::VectorXd q, qd, dense_peak = Eigen::VectorXd::Zero(robot.variableCount());
+  for (const auto& step : timed.steps)
+    for (double t = 0.0; t <= step.path.duration(); t += 1e-3) step.path.evaluate(t, q, &qd), dense_peak = dense_peak.cwiseMax(qd.cwiseAbs());
+  for (int v = 0; v < robot.variableCount(); ++v) {
+    EXPECT_GE(sampled_peak[v], dense_peak[v] - 1e-12) << robot.variableName(v);
+    EXPECT_LE(sampled_peak[v], dense_peak[v] * 1.001 + 1e-12) << robot.variableName(v);
+  }
+  EXPECT_GT(dense_peak.maxCoeff(), 0.1) << "the plan moves";
+  EXPECT_THROW(timed.curveSamples(0.0), std::invalid_argument);
 }
 
 }  // namespace
