@@ -1,7 +1,14 @@
+# What the page draws, as JSON (console/cell_views.h): the console serves it, the run's report
+# (app/) carries it in its page. A library of its own, on the modules below the cell job, so that
+# both can use it without the report depending on the console.
+add_library(cellplan_cell_views STATIC src/cell_views.cpp)
+target_include_directories(cellplan_cell_views PUBLIC include)
+target_link_libraries(cellplan_cell_views PUBLIC cellplan::execution cellplan::planning cellplan::perception cellplan::geometry
+  nlohmann_json::nlohmann_json PRIVATE cellplan_warnings)
+
 # The operator console (`cellplan ui`): the HTTP server on cpp-httplib, and the page.
 add_library(cellplan_console STATIC
   src/cell_session.cpp
-  src/cell_views.cpp
   src/console.cpp
   src/dataset_folder.cpp
   src/http_server.cpp
@@ -10,7 +17,7 @@ add_library(cellplan_console STATIC
 add_library(cellplan::console ALIAS cellplan_console)
 target_include_directories(cellplan_console PUBLIC include PRIVATE src)
 target_link_libraries(cellplan_console PUBLIC cellplan::geometry
-  PRIVATE cellplan_cell cellplan::execution cellplan::planning cellplan::perception PkgConfig::HTTPLIB
+  PRIVATE cellplan_cell cellplan_cell_views cellplan::execution cellplan::planning cellplan::perception PkgConfig::HTTPLIB
           nlohmann_json::nlohmann_json Threads::Threads cellplan_warnings)
 
 # The page: three.js and our code bundled by esbuild (both from npm, installed by
@@ -27,7 +34,16 @@ if(EXISTS ${ESBUILD})
     DEPENDS ${CONSOLE_WEB_SOURCES} web/index.html web/style.css web/package-lock.json
     COMMENT "Bundling the console's page"
     VERBATIM)
-  add_custom_target(console_web ALL DEPENDS ${CONSOLE_WEB_OUT}/app.js)
+  # The run's report page: the same view and timeline, one classic script that report.html
+  # carries inline (app/src/report.cpp reads it from web/ beside the cellplan program).
+  add_custom_command(
+    OUTPUT ${CONSOLE_WEB_OUT}/report.js
+    COMMAND ${ESBUILD} ${CMAKE_CURRENT_SOURCE_DIR}/web/src/report.js --bundle --minify --format=iife --target=es2020
+            --log-level=warning --outfile=${CONSOLE_WEB_OUT}/report.js
+    DEPENDS ${CONSOLE_WEB_SOURCES} web/package-lock.json
+    COMMENT "Bundling the report's page"
+    VERBATIM)
+  add_custom_target(console_web ALL DEPENDS ${CONSOLE_WEB_OUT}/app.js ${CONSOLE_WEB_OUT}/report.js)
 else()
   message(WARNING "The console's page is not built: its npm packages are missing (scripts/setup.sh installs them)")
 endif()

@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "cell_stages.h"
-#include "cell_views.h"
-#include "json_text.h"
+#include "console/cell_views.h"
+#include "console/json_text.h"
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
 #include "execution/simulator_process.h"
@@ -158,12 +158,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   cell->scene_json = jsonText(view);
   cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
   const geometry::RobotModel& model = *cell->perceived.robot;
-  json robot = robotView(model);
-  robot["rest"] = linkPoses(model, model.defaultConfiguration());
-  json joints = json::array();
-  for (int v = 0; v < model.variableCount(); ++v) joints.push_back(model.variableName(v));
-  robot["joints"] = joints;  // the order of the execution's live joint angles
-  const std::string robot_json = jsonText(robot);
+  const std::string robot_json = jsonText(robotView(model));
   // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
   // cell in memory. Planned in the scene as written, as `run` plans.
   progress("writing the cell");
@@ -223,32 +218,13 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   execution::writeTrajectory(options_.out / "trajectory.json", *view->checker, result.plan, limits);
 
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
-  json steps = json::array(), links = json::array(), object = json::array();
-  planning::ObjectCarry carry(robot, task.initial_pose);
-  double t0 = 0;
-  for (const auto& step : result.plan.steps) {
-    const execution::TimedPath timed = execution::parameterize(step.path, limits);
-    steps.push_back({{"kind", planning::toString(step.kind)},
-                     {"arm", step.arm},
-                     {"start", t0},
-                     {"duration", timed.duration()},
-                     {"frame", links.size()}});
-    for (const auto& [t, q] : timed.sample(kTimelineStep)) {
-      links.push_back(linkPoses(robot, q));
-      object.push_back(poseArray(carry.at(q)));
-    }
-    carry.finish(step);
-    t0 += timed.duration();
-  }
-  json plan{{"style", result.plan.style},
-            {"regrasps", result.stats.regrasps},
-            {"path", result.path},
-            {"steps", steps},
-            {"duration", t0},
-            {"frames", {{"step", kTimelineStep}, {"links", links}, {"object", object}}},
-            {"target", poseArray(result.placed.T_world_object)},
-            {"seconds", view->planned.seconds},
-            {"graph", !view->graph_svg.empty()}};
+  json plan = timelineView(robot, result.plan, execution::timePlan(result.plan, limits), task.initial_pose, kTimelineStep);
+  plan.update(json{{"style", result.plan.style},
+               {"regrasps", result.stats.regrasps},
+               {"path", result.path},
+               {"target", poseArray(result.placed.T_world_object)},
+               {"seconds", view->planned.seconds},
+               {"graph", !view->graph_svg.empty()}});
   view->json = jsonText(plan);
   std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);

@@ -1,4 +1,4 @@
-#include "cell_views.h"
+#include "console/cell_views.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "geometry/kinematics.h"
+#include "planning/object_carry.h"
 #include "planning/placement_planner.h"
 #include "planning/stable_poses.h"
 
@@ -127,7 +128,9 @@ json robotView(const geometry::RobotModel& robot) {
     }
     links.push_back({{"name", link.name}, {"shapes", shapes}});
   }
-  return {{"name", robot.name()}, {"links", links}};
+  json joints = json::array();
+  for (int v = 0; v < robot.variableCount(); ++v) joints.push_back(robot.variableName(v));
+  return {{"name", robot.name()}, {"links", links}, {"rest", linkPoses(robot, robot.defaultConfiguration())}, {"joints", joints}};
 }
 
 std::vector<double> linkPoses(const geometry::RobotModel& robot, const Eigen::VectorXd& q) {
@@ -140,6 +143,28 @@ std::vector<double> linkPoses(const geometry::RobotModel& robot, const Eigen::Ve
     out.insert(out.end(), pose.begin(), pose.end());
   }
   return out;
+}
+
+json timelineView(const geometry::RobotModel& robot, const planning::Plan& plan, const execution::TimedPlan& timed,
+                  const geometry::Pose& T_world_object_initial, double frame_step) {
+  json steps = json::array(), links = json::array(), object = json::array();
+  planning::ObjectCarry carry(robot, T_world_object_initial);
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const execution::TimedStep& step = timed.steps.at(i);
+    steps.push_back({{"kind", planning::toString(plan.steps[i].kind)},
+                     {"arm", plan.steps[i].arm},
+                     {"start", step.start},
+                     {"duration", step.path.duration()},
+                     {"frame", links.size()}});
+    for (const auto& [t, q] : step.path.sample(frame_step)) {
+      links.push_back(linkPoses(robot, q));
+      object.push_back(poseArray(carry.at(q)));
+    }
+    carry.finish(plan.steps[i]);
+  }
+  return {{"steps", steps},
+          {"duration", timed.duration()},
+          {"frames", {{"step", frame_step}, {"links", links}, {"object", object}}}};
 }
 
 }  // namespace cellplan::console

@@ -13,7 +13,7 @@
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
-#include "json_text.h"
+#include "console/json_text.h"
 #include "operator_seat.h"
 
 // Last: it brings cpp-httplib's <resolv.h>, whose _res macro breaks Eigen's headers included after it.

@@ -1,5 +1,6 @@
 // The operator console's page: the cell from /api/scene, the operator's target, the plan's
 // timeline, the execution's live joint states. The server does the work; the page shows it.
+import { Timeline, stepName } from './timeline.js';
 import { CellView } from './view.js';
 
 const $ = (id) => document.getElementById(id);
@@ -7,8 +8,15 @@ const $ = (id) => document.getElementById(id);
 // hundred milliseconds without a GPU, and the answers arrive meanwhile.
 const early = { scene: fetch('/api/scene'), cloud: fetch('/api/cloud'), robot: fetch('/api/robot') };
 const view = new CellView($('view'));
-const state = { session: null, operator: false, sceneVersion: -1, planVersion: -1, plan: null, frame: 0, playing: false,
-  target: null, executing: false, scene: null };
+const state = { session: null, operator: false, sceneVersion: -1, planVersion: -1, plan: null, target: null, executing: false,
+  scene: null };
+// The robot follows the timeline, except while it executes (then it follows the live joint states).
+const timeline = new Timeline({ play: $('play'), scrub: $('scrub'), time: $('time'), stepNow: $('step-now'), steps: $('steps') },
+  (frame) => {
+    if (state.executing) return;
+    view.setRobotPose(state.plan.frames.links[frame]);
+    view.setObjectPose(state.plan.frames.object[frame]);
+  });
 // What tests and tools read: when the page was ready, and how long that took.
 window.cellplan = { ready: false, loadMs: null, view, state };
 
@@ -103,46 +111,13 @@ $('yaw-any').addEventListener('change', yawChanged);
 
 // ---- the plan and its timeline ------------------------------------------------------------
 
-function stepAt(frame) {
-  if (!state.plan) return -1;
-  let i = 0;
-  while (i + 1 < state.plan.steps.length && state.plan.steps[i + 1].frame <= frame) ++i;
-  return i;
-}
-
-function stepName(s) { return `${s.kind} (${s.arm})`; }
-
-function showFrame(frame) {
-  const plan = state.plan;
-  if (!plan) return;
-  state.frame = Math.max(0, Math.min(frame, plan.frames.links.length - 1));
-  $('scrub').value = state.frame;
-  if (!state.executing) {
-    view.setRobotPose(plan.frames.links[state.frame]);
-    view.setObjectPose(plan.frames.object[state.frame]);
-  }
-  const i = stepAt(state.frame);
-  const step = plan.steps[i];
-  const t = step.start + Math.min((state.frame - step.frame) * plan.frames.step, step.duration);
-  $('time').textContent = `${t.toFixed(1)} / ${plan.duration.toFixed(1)} s`;
-  $('step-now').textContent = `step ${i + 1} of ${plan.steps.length}: ${stepName(step)}`;
-  document.querySelectorAll('#steps li').forEach((li, k) => li.classList.toggle('now', k === i));
-}
-
-function setPlaying(on) {
-  state.playing = on;
-  $('play').textContent = on ? '❚❚' : '▶';
-}
-
 async function loadPlan(hasPlan, version) {
   state.plan = null;
-  setPlaying(false);
-  $('steps').replaceChildren();
+  timeline.setPlan(null);
   $('plan-info').textContent = '';
   $('graph-box').hidden = true;
   view.showTargetPlacement(null);
   if (!hasPlan) {
-    $('scrub').disabled = $('play').disabled = true;
     if (state.rest) view.setRobotPose(state.rest);
     if (state.scene) view.setObjectPose(state.scene.object.pose);
     return;
@@ -158,34 +133,9 @@ async function loadPlan(hasPlan, version) {
     $('graph').src = `/api/graph.svg?plan=${version}`;
     $('graph-link').href = $('graph').src;
   }
-  $('steps').replaceChildren(...plan.steps.map((s, i) => {
-    const li = document.createElement('li');
-    li.textContent = `${stepName(s)} ${s.duration.toFixed(1)} s`;
-    li.addEventListener('click', () => { setPlaying(false); showFrame(s.frame); });
-    return li;
-  }));
-  $('scrub').max = plan.frames.links.length - 1;
-  $('scrub').disabled = $('play').disabled = false;
   view.showTargetPlacement(plan.target);
-  showFrame(0);
+  timeline.setPlan(plan);
 }
-
-$('scrub').addEventListener('input', () => { setPlaying(false); showFrame(Number($('scrub').value)); });
-$('play').addEventListener('click', () => {
-  if (!state.plan) return;
-  if (state.frame >= state.plan.frames.links.length - 1) showFrame(0);
-  setPlaying(!state.playing);
-  let last = performance.now(), carry = 0;
-  const tick = (now) => {
-    if (!state.playing || !state.plan) return;
-    carry += (now - last) / (1000 * state.plan.frames.step);  // in real time
-    last = now;
-    if (carry >= 1) { showFrame(state.frame + Math.floor(carry)); carry -= Math.floor(carry); }
-    if (state.frame >= state.plan.frames.links.length - 1) { setPlaying(false); return; }
-    requestAnimationFrame(tick);
-  };
-  requestAnimationFrame(tick);
-});
 
 // ---- actions -------------------------------------------------------------------------------
 

@@ -221,6 +221,17 @@ export class CellView {
     return hit ? { surface: hit.object.userData.surface, point: hit.point } : null;
   }
 
+  // The view drawn now and read back: {width, height, data} with data RGBA rows, the bottom row
+  // first (for tests and tools: the canvas itself keeps no drawing once it is on the screen).
+  pixels() {
+    this.renderer.render(this.scene, this.camera);
+    const gl = this.renderer.getContext();
+    const width = gl.drawingBufferWidth, height = gl.drawingBufferHeight;
+    const data = new Uint8Array(width * height * 4);
+    gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, data);
+    return { width, height, data };
+  }
+
   // Where a world point appears on the page (for tests and tools).
   toScreen(x, y, z) {
     const v = new THREE.Vector3(x, y, z).project(this.camera);
