@@ -4,43 +4,20 @@
 //   node browser_test.mjs --cellplan build/app/cellplan --out DIR [--chromium /usr/bin/chromium]
 //                         [--loads N [--loads-only 1]]   (N more reloads timed: median, p90)
 import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { chromium } from 'playwright-core';
+import { Checks, chromiumPath, launch, outputFolder, parseArgs, watchProblems } from './harness.mjs';
 
 const usage = `usage: node browser_test.mjs --cellplan PATH --out DIR [--chromium /usr/bin/chromium] [--loads N [--loads-only 1]]
   --cellplan  the cellplan binary whose console is tested (required)
   --out       where the screenshots go (default console-screenshots)
   --chromium  the browser to drive (default /usr/bin/chromium; exit 77 when absent)
   --loads     N more page loads timed (median, p90); --loads-only 1 skips the rest`;
-if (process.argv.includes('--help') || process.argv.includes('-h')) {
-  console.log(usage);
-  process.exit(0);
-}
-const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
-if (!args.cellplan) {
-  console.error(`error: --cellplan is required\n${usage}`);
-  process.exit(2);
-}
-const chromiumPath = args.chromium || '/usr/bin/chromium';
-if (!existsSync(chromiumPath)) {
-  console.log(`SKIP: no Chromium at ${chromiumPath} (scripts/setup.sh installs Debian's chromium)`);
-  process.exit(77);
-}
-const out = args.out || 'console-screenshots';
-mkdirSync(out, { recursive: true });
-
-// A failed check is reported and the test goes on where it can (the screenshots still get taken).
-let failures = 0;
-function check(condition, what) {
-  console.log(`${condition ? 'ok' : 'FAILED'}: ${what}`);
-  if (!condition) ++failures;
-}
-// A check the rest of the test cannot do without.
-function require(condition, what) {
-  check(condition, what);
-  if (!condition) throw new Error(`cannot go on: ${what}`);
-}
+const args = parseArgs(usage, ['cellplan']);
+const browserPath = chromiumPath(args);
+const out = outputFolder(args, 'console-screenshots');
+const checks = new Checks();
+const check = (condition, what) => checks.check(condition, what);
+const require = (condition, what) => checks.require(condition, what);
 
 // The console, on a free port, with its own output folder.
 function startConsole() {
@@ -58,17 +35,11 @@ function startConsole() {
 }
 
 const { server, url } = await startConsole();
-// No GPU here: WebGL on Mesa's llvmpipe (libgl1-mesa-dri) through ANGLE's EGL back end. Measured
-// on this 2-core machine, a new tab drew the cell in 1.1-1.5 s with it against 1.2-2.0 s on
-// Chromium's own SwiftShader (first page of a fresh browser 1.5 s against 2.6 s).
-const browser = await chromium.launch({ executablePath: chromiumPath, headless: true,
-  args: ['--no-sandbox', '--ignore-gpu-blocklist', '--use-gl=angle', '--use-angle=gl-egl'] });
+const browser = await launch(browserPath);
 let failed = false;
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(e.message));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+  const problems = watchProblems(page);
   const shot = (name) => page.screenshot({ path: join(out, name) });
 
   // 1. The page loads and draws the cell: first in a browser just started (its software GPU
@@ -192,4 +163,4 @@ try {
   server.kill('SIGTERM');
 }
 console.log(`screenshots in ${out}`);
-process.exit(failed || failures ? 1 : 0);
+process.exit(failed || checks.failures ? 1 : 0);
