@@ -10,13 +10,14 @@ target_include_directories(cellplan_cell PUBLIC src)
 target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::execution cellplan::geometry
   PRIVATE cellplan_cli yaml-cpp cellplan_warnings)
 
-# The run's report (pictures drawn with OpenCV, written by geometry/png_io.h): a library so the
-# tests can check what it draws.
-add_library(cellplan_report STATIC src/report.cpp)
+# The run's report (report.html with the console's 3D view and JSON views, console/cell_views.h;
+# pictures rasterised in software, plots, both drawn with OpenCV and written by geometry/png_io.h):
+# a library so the tests can check what it draws.
+add_library(cellplan_report STATIC src/report.cpp src/joint_plots.cpp src/shaded_view.cpp)
 target_include_directories(cellplan_report PUBLIC src)
 target_include_directories(cellplan_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cellplan_report PUBLIC cellplan::planning cellplan::geometry
-  PRIVATE opencv_core opencv_imgproc cellplan_warnings)
+target_link_libraries(cellplan_report PUBLIC cellplan::execution cellplan::perception cellplan::planning cellplan::geometry
+  PRIVATE cellplan_cell_views opencv_core opencv_imgproc cellplan_warnings)
 
 # A suite benchmark's figures (`cellplan bench --suite`): a library so the tests can check its arithmetic.
 add_library(cellplan_suite STATIC src/suite_summary.cpp)

@@ -109,10 +109,15 @@ target_include_directories(test_pcd_file SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_pcd_file PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(test_pcd_file PRIVATE cellplan::perception pcl_common pcl_io)
 
-# The run's report (app/src/report.cpp).
-cellplan_test(test_report cli/test_report.cpp)
-target_link_libraries(test_report PRIVATE cellplan_report opencv_core opencv_imgcodecs)
+# The run's report (app/src/report.cpp) and its rasteriser; the page's script is the one bundled
+# beside the cellplan program (console/CMakeLists.txt).
+cellplan_test(test_report cli/test_report.cpp cli/test_shaded_view.cpp)
+target_link_libraries(test_report PRIVATE cellplan_report nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(test_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_report PRIVATE CELLPLAN_WEB_DIR="${CMAKE_BINARY_DIR}/app/web")
+if(TARGET console_web)
+  add_dependencies(test_report console_web)
+endif()
 
 foreach(bench bench_geometry bench_planning bench_execution)
   add_executable(${bench} bench/${bench}.cpp)
@@ -301,6 +306,13 @@ if(NODE_EXECUTABLE)
   set_tests_properties(console_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
   add_test(NAME console_browser_help COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 0 "usage: node browser_test.mjs --cellplan"
     ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/browser_test.mjs --help)
+  # The run's report opened offline from file:// (console/web/tests/report_test.mjs): a `cellplan
+  # run` on the default dataset first. Screenshots in tests/report-screenshots of the build folder.
+  add_test(NAME report_browser COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/report_test.mjs
+    --cellplan $<TARGET_FILE:cellplan> --out ${CMAKE_CURRENT_BINARY_DIR}/report-screenshots)
+  set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+  add_test(NAME report_browser_help COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 0 "usage: node report_test.mjs --cellplan"
+    ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/report_test.mjs --help)
 endif()
 
 # The readers of user files under a bounded random fuzz campaign (CELLPLAN_FUZZ_SECONDS each,

@@ -1,99 +1,207 @@
 #include "report.h"
 
 #include <algorithm>
-#include <fstream>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
-#include <optional>
+#include <stdexcept>
 
+#include "console/cell_views.h"
+#include "console/json_text.h"
+#include "execution/timed_plan.h"
 #include "geometry/file_io.h"
 #include "geometry/kinematics.h"
 #include "geometry/png_io.h"
+#include "joint_plots.h"
 #include "planning/object_carry.h"
+#include "shaded_view.h"
 
 namespace cellplan::app {
 namespace {
 
-// An orthographic view: two world axes onto the image, metres to pixels.
-struct View {
-  int u_axis, v_axis;  // world axes along the image's right and up
-  double u_sign, v_sign;
-  Eigen::Vector2d lo, hi;
-  int width = 900, height = 0;
-  double scale = 1;
-  View(int u, double us, int v, double vs, Eigen::Vector2d lo_, Eigen::Vector2d hi_)
-      : u_axis(u), v_axis(v), u_sign(us), v_sign(vs), lo(lo_), hi(hi_) {
-    scale = width / (hi.x() - lo.x());
-    height = static_cast<int>((hi.y() - lo.y()) * scale);
+using geometry::Rgb;
+
+// The console's colours (console/web/src/view.js), so that the pictures and the 3D view agree.
+constexpr Rgb kBackground{223, 229, 236}, kObstacle{138, 150, 168}, kSurface{53, 176, 90}, kUnknown{150, 150, 150},
+    kRobot{201, 210, 222}, kObject{208, 52, 44}, kPath{200, 30, 30};
+constexpr int kSupersample = 2;          // pixels rendered per picture pixel, each way: smooth edges
+constexpr int kShapeSegments = 16;       // round shapes' facets: enough at a picture's scale
+constexpr std::size_t kCloudPoints = 30000;  // the cloud in the 3D view: a third of the console's, for the file's size
+constexpr double kFrameStep = 0.1;       // s between the 3D timeline's frames (the console's)
+
+// The robot's collision shapes as triangles in their link frames, made once for every picture.
+using RobotMeshes = std::vector<std::pair<geometry::LinkId, geometry::TriangleMesh>>;
+
+RobotMeshes robotMeshes(const geometry::RobotModel& robot) {
+  RobotMeshes out;
+  for (std::size_t i = 0; i < robot.links().size(); ++i) {
+    const geometry::Link& link = robot.links()[i];
+    if (link.collision.empty()) continue;
+    geometry::TriangleMesh mesh;
+    for (const auto& shape : link.collision) {
+      geometry::TriangleMesh part = geometry::triangulated(shape.geometry, kShapeSegments);
+      for (auto& v : part.vertices) v = shape.pose * v;
+      geometry::appendMesh(mesh, part);
+    }
+    out.emplace_back(geometry::LinkId(static_cast<std::uint32_t>(i)), std::move(mesh));
   }
-  cv::Point at(const Eigen::Vector3d& p) const {
-    const double u = u_sign * p[u_axis], v = v_sign * p[v_axis];
-    return {static_cast<int>((u - lo.x()) * scale), static_cast<int>((hi.y() - v) * scale)};
+  return out;
+}
+
+// What one picture shows: the robot at q, the object at its pose; the overview pictures also the
+// object's path and, faint, where it is put down.
+struct Moment {
+  Eigen::VectorXd q;
+  geometry::Pose T_world_object;
+  bool overview = false;
+};
+
+struct Pictures {
+  const ReportInput& in;
+  RobotMeshes robot = robotMeshes(*in.robot);
+  Eigen::AlignedBox3d box = Eigen::AlignedBox3d();  // what every picture frames (empty to start)
+
+  geometry::Image<Rgb> draw(const Eigen::Vector3d& from, int width, int height, const Moment& m) const {
+    ShadedView view(cameraOnto(box, from, kSupersample * width, kSupersample * height), kBackground);
+    for (const auto& o : in.scene->obstacles)
+      if (o.kind != "unknown") view.drawMesh(*o.mesh, geometry::Pose::Identity(), o.kind == "support_slab" ? kSurface : kObstacle);
+    geometry::KinematicsData kinematics(*in.robot);
+    geometry::forwardKinematics(*in.robot, m.q, kinematics);
+    for (const auto& [link, mesh] : robot) view.drawMesh(mesh, kinematics.linkPose(link), kRobot);
+    view.drawMesh(*in.object->mesh, m.T_world_object, kObject);
+    if (m.overview) {
+      for (std::size_t i = 1; i < in.object_path.size(); ++i)
+        view.drawLine(in.object_path[i - 1], in.object_path[i], kPath, 2.0 * kSupersample);
+      view.drawMesh(*in.object->mesh, in.target, kObject, 0.35);
+    }
+    // The space no camera saw: a faint haze over what is behind it, drawn last.
+    for (const auto& o : in.scene->obstacles)
+      if (o.kind == "unknown") view.drawMesh(*o.mesh, geometry::Pose::Identity(), kUnknown, 0.12);
+    geometry::Image<Rgb> picture(width, height);
+    cv::resize(cv::Mat(view.image().height, view.image().width, CV_8UC3, const_cast<Rgb*>(view.image().pixels.data())),
+               cv::Mat(height, width, CV_8UC3, picture.pixels.data()), cv::Size(width, height), 0, 0, cv::INTER_AREA);
+    if (m.overview) labelSurfaces(picture, cameraOnto(box, from, width, height));
+    return picture;
+  }
+
+  // Each support surface's id at its centre (of area: a polygon cut open round a cage has most of
+  // its corners there).
+  void labelSurfaces(geometry::Image<Rgb>& picture, const Camera& camera) const {
+    const ShadedView projection(camera, kBackground);
+    cv::Mat mat(picture.height, picture.width, CV_8UC3, picture.pixels.data());
+    for (const auto& s : in.scene->support_surfaces) {
+      Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
+      double area = 0.0;
+      for (std::size_t i = 0; i < s.polygon.size(); ++i) {
+        const Eigen::Vector3d &a = s.polygon[i], &b = s.polygon[(i + 1) % s.polygon.size()];
+        const double cross = a.x() * b.y() - b.x() * a.y();
+        area += cross;
+        weighted += cross * (a.head<2>() + b.head<2>());
+      }
+      if (std::abs(area) < 1e-12) continue;
+      const auto at = projection.project(Eigen::Vector3d(weighted.x() / (3 * area), weighted.y() / (3 * area), s.height));
+      if (at)
+        cv::putText(mat, s.id, cv::Point(static_cast<int>(at->x()) - 20, static_cast<int>(at->y())), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                    cv::Scalar(20, 80, 40), 1, cv::LINE_AA);
+    }
   }
 };
 
-std::vector<cv::Point> outline(const View& view, const std::vector<Eigen::Vector3d>& points) {
-  std::vector<cv::Point> projected, hull;
-  for (const auto& p : points) projected.push_back(view.at(p));
-  cv::convexHull(projected, hull);
-  return hull;
-}
+// From above, behind the robot (it at the bottom, the table beyond it); and from the front, across
+// the table from the robot, as the console first shows it.
+const Eigen::Vector3d kFromAbove(-0.2, 0.0, 1.0), kFromFront(1.75, -0.75, 1.05);
 
-void drawRobot(cv::Mat& image, const View& view, const geometry::RobotModel& robot, const Eigen::VectorXd& q,
-               const cv::Scalar& colour, int thickness) {
-  geometry::KinematicsData kin(robot);
-  geometry::forwardKinematics(robot, q, kin);
-  for (const auto& joint : robot.joints())
-    cv::line(image, view.at(kin.linkPose(joint.parent).translation()), view.at(kin.linkPose(joint.child).translation()), colour,
-             thickness, cv::LINE_AA);
-}
-
-cv::Mat drawCell(const View& view, const ReportInput& in, bool robot_too) {
-  cv::Mat image(view.height, view.width, CV_8UC3, cv::Scalar(250, 250, 250));
-  // Support surfaces (filled, by height), then obstacles (outlined), then the object and its path.
-  std::vector<const geometry::SupportSurface*> surfaces;
-  for (const auto& s : in.scene->support_surfaces) surfaces.push_back(&s);
-  std::sort(surfaces.begin(), surfaces.end(), [](auto* a, auto* b) { return a->height < b->height; });
-  for (const auto* s : surfaces) {
-    std::vector<cv::Point> poly;
-    for (const auto& p : s->polygon) poly.push_back(view.at(p));
-    if (view.v_axis == 2) {
-      cv::polylines(image, std::vector<std::vector<cv::Point>>{outline(view, s->polygon)}, true, cv::Scalar(200, 140, 60), 3);
-    } else {
-      cv::fillPoly(image, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(240, 215, 170));
-      cv::polylines(image, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(200, 140, 60), 2, cv::LINE_AA);
-      cv::putText(image, s->id, poly.front() + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(140, 90, 40), 1, cv::LINE_AA);
-    }
+// The robot at the end of each step, from the front, a small panel each, four to a row.
+geometry::Image<Rgb> keyframes(const Pictures& pictures, const ReportInput& in) {
+  const int cols = 4, w = 360, h = 240, n = static_cast<int>(in.plan->steps.size()), rows = std::max(1, (n + cols - 1) / cols);
+  geometry::Image<Rgb> sheet(cols * w, rows * h, Rgb{255, 255, 255});
+  cv::Mat mat(sheet.height, sheet.width, CV_8UC3, sheet.pixels.data());
+  planning::ObjectCarry carry(*in.robot, in.initial);
+  for (int k = 0; k < n; ++k) {
+    const planning::PlanStep& step = in.plan->steps[static_cast<std::size_t>(k)];
+    geometry::Image<Rgb> panel = pictures.draw(kFromFront, w, h, {step.path.back(), carry.at(step.path.back()), false});
+    carry.finish(step);
+    cv::Mat view(h, w, CV_8UC3, panel.pixels.data());
+    cv::putText(view, std::to_string(k + 1) + " " + std::string(planning::toString(step.kind)) + " " + step.arm, {6, 18},
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(160, 0, 0), 1, cv::LINE_AA);
+    view.copyTo(mat(cv::Rect((k % cols) * w, (k / cols) * h, w, h)));
   }
-  for (const auto& o : in.scene->obstacles) {
-    if (o.kind == "support_slab") continue;
-    if (o.kind == "unknown") {
-      // The space no camera saw: each cell's outline shaded grey at a quarter's strength, so that
-      // the cell stays legible under it.
-      cv::Mat shade = image.clone();
-      for (const geometry::TriangleMesh& piece : geometry::connectedPieces(*o.mesh))
-        cv::fillPoly(shade, std::vector<std::vector<cv::Point>>{outline(view, piece.vertices)}, cv::Scalar(150, 150, 150), cv::LINE_AA);
-      cv::addWeighted(shade, 0.25, image, 0.75, 0.0, image);
-      continue;
-    }
-    cv::polylines(image, std::vector<std::vector<cv::Point>>{outline(view, o.mesh->vertices)}, true, cv::Scalar(110, 110, 110), 2,
-                  cv::LINE_AA);
-  }
-  if (robot_too && in.plan && !in.plan->steps.empty())
-    drawRobot(image, view, *in.robot, in.plan->steps.front().path.front(), cv::Scalar(150, 150, 150), 2);
-  for (std::size_t i = 1; i < in.object_path.size(); ++i)
-    cv::line(image, view.at(in.object_path[i - 1]), view.at(in.object_path[i]), cv::Scalar(40, 40, 220), 2, cv::LINE_AA);
-  cv::circle(image, view.at(in.initial.translation()), 7, cv::Scalar(40, 160, 40), cv::FILLED, cv::LINE_AA);
-  cv::circle(image, view.at(in.target.translation()), 7, cv::Scalar(40, 40, 220), 2, cv::LINE_AA);
-  return image;
+  return sheet;
 }
 
-// OpenCV draws in B, G, R; a PNG holds R, G, B.
-void writePicture(const std::filesystem::path& file, const cv::Mat& bgr) {
-  geometry::Image<geometry::Rgb> rgb(bgr.cols, bgr.rows);
-  cv::Mat rgb_view(bgr.rows, bgr.cols, CV_8UC3, rgb.pixels.data());
-  cv::cvtColor(bgr, rgb_view, cv::COLOR_BGR2RGB);
-  geometry::writePng(file, rgb);
+std::string base64(const std::string& bytes) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 3; ++k) v = v << 8 | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    for (std::size_t k = 0; k < 4; ++k) out += k <= n ? digits[(v >> (18 - 6 * k)) & 63] : '=';
+  }
+  return out;
 }
+
+std::string dataUri(const std::string& type, const std::filesystem::path& file) {
+  return "data:" + type + ";base64," + base64(geometry::readTextFile(file));
+}
+
+std::string escaped(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+// The data the page's script draws: the console's own views of the scene, the robot and the
+// plan's timeline. In a <script> element: no "<" may stand in it, and in JSON one need not
+// (it only appears inside strings, where \u003c is the same character).
+std::string pageData(const ReportInput& in, const execution::TimedPlan& timed) {
+  nlohmann::json plan = console::timelineView(*in.robot, *in.plan, timed, in.initial, kFrameStep);
+  plan["target"] = console::poseArray(in.target);
+  const nlohmann::json data{{"scene", console::sceneView(*in.scene, *in.object, in.initial)},
+                            {"robot", console::robotView(*in.robot)},
+                            {"plan", plan},
+                            {"cloud", in.cloud ? base64(console::displayCloud(*in.cloud, kCloudPoints)) : ""}};
+  std::string text;
+  for (char c : console::jsonText(data)) {
+    if (c == '<') text += "\\u003c";
+    else text += c;
+  }
+  return text;
+}
+
+// The bundled script, safe inside a <script> element: "</script", in any case, would end it
+// ("<\/" is the same in a JavaScript string, template or regular expression, the only places it
+// can stand).
+std::string inlineScript(const std::string& script) {
+  std::string out = script, lower = script;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (std::size_t at = lower.rfind("</script"); at != std::string::npos; at = at == 0 ? std::string::npos : lower.rfind("</script", at - 1))
+    out.replace(at, 2, "<\\/");
+  return out;
+}
+
+std::string seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", s);
+  return text;
+}
+
+constexpr const char* kStyle =
+    "body{font:14px/1.4 system-ui,sans-serif;color:#1d2430;margin:1.5em auto;max-width:1200px;padding:0 1em}"
+    "table{border-collapse:collapse}td{border:1px solid #ccd3dd;padding:4px 8px;vertical-align:top}"
+    "img,svg{max-width:100%;height:auto;border:1px solid #e2e6ec;background:#fff}"
+    "#stage{border:1px solid #ccd3dd}#view{width:100%;height:560px;display:block;background:#dfe5ec}"
+    "#timeline{display:flex;align-items:center;gap:8px;padding:4px 10px;background:#fff;border-top:1px solid #ccd3dd}"
+    "#scrub{flex:1}#steps{columns:3;padding-left:28px}#steps li{cursor:pointer}#steps li.now{font-weight:bold;color:#0b57d0}"
+    ".note{color:#3f4b5c}#view-note{padding:8px;background:#fff3cd}"
+    "@media print{#stage,#steps,.screen{display:none}h2{break-before:page}}";
 
 }  // namespace
 
@@ -110,51 +218,70 @@ std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const
 }
 
 void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
-  Eigen::AlignedBox3d box;
-  for (const auto& s : in.scene->support_surfaces)
-    for (const auto& p : s.polygon) box.extend(p);
+  if (!in.scene || !in.robot || !in.plan || !in.object || in.plan->steps.empty())
+    throw std::invalid_argument("a report needs a scene, a robot, an object and a plan with steps");
+  if (in.limits.velocity.size() != in.robot->variableCount())
+    throw std::invalid_argument("a report needs the velocity caps the plan was timed to, one per joint: " +
+                                std::to_string(in.limits.velocity.size()) + " for " + std::to_string(in.robot->variableCount()));
+  const Eigen::VectorXd& start = in.plan->steps.front().path.front();
+
+  // The still pictures frame the cell (what perception saw of it: not the haze of the unseen),
+  // the robot where it starts, and the object's path.
+  Pictures pictures{in};
   for (const auto& o : in.scene->obstacles)
-    for (const auto& v : o.mesh->vertices) box.extend(v);
-  box.extend(Eigen::Vector3d(-0.15, 0, 0.5));  // the robot's chest and head
-  const Eigen::Vector3d pad(0.08, 0.08, 0.08);
-  // From above: world y to the left, x up the image (the robot at the bottom).
-  const View top(1, -1.0, 0, 1.0, {-(box.max().y() + pad.y()), box.min().x() - pad.x()},
-                 {-(box.min().y() - pad.y()), box.max().x() + pad.x()});
-  // From the front, standing across the table facing the robot: its left (+y) on our right.
-  const View front(1, 1.0, 2, 1.0, {box.min().y() - pad.y(), box.min().z() - pad.z()}, {box.max().y() + pad.y(), box.max().z() + pad.z()});
-  writePicture(dir / "top.png", drawCell(top, in, true));
-  writePicture(dir / "front.png", drawCell(front, in, true));
+    if (o.kind != "unknown")
+      for (const auto& v : o.mesh->vertices) pictures.box.extend(v);
+  geometry::KinematicsData kinematics(*in.robot);
+  geometry::forwardKinematics(*in.robot, start, kinematics);
+  for (const auto& [link, mesh] : pictures.robot)
+    for (const auto& v : mesh.vertices) pictures.box.extend(kinematics.linkPose(link) * v);
+  for (const auto& p : in.object_path) pictures.box.extend(p);
+  const Moment overview{start, in.initial, true};
+  geometry::writePng(dir / "top.png", pictures.draw(kFromAbove, 900, 640, overview));
+  geometry::writePng(dir / "front.png", pictures.draw(kFromFront, 900, 600, overview));
+  geometry::writePng(dir / "keyframes.png", keyframes(pictures, in));
 
-  // Key frames: the robot at the end of each step, from the front, a small panel each.
-  const int cols = 4, n = static_cast<int>(in.plan->steps.size()), rows = (n + cols - 1) / cols;
-  const double shrink = 0.4;
-  const int w = static_cast<int>(front.width * shrink), h = static_cast<int>(front.height * shrink);
-  cv::Mat sheet(std::max(1, rows) * h, cols * w, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (int k = 0; k < n; ++k) {
-    cv::Mat panel = drawCell(front, in, false);
-    drawRobot(panel, front, *in.robot, in.plan->steps[static_cast<std::size_t>(k)].path.back(), cv::Scalar(30, 30, 30), 3);
-    cv::Mat scaled;
-    cv::resize(panel, scaled, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    const auto& step = in.plan->steps[static_cast<std::size_t>(k)];
-    cv::putText(scaled, std::to_string(k) + " " + std::string(planning::toString(step.kind)) + " " + step.arm, {6, 18},
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 160), 1, cv::LINE_AA);
-    scaled.copyTo(sheet(cv::Rect((k % cols) * w, (k / cols) * h, w, h)));
+  const execution::TimedPlan timed = execution::timePlan(*in.plan, in.limits);
+  const JointPlotInput plots{in.robot, &timed, &in.limits};
+  geometry::writePng(dir / "joints.png", jointPlotsPicture(plots));
+
+  const bool has_script = !in.page_script.empty() && std::filesystem::is_regular_file(in.page_script);
+  std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " + escaped(in.plan->style) +
+                     "</title><style>" + kStyle + "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
+  for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + escaped(stage) + "</b></td><td>" + escaped(what) + "</td></tr>";
+  html += "</table><h2>The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support surfaces; grey: obstacles; "
+          "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). Drag "
+          "to turn the view, scroll to zoom, right-drag to pan; the slider and &#9654; run the plan.</p>"
+          "<div id=\"stage\"><canvas id=\"view\"></canvas><p id=\"view-note\"" +
+          std::string(has_script ? " hidden>" : ">The 3D view is not in this report: its script (" + escaped(in.page_script.string()) +
+                                                    ") was not found when the report was written. Build the console's page "
+                                                    "(scripts/setup.sh installs its npm packages).") +
+          "</p><div id=\"timeline\"><button id=\"play\" disabled>&#9654;</button><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" "
+          "value=\"0\" disabled><span id=\"time\"></span><span id=\"step-now\"></span></div></div><ol id=\"steps\"></ol>";
+  html += "<h2>Joints against their limits</h2><p class=\"note\">Each joint's position (top) and velocity (below) over the plan's " +
+          seconds(timed.duration()) +
+          " s: red dashes are the robot model's limits, orange the velocity the plan was timed to; steps are numbered and "
+          "shaded in turn; the black line is the 3D view's time.</p>" +
+          jointPlotsSvg(plots);
+  html += "<h2>Pictures</h2><h3>The cell from above</h3><p class=\"note\">The robot at its start; the object's path in red, the object "
+          "faint where it is put down.</p><img alt=\"the cell from above\" src=\"" +
+          dataUri("image/png", dir / "top.png") + "\"><h3>From the front</h3><img alt=\"the cell from the front\" src=\"" +
+          dataUri("image/png", dir / "front.png") + "\"><h3>The end of each step</h3><img alt=\"the robot at the end of each step\" src=\"" +
+          dataUri("image/png", dir / "keyframes.png") + "\">";
+  if (!in.graph_file.empty()) {
+    html += "<h2>Manipulation graph</h2><p class=\"note\">Components and the edges between them; the solution's in red.</p>";
+    const std::filesystem::path graph = dir / in.graph_file;
+    html += in.graph_file.ends_with(".svg") && std::filesystem::is_regular_file(graph)
+                ? "<img alt=\"the manipulation graph\" src=\"" + dataUri("image/svg+xml", graph) + "\">"
+                : "<p><a href=\"" + escaped(in.graph_file) + "\">" + escaped(in.graph_file) + "</a> (Graphviz)</p>";
   }
-  writePicture(dir / "keyframes.png", sheet);
-
-  std::string html = "<!doctype html><html><head><meta charset=\"utf-8\"><title>cellplan run</title><style>"
-                     "body{font-family:sans-serif;margin:2em;max-width:1000px}table{border-collapse:collapse}"
-                     "td{border:1px solid #ccc;padding:4px 8px;vertical-align:top}img{max-width:100%;border:1px solid #ddd}"
-                     "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
-  for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + stage + "</b></td><td>" + what + "</td></tr>";
-  html += "</table><h2>The cell from above</h2><p>Support surfaces blue, obstacles grey, the robot at its start pose; "
-          "the object starts at the green dot and its path (red) ends at the target (red ring).</p><img src=\"top.png\">"
-          "<h2>From the front</h2><img src=\"front.png\"><h2>Key frames (end of each step)</h2><img src=\"keyframes.png\">";
-  if (!in.graph_file.empty())
-    html += "<h2>Manipulation graph</h2><p>Components and the edges between them; the solution's in red.</p>" +
-            (in.graph_file.ends_with(".svg") ? "<img src=\"" + in.graph_file + "\">" : "<p><a href=\"" + in.graph_file + "\">" + in.graph_file + "</a> (Graphviz)</p>");
-  html += "<p>Files: scene.json and meshes in <code>cell/</code>, <code>plan.json</code>, <code>trajectory.json</code>, "
-          "<code>execution.log</code>.</p></body></html>\n";
+  html += "<p class=\"note\">Beside this file: scene.json and meshes in <code>cell/</code>, <code>plan.json</code>, "
+          "<code>trajectory.json</code>, <code>execution.log</code>; the pictures as top.png, front.png, keyframes.png, "
+          "joints.png.</p>";
+  if (has_script)
+    html += "<script id=\"report-data\" type=\"application/json\">" + pageData(in, timed) + "</script><script>" +
+            inlineScript(geometry::readTextFile(in.page_script)) + "</script>";
+  html += "</body></html>\n";
   geometry::writeFileAtomically(dir / "report.html", html);
 }
 

@@ -173,8 +173,11 @@ int run(const RunInput& in, const CellSettings& settings) {
 
     // 4. The report, then the output into place.
     std::cerr << "[4/4] writing the report\n";
-    ReportInput report{&cell.scene, setup.robot.get(), &result.plan, object_path, task.initial_pose, result.placed.T_world_object,
-                       figures, graph_file};
+    ReportInput report{&cell.scene, setup.robot.get(), &result.plan, setup.object.get(), object_path, task.initial_pose,
+                       result.placed.T_world_object, figures, graph_file, limits, &cell.cloud,
+                       fs::path(siblingProgram("web")) / "report.js"};
+    if (!fs::is_regular_file(report.page_script))
+      std::cerr << "      note: " << report.page_script.string() << " not found: the report has no 3D view (build the console's page)\n";
     writeReport(work, report);
     geometry::replaceFolder(work, out);
     std::cout << "robot: " << setup.robot->name() << " (" << task.robot.string() << ")\n"
