@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds and runs the benchmarks (Google Benchmark), pinned to one core: the robot model's
-# (FK, IK, collision checks), then the grasp and placement planners', execution's and perception's,
+# (FK, IK, collision checks), then the grasp and placement planners', execution's, perception's and the report's,
 # and cellplan's start-up (`cellplan --help`, the median of 20).
 # Last, the console: its Stop latency under hostile load, its page's load time in a browser.
 # Extra arguments go to each benchmark binary, e.g. --benchmark_filter=Ik.
@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
-for bench in bench_geometry bench_planning bench_execution bench_perception bench_startup; do
+for bench in bench_geometry bench_planning bench_execution bench_perception bench_report bench_startup; do
   taskset -c 0 "build/tests/$bench" --benchmark_min_time=0.5 "$@"
 done
 # The console's Stop latency (median, p99, max) under 50 idle keep-alive and 8 slowloris

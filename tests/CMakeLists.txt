@@ -132,6 +132,13 @@ target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_filters pcl_segmentation
   pcl_sample_consensus cellplan_warnings)
 # cellplan's start-up (`cellplan --help`, median of 20): the dynamic loader's share of every command.
+# The run's report (issue 18: under 1 s), with the page's script bundled beside the cellplan program.
+add_executable(bench_report bench/bench_report.cpp)
+target_compile_definitions(bench_report PRIVATE ${CELLPLAN_TEST_DEFINITIONS} CELLPLAN_WEB_DIR="${CMAKE_BINARY_DIR}/app/web")
+target_link_libraries(bench_report PRIVATE cellplan_report benchmark::benchmark cellplan_warnings)
+if(TARGET console_web)
+  add_dependencies(bench_report console_web)
+endif()
 add_executable(bench_startup bench/bench_startup.cpp)
 target_compile_definitions(bench_startup PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(bench_startup PRIVATE benchmark::benchmark cellplan_warnings)
