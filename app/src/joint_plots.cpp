@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "markup.h"
+
 namespace cellplan::app {
 namespace {
 
@@ -41,24 +43,12 @@ class Canvas {
   virtual void cursor(double /*x0*/, double /*x1*/, double /*top*/, double /*bottom*/) {}
 };
 
-std::string escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
-
 class SvgCanvas : public Canvas {
  public:
   std::string body;
   void rect(double x, double y, double w, double h, Rgb fill) override {
-    body += "<rect x=\"" + number(x, 1) + "\" y=\"" + number(y, 1) + "\" width=\"" + number(w, 1) + "\" height=\"" + number(h, 1) +
-            "\" fill=\"" + colour(fill) + "\"/>";
+    body += "<rect x=\"" + number(x, 1) + "\" y=\"" + number(y, 1) + "\" width=\"" + number(w, 1) + "\" height=\"" +
+            number(h, 1) + "\" fill=\"" + colour(fill) + "\"/>";
   }
   void line(const Points& points, Rgb c, double width, bool dashed) override {
     body += "<polyline fill=\"none\" stroke=\"" + colour(c) + "\" stroke-width=\"" + number(width, 1) + "\"" +
@@ -68,12 +58,13 @@ class SvgCanvas : public Canvas {
   }
   void text(double x, double y, const std::string& s, Rgb c, double size, Anchor anchor) override {
     static const char* anchors[] = {"start", "middle", "end"};
-    body += "<text x=\"" + number(x, 1) + "\" y=\"" + number(y, 1) + "\" font-size=\"" + number(size, 1) + "\" fill=\"" + colour(c) +
-            "\" text-anchor=\"" + anchors[static_cast<int>(anchor)] + "\">" + escaped(s) + "</text>";
+    body += "<text x=\"" + number(x, 1) + "\" y=\"" + number(y, 1) + "\" font-size=\"" + number(size, 1) +
+            "\" fill=\"" + colour(c) + "\" text-anchor=\"" + anchors[static_cast<int>(anchor)] + "\">" +
+            escapedMarkup(s) + "</text>";
   }
   void cursor(double x0, double x1, double top, double bottom) override {
-    body += "<line class=\"cursor\" data-x0=\"" + number(x0, 2) + "\" data-x1=\"" + number(x1, 2) + "\" x1=\"" + number(x0, 1) +
-            "\" x2=\"" + number(x0, 1) + "\" y1=\"" + number(top, 1) + "\" y2=\"" + number(bottom, 1) +
+    body += "<line class=\"cursor\" data-x0=\"" + number(x0, 2) + "\" data-x1=\"" + number(x1, 2) + "\" x1=\"" +
+            number(x0, 1) + "\" x2=\"" + number(x0, 1) + "\" y1=\"" + number(top, 1) + "\" y2=\"" + number(bottom, 1) +
             "\" stroke=\"#111\" stroke-width=\"1.2\"/>";
   }
 
@@ -89,7 +80,8 @@ class SvgCanvas : public Canvas {
 // colours are given in the picture's).
 class PictureCanvas : public Canvas {
  public:
-  explicit PictureCanvas(geometry::Image<Rgb>& picture) : mat_(picture.height, picture.width, CV_8UC3, picture.pixels.data()) {}
+  explicit PictureCanvas(geometry::Image<Rgb>& picture)
+      : mat_(picture.height, picture.width, CV_8UC3, picture.pixels.data()) {}
   void rect(double x, double y, double w, double h, Rgb fill) override {
     cv::rectangle(mat_, cv::Point2d(x, y), cv::Point2d(x + w, y + h), scalar(fill), cv::FILLED);
   }
@@ -103,8 +95,8 @@ class PictureCanvas : public Canvas {
       }
       const double length = (b - a).norm();
       for (double s = 0; s < length; s += 10)  // 6 on, 4 off, as the SVG's dash array
-        cv::line(mat_, at(a + (b - a) * (s / length)), at(a + (b - a) * (std::min(s + 6, length) / length)), scalar(c), thickness,
-                 cv::LINE_AA);
+        cv::line(mat_, at(a + (b - a) * (s / length)), at(a + (b - a) * (std::min(s + 6, length) / length)), scalar(c),
+                 thickness, cv::LINE_AA);
     }
   }
   void text(double x, double y, const std::string& s, Rgb c, double size, Anchor anchor) override {
@@ -117,7 +109,9 @@ class PictureCanvas : public Canvas {
 
  private:
   static cv::Scalar scalar(Rgb c) { return cv::Scalar(c.r, c.g, c.b); }
-  static cv::Point at(const Eigen::Vector2d& p) { return {static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))}; }
+  static cv::Point at(const Eigen::Vector2d& p) {
+    return {static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))};
+  }
   cv::Mat mat_;
 };
 
@@ -136,7 +130,7 @@ struct Panel {
 };
 
 struct Layout {
-  std::vector<double> t;  // the samples' times, shared by every series
+  std::vector<double> t;            // the samples' times, shared by every series
   std::vector<double> step_starts;  // and the plan's end
   std::vector<Panel> panels;
   std::vector<std::string> column_titles;
@@ -144,8 +138,8 @@ struct Layout {
   double width = 0, height = 0, duration = 0;
 };
 
-Series seriesOf(const JointPlotInput& in, const std::vector<execution::PlanSample>& samples, int v, std::string name, double scale,
-                const std::string& unit, int decimals) {
+Series seriesOf(const JointPlotInput& in, const std::vector<execution::PlanSample>& samples, int v, std::string name,
+                double scale, const std::string& unit, int decimals) {
   const geometry::RobotModel& robot = *in.robot;
   Series s{std::move(name), unit, unit + "/s", {}, {}, std::nullopt, 0, 0, decimals};
   for (const auto& p : samples) s.position.push_back(scale * p.q[v]), s.velocity.push_back(scale * p.qd[v]);
@@ -162,7 +156,8 @@ bool moves(const Series& s) {
 }
 
 Layout layout(const JointPlotInput& in) {
-  if (!in.robot || !in.timed || !in.limits) throw std::invalid_argument("joint plots need a robot, a timed plan and its limits");
+  if (!in.robot || !in.timed || !in.limits)
+    throw std::invalid_argument("joint plots need a robot, a timed plan and its limits");
   const geometry::RobotModel& robot = *in.robot;
   const std::vector<execution::PlanSample> samples = in.timed->curveSamples(in.sample_period);
   if (samples.empty()) throw std::invalid_argument("joint plots of a plan without steps");
@@ -189,8 +184,9 @@ Layout layout(const JointPlotInput& in) {
       const geometry::JointGroup& hand = robot.groups()[*arm.hand];
       const int v = hand.variables.front();
       for (int h : hand.variables) in_arm.insert(h);
-      out.panels.push_back({seriesOf(in, samples, v, arm.name + " hand opening (2 x " + robot.variableName(v) + ")", 2000.0, "mm", 1),
-                            column, row++});
+      out.panels.push_back(
+          {seriesOf(in, samples, v, arm.name + " hand opening (2 x " + robot.variableName(v) + ")", 2000.0, "mm", 1),
+           column, row++});
     }
     rows = std::max(rows, row);
   }
@@ -273,27 +269,31 @@ void drawPanel(Canvas& c, const Layout& L, const Panel& panel) {
   vmax *= 1.12;
   const auto V = [&](double v) { return vy + (vmax - v) / (2 * vmax) * kVelocityHeight; };
 
-  const auto horizontal = [&](double at_y, Rgb colour, bool dashed) { c.line({{px, at_y}, {px + pw, at_y}}, colour, 1.2, dashed); };
+  const auto horizontal = [&](double at_y, Rgb colour, bool dashed) {
+    c.line({{px, at_y}, {px + pw, at_y}}, colour, 1.2, dashed);
+  };
   if (s.limits) {
     horizontal(P(s.limits->second), kLimit, true);
     horizontal(P(s.limits->first), kLimit, true);
     // Each label inside the plot, on the side of its line away from the frame.
-    c.text(px + 4, P(s.limits->second) + 11, "upper limit " + number(s.limits->second, s.decimals) + " " + s.unit, kLimit, 9,
-           Canvas::Anchor::kStart);
-    c.text(px + 4, P(s.limits->first) - 4, "lower limit " + number(s.limits->first, s.decimals) + " " + s.unit, kLimit, 9,
-           Canvas::Anchor::kStart);
+    c.text(px + 4, P(s.limits->second) + 11, "upper limit " + number(s.limits->second, s.decimals) + " " + s.unit,
+           kLimit, 9, Canvas::Anchor::kStart);
+    c.text(px + 4, P(s.limits->first) - 4, "lower limit " + number(s.limits->first, s.decimals) + " " + s.unit, kLimit,
+           9, Canvas::Anchor::kStart);
   }
   horizontal(V(0), kFrame, false);
   if (s.velocity_limit > 0) {
     horizontal(V(s.velocity_limit), kLimit, true);
     horizontal(V(-s.velocity_limit), kLimit, true);
-    c.text(px + 4, V(s.velocity_limit) + 11, "velocity limit +/-" + number(s.velocity_limit, s.decimals) + " " + s.rate_unit, kLimit, 9,
+    c.text(px + 4, V(s.velocity_limit) + 11,
+           "velocity limit +/-" + number(s.velocity_limit, s.decimals) + " " + s.rate_unit, kLimit, 9,
            Canvas::Anchor::kStart);
   }
   if (s.cap > 0 && s.cap < s.velocity_limit * (1 - 1e-6)) {
     horizontal(V(s.cap), kCap, true);
     horizontal(V(-s.cap), kCap, true);
-    c.text(px + pw - 4, V(-s.cap) + 10, "timed to +/-" + number(s.cap, s.decimals) + " " + s.rate_unit, kCap, 9, Canvas::Anchor::kEnd);
+    c.text(px + pw - 4, V(-s.cap) + 10, "timed to +/-" + number(s.cap, s.decimals) + " " + s.rate_unit, kCap, 9,
+           Canvas::Anchor::kEnd);
   }
   // The frames and their scales.
   for (const auto& [top, height] : {std::pair{py, kPositionHeight}, std::pair{vy, kVelocityHeight}})
@@ -315,17 +315,19 @@ void drawPanel(Canvas& c, const Layout& L, const Panel& panel) {
   const double step = L.duration > 0 ? tickStep(L.duration, 8) : 1;
   for (double t = 0; t <= L.duration + 1e-9; t += step) {
     c.line({{X(t), vy + kVelocityHeight}, {X(t), vy + kVelocityHeight + 3}}, kFrame, 1, false);
-    c.text(X(t), vy + kVelocityHeight + 13, number(t, step < 1 ? 1 : 0) + (t + step > L.duration + 1e-9 ? " s" : ""), kFaint, 9,
-           Canvas::Anchor::kMiddle);
+    c.text(X(t), vy + kVelocityHeight + 13, number(t, step < 1 ? 1 : 0) + (t + step > L.duration + 1e-9 ? " s" : ""),
+           kFaint, 9, Canvas::Anchor::kMiddle);
   }
   c.cursor(X(0), X(L.duration), py, vy + kVelocityHeight);
 }
 
 void draw(Canvas& c, const Layout& L) {
   for (std::size_t k = 0; k < L.column_titles.size(); ++k)
-    c.text(kMargin + k * (kPanelWidth + kColumnGap) + kLabels, 17, L.column_titles[k], kText, 14, Canvas::Anchor::kStart);
+    c.text(kMargin + k * (kPanelWidth + kColumnGap) + kLabels, 17, L.column_titles[k], kText, 14,
+           Canvas::Anchor::kStart);
   for (const Panel& p : L.panels) drawPanel(c, L, p);
-  if (!L.still.empty()) c.text(kMargin, L.height - kMargin, "Not moving in this plan: " + L.still, kFaint, 11, Canvas::Anchor::kStart);
+  if (!L.still.empty())
+    c.text(kMargin, L.height - kMargin, "Not moving in this plan: " + L.still, kFaint, 11, Canvas::Anchor::kStart);
 }
 
 }  // namespace
@@ -335,13 +337,14 @@ std::string jointPlotsSvg(const JointPlotInput& input) {
   SvgCanvas canvas;
   draw(canvas, L);
   return "<svg class=\"joint-plots\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 " + number(L.width, 0) + " " +
-         number(L.height, 0) + "\" width=\"" + number(L.width, 0) + "\" height=\"" + number(L.height, 0) + "\" data-duration=\"" +
-         number(L.duration, 4) + "\" font-family=\"sans-serif\">" + canvas.body + "</svg>";
+         number(L.height, 0) + "\" width=\"" + number(L.width, 0) + "\" height=\"" + number(L.height, 0) +
+         "\" data-duration=\"" + number(L.duration, 4) + "\" font-family=\"sans-serif\">" + canvas.body + "</svg>";
 }
 
 geometry::Image<geometry::Rgb> jointPlotsPicture(const JointPlotInput& input) {
   const Layout L = layout(input);
-  geometry::Image<Rgb> picture(static_cast<int>(std::ceil(L.width)), static_cast<int>(std::ceil(L.height)), Rgb{255, 255, 255});
+  geometry::Image<Rgb> picture(static_cast<int>(std::ceil(L.width)), static_cast<int>(std::ceil(L.height)),
+                               Rgb{255, 255, 255});
   PictureCanvas canvas(picture);
   draw(canvas, L);
   return picture;

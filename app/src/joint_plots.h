@@ -16,7 +16,7 @@ namespace cellplan::app {
 
 struct JointPlotInput {
   const geometry::RobotModel* robot = nullptr;
-  const execution::TimedPlan* timed = nullptr;  // the plan as the executor runs it
+  const execution::TimedPlan* timed = nullptr;      // the plan as the executor runs it
   const execution::TimingLimits* limits = nullptr;  // the caps it was timed to
   double sample_period = 0.05;  // s; every waypoint and segment middle is sampled too (curveSamples)
 };

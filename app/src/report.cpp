@@ -14,6 +14,7 @@
 #include "geometry/kinematics.h"
 #include "geometry/png_io.h"
 #include "joint_plots.h"
+#include "markup.h"
 #include "planning/object_carry.h"
 #include "shaded_view.h"
 
@@ -147,17 +148,6 @@ std::string dataUri(const std::string& type, const std::filesystem::path& file) 
   return "data:" + type + ";base64," + base64(geometry::readTextFile(file));
 }
 
-std::string escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
 // The data the page's script draws: the console's own views of the scene, the robot and the
 // plan's timeline. In a <script> element: no "<" may stand in it, and in JSON one need not
 // (it only appears inside strings, where \u003c is the same character).
@@ -246,14 +236,14 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
   geometry::writePng(dir / "joints.png", jointPlotsPicture(plots));
 
   const bool has_script = !in.page_script.empty() && std::filesystem::is_regular_file(in.page_script);
-  std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " + escaped(in.plan->style) +
+  std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " + escapedMarkup(in.plan->style) +
                      "</title><style>" + kStyle + "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
-  for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + escaped(stage) + "</b></td><td>" + escaped(what) + "</td></tr>";
+  for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + escapedMarkup(stage) + "</b></td><td>" + escapedMarkup(what) + "</td></tr>";
   html += "</table><h2>The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support surfaces; grey: obstacles; "
           "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). Drag "
           "to turn the view, scroll to zoom, right-drag to pan; the slider and &#9654; run the plan.</p>"
           "<div id=\"stage\"><canvas id=\"view\"></canvas><p id=\"view-note\"" +
-          std::string(has_script ? " hidden>" : ">The 3D view is not in this report: its script (" + escaped(in.page_script.string()) +
+          std::string(has_script ? " hidden>" : ">The 3D view is not in this report: its script (" + escapedMarkup(in.page_script.string()) +
                                                     ") was not found when the report was written. Build the console's page "
                                                     "(scripts/setup.sh installs its npm packages).") +
           "</p><div id=\"timeline\"><button id=\"play\" disabled>&#9654;</button><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" "
@@ -273,7 +263,7 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
     const std::filesystem::path graph = dir / in.graph_file;
     html += in.graph_file.ends_with(".svg") && std::filesystem::is_regular_file(graph)
                 ? "<img alt=\"the manipulation graph\" src=\"" + dataUri("image/svg+xml", graph) + "\">"
-                : "<p><a href=\"" + escaped(in.graph_file) + "\">" + escaped(in.graph_file) + "</a> (Graphviz)</p>";
+                : "<p><a href=\"" + escapedMarkup(in.graph_file) + "\">" + escapedMarkup(in.graph_file) + "</a> (Graphviz)</p>";
   }
   html += "<p class=\"note\">Beside this file: scene.json and meshes in <code>cell/</code>, <code>plan.json</code>, "
           "<code>trajectory.json</code>, <code>execution.log</code>; the pictures as top.png, front.png, keyframes.png, "

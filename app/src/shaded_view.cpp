@@ -9,9 +9,9 @@
 namespace cellplan::app {
 namespace {
 
-constexpr double kNear = 0.01;        // m: what is nearer the eye than this is not drawn
-constexpr double kAmbient = 0.35;     // the share of a colour a face turned away from the light keeps
-constexpr double kLineLift = 1.002;   // lines win the depth test against the surface they lie on
+constexpr double kNear = 0.01;       // m: what is nearer the eye than this is not drawn
+constexpr double kAmbient = 0.35;    // the share of a colour a face turned away from the light keeps
+constexpr double kLineLift = 1.002;  // lines win the depth test against the surface they lie on
 
 // Rows: the camera's right, down and forward in the world.
 Eigen::Matrix3d cameraAxes(const Camera& camera) {
@@ -26,7 +26,9 @@ Eigen::Matrix3d cameraAxes(const Camera& camera) {
   return R;
 }
 
-double focalPixels(const Camera& camera) { return 0.5 * camera.height / std::tan(0.5 * camera.fov_y_deg * M_PI / 180.0); }
+double focalPixels(const Camera& camera) {
+  return 0.5 * camera.height / std::tan(0.5 * camera.fov_y_deg * M_PI / 180.0);
+}
 
 geometry::Rgb scaled(geometry::Rgb c, double f) {
   const auto s = [f](std::uint8_t x) { return static_cast<std::uint8_t>(std::clamp(x * f, 0.0, 255.0)); };
@@ -36,13 +38,15 @@ geometry::Rgb scaled(geometry::Rgb c, double f) {
 // The camera, once its picture is known to have pixels.
 const Camera& checked(const Camera& camera) {
   if (camera.width <= 0 || camera.height <= 0)
-    throw std::invalid_argument("a picture of " + std::to_string(camera.width) + " x " + std::to_string(camera.height) + " pixels");
+    throw std::invalid_argument("a picture of " + std::to_string(camera.width) + " x " + std::to_string(camera.height) +
+                                " pixels");
   return camera;
 }
 
 }  // namespace
 
-Camera cameraOnto(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& direction, int width, int height, double fov_y_deg) {
+Camera cameraOnto(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& direction, int width, int height,
+                  double fov_y_deg) {
   Camera camera;
   camera.width = width, camera.height = height, camera.fov_y_deg = fov_y_deg;
   camera.target = box.center();
@@ -67,13 +71,15 @@ ShadedView::ShadedView(const Camera& camera, geometry::Rgb background)
       image_(camera.width, camera.height, background),
       depth_(static_cast<std::size_t>(camera.width) * camera.height, 0.0f) {
   // From over the camera's right shoulder, above it: faces towards the viewer and up are lit.
-  light_world_ = (-R_camera_world_.row(2) - 0.9 * R_camera_world_.row(1) + 0.35 * R_camera_world_.row(0)).normalized().transpose();
+  light_world_ =
+      (-R_camera_world_.row(2) - 0.9 * R_camera_world_.row(1) + 0.35 * R_camera_world_.row(0)).normalized().transpose();
 }
 
 std::optional<Eigen::Vector3d> ShadedView::project(const Eigen::Vector3d& p_world) const {
   const Eigen::Vector3d p = R_camera_world_ * (p_world - camera_.eye);
   if (p.z() < kNear) return std::nullopt;
-  return Eigen::Vector3d(0.5 * camera_.width + focal_px_ * p.x() / p.z(), 0.5 * camera_.height + focal_px_ * p.y() / p.z(), p.z());
+  return Eigen::Vector3d(0.5 * camera_.width + focal_px_ * p.x() / p.z(),
+                         0.5 * camera_.height + focal_px_ * p.y() / p.z(), p.z());
 }
 
 // The depth buffer holds 1 / depth (0 where nothing is): it interpolates linearly across a
@@ -93,13 +99,14 @@ void ShadedView::plot(int u, int v, double inverse_depth, geometry::Rgb colour, 
   if (write_depth) stored = static_cast<float>(inverse_depth);
 }
 
-void ShadedView::fillTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, geometry::Rgb colour,
-                              double opacity) {
+void ShadedView::fillTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                              geometry::Rgb colour, double opacity) {
   const auto pa = project(a), pb = project(b), pc = project(c);
   if (!pa || !pb || !pc) return;  // the camera stands outside the cell: nothing is cut by its near plane
   const Eigen::Vector3d normal = (b - a).cross(c - a);
   if (!(normal.norm() > 0.0)) return;
-  const geometry::Rgb lit = scaled(colour, kAmbient + (1.0 - kAmbient) * std::abs(normal.normalized().dot(light_world_)));
+  const geometry::Rgb lit =
+      scaled(colour, kAmbient + (1.0 - kAmbient) * std::abs(normal.normalized().dot(light_world_)));
   const std::array<Eigen::Vector3d, 3> p{*pa, *pb, *pc};
   const auto edge = [](const Eigen::Vector3d& from, const Eigen::Vector3d& to, double x, double y) {
     return (to.x() - from.x()) * (y - from.y()) - (to.y() - from.y()) * (x - from.x());
@@ -139,7 +146,8 @@ void ShadedView::drawLine(const Eigen::Vector3d& a, const Eigen::Vector3d& b, ge
     const double inverse_depth = kLineLift * ((1 - s) / pa->z() + s / pb->z());
     for (int v = static_cast<int>(std::floor(at.y() - r)); v <= static_cast<int>(std::ceil(at.y() + r)); ++v)
       for (int u = static_cast<int>(std::floor(at.x() - r)); u <= static_cast<int>(std::ceil(at.x() + r)); ++u)
-        if (u >= 0 && v >= 0 && u < camera_.width && v < camera_.height && (Eigen::Vector2d(u + 0.5, v + 0.5) - at).norm() <= r)
+        if (u >= 0 && v >= 0 && u < camera_.width && v < camera_.height &&
+            (Eigen::Vector2d(u + 0.5, v + 0.5) - at).norm() <= r)
           plot(u, v, inverse_depth, colour, 1.0, true);
   }
 }

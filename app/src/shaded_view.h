@@ -56,9 +56,9 @@ class ShadedView {
   Camera camera_;
   Eigen::Matrix3d R_camera_world_;  // rows: right, down, forward
   double focal_px_;
-  Eigen::Vector3d light_world_;     // unit, towards the light
+  Eigen::Vector3d light_world_;  // unit, towards the light
   geometry::Image<geometry::Rgb> image_;
-  std::vector<float> depth_;        // per pixel, along the view; +inf where nothing is drawn
+  std::vector<float> depth_;  // per pixel, along the view; +inf where nothing is drawn
 };
 
 }  // namespace cellplan::app

@@ -23,8 +23,10 @@ struct Planned {
 
 const Planned& planned() {
   static const Planned p = [] {
-    Planned out{planning::setUpTask(planning::readTask(std::string(CELLPLAN_DATASETS_DIR) + "/tasks/task1_right_cage_to_table.json")),
-                {}, {}};
+    Planned out{planning::setUpTask(
+                    planning::readTask(std::string(CELLPLAN_DATASETS_DIR) + "/tasks/task1_right_cage_to_table.json")),
+                {},
+                {}};
     out.result = planning::planManipulation(out.setup.problem);
     if (!out.result.found) throw std::runtime_error("task 1 has no plan: " + out.result.reason);
     out.limits = execution::timingLimits(*out.setup.robot);
@@ -37,9 +39,17 @@ void BM_WriteReportOfTask1(benchmark::State& state) {
   const Planned& p = planned();
   const auto dir = std::filesystem::temp_directory_path() / "cellplan_bench_report";
   std::filesystem::create_directories(dir);
-  const app::ReportInput in{&p.setup.scene, p.setup.robot.get(), &p.result.plan, p.setup.object.get(),
-                            app::objectPath(*p.setup.robot, p.result.plan, p.setup.task.initial_pose), p.setup.task.initial_pose,
-                            p.result.placed.T_world_object, {}, "", p.limits, nullptr,
+  const app::ReportInput in{&p.setup.scene,
+                            p.setup.robot.get(),
+                            &p.result.plan,
+                            p.setup.object.get(),
+                            app::objectPath(*p.setup.robot, p.result.plan, p.setup.task.initial_pose),
+                            p.setup.task.initial_pose,
+                            p.result.placed.T_world_object,
+                            {},
+                            "",
+                            p.limits,
+                            nullptr,
                             std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js"};
   for (auto _ : state) app::writeReport(dir, in);
   state.counters["html_MB"] = static_cast<double>(std::filesystem::file_size(dir / "report.html")) / 1e6;

@@ -1,10 +1,10 @@
 // The report's software rasteriser against known answers: the pinhole projection, the z-buffer,
 // the shading, and a camera fitted to a box.
-#include "shaded_view.h"
-
 #include <gtest/gtest.h>
 
 #include <set>
+
+#include "shaded_view.h"
 
 namespace cellplan::app {
 namespace {
@@ -16,7 +16,8 @@ constexpr Rgb kWhite{255, 255, 255};
 geometry::TriangleMesh squareFacingX(const Eigen::Vector3d& c, double s) {
   geometry::TriangleMesh m;
   const double h = 0.5 * s;
-  m.vertices = {c + Eigen::Vector3d(0, -h, -h), c + Eigen::Vector3d(0, h, -h), c + Eigen::Vector3d(0, h, h), c + Eigen::Vector3d(0, -h, h)};
+  m.vertices = {c + Eigen::Vector3d(0, -h, -h), c + Eigen::Vector3d(0, h, -h), c + Eigen::Vector3d(0, h, h),
+                c + Eigen::Vector3d(0, -h, h)};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   return m;
 }
@@ -50,8 +51,10 @@ TEST(ShadedView, TheNearerSurfaceHidesTheFartherWhateverTheOrderDrawn) {
     ShadedView view(onXAxis(), kWhite);
     const auto near = squareFacingX({0.5, 0, 0}, 0.4), far = squareFacingX({-0.5, 0, 0}, 2.0);
     const Rgb red{200, 0, 0}, blue{0, 0, 200};
-    if (near_first) view.drawMesh(near, geometry::Pose::Identity(), red), view.drawMesh(far, geometry::Pose::Identity(), blue);
-    else view.drawMesh(far, geometry::Pose::Identity(), blue), view.drawMesh(near, geometry::Pose::Identity(), red);
+    if (near_first)
+      view.drawMesh(near, geometry::Pose::Identity(), red), view.drawMesh(far, geometry::Pose::Identity(), blue);
+    else
+      view.drawMesh(far, geometry::Pose::Identity(), blue), view.drawMesh(near, geometry::Pose::Identity(), red);
     const Rgb centre = view.image().at(100, 100), edge = view.image().at(100, 40);
     EXPECT_GT(centre.r, 0) << "the near square is in front (drawn first: " << near_first << ")";
     EXPECT_EQ(centre.b, 0);
@@ -92,7 +95,8 @@ TEST(ShadedView, TranslucentMeshesBlendOverWhatIsDrawnAndHideNothing) {
 
 TEST(CameraOnto, TheWholeBoxIsInThePictureAndFillsIt) {
   const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.6, -0.2), Eigen::Vector3d(0.8, 0.6, 0.5));
-  for (const Eigen::Vector3d& from : {Eigen::Vector3d(1.75, -0.75, 1.05), Eigen::Vector3d(-0.45, 0, 1), Eigen::Vector3d(0, 1, 0.2)}) {
+  for (const Eigen::Vector3d& from :
+       {Eigen::Vector3d(1.75, -0.75, 1.05), Eigen::Vector3d(-0.45, 0, 1), Eigen::Vector3d(0, 1, 0.2)}) {
     const Camera camera = cameraOnto(box, from, 900, 600);
     const ShadedView view(camera, kWhite);
     double margin = 1e9;  // the least distance of a corner from the picture's edge, in pixels
