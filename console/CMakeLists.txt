@@ -44,6 +44,7 @@ if(EXISTS ${ESBUILD})
     COMMENT "Bundling the report's page"
     VERBATIM)
   add_custom_target(console_web ALL DEPENDS ${CONSOLE_WEB_OUT}/app.js ${CONSOLE_WEB_OUT}/report.js)
+  add_dependencies(cellplan console_web)  # its ui serves the page, its run's report carries report.js
 else()
   message(WARNING "The console's page is not built: its npm packages are missing (scripts/setup.sh installs them)")
 endif()

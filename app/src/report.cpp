@@ -191,7 +191,7 @@ constexpr const char* kStyle =
     "#timeline{display:flex;align-items:center;gap:8px;padding:4px 10px;background:#fff;border-top:1px solid #ccd3dd}"
     "#scrub{flex:1}#steps{columns:3;padding-left:28px}#steps li{cursor:pointer}#steps li.now{font-weight:bold;color:#0b57d0}"
     ".note{color:#3f4b5c}#view-note{padding:8px;background:#fff3cd}"
-    "@media print{#stage,#steps,.screen{display:none}h2{break-before:page}}";
+    "@media print{#stage,#steps,.screen{display:none}h2.page{break-before:page}}";
 
 }  // namespace
 
@@ -248,12 +248,12 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
                                                     "(scripts/setup.sh installs its npm packages).") +
           "</p><div id=\"timeline\"><button id=\"play\" disabled>&#9654;</button><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" "
           "value=\"0\" disabled><span id=\"time\"></span><span id=\"step-now\"></span></div></div><ol id=\"steps\"></ol>";
-  html += "<h2>Joints against their limits</h2><p class=\"note\">Each joint's position (top) and velocity (below) over the plan's " +
+  html += "<h2 class=\"page\">Joints against their limits</h2><p class=\"note\">Each joint's position (top) and velocity (below) over the plan's " +
           seconds(timed.duration()) +
           " s: red dashes are the robot model's limits, orange the velocity the plan was timed to; steps are numbered and "
           "shaded in turn; the black line is the 3D view's time.</p>" +
           jointPlotsSvg(plots);
-  html += "<h2>Pictures</h2><h3>The cell from above</h3><p class=\"note\">The robot at its start; the object's path in red, the object "
+  html += "<h2 class=\"page\">Pictures</h2><h3>The cell from above</h3><p class=\"note\">The robot at its start; the object's path in red, the object "
           "faint where it is put down.</p><img alt=\"the cell from above\" src=\"" +
           dataUri("image/png", dir / "top.png") + "\"><h3>From the front</h3><img alt=\"the cell from the front\" src=\"" +
           dataUri("image/png", dir / "front.png") + "\"><h3>The end of each step</h3><img alt=\"the robot at the end of each step\" src=\"" +

@@ -55,6 +55,22 @@ const timeline = new Timeline({ play: $('play'), scrub: $('scrub'), time: $('tim
   });
 timeline.setPlan(data.plan);
 
+// A click on a plot takes the timeline to that time: the frame nearest it.
+for (const svg of document.querySelectorAll('svg.joint-plots')) {
+  svg.addEventListener('click', (e) => {
+    const at = new DOMPoint(e.clientX, e.clientY).matrixTransform(svg.getScreenCTM().inverse());
+    const line = [...svg.querySelectorAll('line.cursor')].find((l) => at.x >= Number(l.dataset.x0) && at.x <= Number(l.dataset.x1) &&
+      at.y >= Number(l.getAttribute('y1')) && at.y <= Number(l.getAttribute('y2')));
+    if (!line) return;
+    const t = (at.x - Number(line.dataset.x0)) / (Number(line.dataset.x1) - Number(line.dataset.x0)) * Number(svg.dataset.duration);
+    let nearest = 0;
+    for (let f = 1; f < data.plan.frames.links.length; ++f)
+      if (Math.abs(timeline.timeAt(f) - t) < Math.abs(timeline.timeAt(nearest) - t)) nearest = f;
+    timeline.setPlaying(false);
+    timeline.show(nearest);
+  });
+}
+
 // What tests and tools read: ready once the first frame has been drawn.
 window.report = { ready: false, view, timeline, data };
 requestAnimationFrame(() => requestAnimationFrame(() => { window.report.ready = true; }));

@@ -133,6 +133,20 @@ try {
   }
   const hands = texts.filter((t) => / hand opening /.test(t));
   checks.check(panels >= 14 && hands.length >= 2, `${panels} joints plotted against their limits (${hands.length} as hand openings)`);
+  // A click on a plot, three quarters along its time axis, takes the timeline there.
+  const target = await page.evaluate(() => {
+    const line = document.querySelector('svg.joint-plots line.cursor');
+    const svg = line.ownerSVGElement;
+    line.scrollIntoView({ block: 'center' });
+    const x = Number(line.dataset.x0) + 0.75 * (Number(line.dataset.x1) - Number(line.dataset.x0));
+    const y = 0.5 * (Number(line.getAttribute('y1')) + Number(line.getAttribute('y2')));
+    const p = new DOMPoint(x, y).matrixTransform(svg.getScreenCTM());
+    return { x: p.x, y: p.y, t: 0.75 * Number(svg.dataset.duration) };
+  });
+  await page.mouse.click(target.x, target.y);
+  const clickedTime = await page.evaluate(() => window.report.timeline.timeAt(window.report.timeline.frame));
+  checks.check(Math.abs(clickedTime - target.t) <= 0.1,
+    `a click on a plot at ${target.t.toFixed(2)} s takes the timeline there (${clickedTime.toFixed(2)} s; frames 0.1 s apart)`);
   await page.locator('svg.joint-plots').screenshot({ path: join(out, 'report-03-plots.png') });
   await page.locator('img').first().scrollIntoViewIfNeeded();
   await shot('report-04-pictures.png');
