@@ -113,6 +113,24 @@ TEST_F(Report, PageCarriesEverythingItShows) {
   EXPECT_EQ(page.find("</script", end + 9), page.rfind("</script")) << "the inlined script has no early end";
 }
 
+// Without the page's script (a build without the console's npm packages) the report says why the
+// 3D view is missing, and has its plots and pictures all the same.
+TEST_F(Report, WithoutThePagesScriptThePageSaysSoAndKeepsThePlotsAndPictures) {
+  const auto dir = dir_ / "no_script";
+  std::filesystem::create_directories(dir);
+  ReportInput in{&setup_->scene, setup_->robot.get(), &result_->plan, setup_->object.get(), {}, setup_->task.initial_pose,
+                 result_->placed.T_world_object, {}, "", execution::timingLimits(*setup_->robot), nullptr, dir / "absent.js"};
+  writeReport(dir, in);
+  const std::string page = geometry::readTextFile(dir / "report.html");
+  EXPECT_NE(page.find("The 3D view is not in this report: its script (" + (dir / "absent.js").string() + ") was not found"),
+            std::string::npos);
+  EXPECT_EQ(page.find("<script"), std::string::npos);
+  EXPECT_NE(page.find("<svg class=\"joint-plots\""), std::string::npos);
+  EXPECT_NE(page.find("src=\"data:image/png;base64,"), std::string::npos);
+  in.limits = {};  // a report's plots need the caps the plan was timed to
+  EXPECT_THROW(writeReport(dir, in), std::invalid_argument);
+}
+
 TEST_F(Report, PlotsNameEveryJointOfBothArmsWithTheRobotModelsLimits) {
   const std::string page = html();
   const geometry::RobotModel& robot = *setup_->robot;
