@@ -9,6 +9,8 @@
 namespace cellplan::app {
 namespace {
 
+using geometry::Rgb;
+
 constexpr double kNear = 0.01;       // m: what is nearer the eye than this is not drawn
 constexpr double kAmbient = 0.35;    // the share of a colour a face turned away from the light keeps
 constexpr double kLineLift = 1.002;  // lines win the depth test against the surface they lie on
@@ -84,46 +86,38 @@ std::optional<Eigen::Vector3d> ShadedView::project(const Eigen::Vector3d& p_worl
 
 // The depth buffer holds 1 / depth (0 where nothing is): it interpolates linearly across a
 // projected triangle, where depth itself does not.
-void ShadedView::plot(int u, int v, double inverse_depth, geometry::Rgb colour, double opacity, bool write_depth) {
-  float& stored = depth_[static_cast<std::size_t>(v) * camera_.width + u];
-  if (inverse_depth < stored) return;
-  geometry::Rgb& pixel = image_.at(u, v);
-  if (opacity >= 1.0) {
-    pixel = colour;
-  } else {
-    const auto mix = [opacity](std::uint8_t over, std::uint8_t under) {
-      return static_cast<std::uint8_t>(std::lround(opacity * over + (1.0 - opacity) * under));
-    };
-    pixel = {mix(colour.r, pixel.r), mix(colour.g, pixel.g), mix(colour.b, pixel.b)};
-  }
-  if (write_depth) stored = static_cast<float>(inverse_depth);
-}
-
+template <class Plot>
 void ShadedView::fillTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                              geometry::Rgb colour, double opacity) {
+                              geometry::Rgb colour, bool front_only, Plot&& plot) {
   const auto pa = project(a), pb = project(b), pc = project(c);
   if (!pa || !pb || !pc) return;  // the camera stands outside the cell: nothing is cut by its near plane
   const Eigen::Vector3d normal = (b - a).cross(c - a);
   if (!(normal.norm() > 0.0)) return;
+  const std::array<Eigen::Vector3d, 3> p{*pa, *pb, *pc};
+  // Twice the signed area on the screen; rows run down, so a face wound counter-clockwise seen
+  // from outside (TriangleMesh's winding) and turned to the camera has a negative one.
+  const double area = (p[1].x() - p[0].x()) * (p[2].y() - p[0].y()) - (p[1].y() - p[0].y()) * (p[2].x() - p[0].x());
+  if (area == 0.0 || (front_only && area > 0.0)) return;
   const geometry::Rgb lit =
       scaled(colour, kAmbient + (1.0 - kAmbient) * std::abs(normal.normalized().dot(light_world_)));
-  const std::array<Eigen::Vector3d, 3> p{*pa, *pb, *pc};
-  const auto edge = [](const Eigen::Vector3d& from, const Eigen::Vector3d& to, double x, double y) {
-    return (to.x() - from.x()) * (y - from.y()) - (to.y() - from.y()) * (x - from.x());
-  };
-  const double area = edge(p[0], p[1], p[2].x(), p[2].y());
-  if (area == 0.0) return;
+  // Barycentric weight k at (x, y) = ex[k] x + ey[k] y + e0[k]: the edge opposite corner k over the area.
+  std::array<double, 3> ex, ey, e0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d &from = p[(k + 1) % 3], &to = p[(k + 2) % 3];
+    ex[k] = -(to.y() - from.y()) / area;
+    ey[k] = (to.x() - from.x()) / area;
+    e0[k] = -(ex[k] * from.x() + ey[k] * from.y());
+  }
   const int u0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}))));
   const int u1 = std::min(camera_.width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}))));
   const int v0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}))));
   const int v1 = std::min(camera_.height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
   for (int v = v0; v <= v1; ++v) {
-    for (int u = u0; u <= u1; ++u) {
-      const double x = u + 0.5, y = v + 0.5;  // the pixel's centre
-      const double w0 = edge(p[1], p[2], x, y) / area, w1 = edge(p[2], p[0], x, y) / area, w2 = 1.0 - w0 - w1;
-      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-      plot(u, v, w0 / p[0].z() + w1 / p[1].z() + w2 / p[2].z(), lit, opacity, opacity >= 1.0);
-    }
+    const double x = u0 + 0.5, y = v + 0.5;  // pixel centres
+    double w0 = ex[0] * x + ey[0] * y + e0[0], w1 = ex[1] * x + ey[1] * y + e0[1], w2 = ex[2] * x + ey[2] * y + e0[2];
+    const std::size_t row = static_cast<std::size_t>(v) * camera_.width;
+    for (int u = u0; u <= u1; ++u, w0 += ex[0], w1 += ex[1], w2 += ex[2])
+      if (w0 >= 0 && w1 >= 0 && w2 >= 0) plot(row + u, w0 / p[0].z() + w1 / p[1].z() + w2 / p[2].z(), lit);
   }
 }
 
@@ -132,7 +126,36 @@ void ShadedView::drawMesh(const geometry::TriangleMesh& mesh, const geometry::Po
   std::vector<Eigen::Vector3d> world;
   world.reserve(mesh.vertices.size());
   for (const auto& v : mesh.vertices) world.push_back(T_world_mesh * v);
-  for (const auto& t : mesh.triangles) fillTriangle(world[t.x()], world[t.y()], world[t.z()], colour, opacity);
+  if (opacity >= 1.0) {
+    for (const auto& t : mesh.triangles)
+      fillTriangle(world[t.x()], world[t.y()], world[t.z()], colour, false,
+                   [&](std::size_t i, double inverse_depth, Rgb lit) {
+                     if (inverse_depth < depth_[i]) return;
+                     depth_[i] = static_cast<float>(inverse_depth);
+                     image_.pixels[i] = lit;
+                   });
+    return;
+  }
+  // Translucent: in each pixel the mesh's nearest face turned to the camera, if it is in front of
+  // what is drawn, blended once (however many of its faces the pixel looks through).
+  layer_depth_.assign(depth_.size(), 0.0f);
+  layer_colour_.resize(depth_.size());
+  for (const auto& t : mesh.triangles)
+    fillTriangle(world[t.x()], world[t.y()], world[t.z()], colour, true,
+                 [&](std::size_t i, double inverse_depth, Rgb lit) {
+                   if (inverse_depth < depth_[i] || inverse_depth <= layer_depth_[i]) return;
+                   layer_depth_[i] = static_cast<float>(inverse_depth);
+                   layer_colour_[i] = lit;
+                 });
+  const auto mix = [opacity](std::uint8_t over, std::uint8_t under) {
+    return static_cast<std::uint8_t>(std::lround(opacity * over + (1.0 - opacity) * under));
+  };
+  for (std::size_t i = 0; i < depth_.size(); ++i) {
+    if (layer_depth_[i] <= 0.0f) continue;
+    Rgb& pixel = image_.pixels[i];
+    const Rgb& over = layer_colour_[i];
+    pixel = {mix(over.r, pixel.r), mix(over.g, pixel.g), mix(over.b, pixel.b)};
+  }
 }
 
 void ShadedView::drawLine(const Eigen::Vector3d& a, const Eigen::Vector3d& b, geometry::Rgb colour, double width) {
@@ -147,8 +170,12 @@ void ShadedView::drawLine(const Eigen::Vector3d& a, const Eigen::Vector3d& b, ge
     for (int v = static_cast<int>(std::floor(at.y() - r)); v <= static_cast<int>(std::ceil(at.y() + r)); ++v)
       for (int u = static_cast<int>(std::floor(at.x() - r)); u <= static_cast<int>(std::ceil(at.x() + r)); ++u)
         if (u >= 0 && v >= 0 && u < camera_.width && v < camera_.height &&
-            (Eigen::Vector2d(u + 0.5, v + 0.5) - at).norm() <= r)
-          plot(u, v, inverse_depth, colour, 1.0, true);
+            (Eigen::Vector2d(u + 0.5, v + 0.5) - at).norm() <= r) {
+          float& stored = depth_[static_cast<std::size_t>(v) * camera_.width + u];
+          if (inverse_depth < stored) continue;
+          stored = static_cast<float>(inverse_depth);
+          image_.at(u, v) = colour;
+        }
   }
 }
 

@@ -36,8 +36,9 @@ class ShadedView {
 
   // The mesh's triangles at T_world_mesh in `colour` shaded by how squarely they face the light
   // (either side: meshes from files are not all wound alike), hidden behind what is nearer. An
-  // opacity below 1 blends over what is there and leaves the depth as it was: draw such meshes
-  // after the opaque ones.
+  // opacity below 1 draws a translucent layer: in each pixel the mesh's nearest face turned to
+  // the camera (wound as TriangleMesh says), if nothing drawn is nearer, blended over the picture
+  // once, the depth left as it was. Draw translucent meshes after the opaque ones.
   void drawMesh(const geometry::TriangleMesh& mesh, const geometry::Pose& T_world_mesh, geometry::Rgb colour,
                 double opacity = 1.0);
   // A line `width` pixels wide, unshaded, hidden where something is nearer.
@@ -49,16 +50,19 @@ class ShadedView {
   const geometry::Image<geometry::Rgb>& image() const { return image_; }
 
  private:
+  // Calls plot(pixel index, 1 / depth, lit colour) for every pixel centre in the triangle.
+  template <class Plot>
   void fillTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, geometry::Rgb colour,
-                    double opacity);
-  void plot(int u, int v, double depth, geometry::Rgb colour, double opacity, bool write_depth);
+                    bool front_only, Plot&& plot);
 
   Camera camera_;
   Eigen::Matrix3d R_camera_world_;  // rows: right, down, forward
   double focal_px_;
   Eigen::Vector3d light_world_;  // unit, towards the light
   geometry::Image<geometry::Rgb> image_;
-  std::vector<float> depth_;  // per pixel, along the view; +inf where nothing is drawn
+  std::vector<float> depth_;        // per pixel, 1 / depth along the view; 0 where nothing is drawn
+  std::vector<float> layer_depth_;  // a translucent mesh's, while it is drawn
+  std::vector<geometry::Rgb> layer_colour_;
 };
 
 }  // namespace cellplan::app

@@ -84,7 +84,10 @@ TEST(ShadedView, TranslucentMeshesBlendOverWhatIsDrawnAndHideNothing) {
   ShadedView view(onXAxis(), kWhite);
   view.drawMesh(squareFacingX({-0.5, 0, 0}, 0.4), geometry::Pose::Identity(), {0, 200, 0});
   const Rgb green = view.image().at(100, 100);
-  view.drawMesh(squareFacingX({0, 0, 0}, 1.0), geometry::Pose::Identity(), {0, 0, 0}, 0.25);
+  // A closed box: the pixel looks through two of its faces, and is blended once.
+  geometry::TriangleMesh haze;
+  geometry::appendBox(haze, Eigen::AlignedBox3d(Eigen::Vector3d(-0.1, -0.5, -0.5), Eigen::Vector3d(0.1, 0.5, 0.5)));
+  view.drawMesh(haze, geometry::Pose::Identity(), {0, 0, 0}, 0.25);
   const Rgb hazed = view.image().at(100, 100), white_hazed = view.image().at(100, 80);
   EXPECT_NEAR(hazed.g, 0.75 * green.g, 1.0) << "a quarter of black over the green square behind";
   EXPECT_NEAR(white_hazed.r, 0.75 * 255, 1.0) << "and over the white background";
