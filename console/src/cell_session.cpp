@@ -220,11 +220,11 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
   json plan = timelineView(robot, result.plan, execution::timePlan(result.plan, limits), task.initial_pose, kTimelineStep);
   plan.update(json{{"style", result.plan.style},
-               {"regrasps", result.stats.regrasps},
-               {"path", result.path},
-               {"target", poseArray(result.placed.T_world_object)},
-               {"seconds", view->planned.seconds},
-               {"graph", !view->graph_svg.empty()}});
+                   {"regrasps", result.stats.regrasps},
+                   {"path", result.path},
+                   {"target", poseArray(result.placed.T_world_object)},
+                   {"seconds", view->planned.seconds},
+                   {"graph", !view->graph_svg.empty()}});
   view->json = jsonText(plan);
   std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <unistd.h>
 
 #include "execution/time_parameterization.h"
 #include "geometry/file_io.h"
@@ -31,7 +32,8 @@ class Report : public ::testing::Test {
         planning::setUpTask(planning::readTask(test::datasetsDir() / "tasks/task1_right_cage_to_table.json")));
     result_ = new planning::ManipulationResult(planning::planManipulation(setup_->problem));
     ASSERT_TRUE(result_->found) << result_->reason;
-    dir_ = std::filesystem::temp_directory_path() / "cellplan_report_test";
+    // Its own folder: CTest runs each test of this suite as a process of its own, two at a time.
+    dir_ = std::filesystem::temp_directory_path() / ("cellplan_report_test_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     ReportInput in{&setup_->scene, setup_->robot.get(), &result_->plan, setup_->object.get(),
