@@ -239,7 +239,7 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
   std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " + escapedMarkup(in.plan->style) +
                      "</title><style>" + kStyle + "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
   for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + escapedMarkup(stage) + "</b></td><td>" + escapedMarkup(what) + "</td></tr>";
-  html += "</table><h2>The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support surfaces; grey: obstacles; "
+  html += "</table><h2 class=\"screen\">The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support surfaces; grey: obstacles; "
           "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). Drag "
           "to turn the view, scroll to zoom, right-drag to pan; the slider and &#9654; run the plan.</p>"
           "<div id=\"stage\"><canvas id=\"view\"></canvas><p id=\"view-note\"" +
