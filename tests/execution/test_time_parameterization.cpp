@@ -239,7 +239,9 @@ TEST(TimedPlan, StepsFollowOneAnotherAndCurveSamplesMissNoVelocityPeak) {
   const std::vector<PlanSample> samples = timed.curveSamples(period);
   Eigen::VectorXd sampled_peak = Eigen::VectorXd::Zero(robot.variableCount());
   for (std::size_t k = 0; k < samples.size(); ++k) {
-    if (k > 0) ASSERT_GE(samples[k].t, samples[k - 1].t) << "in time order";
+    if (k > 0) {
+      ASSERT_GE(samples[k].t, samples[k - 1].t) << "in time order";
+    }
     sampled_peak = sampled_peak.cwiseMax(samples[k].qd.cwiseAbs());
   }
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
