@@ -2,6 +2,7 @@
 add_library(cellplan_execution
   src/command_check.cpp
   src/dry_run_controller.cpp
+  src/execution_events.cpp
   src/executor.cpp
   src/motion_check.cpp
   src/pos_file.cpp

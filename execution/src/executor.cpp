@@ -4,7 +4,6 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -15,7 +14,6 @@ namespace cellplan::execution {
 namespace {
 
 using geometry::groupValues;
-using nlohmann::json;
 
 const char* const kBodyGroups[] = {"torso", "head", "rarm", "larm"};
 
@@ -179,7 +177,7 @@ void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan
 }
 
 // After an alarm that the operator has cleared, or servos switched off, a resume switches them on.
-void servosOnForResume(Controller& controller, const ExecutionOptions& options, const std::function<void(const json&)>& emit) {
+void servosOnForResume(Controller& controller, const ExecutionOptions& options, const std::function<void(const ExecutionEvent&)>& emit) {
   const ControllerStatus status = controller.status();
   if (status.servo_on && !status.alarm) return;
   if (!options.resume) {
@@ -190,18 +188,18 @@ void servosOnForResume(Controller& controller, const ExecutionOptions& options, 
   controller.servoOn();
   const ControllerStatus after = controller.status();
   if (!after.servo_on || after.alarm) throw ControllerError(ControllerError::kServoAlarm, "the servos did not come back on");
-  emit({{"status", "servo on"}, {"alarm_reset", status.alarm}});
+  emit(ServosOn{status.alarm});
 }
 
 }  // namespace
 
 ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& plan, Controller& controller,
-                            const ExecutionOptions& options, const std::function<void(const std::string&)>& log) {
+                            const ExecutionOptions& options, const ExecutionEvents& events) {
   const geometry::RobotModel& robot = checker.robot();
   ExecutionResult result;
   const TimingLimits limits = timingLimits(robot, options.timing);
-  auto emit = [&](const json& j) {
-    if (log) log(j.dump());
+  const auto emit = [&](const ExecutionEvent& e) {
+    if (events) events(e);
   };
   std::size_t i = options.resume_from;
   // sent: whether any motion of the failed step had been sent. The stop is made and observed
@@ -210,11 +208,9 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
     result.failed_step = i;
     result.reason = e.what();
     std::tie(result.stop_confirmed, result.stop) = stopAll(robot, controller);
-    json line{{"step", i},           {"status", "fault"},   {"code", e.code()},
-              {"reason", e.what()},  {"motion_sent", sent}, {"stop_confirmed", result.stop_confirmed},
-              {"stop", result.stop}};
-    if (i < plan.steps.size()) line.update({{"kind", std::string(planning::toString(plan.steps[i].kind))}, {"arm", plan.steps[i].arm}});
-    emit(line);
+    StepFault event{i, std::nullopt, std::nullopt, e.code(), e.what(), sent, result.stop_confirmed, result.stop};
+    if (i < plan.steps.size()) event.kind = std::string(planning::toString(plan.steps[i].kind)), event.arm = plan.steps[i].arm;
+    emit(event);
     return result;
   };
   // The whole plan is checked before the first command: a step that collides is refused with
@@ -223,9 +219,8 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
   try {
     const auto t = std::chrono::steady_clock::now();
     const std::size_t checks = checkPlan(checker, plan, limits, options.sample_period, options.resume_from, &i);
-    emit({{"status", "checked"}, {"check", "passed"}, {"steps", plan.steps.size() - options.resume_from}, {"cell", checker.checksCell()},
-          {"collision_checks", checks},
-          {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()}});
+    emit(PlanChecked{plan.steps.size() - options.resume_from, checker.checksCell(), checks,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()});
     servosOnForResume(controller, options, emit);
   } catch (const ControllerError& e) {
     result.refused = true;
@@ -233,7 +228,6 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
   }
   for (; i < plan.steps.size(); ++i) {
     const planning::PlanStep& step = plan.steps[i];
-    json line{{"step", i}, {"kind", std::string(planning::toString(step.kind))}, {"arm", step.arm}};
     bool sent = false;
     try {
       const TimedPath timed = parameterize(step.path, limits);
@@ -264,8 +258,7 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
       }
       result.motion_time += duration;
       result.steps_done = i + 1;
-      line.update({{"status", "done"}, {"duration_s", duration}, {"max_error", error}, {"resumed", !on_start}});
-      emit(line);
+      emit(StepDone{i, std::string(planning::toString(step.kind)), step.arm, duration, error, !on_start});
     } catch (const ControllerError& e) {
       return fault(e, sent);
     }

@@ -53,7 +53,7 @@ TEST(Executor, PlanRunsToItsLastConfigurationAndLogsEveryStep) {
   const planning::Plan plan = test::rightPickAndPlace(robot);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<std::string> log;
-  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, [&](const std::string& l) { log.push_back(l); });
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.steps_done, plan.steps.size());
   ASSERT_EQ(log.size(), plan.steps.size() + 1);  // the check, then every step
@@ -63,13 +63,40 @@ TEST(Executor, PlanRunsToItsLastConfigurationAndLogsEveryStep) {
   EXPECT_NE(log[3].find("\"kind\":\"grasp\""), std::string::npos) << log[3];
 }
 
+// The events are typed: the check first, then one StepDone per step in order, naming the step's
+// kind as the plan does; the JSON log line of each is the same event's.
+TEST(Executor, ReportsTheCheckThenEveryStepAsTypedEvents) {
+  const auto& robot = *hironx();
+  const planning::Plan plan = test::rightPickAndPlace(robot);
+  DryRunController controller(robot, plan.steps.front().path.front());
+  std::vector<ExecutionEvent> events;
+  const ExecutionResult r =
+      executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, [&](const ExecutionEvent& e) { events.push_back(e); });
+  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_EQ(events.size(), plan.steps.size() + 1);
+  ASSERT_TRUE(std::holds_alternative<PlanChecked>(events[0]));
+  EXPECT_EQ(std::get<PlanChecked>(events[0]).steps, plan.steps.size());
+  double motion = 0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    ASSERT_TRUE(std::holds_alternative<StepDone>(events[i + 1])) << i;
+    const StepDone& done = std::get<StepDone>(events[i + 1]);
+    EXPECT_EQ(done.step, i);
+    EXPECT_EQ(done.kind, planning::toString(plan.steps[i].kind));
+    EXPECT_EQ(done.arm, plan.steps[i].arm);
+    EXPECT_FALSE(done.resumed);
+    motion += done.duration_s;
+    EXPECT_NE(jsonLine(done).find("\"status\":\"done\""), std::string::npos) << jsonLine(done);
+  }
+  EXPECT_DOUBLE_EQ(motion, r.motion_time);
+}
+
 TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
   const auto& robot = *hironx();
   const planning::Plan plan = test::rightPickAndPlace(robot);
   FailingController controller(robot, plan.steps.front().path.front(), 3);  // fails in the 4th moving step
   std::vector<std::string> log;
   const auto collect = [&](const std::string& l) { log.push_back(l); };
-  const ExecutionResult failed = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, collect);
+  const ExecutionResult failed = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, jsonLog(collect));
   ASSERT_FALSE(failed.ok);
   ASSERT_TRUE(failed.failed_step.has_value());
   EXPECT_NE(failed.reason.find("connection"), std::string::npos);
@@ -82,7 +109,7 @@ TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
   ExecutionOptions resume;
   resume.resume_from = *failed.failed_step;
   resume.resume = true;
-  const ExecutionResult done = executePlan(MotionChecker(hironx(), nullptr), plan, controller, resume, collect);
+  const ExecutionResult done = executePlan(MotionChecker(hironx(), nullptr), plan, controller, resume, jsonLog(collect));
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_NE(log[log.size() - (plan.steps.size() - *failed.failed_step)].find("\"resumed\":true"), std::string::npos);
   EXPECT_LT((controller.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
@@ -161,7 +188,7 @@ TEST(Executor, ResumeAfterAServoAlarmSwitchesTheServosBackOnAndFinishes) {
   EXPECT_EQ(controller.servo_ons, 0);
   std::vector<std::string> log;
   again.resume = true;
-  const ExecutionResult done = executePlan(checker, plan, controller, again, [&](const std::string& l) { log.push_back(l); });
+  const ExecutionResult done = executePlan(checker, plan, controller, again, jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_EQ(controller.servo_ons, 1);
   EXPECT_NE(log.at(1).find("\"alarm_reset\":true,\"status\":\"servo on\""), std::string::npos) << log.at(1);
@@ -225,7 +252,7 @@ TEST(MotionChecker, SelfCollidingPlanIsRefusedBeforeAnythingMovesOrIsWritten) {
   const MotionChecker checker(hironx(), nullptr);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<std::string> log;
-  const ExecutionResult r = executePlan(checker, plan, controller, {}, [&](const std::string& l) { log.push_back(l); });
+  const ExecutionResult r = executePlan(checker, plan, controller, {}, jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_FALSE(r.ok);
   EXPECT_NE(r.reason.find("CHEST_JOINT0_Link"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("RARM_JOINT1_Link"), std::string::npos) << r.reason;

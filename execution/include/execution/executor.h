@@ -14,6 +14,7 @@
 #include <string>
 
 #include "execution/controller.h"
+#include "execution/execution_events.h"
 #include "execution/motion_check.h"
 #include "execution/time_parameterization.h"
 #include "planning/plan.h"
@@ -40,9 +41,10 @@ struct ExecutionResult {
   double motion_time = 0.0;     // s of commanded motion
 };
 
-// log: receives one JSON object per line (the check, step results, faults); may be empty.
+// events: receives the check, each step's result and a fault as they happen (jsonLog() makes the
+// JSON log of them); may be empty.
 ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& plan, Controller& controller,
-                            const ExecutionOptions& options, const std::function<void(const std::string&)>& log);
+                            const ExecutionOptions& options, const ExecutionEvents& events);
 
 // Whether the arms are still: two readings of the joint angles `interval_s` apart agree within
 // 1e-6. Throws ControllerError when the controller does not answer.
