@@ -4,10 +4,10 @@ target_include_directories(cellplan_cli PUBLIC src)
 target_compile_definitions(cellplan_cli PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_link_libraries(cellplan_cli PUBLIC cellplan::geometry CLI11::CLI11 PRIVATE cellplan_warnings)
 
-# The cell job's stages and settings, shared by `cellplan run` and the operator console.
-add_library(cellplan_cell STATIC src/cell_config.cpp src/cell_stages.cpp)
-target_include_directories(cellplan_cell PUBLIC src)
-target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::execution cellplan::geometry
+# cell.yaml, the cell's settings as the command line's front ends (run, execute, ui) read them.
+add_library(cellplan_settings STATIC src/cell_config.cpp)
+target_include_directories(cellplan_settings PUBLIC src)
+target_link_libraries(cellplan_settings PUBLIC cellplan::cell cellplan::planning cellplan::geometry
   PRIVATE cellplan_cli yaml-cpp cellplan_warnings)
 
 # The run's report (pictures drawn with OpenCV, written by geometry/png_io.h): a library so the
@@ -38,7 +38,7 @@ add_executable(cellplan
   src/ui_command.cpp
 )
 target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution_ros cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
+target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_settings cellplan::cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution_ros cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json cellplan_warnings)
 
 # The simulated HiroNX controller (execution/include/execution/simulator.h has its protocol).

@@ -10,7 +10,7 @@ add_library(cellplan_console STATIC
 add_library(cellplan::console ALIAS cellplan_console)
 target_include_directories(cellplan_console PUBLIC include PRIVATE src)
 target_link_libraries(cellplan_console PUBLIC cellplan::geometry
-  PRIVATE cellplan_cell cellplan::execution cellplan::planning cellplan::perception PkgConfig::HTTPLIB
+  PRIVATE cellplan::cell cellplan::execution cellplan::planning cellplan::perception PkgConfig::HTTPLIB
           nlohmann_json::nlohmann_json Threads::Threads cellplan_warnings)
 
 # The page: three.js and our code bundled by esbuild (both from npm, installed by

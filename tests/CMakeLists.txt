@@ -309,7 +309,7 @@ cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
 target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io bag_fixtures)
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_settings pcl_common pcl_io bag_fixtures)
 
 # Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)

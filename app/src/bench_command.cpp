@@ -8,14 +8,8 @@
 #include <iostream>
 #include <map>
 
-#include "execution/executor.h"
+#include "cell/cell_job.h"
 #include "geometry/errors.h"
-#include "geometry/robot_loader.h"
-#include "execution/simulator_client.h"
-#include "execution/simulator_process.h"
-#include "execution/time_parameterization.h"
-#include "perception/perceive.h"
-#include "planning/task_planner.h"
 #include "cell_config.h"
 #include "configuration_input.h"
 #include "suite_bench.h"
@@ -25,7 +19,6 @@ namespace cellplan::app {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 struct BenchInput {
   std::string dataset = defaultRecordingPath();
@@ -33,8 +26,6 @@ struct BenchInput {
   int repeats = 5;
   double time_scale = 100.0;
 };
-
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 double median(const std::vector<double>& v) { return percentile(v, 0.5); }
 
@@ -45,40 +36,33 @@ int bench(const BenchInput& in) {
                                         "execution (scaled)"};
   std::map<std::string, std::vector<double>> seconds;
   double motion = 0;
-  const planning::Task task = planning::readTask(in.task);
-  perception::PerceptionOptions perception_options;  // the robot filtered out, as `cellplan run` perceives
-  perception_options.robot_filter.robot = geometry::loadRobot(task.robot);
+  // The job as `cellplan run` runs it (cell_job.h), each stage's time taken from it.
+  cell::CellJobRequest request;
+  request.task = planning::readTask(in.task);
+  request.dataset = in.dataset;
+  request.controller = cell::ControllerChoice{};
+  request.controller->simulator = siblingProgram("hironx-sim");
+  request.controller->time_scale = in.time_scale;
+  const planning::Task& task = request.task;
+  const fs::path work = fs::temp_directory_path() / ("cellplan-bench-" + std::to_string(::getpid()));
   for (int r = 0; r < in.repeats; ++r) {
     std::cerr << "\rbench: repeat " << r + 1 << "/" << in.repeats << std::flush;
-    auto t = Clock::now();
-    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(in.dataset), perception_options);
-    seconds["perception"].push_back(since(t));
-    // Planned in the scene file of the task (the perceived one needs the object's pieces dropped,
-    // which `cellplan run` does); what is timed is the stage, the same work either way.
-    t = Clock::now();
-    const planning::TaskSetup setup = planning::setUpTask(task);
-    seconds["grasps and placements"].push_back(since(t));
-    t = Clock::now();
-    const planning::ManipulationResult result = planning::planManipulation(setup.problem);
-    seconds["graph planning"].push_back(since(t));
-    if (!result.found) {
-      std::cout << "\nno plan: " << result.reason << "\n";
+    fs::remove_all(work);
+    fs::create_directories(work);
+    const cell::CellJobResult job = cell::runCellJob(request, work);
+    fs::remove_all(work);
+    if (job.exit == 2) throw geometry::InputError(job.reason);
+    if (!job.ok()) {
+      std::cout << "\n" << job.reason << "\n";
       return 1;
     }
-    t = Clock::now();
-    const execution::TimingLimits limits = execution::timingLimits(*setup.robot);
-    motion = 0;
-    for (const auto& step : result.plan.steps) motion += execution::parameterize(step.path, limits).duration();
-    seconds["time parameterisation"].push_back(since(t));
-    t = Clock::now();
-    execution::SimulatorProcess sim(siblingProgram("hironx-sim"), in.time_scale, "");
-    execution::SimulatorClient controller(*setup.robot, sim.address());
-    const auto done = execution::executePlan(execution::MotionChecker(setup.robot, &setup.scene), result.plan, controller, {}, {});
-    seconds["execution (scaled)"].push_back(since(t));
-    if (!done.ok) {
-      std::cout << "\nexecution failed: " << done.reason << "\n";
-      return 1;
-    }
+    const double setup = job.planned->setup.seconds;
+    seconds["perception"].push_back(job.perception_s);
+    seconds["grasps and placements"].push_back(setup);
+    seconds["graph planning"].push_back(job.planned->seconds - setup);
+    seconds["time parameterisation"].push_back(job.timing_s);
+    seconds["execution (scaled)"].push_back(job.execution_s);
+    motion = job.executed->motion_time;
   }
   std::cerr << "\n";
   std::cout << "cellplan bench: " << fs::path(in.dataset).filename().string() << ", " << task.name << ", median of "

@@ -30,10 +30,10 @@ void readRosNames(const fs::path& file, const YAML::Node& ros, CellSettings& s) 
   for (const auto& item : ros) {
     const std::string key = item.first.as<std::string>();
     if (key == "joint_states") {
-      s.ros_joint_states = rosName(file, "ros.joint_states", item.second);
+      s.ros.joint_states = rosName(file, "ros.joint_states", item.second);
     } else if (key == "actions" || key == "hands") {
       if (!item.second.IsMap()) throw geometry::InputError(file.string() + ": 'ros." + key + "' must map names to ROS names");
-      auto& names = key == "actions" ? s.ros_actions : s.ros_hands;
+      auto& names = key == "actions" ? s.ros.actions : s.ros.hands;
       for (const auto& n : item.second) names[n.first.as<std::string>()] = rosName(file, "ros." + key + "." + n.first.as<std::string>(), n.second);
     } else {
       throw geometry::InputError(file.string() + ": unknown setting 'ros." + geometry::printable(key, 60) + "'");
@@ -98,26 +98,10 @@ CellSettings readCellSettings(const fs::path& file) {
       if (l["max_velocity"]) s.max_velocity = number(l["max_velocity"], "limits.max_velocity", kMaxVelocityRange);
     }
     if (const YAML::Node r = root["ros"]) readRosNames(file, r, s);
-    if (const YAML::Node r = root["ros"]) readRosNames(file, r, s);
   } catch (const YAML::Exception& e) {
     throw geometry::InputError(file.string() + ": a setting has the wrong type (" + geometry::printable(e.what()) + ")");
   }
   return s;
-}
-
-execution::RosControllerOptions rosControllerOptions(const CellSettings& settings, const geometry::RobotModel& robot) {
-  execution::RosControllerOptions options;
-  const auto take = [&](const std::map<std::string, std::string>& given, std::map<std::string, std::string>& names, const char* what) {
-    for (const auto& [name, ros_name] : given) {
-      if (!robot.findGroup(name))
-        throw geometry::InputError("cell.yaml ros." + std::string(what) + ": the robot " + robot.name() + " has no group '" + name + "'");
-      names[name] = ros_name;
-    }
-  };
-  take(settings.ros_actions, options.actions, "actions");
-  take(settings.ros_hands, options.hands, "hands");
-  if (settings.ros_joint_states) options.joint_states = *settings.ros_joint_states;
-  return options;
 }
 
 }  // namespace cellplan::app

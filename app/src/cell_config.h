@@ -20,7 +20,7 @@
 #include <optional>
 #include <string>
 
-#include "execution/ros_controller.h"
+#include "cell/cell_controller.h"
 #include "geometry/input_checks.h"
 #include "planning/task.h"
 
@@ -39,16 +39,10 @@ struct CellSettings {
   std::map<std::string, std::string> tasks;  // recording name -> task file
   std::optional<double> time_scale, time_limit, safety_factor, max_velocity;
   std::optional<std::uint64_t> seed;
-  // ros: the names of the cell's ROS interface; each given one replaces the default of its group.
-  std::map<std::string, std::string> ros_actions, ros_hands;  // group -> action, hand -> service
-  std::optional<std::string> ros_joint_states;
+  cell::RosNames ros;  // ros: the names of the cell's ROS interface
 };
 
 // Throws InputError naming the file and the setting.
 CellSettings readCellSettings(const std::filesystem::path& file);
-
-// The ROS controller's names: the defaults (hrpsys_ros_bridge's for HiroNX) with the cell's own
-// over them. Throws InputError for a group or hand the robot does not have.
-execution::RosControllerOptions rosControllerOptions(const CellSettings& settings, const geometry::RobotModel& robot);
 
 }  // namespace cellplan::app

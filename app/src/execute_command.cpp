@@ -6,14 +6,13 @@
 #include <memory>
 #include <optional>
 
+#include "cell/cell_controller.h"
 #include "cell_config.h"
 #include "configuration_input.h"
 #include "execution/bag_export.h"
 #include "execution/dry_run_controller.h"
 #include "execution/executor.h"
 #include "execution/pos_file.h"
-#include "execution/ros_controller.h"
-#include "execution/simulator_client.h"
 #include "execution/trajectory_io.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -104,10 +103,10 @@ std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning:
 // The controller the command runs on: hironx-sim at --controller, or the cell's ROS interface.
 // timeout_s: how long a connection may take (a fresh one after a fault is given little).
 std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geometry::RobotModel& robot, double timeout_s) {
-  if (!in.ros) return std::make_unique<execution::SimulatorClient>(robot, in.controller, timeout_s);
-  execution::RosControllerOptions options = rosControllerOptions(in.config.empty() ? CellSettings{} : readCellSettings(in.config), robot);
-  options.connect_timeout_s = std::min(options.connect_timeout_s, timeout_s);
-  return std::make_unique<execution::RosController>(robot, options);
+  cell::ControllerChoice choice;
+  choice.address = in.ros ? "ros" : in.controller;
+  if (in.ros && !in.config.empty()) choice.ros = readCellSettings(in.config).ros;
+  return cell::CellController(choice).connect(robot, timeout_s);
 }
 
 // After a lost connection the executor could not see the stop: a fresh connection looks.
@@ -196,10 +195,10 @@ int execute(const ExecuteInput& in) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  const auto result = execution::executePlan(checker, plan, *controller, options, [&](const std::string& line) {
+  const auto result = execution::executePlan(checker, plan, *controller, options, execution::jsonLog([&](const std::string& line) {
     std::cout << line << "\n";
     if (log_file) log_file << line << std::endl;  // flushed per step: nothing is lost
-  });
+  }));
   if (result.refused) {
     std::cerr << "refused: " << result.reason << "\nnothing was sent to the robot\n";
     return 1;

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "cell_config.h"
-#include "cell_stages.h"
+#include "cell/cell_stages.h"
 #include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -83,7 +83,7 @@ int plan(const PlanInput& in) {
     std::cout << "written to " << in.out << "\n";
     if (in.explain) {
       const std::string dot = in.out + ".graph.dot";
-      const auto svg = writeGraph(dot, result.graphviz);
+      const auto svg = cell::writeGraph(dot, result.graphviz);
       std::cout << "graph written to " << dot;
       if (svg) std::cout << " and " << svg->string();
       std::cout << "\n";

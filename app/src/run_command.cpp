@@ -8,17 +8,12 @@
 #include <optional>
 #include <sstream>
 
-#include "execution/executor.h"
-#include "execution/ros_controller.h"
-#include "execution/simulator_client.h"
-#include "execution/simulator_process.h"
-#include "execution/trajectory_io.h"
+#include "cell/cell_job.h"
+#include "cell/job_summary.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
-#include "geometry/mesh_io.h"
 #include "perception/perceive.h"
 #include "cell_config.h"
-#include "cell_stages.h"
 #include "configuration_input.h"
 #include "report.h"
 
@@ -76,6 +71,33 @@ std::string fixed(double x, int digits = 2) {
   return s.str();
 }
 
+std::string surfacesOf(const geometry::Scene& scene) {
+  std::string surfaces;
+  for (const auto& s : scene.support_surfaces) surfaces += (surfaces.empty() ? "" : ", ") + s.id + " at " + fixed(s.height, 3) + " m";
+  return surfaces;
+}
+
+// What each stage did, for the report.
+std::vector<std::pair<std::string, std::string>> stageFigures(const cell::CellJobResult& job) {
+  const perception::PerceivedCell& cell = job.perceived->cell;
+  const planning::ManipulationResult& result = job.planned->result;
+  const execution::ExecutionResult& done = *job.executed;
+  std::string path;
+  for (const auto& c : result.path) path += (path.empty() ? "" : " -> ") + c;
+  return {{"perception", std::to_string(cell.stats.frames) + " frames, " + std::to_string(cell.stats.points_robot) +
+                             " points on the robot removed, " + std::to_string(cell.stats.points_kept) + " points kept; " +
+                             std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" + surfacesOf(cell.scene) +
+                             "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
+                             std::to_string(job.perceived->object_pieces) + " pieces taken as the object itself); " +
+                             fixed(job.perception_s) + " s"},
+          {"planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) + " re-grasp(s), " +
+                           std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(job.planning_s) +
+                           " s (set-up " + fixed(job.planned->setup.seconds) + " s)"},
+          {"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
+                            fixed(job.execution_s) + " s; object put down " + fixed(*job.placement_error_mm, 1) + " mm and " +
+                            fixed(*job.placement_error_deg, 1) + " deg from the planned placement"}};
+}
+
 int run(const RunInput& in, const CellSettings& settings) {
   const auto start = Clock::now();
   // Everything goes to a temporary sibling folder, renamed into place at the end: a failed run
@@ -83,110 +105,56 @@ int run(const RunInput& in, const CellSettings& settings) {
   const fs::path out = geometry::checkOutputFolder(in.out, in.force, "--out");
   const fs::path work = geometry::temporarySibling(out);
   fs::create_directories(work);
-  std::vector<std::pair<std::string, std::string>> figures;
-  const auto fail = [&](int code, const std::string& why) {
-    std::cout << "run failed: " << why << "\n";
-    std::error_code ec;
-    fs::remove_all(work, ec);  // no half-written output: the old one, if any, is untouched
-    std::cout << in.out << " not written\n";
-    return code;
-  };
   try {
     // The task and its target first: a malformed one is refused before the long perception.
-    planning::Task requested = planning::readTask(in.task);
-    if (!in.target.empty()) requested.target = planning::parsePlacementTarget(in.target), requested.target_pose.reset();
-    if (!in.robot.empty()) requested.robot = robotPathNamed(in.robot);
-    // 1. Perception.
-    std::cerr << "[1/4] perceiving " << in.dataset << "\n";
-    auto t = Clock::now();
-    const perception::Dataset dataset = perception::openDataset(in.dataset, in.dataset_options);
-    for (const std::string& note : dataset.notes) std::cerr << "      note: " << note << "\n";
-    perception::PerceptionOptions perception_options;
-    perception_options.unknown_as_obstacle = in.unknown == "obstacle";
-    const PerceivedTask perceived = perceiveForTask(dataset, std::move(requested), in.robot_at, perception_options);
-    const perception::PerceivedCell& cell = perceived.cell;
-    const planning::Task& task = perceived.task;
-    const int dropped = perceived.object_pieces;
-    perception::writePerceivedCell(cell, work / "cell");
-    const double perceive_s = since(t);
-    std::string surfaces;
-    for (const auto& s : cell.scene.support_surfaces) surfaces += (surfaces.empty() ? "" : ", ") + s.id + " at " + fixed(s.height, 3) + " m";
-    figures.push_back({"perception", std::to_string(dataset.frames.size()) + " frames, " + std::to_string(cell.stats.points_robot) +
-                                         " points on the robot removed, " + std::to_string(cell.stats.points_kept) +
-                                         " points kept; " + std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" +
-                                         surfaces + "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
-                                         std::to_string(dropped) + " pieces taken as the object itself); " + fixed(perceive_s) + " s"});
-
-    // 2. Planning in the perceived cell.
-    std::cerr << "[2/4] planning " << task.name << " in the perceived cell\n";
-    t = Clock::now();
-    // Planned in the scene as written, so that plan and scene.json agree to the digit.
-    const PlannedTask planned = planTask(task, geometry::readScene(work / "cell/scene.json"), in.seed.value_or(task.options.seed),
-                                         in.time_limit.value_or(task.options.time_limit));
-    const planning::TaskSetup& setup = planned.setup;
-    const planning::ManipulationResult& result = planned.result;
-    const double plan_s = since(t);
-    const std::string graph_file = writeGraph(work / "graph.dot", result.graphviz) ? "graph.svg" : "graph.dot";
-    if (!result.found) return fail(1, "no plan: " + result.reason);
-    planning::writePlan(work / "plan.json", *setup.robot, result.plan);
-    std::string path;
-    for (const auto& c : result.path) path += (path.empty() ? "" : " -> ") + c;
-    figures.push_back({"planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) + " re-grasp(s), " +
-                                       std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(plan_s) +
-                                       " s (set-up " + fixed(setup.seconds) + " s)"});
-
-    // 3. Execution: on hironx-sim (our own, with the perceived cell for its collision checks), on a
+    cell::CellJobRequest request;
+    request.task = planning::readTask(in.task);
+    if (!in.target.empty()) request.task.target = planning::parsePlacementTarget(in.target), request.task.target_pose.reset();
+    if (!in.robot.empty()) request.task.robot = robotPathNamed(in.robot);
+    request.dataset = in.dataset;
+    request.dataset_options = in.dataset_options;
+    request.robot_at = in.robot_at;
+    request.perception.unknown_as_obstacle = in.unknown == "obstacle";
+    request.seed = in.seed;
+    request.time_limit = in.time_limit;
+    // Executed on hironx-sim (our own, with the perceived cell for its collision checks), on a
     // running controller, or on the cell's ROS interface.
-    const bool ros = in.controller == "ros";
-    if (ros)
-      std::cerr << "[3/4] executing " << setup.robot->name() << "'s plan on the cell's ROS interface\n";
-    else
-      std::cerr << "[3/4] executing " << setup.robot->name() << "'s plan on hironx-sim (time x" << in.time_scale << ")\n";
-    t = Clock::now();
-    execution::ExecutionOptions exec;
-    exec.timing = in.timing;
-    const execution::TimingLimits limits = execution::timingLimits(*setup.robot, exec.timing);
-    const execution::MotionChecker checker = execution::MotionChecker::forPlan(setup.robot, result.plan);
-    execution::writeTrajectory(work / "trajectory.json", checker, result.plan, limits);
-    std::optional<execution::SimulatorProcess> sim;
-    if (in.controller.empty())
-      sim.emplace(siblingProgram("hironx-sim"), in.time_scale, (work / "cell/scene.json").string(), task.robot.string());
-    std::unique_ptr<execution::Controller> controller;
-    if (ros)
-      controller = std::make_unique<execution::RosController>(*setup.robot, rosControllerOptions(settings, *setup.robot));
-    else
-      controller = std::make_unique<execution::SimulatorClient>(*setup.robot, sim ? sim->address() : in.controller);
-    std::ofstream log(work / "execution.log");
-    const execution::ExecutionResult done = execution::executePlan(checker, result.plan, *controller, exec,
-                                                                   [&](const std::string& line) { log << line << std::endl; });
-    if (sim) sim->kill();
-    if (!done.ok)
-      return fail(1, "execution stopped at step " + std::to_string(*done.failed_step) + ": " + done.reason + "; " +
-                         (done.stop_confirmed ? "" : "STOP NOT CONFIRMED: ") + done.stop);
-    geometry::Pose placed;
-    const std::vector<Eigen::Vector3d> object_path = objectPath(*setup.robot, result.plan, task.initial_pose, &placed);
-    const double error_mm = (placed.translation() - result.placed.T_world_object.translation()).norm() * 1000;
-    const double error_deg = geometry::rotationDistance(placed.linear(), result.placed.T_world_object.linear()) * 180 / M_PI;
-    figures.push_back({"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
-                                        fixed(since(t)) + " s; object put down " + fixed(error_mm, 1) + " mm and " + fixed(error_deg, 1) +
-                                        " deg from the planned placement"});
+    request.controller = cell::ControllerChoice{in.controller, settings.ros, siblingProgram("hironx-sim"), in.time_scale, "", ""};
+    request.execution.timing = in.timing;
+    cell::CellJobEvents events;
+    events.stage = [](cell::CellStage stage, const std::string& what) {
+      std::cerr << "[" << static_cast<int>(stage) + 1 << "/4] " << what << "\n";
+    };
+    events.note = [](const std::string& note) { std::cerr << "      note: " << note << "\n"; };
+    const cell::CellJobResult job = cell::runCellJob(request, work, events);
+    if (job.exit == 2) throw geometry::InputError(job.reason);
+    if (job.exit != 0) {
+      std::cout << "run failed: " << job.reason << "\n";
+      fs::remove_all(work);  // no half-written output: the old one, if any, is untouched
+      std::cout << in.out << " not written\n";
+      return job.exit;
+    }
 
-    // 4. The report, then the output into place.
+    // The report and the summary, then the output into place.
     std::cerr << "[4/4] writing the report\n";
-    ReportInput report{&cell.scene, setup.robot.get(), &result.plan, object_path, task.initial_pose, result.placed.T_world_object,
-                       figures, graph_file};
+    const perception::PerceivedCell& cell = job.perceived->cell;
+    const planning::TaskSetup& setup = job.planned->setup;
+    const planning::ManipulationResult& result = job.planned->result;
+    const std::vector<Eigen::Vector3d> object_path = objectPath(*setup.robot, result.plan, setup.task.initial_pose);
+    ReportInput report{&cell.scene, setup.robot.get(), &result.plan, object_path, setup.task.initial_pose, result.placed.T_world_object,
+                       stageFigures(job), fs::exists(work / "graph.svg") ? "graph.svg" : "graph.dot"};
     writeReport(work, report);
+    cell::writeJobSummary(work / "summary.json", cell::summarise(out.filename().string(), request, job, since(start)));
     geometry::replaceFolder(work, out);
-    std::cout << "robot: " << setup.robot->name() << " (" << task.robot.string() << ")\n"
-              << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfaces << ")\n"
+    std::cout << "robot: " << setup.robot->name() << " (" << setup.task.robot.string() << ")\n"
+              << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfacesOf(cell.scene) << ")\n"
               << "style: " << result.plan.style << ", re-grasps: " << result.stats.regrasps << "\n"
-              << "planning time: " << fixed(plan_s) << " s, motion time: " << fixed(done.motion_time) << " s\n"
-              << "object placed " << fixed(error_mm, 1) << " mm, " << fixed(error_deg, 1) << " deg from the target placement\n"
-              << "outputs in " << in.out << " (report.html)\n"
+              << "planning time: " << fixed(job.planning_s) << " s, motion time: " << fixed(job.executed->motion_time) << " s\n"
+              << "object placed " << fixed(*job.placement_error_mm, 1) << " mm, " << fixed(*job.placement_error_deg, 1)
+              << " deg from the target placement\n"
+              << "outputs in " << in.out << " (report.html, summary.json)\n"
               << "total " << fixed(since(start)) << " s\n";
     return 0;
-  } catch (const execution::ControllerError& e) {
-    return fail(1, std::string("controller: ") + e.what());
   } catch (...) {
     std::error_code ec;
     fs::remove_all(work, ec);  // whatever went wrong, nothing half-written stays

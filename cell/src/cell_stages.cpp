@@ -1,4 +1,4 @@
-#include "cell_stages.h"
+#include "cell/cell_stages.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +12,7 @@
 #include "planning/grasp_reachability.h"
 #include "planning/stable_poses.h"
 
-namespace cellplan::app {
+namespace cellplan::cell {
 namespace {
 
 // The perceived cell sees the object to be moved as an obstacle (and its top as a surface):
@@ -205,4 +205,4 @@ std::optional<std::filesystem::path> writeGraph(const std::filesystem::path& dot
   return svg;
 }
 
-}  // namespace cellplan::app
+}  // namespace cellplan::cell

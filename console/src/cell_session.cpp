@@ -4,12 +4,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "cell_stages.h"
+#include "cell/cell_controller.h"
+#include "cell/cell_stages.h"
 #include "cell_views.h"
 #include "json_text.h"
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
-#include "execution/simulator_process.h"
 #include "execution/time_parameterization.h"
 #include "execution/trajectory_io.h"
 #include "geometry/errors.h"
@@ -30,24 +30,25 @@ constexpr double kTimelineStep = 0.1;          // s between the timeline's frame
 
 struct CellSession::Cell {
   std::string dataset;
-  app::PerceivedTask perceived;  // its robot is the cell's
+  cell::PerceivedTask perceived;  // its robot is the cell's
   geometry::Scene planning_scene;  // scene.json as written
   std::string scene_json, cloud;
 };
 
 struct CellSession::PlanView {
-  app::PlannedTask planned;  // its setup's task has the object's initial pose
+  cell::PlannedTask planned;  // its setup's task has the object's initial pose
   std::string json, graph_svg;
   // Built once with the plan (its scene and object loaded), so that Execute starts at once.
   std::shared_ptr<const execution::MotionChecker> checker;
 };
 
 struct CellSession::Execution {
-  std::optional<execution::SimulatorProcess> simulator;  // the console's own, unless it has a controller
+  std::optional<cell::CellController> controller;  // a hironx-sim of the console's own, or the one it was given
   // Under the session's mutex:
   bool stop_requested = false;
   std::string address;  // of the controller the run is on, once it is connected
-  std::string state = "idle", message;
+  cell::JobState state = cell::JobState::kIdle;
+  std::string message;
   std::size_t step = 0, steps = 0, resume_from = 0;
   std::vector<double> links, object, angles;  // the robot's links and the object, and the joint angles (rad)
 };
@@ -75,8 +76,8 @@ CellSession::~CellSession() {
 void CellSession::start(const std::string& kind, std::function<void()> work) {
   {
     std::lock_guard lock(mutex_);
-    if (job_.state == "running") throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
-    job_ = Job{kind, "running", "starting", "", 0, 0, 0};
+    if (job_.state == cell::JobState::kRunning) throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
+    job_ = Job{kind, cell::JobState::kRunning, "starting", "", 0, 0, 0};
     pending_ = std::move(work);
     // A Stop from now on is for this job; no run of it is connected yet.
     execution_->stop_requested = false, execution_->address.clear();
@@ -108,7 +109,7 @@ void CellSession::work() {
       error = "internal error: an exception that is not a std::exception";
     }
     lock.lock();
-    job_.state = error.empty() ? "done" : "failed";
+    job_.state = error.empty() ? cell::JobState::kDone : cell::JobState::kFailed;
     job_.error = error;
     job_.seconds = std::chrono::duration<double>(Clock::now() - t).count();
     wake_.notify_all();
@@ -122,7 +123,7 @@ void CellSession::progress(const std::string& stage, std::size_t done, std::size
 
 void CellSession::waitForJob() {
   std::unique_lock lock(mutex_);
-  wake_.wait(lock, [this] { return job_.state != "running"; });
+  wake_.wait(lock, [this] { return job_.state != cell::JobState::kRunning; });
 }
 
 // ---- perception -------------------------------------------------------------------------
@@ -141,7 +142,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   if (!options_.robot.empty()) task.robot = options_.robot;
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
-  cell->perceived = app::perceiveForTask(
+  cell->perceived = cell::perceiveForTask(
       dataset, std::move(task), options_.robot_at, {},
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
   const planning::ObjectModel object =
@@ -188,7 +189,7 @@ void CellSession::plan(planning::PlacementTarget target) {
     cell = cell_;
   }
   if (!cell) throw Conflict("there is no perceived cell yet: pick a recording first");
-  app::nameTargetSurface(cell->perceived.cell.scene, target);  // a point on no surface is refused here
+  cell::nameTargetSurface(cell->perceived.cell.scene, target);  // a point on no surface is refused here
   start("planning", [this, target, cell] { runPlanning(target, cell); });
 }
 
@@ -199,19 +200,19 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
     std::lock_guard lock(mutex_);
     plan_.reset();
     ++plan_version_;
-    execution_->state = "idle", execution_->message.clear(), execution_->resume_from = 0;
+    execution_->state = cell::JobState::kIdle, execution_->message.clear(), execution_->resume_from = 0;
   }
   planning::Task task = cell->perceived.task;
   task.target = target;
   task.target_pose.reset();
   progress("grasps, placements and the manipulation graph");
   auto view = std::make_shared<PlanView>();
-  view->planned = app::planTask(task, cell->planning_scene, options_.seed.value_or(task.options.seed),
+  view->planned = cell::planTask(task, cell->planning_scene, options_.seed.value_or(task.options.seed),
                                 options_.time_limit.value_or(task.options.time_limit));
   const planning::ManipulationResult& result = view->planned.result;
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   if (!result.graphviz.empty()) {
-    if (const auto svg = app::writeGraph(options_.out / "graph.dot", result.graphviz))
+    if (const auto svg = cell::writeGraph(options_.out / "graph.dot", result.graphviz))
       view->graph_svg = geometry::readTextFile(*svg);
   }
   if (!result.found) throw geometry::InputError("no plan: " + result.reason);
@@ -253,7 +254,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   std::lock_guard lock(mutex_);  // jobs run one at a time: the cell is still the one planned in
   plan_ = std::move(view);
   ++plan_version_;
-  execution_->state = "idle", execution_->message.clear(), execution_->resume_from = 0;
+  execution_->state = cell::JobState::kIdle, execution_->message.clear(), execution_->resume_from = 0;
 }
 
 // ---- execution --------------------------------------------------------------------------
@@ -263,7 +264,7 @@ void CellSession::execute(bool resume) {
   {
     std::lock_guard lock(mutex_);
     plan = plan_;
-    if (resume && execution_->state != "stopped" && execution_->state != "failed")
+    if (resume && execution_->state != cell::JobState::kStopped && execution_->state != cell::JobState::kFailed)
       throw Conflict("there is nothing to resume: the plan has not been stopped");
   }
   if (!plan) throw Conflict("there is no plan yet: set a target and press Plan");
@@ -279,34 +280,33 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
     std::lock_guard lock(mutex_);
     run = execution_;
     first = resume ? run->resume_from : 0;
-    run->state = "running", run->message.clear(), run->step = first, run->steps = plan.steps.size();
+    run->state = cell::JobState::kRunning, run->message.clear(), run->step = first, run->steps = plan.steps.size();
   }
   Execution& ex = *run;
   // Whatever ends the run early (hironx-sim not starting, its connection lost) leaves it failed,
   // with the reason, rather than running.
   try {
-    std::string address = options_.controller;
-    if (address.empty()) {
-      if (!resume || !ex.simulator || !ex.simulator->alive()) {
-        // A fresh run starts from the robot at rest in a fresh simulator with the perceived cell.
-        progress("starting hironx-sim");
-        ex.simulator.reset();
-        ex.simulator.emplace(options_.simulator, options_.time_scale, (options_.out / "cell/scene.json").string(),
-                             view->planned.setup.task.robot.string());
-        first = 0;
-      }
-      address = ex.simulator->address();
+    if (!resume || !ex.controller || !ex.controller->alive()) {
+      // A fresh run of the console's own hironx-sim starts from the robot at rest in a fresh
+      // simulator with the perceived cell. A controller of the cell's own: the robot is wherever
+      // it is; the executor refuses a step the robot is not on.
+      progress(options_.controller.empty() ? "starting hironx-sim" : "connecting");
+      ex.controller.reset();
+      ex.controller.emplace(cell::ControllerChoice{options_.controller, {}, options_.simulator, options_.time_scale,
+                                                   (options_.out / "cell/scene.json").string(),
+                                                   view->planned.setup.task.robot.string()});
+      if (options_.controller.empty()) first = 0;
     }
-    // A controller of the cell's own: the robot is wherever it is; the executor refuses a step the
-    // robot is not on.
-    execution::SimulatorClient controller(robot, address);
+    const std::string address = ex.controller->address();
+    const std::unique_ptr<execution::Controller> connection = ex.controller->connect(robot);
+    execution::Controller& controller = *connection;
     // The page's view of the robot: its own connection, which only reads, with a short timeout.
     execution::SimulatorClient watch(robot, address, 2.0);
     {
       std::lock_guard lock(mutex_);
       ex.address = address;
       if (ex.stop_requested) {  // Stop came while connecting: nothing has moved
-        ex.state = "stopped", ex.message = "stopped by the operator before it moved", ex.resume_from = first;
+        ex.state = cell::JobState::kStopped, ex.message = "stopped by the operator before it moved", ex.resume_from = first;
         return;
       }
     }
@@ -347,40 +347,40 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
 
     progress("executing");
     std::ofstream log(options_.out / "execution.log", std::ios::app);
+    const execution::ExecutionEvents json_log = execution::jsonLog([&](const std::string& line) { log << line << std::endl; });
     execution::ExecutionOptions options;
     options.timing = options_.timing;
     options.resume_from = first;
     options.resume = resume;
     const execution::ExecutionResult done =
-        execution::executePlan(*view->checker, plan, controller, options, [&](const std::string& line) {
-          log << line << std::endl;
-          const json j = json::parse(line);
-          if (j.value("status", "") != "done") return;
-          const std::size_t i = j.at("step").get<std::size_t>();
+        execution::executePlan(*view->checker, plan, controller, options, [&](const execution::ExecutionEvent& event) {
+          json_log(event);
+          const auto* step = std::get_if<execution::StepDone>(&event);
+          if (!step) return;
           {
             std::lock_guard c(carry_mutex);
-            carry.finish(plan.steps[i]);
+            carry.finish(plan.steps[step->step]);
           }
           std::lock_guard lock(mutex_);
-          ex.step = i + 1;
+          ex.step = step->step + 1;
         });
     std::lock_guard lock(mutex_);
     if (done.ok) {
-      ex.state = "done", ex.message = "the plan ran to its end";
+      ex.state = cell::JobState::kDone, ex.message = "the plan ran to its end";
       return;
     }
     ex.resume_from = *done.failed_step;
     const std::string where = "step " + std::to_string(*done.failed_step + 1) + " (" +
                               std::string(planning::toString(plan.steps[*done.failed_step].kind)) + ")";
     if (ex.stop_requested) {
-      ex.state = "stopped", ex.message = "stopped by the operator at " + where;
+      ex.state = cell::JobState::kStopped, ex.message = "stopped by the operator at " + where;
       return;
     }
-    ex.state = "failed", ex.message = "execution stopped at " + where + ": " + done.reason;
+    ex.state = cell::JobState::kFailed, ex.message = "execution stopped at " + where + ": " + done.reason;
     throw execution::ControllerError(0, ex.message);
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
-    if (ex.state == "running") ex.state = "failed", ex.message = e.what();
+    if (ex.state == cell::JobState::kRunning) ex.state = cell::JobState::kFailed, ex.message = e.what();
     throw;
   }
 }
@@ -392,8 +392,8 @@ CellSession::Stopped CellSession::stop() {
     std::lock_guard lock(mutex_);
     // A run accepted but not connected yet sees it before it moves.
     execution_->stop_requested = true;
-    const bool executing = job_.state == "running" && job_.kind == "execution";
-    if (!executing && execution_->state != "running") return Stopped::kNothingRunning;
+    const bool executing = job_.state == cell::JobState::kRunning && job_.kind == "execution";
+    if (!executing && execution_->state != cell::JobState::kRunning) return Stopped::kNothingRunning;
     address = execution_->address;
     robot = cell_->perceived.robot;
   }
@@ -424,10 +424,10 @@ json CellSession::status() const {
   std::lock_guard lock(mutex_);
   json job = nullptr;
   if (!job_.kind.empty())
-    job = {{"kind", job_.kind},   {"state", job_.state}, {"stage", job_.stage},    {"done", job_.done},
+    job = {{"kind", job_.kind},   {"state", cell::toString(job_.state)}, {"stage", job_.stage},    {"done", job_.done},
            {"total", job_.total}, {"error", job_.error}, {"seconds", job_.seconds}};
   const Execution& ex = *execution_;
-  json execution{{"state", ex.state}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
+  json execution{{"state", cell::toString(ex.state)}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
   if (!ex.links.empty())
     execution["links"] = ex.links, execution["object"] = ex.object, execution["angles"] = ex.angles;
   return {{"job", job},

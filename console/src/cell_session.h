@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "console/console.h"
+#include "cell/cell_job.h"
 #include "console/dataset_folder.h"
 #include "planning/placement_planner.h"
 
@@ -67,7 +68,9 @@ class CellSession {
   struct PlanView;
   struct Execution;
   struct Job {
-    std::string kind, state = "idle", stage, error;
+    std::string kind;
+    cell::JobState state = cell::JobState::kIdle;
+    std::string stage, error;
     std::size_t done = 0, total = 0;
     double seconds = 0;
   };

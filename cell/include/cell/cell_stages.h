@@ -1,5 +1,5 @@
 #pragma once
-// The stages of the cell job that `cellplan run` and the operator console (`cellplan ui`) share:
+// The stages of the cell job (cell_job.h runs them in a row; the operator console one at a time):
 // a recording perceived and made ready for a task (in the robot's frame, the object's own pieces
 // dropped, the target named on what was perceived), and the task planned in it.
 
@@ -14,7 +14,7 @@
 #include "planning/task.h"
 #include "planning/task_planner.h"
 
-namespace cellplan::app {
+namespace cellplan::cell {
 
 struct PerceivedTask {
   std::shared_ptr<const geometry::RobotModel> robot;  // the task's, loaded once: perception filtered it out
@@ -50,4 +50,4 @@ PlannedTask planTask(const planning::Task& task, geometry::Scene scene, std::uin
 // one is removed first); the .dot is the record either way.
 std::optional<std::filesystem::path> writeGraph(const std::filesystem::path& dot, const std::string& graphviz);
 
-}  // namespace cellplan::app
+}  // namespace cellplan::cell
