@@ -1,10 +1,5 @@
 #include "suite_bench.h"
 
-#include <fcntl.h>
-#include <sched.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +12,7 @@
 #include <regex>
 #include <thread>
 
+#include "child_process.h"
 #include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -75,58 +71,6 @@ std::vector<SuiteTask> readSuite(const fs::path& dir) {
   return tasks;
 }
 
-// The cores this process may run on: each job gets its own.
-std::vector<int> allowedCores() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  std::vector<int> cores;
-  if (::sched_getaffinity(0, sizeof(set), &set) == 0)
-    for (int c = 0; c < CPU_SETSIZE; ++c)
-      if (CPU_ISSET(c, &set)) cores.push_back(c);
-  if (cores.empty()) cores.push_back(0);
-  return cores;
-}
-
-// A cellplan child process on one core, its output in files.
-class Child {
- public:
-  Child(std::vector<std::string> args, int core, const fs::path& out, const fs::path& err) : started_(Clock::now()) {
-    pid_ = ::fork();
-    if (pid_ < 0) throw std::runtime_error("cannot start a process");
-    if (pid_ > 0) return;
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the bench
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(core, &set);
-    ::sched_setaffinity(0, sizeof(set), &set);
-    const int in = ::open("/dev/null", O_RDONLY);
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || o < 0 || e < 0) ::_exit(127);
-    ::dup2(in, STDIN_FILENO), ::dup2(o, STDOUT_FILENO), ::dup2(e, STDERR_FILENO);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  // The exit code once it has ended (128 + the signal that ended it).
-  std::optional<int> poll() {
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) != pid_) return std::nullopt;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-  void kill() {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-  }
-  double seconds() const { return since(started_); }
-
- private:
-  pid_t pid_ = -1;
-  Clock::time_point started_;
-};
-
 std::vector<std::string> lines(const fs::path& file) {
   std::ifstream in(file);
   std::vector<std::string> out;
@@ -156,12 +100,10 @@ void readPlanOutput(const fs::path& out, const fs::path& err, int code, SuiteTas
   const std::string why = lineWith(lines(err), {"error: ", "internal error: "});
   if (code == 2)
     run.reason = "bad input: " + why;
-  else if (code == 127)
-    run.reason = "cellplan could not be run";
-  else if (code > 128)
-    run.reason = "crashed (signal " + std::to_string(code - 128) + ")";
+  else if (code == 127 || code > 128)
+    run.reason = processEnd(code);
   else
-    run.reason = "exit " + std::to_string(code) + ": " + why;
+    run.reason = processEnd(code) + ": " + why;
 }
 
 // One job: a task's plan, then its dry run, on one core.
@@ -170,7 +112,7 @@ struct Job {
   int core = 0;
   fs::path work;  // the task's own temporary folder
   bool dry_run = false;
-  std::optional<Child> child;
+  std::optional<ChildProcess> child;
 };
 
 class SuiteRunner {
@@ -200,9 +142,8 @@ class SuiteRunner {
     job.dry_run = false;
     job.work = work_ / std::to_string(task);
     fs::create_directories(job.work);
-    job.child.emplace(
-        std::vector<std::string>{self_, "plan", tasks_[task].file.string(), "-o", (job.work / "plan.json").string()},
-        job.core, job.work / "plan.out", job.work / "plan.err");
+    job.child.emplace(execBody({self_, "plan", tasks_[task].file.string(), "-o", (job.work / "plan.json").string()}),
+                      job.work / "plan.out", job.work / "plan.err", job.core);
   }
 
   void poll(Job& job) {
@@ -227,8 +168,8 @@ class SuiteRunner {
     readPlanOutput(job.work / "plan.out", job.work / "plan.err", *code, run);
     if (*code != 0) return done(job);
     job.dry_run = true;
-    job.child.emplace(std::vector<std::string>{self_, "execute", (job.work / "plan.json").string(), "--dry-run"},
-                      job.core, job.work / "execute.out", job.work / "execute.err");
+    job.child.emplace(execBody({self_, "execute", (job.work / "plan.json").string(), "--dry-run"}),
+                      job.work / "execute.out", job.work / "execute.err", job.core);
   }
 
   void done(Job& job) {
