@@ -25,6 +25,9 @@ target_link_libraries(cellplan_suite PUBLIC nlohmann_json::nlohmann_json PRIVATE
 
 add_executable(cellplan
   src/main.cpp
+  src/batch_command.cpp
+  src/batch_jobs.cpp
+  src/batch_report.cpp
   src/child_process.cpp
   src/execute_command.cpp
   src/object_commands.cpp

@@ -379,6 +379,16 @@ cellplan_execute_test(cli_execute_max_velocity_nan 2 "--max-velocity: nan is not
 add_test(NAME cli_output_folders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_folders.sh $<TARGET_FILE:cellplan>
   ${PROJECT_SOURCE_DIR}/datasets ${DATA} ${CMAKE_CURRENT_BINARY_DIR}/output_folders)
 
+# The module graph (CMake's targets) is one-way: cell below console and app (a configure of its own).
+add_test(NAME module_graph COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/module_graph.sh ${PROJECT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR}/module_graph)
+
+# `cellplan batch`: every job listed, a job killed mid-way fails alone, a second call reruns only
+# it, bad input exit 2.
+add_test(NAME cli_batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch.sh $<TARGET_FILE:cellplan>
+  ${PROJECT_SOURCE_DIR}/datasets ${CMAKE_CURRENT_BINARY_DIR}/batch)
+set_tests_properties(cli_batch PROPERTIES TIMEOUT 900)
+
 # The task suite (datasets/suites/): its generator reproduces the checked-in suite (python3; skipped
 # without it), every task reads and is what its "suite" block says, `cellplan task check` and
 # `cellplan bench --suite` on a small suite and on bad input.

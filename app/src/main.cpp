@@ -14,6 +14,7 @@
 #include "plan_command.h"
 #include "run_command.h"
 #include "task_check_command.h"
+#include "batch_command.h"
 #include "bench_command.h"
 #include "robot_commands.h"
 #include "ui_command.h"
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   cellplan::app::addPlanCommand(app, exit_code);
   cellplan::app::addTaskCommands(app, exit_code);
   cellplan::app::addRunCommand(app, exit_code);
+  cellplan::app::addBatchCommand(app, exit_code);
   cellplan::app::addBenchCommand(app, exit_code);
   cellplan::app::addExecuteCommand(app, exit_code);
   cellplan::app::addUiCommand(app, exit_code);
