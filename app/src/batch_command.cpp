@@ -160,7 +160,7 @@ class BatchRunner {
     while (finished_ < total_) {
       for (Slot& slot : running)
         if (!slot.child && next < todo.size()) start(slot, todo[next++]);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // a job that ended waits this long at most for the next
       for (Slot& slot : running)
         if (slot.child) poll(slot);
     }

@@ -39,7 +39,7 @@ const char* const kStageColours[] = {"#4e79a7", "#f28e2b", "#59a14f"};  // perce
 
 // One bar per job, its stages stacked, on one time axis.
 std::string stageTimesSvg(const std::vector<cell::JobSummary>& jobs) {
-  const int row = 16, label = 260, width = 560;
+  const int row = 16, label = 400, width = 560;  // a suite task's name is some 50 characters
   double longest = 1e-9;
   for (const auto& j : jobs) longest = std::max(longest, j.perception_s + j.planning_s + j.execution_s);
   const int height = row * static_cast<int>(jobs.size()) + 30;

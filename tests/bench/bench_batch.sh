@@ -10,7 +10,7 @@
 # Usage: bench_batch.sh CELLPLAN DATASETS_DIR [SOURCES...]
 set -eu
 cellplan=$1
-datasets=$2
+datasets=$(cd "$2" && pwd)
 shift 2
 [ $# -gt 0 ] || set -- "$datasets/suites/default"
 work=$(mktemp -d /tmp/cellplan-bench-batch.XXXXXX)
