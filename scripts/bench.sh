@@ -2,7 +2,8 @@
 # Builds and runs the benchmarks (Google Benchmark), pinned to one core: the robot model's
 # (FK, IK, collision checks), then the grasp and placement planners', execution's and perception's,
 # and cellplan's start-up (`cellplan --help`, the median of 20).
-# Last, the console: its Stop latency under hostile load, its page's load time in a browser.
+# Then `cellplan batch`'s throughput; last, the console: its Stop latency under hostile load, its
+# page's load time in a browser.
 # Extra arguments go to each benchmark binary, e.g. --benchmark_filter=Ik.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +12,9 @@ scripts/build.sh
 for bench in bench_geometry bench_planning bench_execution bench_perception bench_startup; do
   taskset -c 0 "build/tests/$bench" --benchmark_min_time=0.5 "$@"
 done
+# `cellplan batch` over the suite on every core (jobs/minute, per-job overhead), and over 200 empty
+# jobs (the overhead alone, beside a process of its own).
+tests/bench/bench_batch.sh build/app/cellplan datasets
 # The console's Stop latency (median, p99, max) under 50 idle keep-alive and 8 slowloris
 # connections, while a plan executes on hironx-sim and on an idle robot (not pinned: the console,
 # hironx-sim and the hostile clients are processes and threads of their own).

@@ -102,7 +102,7 @@ int runJob(const BatchJob& job, const BatchInput& in, const fs::path& folder) {
   } catch (const geometry::InputError& e) {  // the task file changed since the batch read it
     result.exit = 2, result.reason = e.what();
   }
-  request.task.source = job.task;
+  request.task.source = job.task;  // the path the batch names it by (what a second call compares)
   const cell::JobSummary summary = cell::summarise(job.name, request, result, since(start));
   std::cout << (result.ok() ? "done" : result.reason) << std::endl;
   cell::writeJobSummary(folder / "summary.json", summary);

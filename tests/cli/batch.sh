@@ -62,6 +62,14 @@ grep '"job":"paper_cell-' out/summary.jsonl | grep -q '"exit":0,' && ok "the rec
 [ -f out/jobs/paper_cell-*/summary.json ] && [ -f out/jobs/paper_cell-*/plan.json ] && [ -f out/jobs/paper_cell-*/execution.log ] &&
   ok "its folder has summary.json, plan.json and execution.log" || fail "its folder: $(ls out/jobs/paper_cell-*)"
 
+# A job past its time limit (its motion at 1/100 of real time takes minutes) is killed and failed
+# with that reason; the batch goes on.
+"$cellplan" batch "$recording" "$unreachable" --out limited --time-limit 1 --time-scale 0.01 > limited.out 2> limited.err
+grep '"job":"paper_cell-' limited/summary.jsonl | grep -q '"exit":137,.*"reason":"time limit 1 s"' &&
+  ok "a job past --time-limit 1 failed: time limit 1 s" || fail "the limited job: $(cat limited.err)"
+grep -q '"job":"task_unreachable_target-.*"exit":1,' limited/summary.jsonl && ok "the other job still ran" ||
+  fail "the other job: $(cat limited/summary.jsonl)"
+
 # Bad input: exit 2 with the reason, before any job runs.
 check2() {  # check2 DESCRIPTION REGEX ARGS...
   what=$1 regex=$2
