@@ -52,6 +52,12 @@ cellplan_test(test_execution
   execution/test_time_parameterization.cpp
 )
 
+# The cell job (cell/): a task planned and executed on a hironx-sim of its own, its events and summary.
+cellplan_test(test_cell cell/test_cell_job.cpp)
+target_link_libraries(test_cell PRIVATE cellplan::cell)
+target_compile_definitions(test_cell PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
+add_dependencies(test_cell hironx-sim)
+
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
 # misbehaving clients, the protocol fuzz campaign that scripts/fuzz.sh runs longer) on their own.
 cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulator_safety.cpp)

@@ -27,7 +27,7 @@ done
 if [ -z "$pid" ]; then
   fail "no job.pid of the recording's job appeared"
 else
-  sleep 1  # mid-way: perceiving
+  sleep 0.5  # mid-way: perceiving
   kill -KILL "$pid" && ok "killed the recording's job (pid $pid)"
 fi
 wait $batch
@@ -62,12 +62,25 @@ grep '"job":"paper_cell-' out/summary.jsonl | grep -q '"exit":0,' && ok "the rec
 [ -f out/jobs/paper_cell-*/summary.json ] && [ -f out/jobs/paper_cell-*/plan.json ] && [ -f out/jobs/paper_cell-*/execution.log ] &&
   ok "its folder has summary.json, plan.json and execution.log" || fail "its folder: $(ls out/jobs/paper_cell-*)"
 
+# A folder: its task files and recordings, a suite's tasks/ one level down; other files passed
+# over. --no-execute: planned only, no execution time or placement error.
+mkdir -p mixed/suite/tasks
+ln -s "$unreachable" mixed/unreachable.json
+ln -s "$task1" mixed/suite/tasks/task1_right_cage_to_table.json
+echo 'notes' > mixed/README.md
+"$cellplan" batch mixed --out mixed_out --no-execute > mixed.out 2> mixed.err
+[ "$(wc -l < mixed_out/summary.jsonl)" -eq 2 ] && ok "a folder: its task and its suite's task, nothing else" ||
+  fail "the folder's jobs: $(cat mixed_out/summary.jsonl)"
+grep '"job":"task1_right_cage_to_table-' mixed_out/summary.jsonl | grep -q '"execution_s":0.0,"exit":0,' &&
+  ! grep -q placement_error mixed_out/summary.jsonl && ok "--no-execute: planned, not executed" ||
+  fail "--no-execute: $(cat mixed_out/summary.jsonl)"
+
 # A job past its time limit (its motion at 1/100 of real time takes minutes) is killed and failed
 # with that reason; the batch goes on.
-"$cellplan" batch "$recording" "$unreachable" --out limited --time-limit 1 --time-scale 0.01 > limited.out 2> limited.err
-grep '"job":"paper_cell-' limited/summary.jsonl | grep -q '"exit":137,.*"reason":"time limit 1 s"' &&
-  ok "a job past --time-limit 1 failed: time limit 1 s" || fail "the limited job: $(cat limited.err)"
-grep -q '"job":"task_unreachable_target-.*"exit":1,' limited/summary.jsonl && ok "the other job still ran" ||
+"$cellplan" batch "$recording" "$unreachable" --out limited --time-limit 5 --time-scale 0.01 > limited.out 2> limited.err
+grep '"job":"paper_cell-' limited/summary.jsonl | grep -q '"exit":137,.*"reason":"time limit 5 s"' &&
+  ok "a job past --time-limit 5 failed: time limit 5 s" || fail "the limited job: $(cat limited.err)"
+grep '"job":"task_unreachable_target-' limited/summary.jsonl | grep -q '"exit":1,' && ok "the other job still ran" ||
   fail "the other job: $(cat limited/summary.jsonl)"
 
 # Bad input: exit 2 with the reason, before any job runs.
