@@ -9,4 +9,4 @@ add_library(cellplan_cell
 add_library(cellplan::cell ALIAS cellplan_cell)
 target_include_directories(cellplan_cell PUBLIC include)
 target_link_libraries(cellplan_cell PUBLIC cellplan::perception cellplan::planning cellplan::execution cellplan::geometry
-  PRIVATE cellplan::execution_ros nlohmann_json::nlohmann_json cellplan_warnings)
+  PRIVATE nlohmann_json::nlohmann_json cellplan_warnings)

@@ -1,8 +1,8 @@
 // `cellplan batch SOURCES... --out DIR [--jobs N] [--no-execute]`: the cell job (cell/cell_job.h)
 // for every recording and task of the sources (batch_jobs.h), each in a process of its own
-// forked from this one, so that the libraries are loaded once for all of them and a crash or a
-// hang is only that job's. This process only supervises, on one thread: it forks, waits, kills
-// a job past its time limit, and keeps the summary.
+// forked from this one, so that the libraries (perceiving's module too) are loaded once for all
+// of them and a crash or a hang is only that job's. This process only supervises, on one thread:
+// it forks, waits, kills a job past its time limit, and keeps the summary.
 //
 // DIR/jobs/NAME/        a job's folder: what `run` writes (cell/, plan.json, trajectory.json,
 //                       execution.log, graph.dot), job.out and job.err (its output), job.pid
@@ -37,6 +37,7 @@
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/input_checks.h"
+#include "perception/perceive.h"
 #include "planning/task.h"
 
 namespace cellplan::app {
@@ -251,6 +252,9 @@ int batch(const BatchInput& in) {
     if (cell.robot_at && settings.robot_at.empty()) settings.robot_at = *cell.robot_at;
   }
   std::vector<BatchJob> jobs = batchJobs(in.sources, tasks);
+  // Perceiving's libraries (a module loaded on first use) loaded here, once, for every job forked.
+  if (std::any_of(jobs.begin(), jobs.end(), [](const BatchJob& j) { return !j.dataset.empty(); }))
+    perception::loadPerception();
   // The output folder: a folder of its own (a previous batch's, to resume), never inside a source.
   const fs::path out = fs::absolute(in.out);
   std::error_code ec;

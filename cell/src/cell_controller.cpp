@@ -32,7 +32,7 @@ std::unique_ptr<execution::Controller> CellController::connect(const geometry::R
   if (!choice_.ros_interface()) return std::make_unique<execution::SimulatorClient>(robot, address(), timeout_s);
   execution::RosControllerOptions options = rosControllerOptions(choice_.ros, robot);
   options.connect_timeout_s = std::min(options.connect_timeout_s, timeout_s);
-  return std::make_unique<execution::RosController>(robot, options);
+  return execution::connectRosController(robot, options);
 }
 
 std::string CellController::address() const {

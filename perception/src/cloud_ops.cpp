@@ -1,15 +1,11 @@
 #include "perception/cloud_ops.h"
 
-#include <pcl/features/normal_3d.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
+#include <utility>
+#include <unordered_map>
 
-#include "pcl_conversions.h"
 #include "voxel_hash.h"
 
 namespace cellplan::perception {
@@ -94,70 +90,6 @@ PointCloud subsampleOrganised(const PointCloud& cloud, int step) {
   return out;
 }
 
-void organisedNormals(PointCloud& cloud, float smoothing, float max_depth_change) {
-  // The points smoothed by a box filter over the valid pixels (sums of points and of counts),
-  // then the normal from the smoothed neighbours `step` pixels away either side: the average
-  // 3-D gradient, done with OpenCV's box filter rather than PCL's integral images, which
-  // allocate and clear a full-size buffer per call and cost ten times as much here.
-  const int w = cloud.width, h = cloud.height;
-  cv::Mat sum(h, w, CV_32FC3), count(h, w, CV_32F);
-  for (int r = 0; r < h; ++r) {
-    auto* ps = sum.ptr<cv::Vec3f>(r);
-    auto* pc = count.ptr<float>(r);
-    for (int c = 0; c < w; ++c) {
-      const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(r) * w + c];
-      const bool ok = finite(p);
-      ps[c] = ok ? cv::Vec3f(p.x(), p.y(), p.z()) : cv::Vec3f(0, 0, 0);
-      pc[c] = ok ? 1.0f : 0.0f;
-    }
-  }
-  const int k = std::max(1, static_cast<int>(std::lround(smoothing)));
-  cv::boxFilter(sum, sum, -1, cv::Size(k, k), cv::Point(-1, -1), false);
-  cv::boxFilter(count, count, -1, cv::Size(k, k), cv::Point(-1, -1), false);
-  const int step = std::max(1, k / 2);
-  const float min_count = 0.5f * static_cast<float>(k * k);
-  const auto mean = [&](int r, int c, Eigen::Vector3f& out) {
-    const float n = count.at<float>(r, c);
-    if (n < min_count) return false;
-    const cv::Vec3f& s3 = sum.at<cv::Vec3f>(r, c);
-    out = Eigen::Vector3f(s3[0], s3[1], s3[2]) / n;
-    return true;
-  };
-  cloud.normals.assign(cloud.size(), Eigen::Vector3f(kNaN, kNaN, kNaN));
-  for (int r = step; r < h - step; ++r)
-    for (int c = step; c < w - step; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * w + c;
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (!finite(p)) continue;
-      Eigen::Vector3f left, right, up, down;
-      if (!mean(r, c - step, left) || !mean(r, c + step, right) || !mean(r - step, c, up) || !mean(r + step, c, down)) continue;
-      const float limit = max_depth_change * p.z();
-      if (std::abs(left.z() - p.z()) > limit || std::abs(right.z() - p.z()) > limit || std::abs(up.z() - p.z()) > limit ||
-          std::abs(down.z() - p.z()) > limit)
-        continue;  // across a depth jump: the window mixes two surfaces
-      Eigen::Vector3f n = (right - left).cross(down - up);
-      const float norm = n.norm();
-      if (norm < 1e-12f) continue;
-      n /= norm;
-      if (n.dot(p) > 0) n = -n;  // face the camera
-      cloud.normals[i] = n;
-    }
-}
-
-void searchNormals(PointCloud& cloud, const Eigen::Vector3f& viewpoint, int k) {
-  PointCloud valid = selectPoints(cloud, [&](std::size_t i) { return finite(cloud.points[i]); });
-  auto pcl_cloud = toPcl(valid);
-  pcl::PointCloud<pcl::Normal> normals;
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-  estimator.setInputCloud(pcl_cloud);
-  estimator.setKSearch(k);
-  estimator.setViewPoint(viewpoint.x(), viewpoint.y(), viewpoint.z());
-  estimator.compute(normals);
-  valid.normals.resize(valid.size());
-  for (std::size_t i = 0; i < valid.size(); ++i) valid.normals[i] = normals[i].getNormalVector3fMap();
-  cloud = std::move(valid);
-}
-
 void transformCloud(PointCloud& cloud, const geometry::Pose& T_target_source) {
   const Eigen::Matrix3f R = T_target_source.linear().cast<float>();
   const Eigen::Vector3f t = T_target_source.translation().cast<float>();
@@ -181,12 +113,13 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
     normals = normals && c->hasNormals();
     total += c->size();
   }
-  VoxelHash hash(leaf, total / 4);  // grown if the voxels outnumber a quarter of the points
+  const VoxelKeys grid(leaf);
+  VoxelHash hash(total / 4);  // grown if the voxels outnumber a quarter of the points
   for (const PointCloud* c : clouds) {
     for (std::size_t i = 0; i < c->size(); ++i) {
       const Eigen::Vector3f& p = c->points[i];
       if (!finite(p)) continue;
-      const std::uint32_t slot = hash.insert(hash.keyOf(p));
+      const std::uint32_t slot = hash.insert(grid.keyOf(p));
       if (slot == voxels.size()) voxels.emplace_back();
       Accumulator& a = voxels[slot];
       a.sum += p;
@@ -217,40 +150,76 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double stddev) {
   if (cloud.size() <= static_cast<std::size_t>(k)) return cloud;
-  // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel, so the
-  // neighbours within two voxels are found by 124 table lookups rather than a tree search.
-  VoxelHash hash(leaf, cloud.size());
-  std::vector<std::uint64_t> keys(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    keys[i] = hash.keyOf(cloud.points[i]);
-    hash.insert(keys[i]);
+  // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel (the grid is
+  // voxelFilter's), so its neighbours are the points of the 5 x 5 x 5 voxels around its own. With
+  // the points sorted by voxel (z, y, x), each row of voxels along x is a run; a run and its 25
+  // neighbouring runs are walked together, x ascending, so the search costs a window's
+  // comparisons per point, over memory read in order, rather than 124 table lookups or a tree's
+  // descent per point.
+  const VoxelKeys grid(leaf);
+  const std::size_t n = cloud.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);  // (voxel key: z, y, x from the top bits), index
+  for (std::size_t i = 0; i < n; ++i) sorted[i] = {grid.keyOf(cloud.points[i]), static_cast<std::uint32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<Eigen::Vector3f> points(n);
+  std::vector<int> x(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    points[r] = cloud.points[sorted[r].second];
+    x[r] = VoxelKeys::xOf(sorted[r].first);
   }
-  std::vector<std::uint32_t> index_of(hash.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) index_of[hash.slot(keys[i])] = static_cast<std::uint32_t>(i);
+  struct Run {
+    std::size_t begin, end;  // in sorted order
+  };
+  std::vector<Run> runs;
+  std::unordered_map<std::uint64_t, std::size_t> run_of;  // a row's key (its voxel at x = 0) -> its run
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::uint64_t row = VoxelKeys::rowOf(sorted[r].first);
+    if (r == 0 || row != VoxelKeys::rowOf(sorted[r - 1].first)) {
+      run_of.emplace(row, runs.size());
+      runs.push_back({r, r});
+    }
+    runs.back().end = r + 1;
+  }
+
   // A neighbour not found within two voxels is at least that far: counted at 2.5 voxels.
   const float beyond = 2.5f * leaf;
-  std::vector<float> mean_distance(cloud.size());
-  std::vector<float> d;
-  d.reserve(125);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    d.clear();
+  std::vector<float> mean_distance(n);  // by index in `cloud`
+  // The k nearest so far, as squared distances in ascending order: most candidates are farther
+  // than the k-th and cost one comparison.
+  std::vector<float> nearest(static_cast<std::size_t>(k));
+  struct Window {
+    std::size_t first, end;  // the part of a neighbouring run not yet left behind
+  };
+  std::vector<Window> windows;
+  for (const Run& run : runs) {
+    const std::uint64_t row = VoxelKeys::rowOf(sorted[run.begin].first);
+    windows.clear();
     for (int dz = -2; dz <= 2; ++dz)
       for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          if ((dx | dy | dz) == 0) continue;
-          const std::uint32_t slot = hash.slot(VoxelHash::offset(keys[i], dx, dy, dz));
-          if (slot != VoxelHash::kAbsent) d.push_back((cloud.points[index_of[slot]] - cloud.points[i]).norm());
+        if (const auto it = run_of.find(VoxelKeys::offset(row, 0, dy, dz)); it != run_of.end())
+          windows.push_back({runs[it->second].begin, runs[it->second].end});
+    for (std::size_t r = run.begin; r < run.end; ++r) {
+      std::size_t found = 0;
+      for (Window& w : windows) {
+        while (w.first < w.end && x[w.first] < x[r] - 2) ++w.first;
+        for (std::size_t j = w.first; j < w.end && x[j] <= x[r] + 2; ++j) {
+          if (j == r) continue;
+          const float d2 = (points[j] - points[r]).squaredNorm();
+          if (found == nearest.size() && d2 >= nearest.back()) continue;
+          std::size_t at = found < nearest.size() ? found++ : nearest.size() - 1;
+          for (; at > 0 && nearest[at - 1] > d2; --at) nearest[at] = nearest[at - 1];
+          nearest[at] = d2;
         }
-    const std::size_t found = std::min<std::size_t>(d.size(), static_cast<std::size_t>(k));
-    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(found), d.end());
-    float sum = 0;
-    for (std::size_t j = 0; j < found; ++j) sum += std::min(d[j], beyond);
-    mean_distance[i] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+      }
+      float sum = 0;
+      for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(nearest[j]), beyond);
+      mean_distance[sorted[r].second] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+    }
   }
   double mean = 0, square = 0;
   for (const float m : mean_distance) mean += m, square += static_cast<double>(m) * m;
-  mean /= static_cast<double>(cloud.size());
-  const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(cloud.size()) - mean * mean));
+  mean /= static_cast<double>(n);
+  const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(n) - mean * mean));
   const double limit = mean + stddev * deviation;
   return selectPoints(cloud, [&](std::size_t i) { return mean_distance[i] <= limit; });
 }

@@ -68,4 +68,9 @@ PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options 
 // all or nothing: they are written to a sibling temporary folder that is renamed into place.
 void writePerceivedCell(const PerceivedCell& cell, const std::filesystem::path& dir);
 
+// Loads perceiving's module (perception/module/perception_module.h) now rather than on the first
+// perceive(): a supervisor that forks its jobs (`cellplan batch`) loads it once for all of them.
+// Throws std::runtime_error as perceive() would when the module cannot be loaded.
+void loadPerception();
+
 }  // namespace cellplan::perception
