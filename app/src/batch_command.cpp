@@ -253,8 +253,11 @@ int batch(const BatchInput& in) {
   }
   std::vector<BatchJob> jobs = batchJobs(in.sources, tasks);
   // Perceiving's libraries (a module loaded on first use) loaded here, once, for every job forked.
-  if (std::any_of(jobs.begin(), jobs.end(), [](const BatchJob& j) { return !j.dataset.empty(); }))
+  if (std::any_of(jobs.begin(), jobs.end(), [](const BatchJob& j) { return !j.dataset.empty(); })) {
+    const auto t = Clock::now();
     perception::loadPerception();
+    std::cerr << "batch: perceiving's module loaded in " << std::lround(since(t) * 1000) << " ms, once for every job\n";
+  }
   // The output folder: a folder of its own (a previous batch's, to resume), never inside a source.
   const fs::path out = fs::absolute(in.out);
   std::error_code ec;
