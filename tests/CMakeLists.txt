@@ -52,6 +52,12 @@ cellplan_test(test_execution
   execution/test_time_parameterization.cpp
 )
 
+# The cell job (cell/): a task planned and executed on a hironx-sim of its own, its events and summary.
+cellplan_test(test_cell cell/test_cell_job.cpp)
+target_link_libraries(test_cell PRIVATE cellplan::cell)
+target_compile_definitions(test_cell PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
+add_dependencies(test_cell hironx-sim)
+
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
 # misbehaving clients, the protocol fuzz campaign that scripts/fuzz.sh runs longer) on their own.
 cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulator_safety.cpp)
@@ -328,7 +334,7 @@ cellplan_test(test_reader_fuzz fuzz/test_reader_fuzz.cpp)
 target_include_directories(test_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/perception/src)
 target_include_directories(test_reader_fuzz SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_reader_fuzz PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_cell pcl_common pcl_io bag_fixtures)
+target_link_libraries(test_reader_fuzz PRIVATE cellplan::perception cellplan_settings pcl_common pcl_io bag_fixtures)
 
 # Bad input at every boundary (issue 13): exit 2 with the file and the problem named.
 set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -397,6 +403,16 @@ cellplan_cli_test(cli_fk_set_nan 2 "--set RARM_JOINT0: 'nan' is not a finite num
 cellplan_execute_test(cli_execute_max_velocity_nan 2 "--max-velocity: nan is not a finite number" execute ${EXAMPLE_PLAN} --dry-run --max-velocity nan)
 add_test(NAME cli_output_folders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_folders.sh $<TARGET_FILE:cellplan>
   ${PROJECT_SOURCE_DIR}/datasets ${DATA} ${CMAKE_CURRENT_BINARY_DIR}/output_folders)
+
+# The module graph (CMake's targets) is one-way: cell below console and app (a configure of its own).
+add_test(NAME module_graph COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/module_graph.sh ${PROJECT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR}/module_graph)
+
+# `cellplan batch`: every job listed, a job killed mid-way fails alone, a second call reruns only
+# it, bad input exit 2.
+add_test(NAME cli_batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch.sh $<TARGET_FILE:cellplan>
+  ${PROJECT_SOURCE_DIR}/datasets ${CMAKE_CURRENT_BINARY_DIR}/batch)
+set_tests_properties(cli_batch PROPERTIES TIMEOUT 900)
 
 # The task suite (datasets/suites/): its generator reproduces the checked-in suite (python3; skipped
 # without it), every task reads and is what its "suite" block says, `cellplan task check` and

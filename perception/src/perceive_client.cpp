@@ -20,4 +20,6 @@ void writePerceivedCell(const PerceivedCell& cell, const std::filesystem::path& 
   perceptionModule().writePerceivedCell(cell, dir);
 }
 
+void loadPerception() { perceptionModule(); }
+
 }  // namespace cellplan::perception
