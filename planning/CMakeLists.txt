@@ -1,10 +1,14 @@
 add_library(cellplan_planning
+  src/bimanual_grasps.cpp
+  src/closed_chain.cpp
+  src/closed_chain_edge_planner.cpp
   src/grasp_planner.cpp
   src/grasp_reachability.cpp
   src/hand_model.cpp
   src/edge_planner.cpp
   src/graph_builder.cpp
   src/graph_search.cpp
+  src/leg_objects.cpp
   src/manipulation_graph.cpp
   src/manipulation_planner.cpp
   src/motion_planner.cpp

@@ -36,6 +36,7 @@ target_include_directories(test_geometry SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} 
 target_link_libraries(test_geometry PRIVATE ${urdfdom_LIBRARIES} opencv_core opencv_imgcodecs)
 
 cellplan_test(test_planning
+  planning/test_bimanual.cpp
   planning/test_grasp_planner.cpp
   planning/test_manipulation_graph.cpp
   planning/test_motion_planner.cpp
@@ -164,6 +165,9 @@ cellplan_cli_test(cli_perceive_png_without_camera 2 "needs its camera" perceive 
 set(TASKS ${PROJECT_SOURCE_DIR}/datasets/tasks)
 cellplan_cli_test(cli_plan_task1 0 "plan: style right, 0 re-grasps" plan ${TASKS}/task1_right_cage_to_table.json -o ${CMAKE_CURRENT_BINARY_DIR}/task1.plan.json)
 cellplan_cli_test(cli_plan_task2_explain 0 "holds in target placement, left hand.*path through the components.*target placement" plan ${TASKS}/task2_right_cage_to_left_box.json --explain -o ${CMAKE_CURRENT_BINARY_DIR}/task2.plan.json)
+cellplan_cli_test(cli_plan_bimanual_one_arm_cannot_reach 1 "no plan: it needs both hands \\(the object's 2 kg is over one arm's payload of 1.5 kg.*where it is \\(right reaches a grasp there\\)" plan ${TASKS}/task_bimanual_one_arm_cannot_reach.json -o ${CMAKE_CURRENT_BINARY_DIR}/never_written.plan.json)
+cellplan_cli_test(cli_grasps_both_heavy_box 0 "2 kg is over one arm's payload of 1.5 kg: both hands carry it.*[1-9][0-9]* pairs of grasps for both hands" grasps ${PROJECT_SOURCE_DIR}/datasets/objects/box_6x24x8.obj --mass 2 --both -o ${CMAKE_CURRENT_BINARY_DIR}/box_pairs.grasps.json)
+cellplan_cli_test(cli_grasps_both_too_heavy 1 "over what both arms carry \\(3 kg\\)" grasps ${PROJECT_SOURCE_DIR}/datasets/objects/box_6x24x8.obj --mass 3.5 --both)
 add_test(NAME cli_plan_same_seed_same_plan COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_seed_same_plan.sh
   $<TARGET_FILE:cellplan> ${TASKS}/task3_tray_to_box_upside_down.json 7)
 cellplan_cli_test(cli_unknown_command 2 "unknown command 'frobnicate'; the commands are: robot.*plan" frobnicate)

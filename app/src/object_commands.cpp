@@ -10,6 +10,7 @@
 #include "configuration_input.h"
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
+#include "planning/bimanual_grasps.h"
 #include "planning/grasp_planner.h"
 #include "planning/grasp_reachability.h"
 #include "planning/placement_planner.h"
@@ -26,6 +27,7 @@ struct ObjectInput {
   std::optional<double> mass;  // none: from the mesh and the density
   std::string robot = defaultRobotPath();
   std::string out;
+  bool both = false;  // grasps: the pairs for two hands too
 };
 
 void addObjectOptions(CLI::App& cmd, ObjectInput& o) {
@@ -56,12 +58,47 @@ double msSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The pairs of grasps for both hands, printed: how many hands the object's mass needs (the robot's
+// payload), and the best pairs with the weight on each hand.
+std::vector<GraspPair> graspPairs(const geometry::RobotModel& robot, const ObjectModel& object, const HandModel& hand,
+                                  GraspSet& set) {
+  const auto& payload = robot.description().payload;
+  const HandsRule rule = handsFor(Hands::kAny, object.mass.mass, payload);
+  if (payload) {
+    std::cout << "payload (" << robot.description().source.filename().string() << "): " << std::setprecision(2)
+              << payload->arm_kg << " kg per arm, " << payload->both_kg << " kg with both; "
+              << (rule.reason.empty() ? "one hand may carry it" : rule.reason) << "\n";
+  } else {
+    std::cout << "payload: the robot file gives none, so the mass decides nothing\n";
+  }
+  const GraspPairRequest request = graspPairRequest(robot, object);
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t one_hand = set.grasps.size();
+  const std::vector<GraspPair> pairs =
+      rule.too_heavy ? std::vector<GraspPair>{} : addGraspPairs(object, hand, {}, request, set.grasps);
+  if (set.grasps.size() > one_hand)
+    std::cout << set.grasps.size() - one_hand << " grasps far from the centre of mass added for the pairs (#" << one_hand
+              << " on)\n";
+  std::cout << pairs.size() << " pairs of grasps for both hands (centres at most " << std::setprecision(2)
+            << request.max_distance << " m apart, the centre of mass between them), in " << std::setprecision(1)
+            << msSince(start) << " ms\nbest pairs:\n";
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, pairs.size()); ++i) {
+    const GraspPair& p = pairs[i];
+    std::cout << "  #" << p.id << " grasps #" << set.grasps[static_cast<std::size_t>(p.first)].id << " + #"
+              << set.grasps[static_cast<std::size_t>(p.second)].id << ", score " << std::setprecision(2) << p.score
+              << ", " << std::setprecision(3) << p.distance << " m apart, " << p.share_first * object.mass.mass << " + "
+              << (1 - p.share_first) * object.mass.mass << " kg\n";
+  }
+  if (rule.too_heavy) std::cout << "no pair: " << rule.reason << "\n";
+  return pairs;
+}
+
 int grasps(const ObjectInput& o) {
   const auto robot = geometry::loadRobot(o.robot);
   const ObjectModel object = load(o);
   const HandModel hand = handModel(*robot, robot->arms().front());
   const auto start = std::chrono::steady_clock::now();
-  const GraspSet set = planGrasps(object, hand);
+  GraspSet set = planGrasps(object, hand);
   const double ms = msSince(start);
   std::cout << set.grasps.size() << " grasps from " << set.patch_pairs << " opposing face pairs, " << set.candidates
             << " hand poses tried, in " << std::setprecision(1) << ms << " ms (hand opens to " << std::setprecision(3)
@@ -76,11 +113,13 @@ int grasps(const ObjectInput& o) {
               << g.width << " m, approach [" << g.approach().transpose() << "], centre ["
               << g.T_object_tcp.translation().transpose() << "]\n";
   }
+  std::vector<GraspPair> pairs;
+  if (o.both) pairs = graspPairs(*robot, object, hand, set);
   if (!o.out.empty()) {
-    writeGrasps(o.out, object, hand, set);
+    writeGrasps(o.out, object, hand, set, o.both ? &pairs : nullptr);
     std::cout << "written to " << o.out << "\n";
   }
-  return set.grasps.empty() ? 1 : 0;
+  return set.grasps.empty() || (o.both && pairs.empty()) ? 1 : 0;
 }
 
 struct PlacementInput {
@@ -140,6 +179,8 @@ void addObjectCommands(CLI::App& app, int& exit_code) {
   auto object = std::make_shared<ObjectInput>();
   CLI::App* grasps_cmd = app.add_subcommand("grasps", "Grasps of an object by the robot's parallel hand");
   addObjectOptions(*grasps_cmd, *object);
+  grasps_cmd->add_flag("--both", object->both,
+                       "Also the pairs of grasps both hands carry it with (exit 1 when there is none)");
   grasps_cmd->callback([object, &exit_code] { exit_code = grasps(*object); });
 
   auto placement = std::make_shared<PlacementInput>();

@@ -7,6 +7,8 @@ front of the robot, a cage on the robot's right holding the object, a box on its
 top is 0.20 m below WAIST (demo tables are 0.20-0.25 m below it).
 tray_cell: the cell of the paper's real experiment: the same table with a shallow tray within
 reach of the right arm and the same box on the left.
+bimanual_cell: the same table with a shelf behind the objects' places, 10 cm above the table,
+for the objects that both hands carry (a wide tray, a heavy box, a long bar).
 
 Run: python3 generate_cells.py (from this folder).
 """
@@ -105,14 +107,54 @@ def tray_cell(out):
                [table_top, tray_floor, box_floor], table_obstacles + tray_obstacles + box_obstacles)
 
 
+def bimanual_cell(out):
+    table_obstacles, table_top = table()
+    # A shelf: a 24 x 70 cm board 10 cm above the table (a block standing on it), out of the way of
+    # the objects' places in front of it.
+    shelf_top = TABLE_TOP + 0.10
+    shelf = [("shelf", (0.36, -0.35, TABLE_TOP), (0.60, 0.35, shelf_top), "support_slab")]
+    write_cell(out, "a table with a shelf 10 cm above it behind the objects' places, for two-hand carries, "
+               "written by generate_cells.py",
+               [table_top, surface("shelf", 0.36, 0.60, -0.35, 0.35, shelf_top)], table_obstacles + shelf)
+
+
+def extruded_obj(profile, caps, x0, x1):
+    """A closed prism: the (y, z) profile (counter-clockwise seen from +x) extruded from x0 to x1,
+    its end caps the given triangles of profile indices (counter-clockwise seen from +x)."""
+    n = len(profile)
+    v = [(x, y, z) for x in (x0, x1) for (y, z) in profile]  # 0..n-1 at x0, n..2n-1 at x1
+    faces = [(n + a, n + b, n + c) for a, b, c in caps] + [(c, b, a) for a, b, c in caps]
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [(i, j, n + j), (i, n + j, n + i)]  # outward: the profile's interior is on its left
+    lines = [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in v]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    return "\n".join(lines) + "\n"
+
+
 def objects(out):
     # The rectangular object of the experiments: 5 x 5 x 10 cm, centred, long axis z.
     with open(os.path.join(out, "box_5x5x10.obj"), "w") as f:
         f.write(box_obj((-0.025, -0.025, -0.05), (0.025, 0.025, 0.05)))
+    # A tray 40 cm wide (y) and 16 cm deep (x): a 1 cm floor between two 1 cm end walls 6 cm
+    # high, the handles one hand each takes; the frame's origin under its middle. One closed
+    # mesh: its U-shaped profile extruded along x.
+    profile = [(-0.20, 0.0), (-0.19, 0.0), (0.19, 0.0), (0.20, 0.0), (0.20, 0.06), (0.19, 0.06),
+               (0.19, 0.01), (-0.19, 0.01), (-0.19, 0.06), (-0.20, 0.06)]
+    caps = [(0, 1, 7), (0, 7, 8), (0, 8, 9), (1, 2, 6), (1, 6, 7), (3, 4, 5), (3, 5, 6), (3, 6, 2)]
+    with open(os.path.join(out, "tray_40x16.obj"), "w") as f:
+        f.write(extruded_obj(profile, caps, -0.08, 0.08))
+    # A box 24 cm long (y), 6 cm across (x) and 8 cm high, centred: heavy, a hand at each end.
+    with open(os.path.join(out, "box_6x24x8.obj"), "w") as f:
+        f.write(box_obj((-0.03, -0.12, -0.04), (0.03, 0.12, 0.04)))
+    # A bar 30 cm long (y), 3 x 3 cm, centred.
+    with open(os.path.join(out, "bar_3x30x3.obj"), "w") as f:
+        f.write(box_obj((-0.015, -0.15, -0.015), (0.015, 0.15, 0.015)))
 
 
 if __name__ == "__main__":
     here = os.path.dirname(os.path.abspath(__file__))
     paper_cell(os.path.join(here, "paper_cell"))
     tray_cell(os.path.join(here, "tray_cell"))
+    bimanual_cell(os.path.join(here, "bimanual_cell"))
     objects(os.path.join(here, "..", "objects"))

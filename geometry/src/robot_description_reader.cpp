@@ -47,6 +47,18 @@ RobotDescription::Controller readController(const std::filesystem::path& file, c
   return controller;
 }
 
+// "payload": {"arm_kg": 1.5, "both_kg": 3.0, "note": "..."}: what one arm and both arms carry.
+RobotDescription::Payload readPayload(const std::filesystem::path& file, const json& p) {
+  for (const auto& [key, value] : p.items()) {
+    if (key != "arm_kg" && key != "both_kg" && key != "note")
+      throw InputError(file.string() + ": payload: unknown setting '" + printable(key, 60) + "'");
+  }
+  RobotDescription::Payload payload;
+  payload.arm_kg = finiteIn(p.at("arm_kg").get<double>(), 1e-3, 1e3, file.string() + ": payload.arm_kg");
+  payload.both_kg = finiteIn(p.at("both_kg").get<double>(), payload.arm_kg, 2e3, file.string() + ": payload.both_kg (at least arm_kg)");
+  return payload;
+}
+
 }  // namespace
 
 RobotDescription readRobotDescription(const std::filesystem::path& file, SelfCollisionMatrixUse matrix_use) {
@@ -67,6 +79,7 @@ RobotDescription readRobotDescription(const std::filesystem::path& file, SelfCol
       d.named_poses.push_back({p.at("name").get<std::string>(), p.at("joints").get<std::map<std::string, double>>()});
     }
     if (j.contains("controller")) d.controller = readController(file, j.at("controller"));
+    if (j.contains("payload")) d.payload = readPayload(file, j.at("payload"));
     if (j.contains("self_collision") && matrix_use == SelfCollisionMatrixUse::kLoad) {
       const auto matrix_file = dir / j.at("self_collision").get<std::string>();
       const SelfCollisionMatrix matrix = readSelfCollisionMatrix(matrix_file);

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "planning/grasp_reachability.h"
 
 namespace cellplan::planning {
 
@@ -16,28 +15,11 @@ double motionSeconds(const std::vector<Eigen::VectorXd>& path) {
 
 namespace {
 
-// The object's mesh grown by `margin` on each side of its bounding box (scaled about the box's
-// centre, axis by axis): exact for boxes, a close bound for the rest.
-ObjectModel grown(const ObjectModel& object, double margin) {
-  ObjectModel g = object;
-  auto mesh = std::make_shared<geometry::TriangleMesh>(object.collisionMesh());
-  Eigen::Vector3d lo = mesh->vertices.front(), hi = lo;
-  for (const auto& v : mesh->vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-  const Eigen::Vector3d centre = 0.5 * (lo + hi), size = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-6));
-  const Eigen::Vector3d scale = (size + Eigen::Vector3d::Constant(2 * margin)).cwiseQuotient(size);
-  for (auto& v : mesh->vertices) v = centre + (v - centre).cwiseProduct(scale);
-  g.mesh = mesh;
-  g.hull = *mesh;
-  g.mass_from_hull = false;
-  return g;
-}
+}  // namespace
 
-// A leg's time along a path: its motion, and the hand's action if it is one.
 double legSeconds(const Leg& leg, const std::vector<Eigen::VectorXd>& path) {
   return motionSeconds(path) + (isHandAction(leg.kind) ? kHandAction : 0.0);
 }
-
-}  // namespace
 
 double estimateSeconds(const Edge& edge) {
   double s = 0.0;
@@ -48,17 +30,13 @@ double estimateSeconds(const Edge& edge) {
 MotionEdgePlanner::MotionEdgePlanner(const geometry::CollisionWorld& world, const ObjectModel& object, double resolution,
                                      double edge_time_limit)
     : world_(world),
-      object_(object),
-      geometry_(collisionGeometry(object)),
-      clearance_geometry_(collisionGeometry(grown(object, kCarryClearance))),
+      objects_(world, object),
       resolution_(resolution),
       edge_time_limit_(edge_time_limit),
       motion_(world),
       data_(world) {
   const geometry::RobotModel& robot = world.robot();
-  for (std::size_t i = 0; i < robot.links().size(); ++i) robot_links_.push_back(geometry::LinkId(static_cast<std::uint32_t>(i)));
   for (const auto& arm : robot.arms()) {
-    hands_.push_back(handModel(robot, arm));
     arm_variables_.push_back(robot.groups()[arm.group].variables);
     for (int v : arm.base_variables)
       if (std::find(chest_variables_.begin(), chest_variables_.end(), v) == chest_variables_.end()) chest_variables_.push_back(v);
@@ -83,25 +61,6 @@ std::vector<int> MotionEdgePlanner::movingVariables(const Leg& l) const {
   return variables;
 }
 
-std::vector<geometry::MovableObject> MotionEdgePlanner::objects(const ManipulationGraph& graph, const Leg& l) const {
-  if (l.object == LegObject::kResting)
-    return {{object_.name, geometry_, std::nullopt, graph.place(l.place).placement.T_world_object, {}, false}};
-  geometry::MovableObject m = heldObject(object_, geometry_, hands_[static_cast<std::size_t>(l.holder)], l.T_object_tcp);
-  m.check_environment = l.object == LegObject::kHeld;
-  if (l.touching >= 0) {
-    const auto& other = hands_[static_cast<std::size_t>(l.touching)].links;
-    m.touching_links.insert(m.touching_links.end(), other.begin(), other.end());
-  }
-  if (l.object != LegObject::kHeld) return {m};
-  // Carried: against the robot as it is, against the cell with the clearance (the grown copy
-  // may touch every robot link, it is there for the cell alone).
-  geometry::MovableObject margin = m;
-  margin.geometry = clearance_geometry_;
-  margin.touching_links = robot_links_;
-  m.check_environment = false;
-  return {m, margin};
-}
-
 bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint64_t seed, double time_limit) {
   if (e.status != EdgeStatus::kUnknown) return e.status == EdgeStatus::kValid;
   const auto start = std::chrono::steady_clock::now();
@@ -122,7 +81,7 @@ bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint6
     request.time_limit = std::max(0.05, std::min(4 * edge_time_limit_, time_limit - used));
     request.seed = seed + k;
     request.variables = movingVariables(l);
-    request.objects = objects(graph, l);
+    request.objects = objects_.of(graph, l);
     std::vector<Eigen::VectorXd> path;
     if (isHandAction(l.kind)) {
       path = {l.from, l.to};  // only a hand moves, onto or off the object

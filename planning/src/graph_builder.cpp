@@ -30,7 +30,34 @@ Eigen::Quaterniond randomRotation(std::mt19937_64& rng) {
                             std::sqrt(a) * std::sin(c));
 }
 
+// The (arm, grasp)s reaching in a list.
+std::set<std::pair<std::string, int>> armGrasps(const std::vector<ReachableGrasp>& reach) {
+  std::set<std::pair<std::string, int>> out;
+  for (const ReachableGrasp& r : reach) out.insert({r.arm, r.grasp});
+  return out;
+}
+
 }  // namespace
+
+// The grasps of the best pairs (up to carry_pairs_per_place) that two different arms take in every
+// one of `reaches`: a two-hand carry needs both grasps of one pair in the graph.
+std::set<int> GraphBuilder::pairGrasps(const std::vector<const std::vector<ReachableGrasp>*>& reaches) const {
+  std::vector<std::set<std::pair<std::string, int>>> sets;
+  for (const auto* r : reaches) sets.push_back(armGrasps(*r));
+  const auto taken = [&](int g0, int g1) {
+    const std::string& arm0 = robot_.arms().front().name;
+    const std::string& arm1 = robot_.arms().back().name;
+    return std::all_of(sets.begin(), sets.end(), [&](const auto& set) { return set.count({arm0, g0}) && set.count({arm1, g1}); });
+  };
+  std::set<int> out;
+  std::size_t n = 0;
+  for (const GraspPair& p : problem_.grasp_pairs) {
+    if (n >= options_.carry_pairs_per_place || robot_.arms().size() < 2) break;
+    if (!taken(p.first, p.second) && !taken(p.second, p.first)) continue;
+    out.insert(p.first), out.insert(p.second), ++n;
+  }
+  return out;
+}
 
 GraphBuilder::GraphBuilder(const ManipulationProblem& p, const ManipulationOptions& o, ManipulationGraph& g,
                            ManipulationStats& stats)
@@ -49,6 +76,10 @@ GraphBuilder::GraphBuilder(const ManipulationProblem& p, const ManipulationOptio
   }
   grasps_ = p.grasps;
   for (std::size_t i = 0; i < grasps_.size(); ++i) grasps_[i].id = static_cast<int>(i);
+  for (std::size_t i = 0; i < p.grasp_pairs.size(); ++i) {
+    const GraspPair& pair = p.grasp_pairs[i];
+    pair_index_[{std::min(pair.first, pair.second), std::max(pair.first, pair.second)}] = static_cast<int>(i);
+  }
 }
 
 int GraphBuilder::key(const HandHold& h) const {
@@ -141,8 +172,21 @@ std::vector<HandHold> GraphBuilder::handHolds(const Place& place, const std::vec
 
 // Both hands on the object at once, each with one of its holds there: the chest where both have
 // it, and the two arms, the hands and the object free of each other and (in the air) of the cell.
-std::vector<std::pair<HandHold, HandHold>> GraphBuilder::pairs(const Place& place, const std::vector<HandHold>& hands) {
-  std::vector<std::pair<HandHold, HandHold>> out;
+bool GraphBuilder::bothFree(const Place& place, const HandHold& a, const HandHold& b) {
+  const std::vector<int>& chest = robot_.arms().front().base_variables;
+  if (std::any_of(chest.begin(), chest.end(), [&](int v) { return std::abs(a.q_grasp[v] - b.q_grasp[v]) > 1e-9; }))
+    return false;  // the chest turned differently for each
+  const Config both = withArm(a.q_grasp, b.q_grasp, b.arm);
+  geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(a.arm)], a.T_object_tcp);
+  const auto& more = hands_[static_cast<std::size_t>(b.arm)].links;
+  m.touching_links.insert(m.touching_links.end(), more.begin(), more.end());
+  m.check_environment = place.kind == PlaceKind::kAir;
+  ++stats_.collision_checks;
+  return !checkCollision(*problem_.world, data_, both, {m}).collision;
+}
+
+GraphBuilder::HandPairs GraphBuilder::pairs(const Place& place, const std::vector<HandHold>& hands) {
+  HandPairs out;
   if (hands_.size() < 2) return out;
   std::vector<const HandHold*> first, second;
   for (const HandHold& h : hands) (h.arm == 0 ? first : second).push_back(&h);
@@ -154,19 +198,10 @@ std::vector<std::pair<HandHold, HandHold>> GraphBuilder::pairs(const Place& plac
   for (std::size_t i = 0; i < total; ++i) order[i] = i;
   std::shuffle(order.begin(), order.end(), rng_);
   const std::size_t budget = std::min(total, 16 * options_.pairs_per_place);
-  const std::vector<int>& chest = robot_.arms().front().base_variables;
   for (std::size_t n = 0; n < budget && out.size() < options_.pairs_per_place; ++n) {
     const HandHold& a = *first[order[n] % first.size()];
     const HandHold& b = *second[order[n] / first.size()];
-    if (std::any_of(chest.begin(), chest.end(), [&](int v) { return std::abs(a.q_grasp[v] - b.q_grasp[v]) > 1e-9; }))
-      continue;  // the chest turned differently for each
-    const Config both = withArm(a.q_grasp, b.q_grasp, b.arm);
-    geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(a.arm)], a.T_object_tcp);
-    const auto& more = hands_[static_cast<std::size_t>(b.arm)].links;
-    m.touching_links.insert(m.touching_links.end(), more.begin(), more.end());
-    m.check_environment = place.kind == PlaceKind::kAir;
-    ++stats_.collision_checks;
-    if (checkCollision(*problem_.world, data_, both, {m}).collision) continue;
+    if (!bothFree(place, a, b)) continue;
     if (std::any_of(out.begin(), out.end(), [&](const auto& p) { return key(p.first) == key(a) && key(p.second) == key(b); }))
       continue;
     out.emplace_back(a, b);
@@ -174,14 +209,65 @@ std::vector<std::pair<HandHold, HandHold>> GraphBuilder::pairs(const Place& plac
   return out;
 }
 
-std::vector<int> GraphBuilder::keysOf(const Place& place, const std::vector<HandHold>& hands,
-                                      const std::vector<std::pair<HandHold, HandHold>>& both) const {
+std::optional<int> GraphBuilder::pairOf(const HandHold& a, const HandHold& b) const {
+  const auto it = pair_index_.find({std::min(a.grasp, b.grasp), std::max(a.grasp, b.grasp)});
+  if (it == pair_index_.end()) return std::nullopt;
+  return it->second;
+}
+
+int GraphBuilder::carryKey(const HandHold& a, const HandHold& b) const {
+  // After every one-hand key (grasp, arm, fingers), so the two never meet.
+  const int base = static_cast<int>(grasps_.size() * hands_.size() * 2);
+  const int pair = *pairOf(a, b);
+  const int first_on_a = problem_.grasp_pairs[static_cast<std::size_t>(pair)].first == a.grasp ? 1 : 0;
+  return base + ((pair * 2 + first_on_a) * 2 + (a.flipped ? 1 : 0)) * 2 + (b.flipped ? 1 : 0);
+}
+
+// The grasp pairs, best first, that the first arm and the second take here together, each way
+// round (either arm at either grasp), until carry_pairs_per_place are found: first those the hands
+// hold it with where it starts (a carry from there with no re-grasp), then the others.
+GraphBuilder::HandPairs GraphBuilder::carryPairs(const Place& place, const std::vector<HandHold>& hands) {
+  HandPairs out;
+  if (hands_.size() < 2 || place.kind == PlaceKind::kAir) return out;
+  std::map<std::pair<int, int>, std::vector<const HandHold*>> by_grasp;  // (arm, grasp)
+  for (const HandHold& h : hands) by_grasp[{h.arm, h.grasp}].push_back(&h);
+  const auto with = [&](int arm, int grasp) {
+    const auto it = by_grasp.find({arm, grasp});
+    return it == by_grasp.end() ? std::vector<const HandHold*>{} : it->second;
+  };
+  std::set<int> taken;
+  const auto take = [&](bool from_start) {
+    for (const GraspPair& pair : problem_.grasp_pairs) {
+      for (const auto& [g0, g1] : {std::pair{pair.first, pair.second}, std::pair{pair.second, pair.first}}) {
+        bool found = false;
+        for (const HandHold* a : with(0, g0)) {
+          for (const HandHold* b : with(1, g1)) {
+            if (out.size() >= options_.carry_pairs_per_place) return;
+            const int k = carryKey(*a, *b);
+            if (found) break;
+            if (taken.count(k) || from_start != initial_keys_.count(k) > 0 || !bothFree(place, *a, *b)) continue;
+            out.emplace_back(*a, *b);
+            taken.insert(k);
+            found = true;
+          }
+        }
+      }
+    }
+  };
+  if (place.kind != PlaceKind::kInitial) take(true);
+  take(false);
+  return out;
+}
+
+std::vector<int> GraphBuilder::keysOf(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both,
+                                      const HandPairs& carry) const {
   std::set<int> keys;
   if (place.kind == PlaceKind::kAir) {
     for (const auto& [a, b] : both) keys.insert(key(a)), keys.insert(key(b));
   } else {
     for (const HandHold& h : hands) keys.insert(key(h));
   }
+  for (const auto& [a, b] : carry) keys.insert(carryKey(a, b));
   return {keys.begin(), keys.end()};
 }
 
@@ -201,6 +287,60 @@ Leg GraphBuilder::held(StepKind kind, int arm, const Config& from, const Config&
   l.straight = straight;
   l.grasp = holder.grasp;
   return l;
+}
+
+Leg GraphBuilder::heldByBoth(StepKind kind, const Config& from, const Config& to, LegObject object, const Hold& hold,
+                             PlaceId place, bool straight) const {
+  const HandHold& a = hold.hands[0];
+  const HandHold& b = hold.hands[1];
+  Leg l = held(kind, -1, from, to, object, a, b.arm, place, straight);
+  l.other_grasp = b.grasp;
+  l.T_object_other_tcp = b.T_object_tcp;
+  return l;
+}
+
+Config GraphBuilder::lifted(const Hold& hold) const { return withArm(hold.hands[0].q_lift, hold.hands[1].q_lift, hold.hands[1].arm); }
+
+// Both arms to their pre-grasps, in along their approaches together, and both hands close.
+std::vector<Leg> GraphBuilder::bimanualPickLegs(const Hold& hold) const {
+  const HandHold& a = hold.hands[0];
+  const HandHold& b = hold.hands[1];
+  Leg transit;
+  transit.arm = -1;
+  transit.from = problem_.home;
+  transit.to = withArm(a.q_pre, b.q_pre, b.arm);
+  transit.place = hold.place;
+  transit.grasp = a.grasp;
+  transit.other_grasp = b.grasp;
+  Leg approach = transit;
+  approach.kind = StepKind::kApproach;
+  approach.from = transit.to;
+  approach.to = withArm(a.q_open, b.q_open, b.arm);
+  approach.straight = true;
+  return {transit, approach, heldByBoth(StepKind::kGrasp, approach.to, hold.q, LegObject::kHeldLoose, hold, hold.place, true)};
+}
+
+// Both hands open, back off along their approaches together, and the robot goes home.
+std::vector<Leg> GraphBuilder::bimanualPlaceLegs(const Hold& hold) const {
+  const HandHold& a = hold.hands[0];
+  const HandHold& b = hold.hands[1];
+  Leg release = heldByBoth(StepKind::kRelease, hold.q, withArm(a.q_open, b.q_open, b.arm), LegObject::kHeldLoose, hold,
+                           hold.place, true);
+  Leg retreat;
+  retreat.kind = StepKind::kRetreat;
+  retreat.arm = -1;
+  retreat.from = release.to;
+  retreat.to = withArm(a.q_pre, b.q_pre, b.arm);
+  retreat.place = hold.place;
+  retreat.straight = true;
+  retreat.grasp = a.grasp;
+  retreat.other_grasp = b.grasp;
+  Leg home = retreat;
+  home.kind = StepKind::kTransit;
+  home.from = retreat.to;
+  home.to = problem_.home;
+  home.straight = false;
+  return {release, retreat, home};
 }
 
 std::vector<Leg> GraphBuilder::pickLegs(const Config& from, const Hold& hold, PlaceId place) const {
@@ -247,13 +387,16 @@ void GraphBuilder::addEdge(HoldId from, HoldId to, EdgeKind kind, std::vector<Le
 
 // --- holds and their edges -----------------------------------------------------------------
 HoldId GraphBuilder::addOneHand(PlaceId pid, const HandHold& hand) {
-  const HoldId id = graph_.addHold({pid, {hand}, hand.q_grasp});
+  const HoldId id = graph_.addHold({pid, {hand}, hand.q_grasp, std::nullopt});
   const Hold& h = graph_.hold(id);
   const PlaceKind kind = graph_.place(pid).kind;
   const int k = key(hand);
+  // An object only both hands carry is never carried from here or to here by this hand alone:
+  // its grasp does not join the start to a target.
+  const bool carries = problem_.hands.hands != Hands::kBoth;
   if (kind == PlaceKind::kInitial) {
     addEdge(ManipulationGraph::kStart, id, EdgeKind::kPick, pickLegs(problem_.home, h, pid), 0);
-    initial_keys_.insert(k);
+    if (carries) initial_keys_.insert(k);
   }
   if (kind == PlaceKind::kTarget) {
     std::vector<Leg> legs = releaseLegs(h, pid);
@@ -265,7 +408,7 @@ HoldId GraphBuilder::addOneHand(PlaceId pid, const HandHold& hand) {
     home.straight = false;
     legs.push_back(home);
     addEdge(id, ManipulationGraph::kEnd, EdgeKind::kPlace, legs, 0);
-    target_keys_.insert(k);
+    if (carries) target_keys_.insert(k);
   }
   // Transfers: the same grasp carried to or from every other place (lifted, carried, lowered).
   const auto carry = [&](HoldId a, HoldId b) {
@@ -305,9 +448,10 @@ HoldId GraphBuilder::addOneHand(PlaceId pid, const HandHold& hand) {
 
 // Both hands on the object where it rests: from either hand's hold the other hand comes and takes
 // it too (one re-grasp), and from both either hand lets go (none): a change of hands at a place.
-void GraphBuilder::addBothAtPlacement(PlaceId pid, const HandHold& a, const HandHold& b, HoldId ha, HoldId hb) {
+HoldId GraphBuilder::addBothAtPlacement(PlaceId pid, const HandHold& a, const HandHold& b, HoldId ha, HoldId hb,
+                                        std::optional<int> pair) {
   const Config q = withArm(a.q_grasp, b.q_grasp, b.arm);
-  const HoldId both = graph_.addHold({pid, {a, b}, q});
+  const HoldId both = graph_.addHold({pid, {a, b}, q, pair});
   for (const auto& [stay, come, from] : {std::tuple{&a, &b, ha}, std::tuple{&b, &a, hb}}) {
     const Config base = graph_.hold(from).q;
     Leg transit = held(StepKind::kTransit, come->arm, base, withArm(base, come->q_pre, come->arm), LegObject::kHeldLoose,
@@ -330,10 +474,43 @@ void GraphBuilder::addBothAtPlacement(PlaceId pid, const HandHold& a, const Hand
     if (!withArm(retreat.to, problem_.home, go->arm).isApprox(graph_.hold(to).q, 1e-9)) continue;
     addEdge(both, to, EdgeKind::kLeave, {release, retreat, home}, 0);
   }
+  return both;
+}
+
+// Taken with both hands at once where it starts, let go of with both at a target, and carried
+// with both (lifted, carried, lowered on the closed chain of the pair) to and from every other
+// place where the same two hands hold it the same way.
+void GraphBuilder::addCarryEdges(HoldId id) {
+  const Hold& hold = graph_.hold(id);
+  const PlaceKind kind = graph_.place(hold.place).kind;
+  const int k = carryKey(hold.hands[0], hold.hands[1]);
+  if (kind == PlaceKind::kInitial) {
+    addEdge(ManipulationGraph::kStart, id, EdgeKind::kBimanualPick, bimanualPickLegs(hold), 0);
+    initial_keys_.insert(k);
+  }
+  if (kind == PlaceKind::kTarget) {
+    addEdge(id, ManipulationGraph::kEnd, EdgeKind::kBimanualPlace, bimanualPlaceLegs(hold), 0);
+    target_keys_.insert(k);
+  }
+  const auto carry = [&](HoldId from, HoldId to) {
+    const Hold& a = graph_.hold(from);
+    const Hold& b = graph_.hold(to);
+    addEdge(from, to, EdgeKind::kBimanualCarry,
+            {heldByBoth(StepKind::kTransfer, a.q, lifted(a), LegObject::kHeldLoose, a, a.place, true),
+             heldByBoth(StepKind::kTransfer, lifted(a), lifted(b), LegObject::kHeld, a, a.place, false),
+             heldByBoth(StepKind::kTransfer, lifted(b), b.q, LegObject::kHeldLoose, b, b.place, true)},
+            0);
+  };
+  for (HoldId other : carry_by_key_[k]) {
+    const PlaceKind ko = graph_.place(graph_.hold(other).place).kind;
+    if (kind != PlaceKind::kTarget && ko != PlaceKind::kInitial) carry(id, other);
+    if (ko != PlaceKind::kTarget && kind != PlaceKind::kInitial) carry(other, id);
+  }
+  carry_by_key_[k].push_back(id);
 }
 
 void GraphBuilder::addBothInAir(PlaceId pid, const HandHold& a, const HandHold& b) {
-  const HoldId air = graph_.addHold({pid, {a, b}, withArm(a.q_grasp, b.q_grasp, b.arm)});
+  const HoldId air = graph_.addHold({pid, {a, b}, withArm(a.q_grasp, b.q_grasp, b.arm), std::nullopt});
   for (int hand = 0; hand < 2; ++hand) {
     const int k = key(hand == 0 ? a : b);
     air_by_key_[k].push_back({air, hand});
@@ -389,18 +566,24 @@ void GraphBuilder::addHandoverOut(HoldId air, HoldId to, int keeping) {
   addEdge(air, to, EdgeKind::kHandoverOut, legs, 0);
 }
 
-PlaceId GraphBuilder::addPlace(const Place& place, const std::vector<HandHold>& hands,
-                               const std::vector<std::pair<HandHold, HandHold>>& both) {
+PlaceId GraphBuilder::addPlace(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both,
+                               const HandPairs& carry) {
   const PlaceId pid = graph_.addPlace(place);
   if (place.kind == PlaceKind::kAir) {
     for (const auto& [a, b] : both) addBothInAir(pid, a, b);
   } else {
     std::map<int, HoldId> ids;
     for (const HandHold& h : hands) ids.insert_or_assign(key(h), addOneHand(pid, h));
-    for (const auto& [a, b] : both) addBothAtPlacement(pid, a, b, ids.at(key(a)), ids.at(key(b)));
+    std::set<std::pair<int, int>> added;
+    for (const auto& [a, b] : carry) {
+      addCarryEdges(addBothAtPlacement(pid, a, b, ids.at(key(a)), ids.at(key(b)), pairOf(a, b)));
+      added.insert({key(a), key(b)});
+    }
+    for (const auto& [a, b] : both)
+      if (!added.count({key(a), key(b)})) addBothAtPlacement(pid, a, b, ids.at(key(a)), ids.at(key(b)), std::nullopt);
   }
   if (place.kind != PlaceKind::kTarget) {
-    const std::vector<int> keys = keysOf(place, hands, both);
+    const std::vector<int> keys = keysOf(place, hands, both, carry);
     hubs_.push_back(keys);
     for (std::size_t i = 1; i < keys.size(); ++i) parent_[find(keys[i])] = find(keys[0]);
   }
@@ -418,8 +601,8 @@ int GraphBuilder::find(int k) const {
 
 // --- what the graph is made of ---------------------------------------------------------------
 void GraphBuilder::begin() {
-  graph_.addHold({PlaceId(0), {}, problem_.home});  // the start: at home, the object where it is
-  graph_.addHold({PlaceId(0), {}, problem_.home});  // the end: at home, the object at a target
+  graph_.addHold({PlaceId(0), {}, problem_.home, std::nullopt});  // the start: at home, the object where it is
+  graph_.addHold({PlaceId(0), {}, problem_.home, std::nullopt});  // the end: at home, the object at a target
   Place initial{PlaceKind::kInitial, problem_.initial};
   initial.placement.id = 0;
   std::vector<int> every(grasps_.size());
@@ -430,11 +613,12 @@ void GraphBuilder::begin() {
   for (const ReachableGrasp& r : initial_reach_) at_initial.push_back(r.grasp);
   for (int g : spread(every, options_.grasps_per_place)) chosen_.insert(g);
   for (int g : spread(at_initial, options_.grasps_per_place)) chosen_.insert(g);
+  for (int g : pairGrasps({&initial_reach_})) chosen_.insert(g);
   std::vector<ReachableGrasp> kept;
   for (const ReachableGrasp& r : initial_reach_)
     if (chosen_.count(r.grasp)) kept.push_back(r);
   const std::vector<HandHold> hands = handHolds(initial, kept);
-  initial_ = addPlace(initial, hands, pairs(initial, hands));
+  initial_ = addPlace(initial, hands, pairs(initial, hands), carryPairs(initial, hands));
   // Given places and poses (beside the sampled ones) are kept whatever they connect.
   std::vector<Sample> given;
   for (const Placement& pl : problem_.intermediates) given.push_back({PlaceKind::kIntermediate, pl});
@@ -466,17 +650,31 @@ bool GraphBuilder::addTargetBatch() {
   std::set<int> added;
   for (int g : spread(there, options_.grasps_per_place)) added.insert(g);
   for (int g : spread(both, options_.grasps_per_place)) added.insert(g);
-  // Grasps new to the graph are taken where the object is, too.
+  for (int g : pairGrasps({&initial_reach_, &at_targets})) added.insert(g);
+  // Grasps new to the graph are taken where the object is, too (and with both hands, in the
+  // pairs they complete there).
   std::vector<ReachableGrasp> initial_more;
   for (const ReachableGrasp& r : initial_reach_)
     if (added.count(r.grasp) && !chosen_.count(r.grasp)) initial_more.push_back(r);
   chosen_.insert(added.begin(), added.end());
   const Place initial = graph_.place(initial_);
-  for (HandHold& h : handHolds(initial, initial_more)) {
-    addOneHand(initial_, h);
-    std::vector<int>& hub = hubs_.front();  // the initial place's, the first
-    hub.push_back(key(h));
-    parent_[find(key(h))] = find(hub.front());
+  std::vector<int>& hub = hubs_.front();  // the initial place's, the first
+  const auto join = [&](int k) {
+    hub.push_back(k);
+    parent_[find(k)] = find(hub.front());
+  };
+  const std::vector<HandHold> more = handHolds(initial, initial_more);
+  for (const HandHold& h : more) join(key(h)), addOneHand(initial_, h);
+  if (!more.empty()) {
+    std::vector<HandHold> hands;
+    std::map<int, HoldId> ids;
+    for (HoldId id : one_hand_[initial_]) hands.push_back(graph_.hold(id).hands.front()), ids.insert_or_assign(key(hands.back()), id);
+    for (const auto& [a, b] : carryPairs(initial, hands)) {
+      const int k = carryKey(a, b);
+      if (initial_keys_.count(k)) continue;  // there already
+      addCarryEdges(addBothAtPlacement(initial_, a, b, ids.at(key(a)), ids.at(key(b)), pairOf(a, b)));
+      join(k);
+    }
   }
   for (const Placement& pl : batch) {
     std::vector<ReachableGrasp> mine;
@@ -484,7 +682,7 @@ bool GraphBuilder::addTargetBatch() {
       if (r.placement == pl.id && chosen_.count(r.grasp)) mine.push_back(r);
     const Place place{PlaceKind::kTarget, pl};
     const std::vector<HandHold> hands = handHolds(place, mine);
-    addPlace(place, hands, pairs(place, hands));
+    addPlace(place, hands, pairs(place, hands), carryPairs(place, hands));
   }
   return true;
 }
@@ -535,7 +733,8 @@ int GraphBuilder::evaluate(const std::vector<Sample>& samples, Keep keep) {
     const Place place{samples[i].kind, samples[i].placement};
     const std::vector<HandHold> hands = handHolds(place, mine);
     const auto both = pairs(place, hands);
-    const std::vector<int> keys = keysOf(place, hands, both);
+    const auto carry = carryPairs(place, hands);
+    const std::vector<int> keys = keysOf(place, hands, both, carry);
     bool wanted = keep == Keep::kAll;
     if (keys.size() >= 2 && keep == Keep::kConnecting) {
       const int need = neededRegrasps();
@@ -552,7 +751,7 @@ int GraphBuilder::evaluate(const std::vector<Sample>& samples, Keep keep) {
       wanted = std::any_of(keys.begin(), keys.end(), [&](int k) { return start_roots.count(find(k)) > 0; });
     }
     if (!wanted) continue;
-    addPlace(place, hands, both);
+    addPlace(place, hands, both, carry);
     ++kept;
     if (place.kind == PlaceKind::kAir) ++stats_.air_kept;
     else ++stats_.places_kept;
@@ -606,6 +805,13 @@ int GraphBuilder::neededRegrasps(const std::vector<int>* extra) const {
 }
 
 bool GraphBuilder::holdsAt(PlaceKind kind) const { return !armsAt(kind).empty(); }
+
+bool GraphBuilder::bimanualAt(PlaceKind kind) const {
+  for (const auto& [k, holds] : carry_by_key_)
+    for (HoldId h : holds)
+      if (graph_.place(graph_.hold(h).place).kind == kind) return true;
+  return false;
+}
 
 std::set<int> GraphBuilder::armsAt(PlaceKind kind) const {
   std::set<int> arms;

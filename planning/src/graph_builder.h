@@ -7,6 +7,7 @@
 // lowers the number of re-grasps the graph needs.
 
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <vector>
@@ -44,6 +45,7 @@ class GraphBuilder {
   static constexpr int kUnreachable = 1 << 20;
   int neededRegrasps(const std::vector<int>* extra_hub = nullptr) const;
   bool holdsAt(PlaceKind kind) const;
+  bool bimanualAt(PlaceKind kind) const;  // a hold with both hands as a grasp pair there
   // The arms with a hold at places of this kind.
   std::set<int> armsAt(PlaceKind kind) const;
   // The problem's grasps, as the holds index them.
@@ -58,14 +60,25 @@ class GraphBuilder {
   std::vector<ReachableGrasp> reach(const std::vector<int>& grasps, const std::vector<Placement>& places) const;
   std::vector<HandHold> handHolds(const Place& place, const std::vector<ReachableGrasp>& reach);
   bool lifted(const Place& place, HandHold& h);
-  std::vector<std::pair<HandHold, HandHold>> pairs(const Place& place, const std::vector<HandHold>& hands);
-  std::vector<int> keysOf(const Place& place, const std::vector<HandHold>& hands,
-                          const std::vector<std::pair<HandHold, HandHold>>& both) const;
+  using HandPairs = std::vector<std::pair<HandHold, HandHold>>;
+  // Both hands on it at once (the chest alike, the arms, hands and object clear of each other).
+  bool bothFree(const Place& place, const HandHold& a, const HandHold& b);
+  HandPairs pairs(const Place& place, const std::vector<HandHold>& hands);
+  // The problem's grasp pairs that both arms take here (a on the first arm, b on the second).
+  HandPairs carryPairs(const Place& place, const std::vector<HandHold>& hands);
+  std::optional<int> pairOf(const HandHold& a, const HandHold& b) const;
+  std::set<int> pairGrasps(const std::vector<const std::vector<ReachableGrasp>*>& reaches) const;
+  // The key of two hands carrying it together: the pair, which arm has which grasp, the fingers.
+  int carryKey(const HandHold& a, const HandHold& b) const;
+  std::vector<int> keysOf(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both,
+                          const HandPairs& carry) const;
 
-  PlaceId addPlace(const Place& place, const std::vector<HandHold>& hands,
-                   const std::vector<std::pair<HandHold, HandHold>>& both);
+  PlaceId addPlace(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both, const HandPairs& carry);
   HoldId addOneHand(PlaceId place, const HandHold& hand);
-  void addBothAtPlacement(PlaceId place, const HandHold& a, const HandHold& b, HoldId ha, HoldId hb);
+  HoldId addBothAtPlacement(PlaceId place, const HandHold& a, const HandHold& b, HoldId ha, HoldId hb,
+                            std::optional<int> pair);
+  // A bimanual hold's own edges: taken and let go with both hands at once, carried together.
+  void addCarryEdges(HoldId hold);
   void addBothInAir(PlaceId place, const HandHold& a, const HandHold& b);
   void addEdge(HoldId from, HoldId to, EdgeKind kind, std::vector<Leg> legs, int regrasps);
   void addHandoverIn(HoldId from, HoldId air, int giving);
@@ -77,6 +90,12 @@ class GraphBuilder {
   Eigen::VectorXd withArm(const Eigen::VectorXd& base, const Eigen::VectorXd& source, int arm) const;
   Leg held(StepKind kind, int arm, const Eigen::VectorXd& from, const Eigen::VectorXd& to, LegObject object,
            const HandHold& holder, int touching, PlaceId place, bool straight) const;
+  // Held by both hands of a bimanual hold: the closed chain of its two grasps.
+  Leg heldByBoth(StepKind kind, const Eigen::VectorXd& from, const Eigen::VectorXd& to, LegObject object, const Hold& hold,
+                 PlaceId place, bool straight) const;
+  std::vector<Leg> bimanualPickLegs(const Hold& hold) const;
+  std::vector<Leg> bimanualPlaceLegs(const Hold& hold) const;
+  Eigen::VectorXd lifted(const Hold& hold) const;  // both arms with the object lifted
 
   // Which of the evaluated samples join the graph: every one (given places), those that connect or
   // lower the re-grasps needed, or those that offer the start's grasps another way.
@@ -105,6 +124,8 @@ class GraphBuilder {
   std::map<PlaceId, std::vector<HoldId>> one_hand_;        // per place
   std::map<int, std::vector<HoldId>> by_key_;              // one-hand holds at placements, per grasp key
   std::map<int, std::vector<std::pair<HoldId, int>>> air_by_key_;  // air holds and the hand with the key
+  std::map<int, std::vector<HoldId>> carry_by_key_;        // bimanual holds, per carry key
+  std::map<std::pair<int, int>, int> pair_index_;          // the grasp pair of two grasps (lower first)
   std::set<int> initial_keys_, target_keys_;
   std::vector<std::vector<int>> hubs_;  // grasp keys of each place where a re-grasp can happen
   mutable std::map<int, int> parent_;   // union-find over grasp keys joined at hubs

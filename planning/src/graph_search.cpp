@@ -14,8 +14,12 @@ using Cost = PathCost;
 // A carry that sets the object down at a placement, with the grasp it came with, may not be
 // followed by one that lifts it again with that grasp: it would be put down and taken up for
 // nothing, resting where no hand lets go of it. The searches run over (hold, set down) states.
-bool setsDown(const Edge& e) { return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverOut; }
-bool liftsAgain(const Edge& e) { return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverIn; }
+bool setsDown(const Edge& e) {
+  return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverOut || e.kind == EdgeKind::kBimanualCarry;
+}
+bool liftsAgain(const Edge& e) {
+  return e.kind == EdgeKind::kTransfer || e.kind == EdgeKind::kHandoverIn || e.kind == EdgeKind::kBimanualCarry;
+}
 std::size_t stateAfter(const Edge& e) { return 2 * e.to.index() + (setsDown(e) ? 1 : 0); }
 bool mayFollow(const Edge& before, const Edge& after) { return !(setsDown(before) && liftsAgain(after)); }
 

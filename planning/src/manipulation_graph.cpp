@@ -22,8 +22,19 @@ std::string_view toString(EdgeKind kind) {
     case EdgeKind::kLeave: return "let go";
     case EdgeKind::kHandoverIn: return "hand-over";
     case EdgeKind::kHandoverOut: return "hand-over out";
+    case EdgeKind::kBimanualPick: return "two-hand pick";
+    case EdgeKind::kBimanualCarry: return "two-hand carry";
+    case EdgeKind::kBimanualPlace: return "two-hand place";
   }
   return "?";
+}
+
+bool carriesWithOneHand(EdgeKind kind) {
+  return kind == EdgeKind::kTransfer || kind == EdgeKind::kHandoverIn || kind == EdgeKind::kHandoverOut;
+}
+
+bool isBimanual(EdgeKind kind) {
+  return kind == EdgeKind::kBimanualPick || kind == EdgeKind::kBimanualCarry || kind == EdgeKind::kBimanualPlace;
 }
 
 std::string componentName(int c) {

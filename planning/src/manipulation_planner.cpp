@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geometry/errors.h"
+#include "planning/closed_chain_edge_planner.h"
 #include "graph_builder.h"
 #include "graph_search.h"
 #include "plan_assembly.h"
@@ -14,18 +15,28 @@ namespace {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// The edges a task's styles allow. A style that changes hands (handover, place-regrasp) allows
-// every arm; without one, only the named arms hold the object.
-std::function<bool(const Edge&)> allowedBy(const std::vector<std::string>& styles, const ManipulationGraph& graph) {
-  if (styles.empty()) return [](const Edge&) { return true; };
+// The edges the object's hands rule and a task's styles allow. Both hands: no edge that holds it
+// up with one; one hand: no two-hand carry. A style that changes hands (handover, place-regrasp)
+// allows every arm; without one, only the named arms hold the object; bimanual allows the
+// two-hand carries.
+std::function<bool(const Edge&)> allowedBy(const std::vector<std::string>& styles, Hands hands, const ManipulationGraph& graph) {
+  const auto handsAllow = [hands](const Edge& e) {
+    if (hands == Hands::kBoth) return !carriesWithOneHand(e.kind);
+    if (hands == Hands::kOne) return !isBimanual(e.kind);
+    return true;
+  };
+  if (styles.empty()) return handsAllow;
   std::set<std::string> allowed(styles.begin(), styles.end());
   for (const std::string& s : styles) {
     const auto& arms = graph.armNames();
-    if (s != "handover" && s != "place-regrasp" && std::find(arms.begin(), arms.end(), s) == arms.end())
-      throw geometry::InputError("unknown style '" + s + "' (an arm's name, handover or place-regrasp)");
+    if (s != "handover" && s != "place-regrasp" && s != "bimanual" && std::find(arms.begin(), arms.end(), s) == arms.end())
+      throw geometry::InputError("unknown style '" + s + "' (an arm's name, handover, place-regrasp or bimanual)");
   }
   const bool handover = allowed.count("handover") > 0, regrasp = allowed.count("place-regrasp") > 0;
+  const bool bimanual = allowed.count("bimanual") > 0;
   return [=, &graph](const Edge& e) {
+    if (!handsAllow(e)) return false;
+    if (isBimanual(e.kind)) return bimanual;
     if (e.kind == EdgeKind::kHandoverIn) return handover;
     if (e.kind == EdgeKind::kRegrasp || e.kind == EdgeKind::kJoin) return regrasp;
     if (e.kind == EdgeKind::kPick && !handover && !regrasp) {
@@ -50,6 +61,21 @@ std::string whyNoPlan(const ManipulationGraph& graph, const GraphBuilder& builde
                       const ManipulationProblem& problem, bool timed_out, double time_limit) {
   std::ostringstream why;
   if (timed_out) why << "no plan within the time limit of " << time_limit << " s; ";
+  if (problem.hands.hands == Hands::kBoth) {
+    why << "it needs both hands (" << problem.hands.reason << ") but ";
+    const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial), target_arms = builder.armsAt(PlaceKind::kTarget);
+    if (problem.grasp_pairs.empty()) why << "it has no pair of grasps on opposite sides that the hands can share";
+    else if (!builder.bimanualAt(PlaceKind::kInitial))
+      why << "no pair of grasps is taken by both arms at once where it is (" << armList(start_arms, graph) << " reach"
+          << (start_arms.size() == 1 ? "es" : "") << " a grasp there)";
+    else if (!builder.bimanualAt(PlaceKind::kTarget))
+      why << "no pair of grasps is taken by both arms at once at the " << st.targets_evaluated << " target placements tried ("
+          << armList(target_arms, graph) << " reach" << (target_arms.size() == 1 ? "es" : "") << " a grasp there)";
+    else
+      why << "the two-hand motions of every path could not be planned: " << st.edges_planned << " edges tried, "
+          << st.edges_failed << " without a collision-free motion";
+    return why.str();
+  }
   const int need = builder.neededRegrasps();
   const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial), target_arms = builder.armsAt(PlaceKind::kTarget);
   if (need >= GraphBuilder::kUnreachable) {
@@ -83,7 +109,8 @@ std::string whyNoPlan(const ManipulationGraph& graph, const GraphBuilder& builde
 }  // namespace
 
 ManipulationResult planManipulation(const ManipulationProblem& problem, const ManipulationOptions& options) {
-  MotionEdgePlanner edges(*problem.world, *problem.object, options.resolution, options.edge_time_limit);
+  MotionEdgePlanner motions(*problem.world, *problem.object, options.resolution, options.edge_time_limit);
+  ClosedChainEdgePlanner edges(*problem.world, *problem.object, options.resolution, options.edge_time_limit, motions);
   return planManipulation(problem, options, edges);
 }
 
@@ -95,7 +122,7 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
   std::vector<std::string> arms;
   for (const auto& a : problem.world->robot().arms()) arms.push_back(a.name);
   ManipulationGraph graph(arms);
-  const auto usable = allowedBy(options.styles, graph);
+  const auto usable = allowedBy(options.styles, problem.hands.hands, graph);
   GraphBuilder builder(problem, options, graph, st);
   const Deadline deadline{start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit))};
   SearchContext context{graph, edge_planner, usable, deadline, options.seed, st};
@@ -111,6 +138,10 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
     return result;
   };
 
+  if (problem.hands.too_heavy) {
+    result.reason = problem.hands.reason;
+    return finish({});
+  }
   builder.begin();
   if (!builder.holdsAt(PlaceKind::kInitial)) {
     result.reason = "no hand reaches the object where it is (no collision-free grasp at the initial pose)";

@@ -1,5 +1,7 @@
 #include "planning/motion_planner.h"
 
+#include "ompl_seeding.h"
+
 #include <ompl/base/ProjectionEvaluator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -62,39 +64,9 @@ bool free(const geometry::CollisionWorld& world, geometry::CollisionData& data, 
   return !geometry::checkCollision(world, data, q, request.objects).collision;
 }
 
-// OMPL's process-wide seed, fixed, for any generator not seeded below: then two processes given
-// the same request plan the same path.
-void quietOnce() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    ompl::RNG::setSeed(1);
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  });
-}
-
-// OMPL draws from process-wide seeds unless each generator is given its own: the planner's, the
-// state sampler's and the shortcutter's are all seeded from the request, so that the same request
-// gives the same path in one process or two, whatever was planned before it.
-std::uint_fast32_t localSeed(std::uint64_t seed, std::uint64_t salt) {
-  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), static_cast<std::uint32_t>(salt)};
-  std::uint32_t out[1];
-  sequence.generate(out, out + 1);
-  return out[0];
-}
-
 class SeededSbl : public og::SBL {
  public:
   SeededSbl(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::SBL(si) { rng_.setLocalSeed(localSeed(seed, 1)); }
-};
-
-class SeededSampler : public ob::RealVectorStateSampler {
- public:
-  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) { rng_.setLocalSeed(seed); }
-};
-
-class SeededSimplifier : public og::PathSimplifier {
- public:
-  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::PathSimplifier(si) { rng_.setLocalSeed(localSeed(seed, 3)); }
 };
 
 }  // namespace

@@ -17,7 +17,15 @@ const geometry::Pose& ObjectCarry::at(const Eigen::VectorXd& q) {
 
 void ObjectCarry::finish(const PlanStep& step) {
   const Eigen::VectorXd& last = step.path.back();
-  if (step.kind == StepKind::kGrasp) {
+  if (step.kind == StepKind::kGrasp && step.arm == "both") {  // both hands close on it at once
+    holder_ = robot_.arms().front().name;
+    second_ = robot_.arms().back().name;
+    T_tcp_object_ = tcp(last, *holder_).inverse() * object_;
+  } else if (step.kind == StepKind::kRelease && step.arm == "both" && holder_) {  // both let go at once
+    object_ = tcp(last, *holder_) * T_tcp_object_;
+    holder_.reset();
+    second_.reset();
+  } else if (step.kind == StepKind::kGrasp) {
     holder_ = step.arm;
     T_tcp_object_ = tcp(last, *holder_).inverse() * object_;
   } else if (step.kind == StepKind::kHandover && holder_) {

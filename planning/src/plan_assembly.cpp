@@ -8,14 +8,16 @@ namespace cellplan::planning {
 
 std::string styleOf(const ManipulationGraph& g, const std::vector<EdgeId>& path) {
   std::set<int> arms;
-  bool handover = false, place_regrasp = false;
+  bool handover = false, place_regrasp = false, bimanual = false;
   for (EdgeId ei : path) {
     const Edge& e = g.edge(ei);
+    bimanual = bimanual || e.kind == EdgeKind::kBimanualCarry;
     handover = handover || e.kind == EdgeKind::kHandoverIn;
     place_regrasp = place_regrasp || e.kind == EdgeKind::kRegrasp || e.kind == EdgeKind::kJoin;
     for (const Leg& l : e.legs)
       if (l.arm >= 0 && l.kind != StepKind::kTransit) arms.insert(l.arm);
   }
+  if (bimanual) return handover || place_regrasp ? "bimanual+" + std::string(handover ? "handover" : "place-regrasp") : "bimanual";
   if (handover && place_regrasp) return "handover+place-regrasp";
   if (handover) return "handover";
   if (place_regrasp) return "place-regrasp";

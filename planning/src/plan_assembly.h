@@ -14,7 +14,8 @@ namespace cellplan::planning {
 void assemblePlan(const ManipulationGraph& graph, const std::vector<Grasp>& grasps, const std::vector<EdgeId>& path,
                   ManipulationResult& result);
 
-// The style a path makes: one arm's name; handover, place-regrasp or both joined by '+'.
+// The style a path makes: one arm's name; bimanual (both hands carry it), handover,
+// place-regrasp, or two of them joined by '+'.
 std::string styleOf(const ManipulationGraph& graph, const std::vector<EdgeId>& path);
 
 // The component graph; `solution` (the plan's edges, empty without one) in red.

@@ -28,7 +28,7 @@ json objectJson(const ObjectModel& object) {
 }  // namespace
 
 void writeGrasps(const std::filesystem::path& file, const ObjectModel& object, const HandModel& hand,
-                 const GraspSet& grasps) {
+                 const GraspSet& grasps, const std::vector<GraspPair>* pairs) {
   json j{{"format", "cellplan.grasps"},
          {"version", 1},
          {"frame", "object"},
@@ -50,6 +50,16 @@ void writeGrasps(const std::filesystem::path& file, const ObjectModel& object, c
                            {"contact_area_m2", g.contact_area},
                            {"com_distance", g.com_distance},
                            {"score", g.score}});
+  }
+  if (pairs) {
+    j["pairs"] = json::array();
+    for (const GraspPair& p : *pairs) {
+      j["pairs"].push_back({{"id", p.id},
+                            {"grasps", {grasps.grasps[static_cast<std::size_t>(p.first)].id, grasps.grasps[static_cast<std::size_t>(p.second)].id}},
+                            {"distance", p.distance},
+                            {"shares", {p.share_first, 1.0 - p.share_first}},
+                            {"score", p.score}});
+    }
   }
   geometry::writeFileAtomically(file, j.dump(1) + "\n");
 }

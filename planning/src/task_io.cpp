@@ -83,6 +83,7 @@ Task readTask(const std::filesystem::path& file) {
     }
     if (options.contains("time_limit")) task.options.time_limit = number(options["time_limit"], "time_limit (s)", kPlannerTimeLimit);
     task.options.styles = options.value("styles", std::vector<std::string>{});
+    if (options.contains("hands")) task.options.hands = parseHands(options["hands"].get<std::string>());
     return task;
   } catch (const json::exception& e) {
     throw InputError(file.string() + ": " + where + geometry::printable(e.what()));

@@ -80,7 +80,12 @@ TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOpti
   ManipulationProblem& p = s.problem;
   p.world = s.world.get();
   p.object = s.object.get();
-  p.grasps = planGrasps(*s.object, handModel(*s.robot, s.robot->arms().front())).grasps;
+  const HandModel hand = handModel(*s.robot, s.robot->arms().front());
+  const GraspRequest one_hand;
+  p.grasps = planGrasps(*s.object, hand, one_hand).grasps;
+  p.hands = handsFor(task.options.hands, s.object->mass.mass, s.robot->description().payload);
+  if (p.hands.hands != Hands::kOne && !p.hands.too_heavy && s.robot->arms().size() >= 2)
+    p.grasp_pairs = addGraspPairs(*s.object, hand, one_hand, graspPairRequest(*s.robot, *s.object), p.grasps);
   p.home = s.robot->defaultConfiguration();
   p.initial = {0, "", 0, 0.0, task.initial_pose};
 

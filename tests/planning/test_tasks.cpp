@@ -62,7 +62,9 @@ TEST_P(EveryTask, ObjectStartsRestingOnASupportSurfaceClearOfTheCell) {
 
 INSTANTIATE_TEST_SUITE_P(Tasks, EveryTask,
                          ::testing::Values("task1_right_cage_to_table", "task2_right_cage_to_left_box",
-                                           "task3_tray_to_box_upside_down", "task_unreachable_target",
+                                           "task3_tray_to_box_upside_down", "task4_tray_to_shelf",
+                                           "task5_heavy_box_across_table", "task6_bar_end_for_end",
+                                           "task_bimanual_one_arm_cannot_reach", "task_unreachable_target",
                                            "task_target_in_collision"));
 
 TEST(Tasks, Task1TheRightHandReachesTheObjectInItsCageAndTheTarget) {

@@ -90,6 +90,12 @@ struct RobotDescription {
   std::vector<NamedPose> named_poses;
   std::vector<AllowedCollision> allowed_collisions;
   std::optional<Controller> controller;  // none: not said (a bare URDF)
+  // What the arms may carry ("payload"): one arm alone, and both together on one object (kg).
+  struct Payload {
+    double arm_kg = 0.0;
+    double both_kg = 0.0;
+  };
+  std::optional<Payload> payload;  // none: not said; then no mass decides how many hands carry
   std::string urdf_fingerprint;  // of the URDF text, to tell a stale self-collision matrix
 };
 

@@ -10,6 +10,7 @@
 
 #include "geometry/collision_world.h"
 #include "planning/hand_model.h"
+#include "planning/leg_objects.h"
 #include "planning/manipulation_graph.h"
 #include "planning/motion_planner.h"
 #include "planning/object_model.h"
@@ -24,6 +25,8 @@ inline constexpr double kCarryClearance = 0.002;  // m a carried object keeps fr
 double motionSeconds(const std::vector<Eigen::VectorXd>& path);
 // An edge's estimated time from its legs' ends (straight lines), hand actions included.
 double estimateSeconds(const Edge& edge);
+// A leg's time along a path: its motion, and the hand's action if it is one.
+double legSeconds(const Leg& leg, const std::vector<Eigen::VectorXd>& path);
 
 class EdgePlanner {
  public:
@@ -45,17 +48,9 @@ class MotionEdgePlanner final : public EdgePlanner {
 
  private:
   std::vector<int> movingVariables(const Leg& leg) const;
-  std::vector<geometry::MovableObject> objects(const ManipulationGraph& graph, const Leg& leg) const;
 
   const geometry::CollisionWorld& world_;
-  const ObjectModel& object_;
-  geometry::CollisionGeometry geometry_;
-  // The object grown by kCarryClearance on every side, checked against the cell alone while it
-  // is carried: a discrete check misses a graze between two checks up to half the distance a
-  // point moves in one step (0.005 rad at 0.6 m: 1.5 mm); the margin covers it.
-  geometry::CollisionGeometry clearance_geometry_;
-  std::vector<geometry::LinkId> robot_links_;
-  std::vector<HandModel> hands_;
+  LegObjects objects_;
   std::vector<std::vector<int>> arm_variables_;  // per arm: its own joints
   std::vector<int> chest_variables_;
   double resolution_, edge_time_limit_;

@@ -11,7 +11,9 @@
 //
 // An edge is one manipulation between two holds, made of legs that each become a plan step: a
 // pick, a place, a transfer (the same grasp carried to another place), a re-grasp where the object
-// rests, a second hand joining the first (at a place or in the air) and a hand letting go.
+// rests, a second hand joining the first (at a place or in the air) and a hand letting go; and
+// with both hands on it as a pair of grasps (bimanual_grasps.h): both take it at once, carry it
+// together on a closed chain (the hands' relative pose fixed), and let go of it at once.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -59,6 +61,10 @@ struct Hold {
   PlaceId place{0};
   std::vector<HandHold> hands;  // none (start, end), one, or two (different arms)
   Eigen::VectorXd q;            // the robot with every hand of `hands` closed on the object
+  // Two hands at a placement whose grasps are a pair that carries the object together (index
+  // into the problem's grasp pairs): a bimanual hold. None: one hand, or two changing hands.
+  std::optional<int> pair;
+  bool bimanual() const { return pair.has_value(); }
 };
 
 enum class LegObject {
@@ -79,9 +85,19 @@ struct Leg {
   PlaceId place{0};                         // where it rests, is taken or put down
   bool straight = false;                    // must be the straight line (approach, retreat, lift)
   std::optional<int> grasp, other_grasp;    // for the plan step: the acting hand's grasp, the other's
+  // Both hands hold it (holder and touching): the other hand's grasp, whose pose relative to the
+  // holder's the motion keeps (a closed chain: the legs of a bimanual carry).
+  std::optional<geometry::Pose> T_object_other_tcp;
+  bool closedChain() const { return T_object_other_tcp.has_value(); }
 };
 
-enum class EdgeKind { kPick, kPlace, kTransfer, kRegrasp, kJoin, kLeave, kHandoverIn, kHandoverOut };
+enum class EdgeKind {
+  kPick, kPlace, kTransfer, kRegrasp, kJoin, kLeave, kHandoverIn, kHandoverOut,
+  kBimanualPick, kBimanualCarry, kBimanualPlace,  // both hands at once, as a pair of grasps
+};
+// Edges that hold the object up with one hand alone (a transfer, the carries of a hand-over).
+bool carriesWithOneHand(EdgeKind kind);
+bool isBimanual(EdgeKind kind);
 std::string_view toString(EdgeKind kind);
 
 enum class EdgeStatus { kUnknown, kValid, kInvalid };

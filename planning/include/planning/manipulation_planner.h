@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "geometry/collision_world.h"
+#include "planning/bimanual_grasps.h"
 #include "planning/grasp_planner.h"
 #include "planning/manipulation_graph.h"
 #include "planning/placement_planner.h"
@@ -32,6 +33,8 @@ struct ManipulationProblem {
   const geometry::CollisionWorld* world = nullptr;  // the robot and the cell (the object not in it)
   const ObjectModel* object = nullptr;
   std::vector<Grasp> grasps;
+  std::vector<GraspPair> grasp_pairs;   // pairs of `grasps` that both hands carry it with
+  HandsRule hands;                      // how many hands may carry it, and why
   Placement initial;                    // where the object rests
   std::vector<Placement> targets;       // where it may go, best first: any one will do
   // Draws an intermediate place at random on some support surface (nullopt: the draw missed).
@@ -54,6 +57,7 @@ struct ManipulationOptions {
   std::size_t grasps_per_place = 12;  // grasps kept per end (initial, target), spread over the reachable ones
   std::size_t target_batch = 8;       // target candidates evaluated at a time, best first
   std::size_t pairs_per_place = 12;   // both-hands holds kept per place, spread over the pairs
+  std::size_t carry_pairs_per_place = 24;  // bimanual holds (grasp pairs both hands carry with) per place
   int place_samples = 240;            // budget of intermediate places drawn
   int air_samples = 120;              // budget of hand-over poses drawn
   double lift = 0.03;                 // m the object is lifted off (and lowered onto) a support
@@ -66,7 +70,7 @@ struct ManipulationOptions {
   double edge_time_limit = 0.5;       // s of sampling-based planning per edge
   double resolution = 0.01;           // rad between collision checks along a path (the motion check's own)
   bool turn_chest = true;             // let the chest turn where an arm does not reach otherwise
-  std::vector<std::string> styles;    // allowed: right, left, handover, place-regrasp; empty: all
+  std::vector<std::string> styles;    // allowed: right, left, handover, place-regrasp, bimanual; empty: all
   std::uint64_t seed = 1;             // every random choice (sampling, SBL) comes from it
 };
 
@@ -93,7 +97,8 @@ struct ManipulationResult {
 
 // Throws InputError for an unknown style.
 ManipulationResult planManipulation(const ManipulationProblem& problem, const ManipulationOptions& options = {});
-// The same with the edges' motions planned by `edges` (the default: MotionEdgePlanner).
+// The same with the edges' motions planned by `edges` (the default: ClosedChainEdgePlanner for the
+// two-hand carries, MotionEdgePlanner for the rest).
 class EdgePlanner;
 ManipulationResult planManipulation(const ManipulationProblem& problem, const ManipulationOptions& options,
                                     EdgePlanner& edges);

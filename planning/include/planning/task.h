@@ -10,6 +10,7 @@
 
 #include "geometry/input_checks.h"
 #include "geometry/pose.h"
+#include "planning/bimanual_grasps.h"
 #include "planning/object_model.h"
 #include "planning/placement_planner.h"
 
@@ -22,7 +23,8 @@ inline constexpr geometry::NumberRange kPlannerTimeLimit{0.01, 3600};
 struct PlannerOptions {
   std::uint64_t seed = 1;
   double time_limit = 10.0;             // s for the whole plan
-  std::vector<std::string> styles;      // allowed styles (right, left, handover, place-regrasp); empty: all
+  std::vector<std::string> styles;      // allowed styles (right, left, handover, place-regrasp, bimanual); empty: all
+  Hands hands = Hands::kAny;            // "hands": one, both or any (a long or fragile part: both)
 };
 
 struct Task {
