@@ -64,7 +64,14 @@ target_compile_definitions(test_simulator_stress PRIVATE ${CELLPLAN_TEST_DEFINIT
 target_link_libraries(test_simulator_stress PRIVATE cellplan::execution cellplan::geometry GTest::gtest GTest::gtest_main
   cellplan_warnings)
 gtest_discover_tests(test_simulator_stress DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
-foreach(sim_test test_simulator test_simulator_stress)
+# The two-hand tasks over 20 seeds each, planned and run on hironx-sim: minutes, on their own.
+add_executable(test_bimanual_execution execution/test_bimanual_execution.cpp)
+target_include_directories(test_bimanual_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_bimanual_execution PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
+target_link_libraries(test_bimanual_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
+  GTest::gtest_main cellplan_warnings)
+gtest_discover_tests(test_bimanual_execution DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
+foreach(sim_test test_simulator test_simulator_stress test_bimanual_execution)
   target_compile_definitions(${sim_test} PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
   target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${sim_test} hironx-sim)

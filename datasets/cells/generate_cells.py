@@ -8,7 +8,8 @@ top is 0.20 m below WAIST (demo tables are 0.20-0.25 m below it).
 tray_cell: the cell of the paper's real experiment: the same table with a shallow tray within
 reach of the right arm and the same box on the left.
 bimanual_cell: the same table with a shelf behind the objects' places, 10 cm above the table,
-for the objects that both hands carry (a wide tray, a heavy box, a long bar).
+for a tray both hands carry onto it.
+table_cell: the same table alone, for the carries across it (a heavy box, a long bar).
 
 Run: python3 generate_cells.py (from this folder).
 """
@@ -118,6 +119,11 @@ def bimanual_cell(out):
                [table_top, surface("shelf", 0.36, 0.60, -0.35, 0.35, shelf_top)], table_obstacles + shelf)
 
 
+def table_cell(out):
+    obstacles, table_top = table()
+    write_cell(out, "the table alone, written by generate_cells.py", [table_top], obstacles)
+
+
 def extruded_obj(profile, caps, x0, x1):
     """A closed prism: the (y, z) profile (counter-clockwise seen from +x) extruded from x0 to x1,
     its end caps the given triangles of profile indices (counter-clockwise seen from +x)."""
@@ -157,4 +163,5 @@ if __name__ == "__main__":
     paper_cell(os.path.join(here, "paper_cell"))
     tray_cell(os.path.join(here, "tray_cell"))
     bimanual_cell(os.path.join(here, "bimanual_cell"))
+    table_cell(os.path.join(here, "table_cell"))
     objects(os.path.join(here, "..", "objects"))

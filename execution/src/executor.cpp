@@ -56,15 +56,18 @@ double runStep(const geometry::RobotModel& robot, const TimedPath& timed, Contro
     const auto* g = robot.findGroup(name);
     if (g && groupMoves(*g, timed.waypoints())) moving.push_back(g);
   }
-  for (const auto* g : moving) {
-    std::vector<Eigen::VectorXd> angles;
-    std::vector<double> tms;
-    for (std::size_t k = 1; k < points.size(); ++k) {
-      angles.push_back(groupValues(*g, points[k].second));
-      tms.push_back(points[k].first);
-    }
-    if (!angles.empty()) controller.setJointAnglesSequenceOfGroup(g->name, angles, tms);
+  // Every moving group on one time line, in one command: both arms carrying an object together
+  // keep their hands' relative pose only if they start at the same instant.
+  std::vector<std::string> names;
+  std::vector<std::vector<Eigen::VectorXd>> angles(moving.size());
+  std::vector<double> tms;
+  for (std::size_t k = 1; k < points.size(); ++k) tms.push_back(points[k].first);
+  for (std::size_t i = 0; i < moving.size(); ++i) {
+    names.push_back(moving[i]->name);
+    for (std::size_t k = 1; k < points.size(); ++k) angles[i].push_back(groupValues(*moving[i], points[k].second));
   }
+  if (!tms.empty() && moving.size() == 1) controller.setJointAnglesSequenceOfGroup(names.front(), angles.front(), tms);
+  if (!tms.empty() && moving.size() > 1) controller.setJointAnglesSequenceOfGroups(names, angles, tms);
   // Hands: open or close to the step's last width over the step's duration.
   std::vector<std::string> hands;
   for (const auto& arm : robot.arms()) {

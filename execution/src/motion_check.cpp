@@ -8,6 +8,7 @@
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/kinematics.h"
+#include "planning/closed_chain.h"
 #include "planning/hand_model.h"
 #include "planning/object_carry.h"
 #include "planning/object_model.h"
@@ -55,6 +56,10 @@ struct MotionChecker::Object {
 struct MotionChecker::Holding {
   geometry::MovableObject object;
   const std::vector<geometry::Pose>* rests = nullptr;
+  // Both hands on it: the arms and the relative pose of their TCPs they keep (a closed chain).
+  const geometry::Arm* first = nullptr;
+  const geometry::Arm* second = nullptr;
+  geometry::Pose T_first_second = geometry::Pose::Identity();
 };
 
 MotionChecker::MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene,
@@ -124,6 +129,18 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
       for (const auto& rest : *holding->rests)
         if ((rest.translation() - T_world_object.translation()).norm() <= support_contact) objects.front().check_environment = false;
     }
+    if (holding && holding->second) {
+      const planning::ChainError e = planning::chainError(
+          holding->T_first_second, planning::handsRelativePose(robot(), kinematics, q, *holding->first, *holding->second));
+      if (!e.within()) {
+        std::ostringstream what;
+        what.precision(3);
+        what << std::fixed << "both hands hold the object but their relative pose strays " << e.position * 1e3 << " mm, "
+             << e.angle * 180 / M_PI << " deg (at most " << planning::kChainPositionLimit * 1e3 << " mm, "
+             << planning::kChainAngleLimit * 180 / M_PI << " deg) " << at(t);
+        throw ControllerError(ControllerError::kLimit, what.str());
+      }
+    }
     const auto r = geometry::checkCollision(*world_, data, q, objects);
     if (r.collision) {
       throw ControllerError(ControllerError::kCollision, r.pairs.front().body_a + " collides with " +
@@ -157,9 +174,10 @@ namespace {
 // a hand closes on it or opens off it, and while the hands pass it over (a second hand comes to
 // it, or the first backs off it).
 std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, const planning::PlanStep& step,
-                                            const std::optional<std::string>& holder) {
+                                            const std::optional<std::string>& holder, const std::optional<std::string>& second) {
   using planning::StepKind;
-  const bool both = planning::isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat));
+  const bool both = planning::isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat)) ||
+                    second.has_value();
   std::vector<geometry::LinkId> links;
   for (const auto& arm : robot.arms()) {
     if (!arm.hand) continue;
@@ -203,14 +221,19 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
     if (carry) {
       const geometry::Pose T_world_object = carry->at(step.path.front());
       geometry::MovableObject m{object->name, object->geometry, std::nullopt, T_world_object,
-                                touchingLinks(robot, step, carry->holder()), false};
+                                touchingLinks(robot, step, carry->holder(), carry->secondHand()), false};
+      holding = MotionChecker::Holding{std::move(m), &rests};
       if (carry->holder()) {
         geometry::KinematicsData kinematics(robot);
         geometry::forwardKinematics(robot, step.path.front(), kinematics);
-        m.attached_to = robot.armNamed(*carry->holder()).tcp;
-        m.pose = kinematics.linkPose(*m.attached_to).inverse() * T_world_object;
+        holding->object.attached_to = robot.armNamed(*carry->holder()).tcp;
+        holding->object.pose = kinematics.linkPose(*holding->object.attached_to).inverse() * T_world_object;
+        if (carry->secondHand()) {  // a closed chain: the hands keep the relative pose they take the step with
+          holding->first = &robot.armNamed(*carry->holder());
+          holding->second = &robot.armNamed(*carry->secondHand());
+          holding->T_first_second = planning::handsRelativePose(robot, kinematics, step.path.front(), *holding->first, *holding->second);
+        }
       }
-      holding = MotionChecker::Holding{std::move(m), &rests};
       carry->at(step.path.back());
       carry->finish(step);
     }

@@ -435,9 +435,9 @@ class Server {
     }
   }
 
-  const geometry::JointGroup& group(const json& params, const char* key) const {
-    const json& name = params.at(key);
-    if (!name.is_string()) invalid(std::string("'") + key + "' must be a joint group's name");
+  const geometry::JointGroup& group(const json& params, const char* key) const { return groupNamed(params.at(key), key); }
+  const geometry::JointGroup& groupNamed(const json& name, const std::string& key) const {
+    if (!name.is_string()) invalid("'" + key + "' must be a joint group's name");
     if (const auto* g = model_.robot().findGroup(name.get<std::string>())) return *g;
     invalid("unknown joint group '" + name.get<std::string>() + "'");
   }
@@ -489,7 +489,7 @@ class Server {
     }
     static const std::set<std::string> kCommands{
         "servoOn",      "servoOff",  "clearOfGroup", "setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup",
-        "setHandWidth", "goInitial", "goOffPose"};
+        "setJointAnglesSequenceOfGroups", "setHandWidth", "goInitial", "goOffPose"};
     if (!kCommands.count(method)) throw ControllerError(-32601, "unknown method '" + method + "'");
     // Everything below commands the robot: only the client in control.
     model_.take(c.id);
@@ -528,6 +528,25 @@ class Server {
       for (const auto& a : params["angles"]) m.angles.push_back(vector(a));
       for (const auto& t : params["tms"]) m.tms.push_back(duration(t));
       return {m};
+    }
+    if (method == "setJointAnglesSequenceOfGroups") {
+      // Several groups under one list of durations, checked whole and queued together.
+      if (!params.at("groups").is_array() || !params.at("angles").is_array() || !params.at("tms").is_array())
+        invalid("'groups', 'angles' and 'tms' must be arrays");
+      if (params["groups"].empty() || params["groups"].size() != params["angles"].size())
+        invalid("'angles' needs one list of points per group of 'groups'");
+      std::vector<double> tms;
+      for (const auto& t : params["tms"]) tms.push_back(duration(t));
+      std::vector<sim::GroupMotion> motion;
+      for (std::size_t g = 0; g < params["groups"].size(); ++g) {
+        sim::GroupMotion m{&groupNamed(params["groups"][g], "groups"), {}, tms};
+        if (std::any_of(motion.begin(), motion.end(), [&](const auto& o) { return o.group == m.group; }))
+          invalid("group '" + m.group->name + "' named twice");
+        if (!params["angles"][g].is_array()) invalid("'angles' must hold a list of points per group");
+        for (const auto& a : params["angles"][g]) m.angles.push_back(vector(a));
+        motion.push_back(std::move(m));
+      }
+      return motion;
     }
     if (method == "setHandWidth") {
       const auto& g = group(params, "hand");

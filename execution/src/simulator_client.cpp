@@ -115,6 +115,18 @@ void SimulatorClient::setJointAnglesSequenceOfGroup(const std::string& group, co
   impl_->call("setJointAnglesSequenceOfGroup", {{"group", group}, {"angles", points}, {"tms", tms}});
 }
 
+void SimulatorClient::setJointAnglesSequenceOfGroups(const std::vector<std::string>& groups,
+                                                     const std::vector<std::vector<Eigen::VectorXd>>& angles,
+                                                     const std::vector<double>& tms) {
+  json per_group = json::array();
+  for (const auto& group : angles) {
+    json points = json::array();
+    for (const auto& a : group) points.push_back(impl_->groupAngles(a));
+    per_group.push_back(points);
+  }
+  impl_->call("setJointAnglesSequenceOfGroups", {{"groups", groups}, {"angles", per_group}, {"tms", tms}});
+}
+
 void SimulatorClient::waitInterpolationOfGroup(const std::string& group) {
   impl_->call("waitInterpolationOfGroup", {{"group", group}});
 }

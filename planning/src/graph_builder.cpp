@@ -386,6 +386,18 @@ void GraphBuilder::addEdge(HoldId from, HoldId to, EdgeKind kind, std::vector<Le
 }
 
 // --- holds and their edges -----------------------------------------------------------------
+// Carries between a new hold and each of `same` (held the same way at the other places), never
+// into the initial place nor out of a target; then the new hold is one of them.
+void GraphBuilder::carriesWith(HoldId id, std::vector<HoldId>& same, const std::function<void(HoldId, HoldId)>& carry) {
+  const PlaceKind kind = graph_.place(graph_.hold(id).place).kind;
+  for (HoldId other : same) {
+    const PlaceKind ko = graph_.place(graph_.hold(other).place).kind;
+    if (kind != PlaceKind::kTarget && ko != PlaceKind::kInitial) carry(id, other);
+    if (ko != PlaceKind::kTarget && kind != PlaceKind::kInitial) carry(other, id);
+  }
+  same.push_back(id);
+}
+
 HoldId GraphBuilder::addOneHand(PlaceId pid, const HandHold& hand) {
   const HoldId id = graph_.addHold({pid, {hand}, hand.q_grasp, std::nullopt});
   const Hold& h = graph_.hold(id);
@@ -421,12 +433,7 @@ HoldId GraphBuilder::addOneHand(PlaceId pid, const HandHold& hand) {
              held(StepKind::kTransfer, ha.arm, hb.q_lift, hb.q_grasp, LegObject::kHeldLoose, hb, -1, pb, true)},
             0);
   };
-  for (HoldId other : by_key_[k]) {
-    const PlaceKind ko = graph_.place(graph_.hold(other).place).kind;
-    if (kind != PlaceKind::kTarget && ko != PlaceKind::kInitial) carry(id, other);
-    if (ko != PlaceKind::kTarget && kind != PlaceKind::kInitial) carry(other, id);
-  }
-  by_key_[k].push_back(id);
+  carriesWith(id, by_key_[k], carry);
   // Re-grasps where it rests: put down, the hand(s) move, taken again (not at a target: it is there).
   if (kind != PlaceKind::kTarget) {
     for (HoldId other : one_hand_[pid]) {
@@ -501,12 +508,7 @@ void GraphBuilder::addCarryEdges(HoldId id) {
              heldByBoth(StepKind::kTransfer, lifted(b), b.q, LegObject::kHeldLoose, b, b.place, true)},
             0);
   };
-  for (HoldId other : carry_by_key_[k]) {
-    const PlaceKind ko = graph_.place(graph_.hold(other).place).kind;
-    if (kind != PlaceKind::kTarget && ko != PlaceKind::kInitial) carry(id, other);
-    if (ko != PlaceKind::kTarget && kind != PlaceKind::kInitial) carry(other, id);
-  }
-  carry_by_key_[k].push_back(id);
+  carriesWith(id, carry_by_key_[k], carry);
 }
 
 void GraphBuilder::addBothInAir(PlaceId pid, const HandHold& a, const HandHold& b) {

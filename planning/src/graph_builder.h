@@ -6,6 +6,7 @@
 // (by re-grasps anywhere in the graph), or, once the start's grasps reach a target's, when it
 // lowers the number of re-grasps the graph needs.
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <random>
@@ -79,6 +80,7 @@ class GraphBuilder {
                             std::optional<int> pair);
   // A bimanual hold's own edges: taken and let go with both hands at once, carried together.
   void addCarryEdges(HoldId hold);
+  void carriesWith(HoldId id, std::vector<HoldId>& same, const std::function<void(HoldId, HoldId)>& carry);
   void addBothInAir(PlaceId place, const HandHold& a, const HandHold& b);
   void addEdge(HoldId from, HoldId to, EdgeKind kind, std::vector<Leg> legs, int regrasps);
   void addHandoverIn(HoldId from, HoldId air, int giving);

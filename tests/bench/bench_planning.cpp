@@ -126,6 +126,24 @@ void BM_PlanTask(benchmark::State& state, const char* task, planning::SearchMode
   state.counters["checks"] = s.collision_checks;
 }
 
+// The two-hand tasks (issue 17 target: median under 3 s on one core; run under `taskset -c 0`):
+// the task's own options (its hands), a new seed each repetition, with the plan's style.
+void BM_PlanTwoHandTask(benchmark::State& state, const char* task) {
+  static std::uint64_t seed = 0;
+  const planning::Task t = planning::readTask(kDatasets + "/tasks/" + task + ".json");
+  planning::ManipulationOptions options = planning::manipulationOptions(t);
+  options.seed = ++seed;
+  planning::ManipulationResult result;
+  for (auto _ : state) {
+    const planning::TaskSetup setup = planning::setUpTask(t);
+    result = planning::planManipulation(setup.problem, options);
+  }
+  state.counters["found"] = result.found;
+  state.counters["bimanual"] = result.plan.style.rfind("bimanual", 0) == 0;
+  state.counters["regrasps"] = result.stats.regrasps;
+  state.counters["edges_planned"] = result.stats.edges_planned;
+}
+
 double p90(const std::vector<double>& v) {
   std::vector<double> s = v;
   std::sort(s.begin(), s.end());
@@ -142,6 +160,10 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark((std::string("BM_PlanTask/paper_depth_first/") + task).c_str(), BM_PlanTask, task,
                                  planning::SearchMode::kDepthFirst)
         ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+  }
+  for (const char* task : {"task4_tray_to_shelf", "task5_heavy_box_across_table"}) {
+    benchmark::RegisterBenchmark((std::string("BM_PlanTwoHandTask/") + task).c_str(), BM_PlanTwoHandTask, task)
+        ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(20)->ReportAggregatesOnly(true)->ComputeStatistics("p90", p90);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -44,6 +44,14 @@ class Controller {
   // A sequence: tms[i] is the duration of the segment ending at angles[i].
   virtual void setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
                                              const std::vector<double>& tms) = 0;
+  // Several groups on one time line: each group's points (angles[g][k]) under the shared durations,
+  // all started at once (what a closed chain of both arms needs). The default sends one group after
+  // the other, for a controller that has no such command: its groups may start a little apart.
+  virtual void setJointAnglesSequenceOfGroups(const std::vector<std::string>& groups,
+                                              const std::vector<std::vector<Eigen::VectorXd>>& angles,
+                                              const std::vector<double>& tms) {
+    for (std::size_t g = 0; g < groups.size(); ++g) setJointAnglesSequenceOfGroup(groups[g], angles[g], tms);
+  }
   virtual void waitInterpolationOfGroup(const std::string& group) = 0;
   virtual void clearOfGroup(const std::string& group, double tm) = 0;  // stop the group's motion
   virtual void setHandWidth(const std::string& hand, double width, double tm) = 0;  // hand: rhand, lhand; m

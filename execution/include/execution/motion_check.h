@@ -14,7 +14,10 @@
 // it as the plan moves it (ObjectCarry): resting, it is an obstacle to every link (but the hands
 // closing on it or opening off it in a grasp or release); in a hand, it moves with the hand and
 // must touch neither the robot (but the hands holding it) nor the cell, except within
-// `support_contact` of where it rests, where it is lifted off or lowered onto its support.
+// `support_contact` of where it rests, where it is lifted off or lowered onto its support. While
+// both hands hold it (taken by both at once, or the second hand closed on it), the two TCPs must
+// keep the relative pose they start each step with, within planning::kChainPositionLimit and
+// kChainAngleLimit (1 mm, 0.5 deg) at every point checked: a closed chain the object would strain.
 
 #include <Eigen/Core>
 #include <functional>

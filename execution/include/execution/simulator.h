@@ -5,6 +5,8 @@
 //
 // Methods (params by name; radians, metres, seconds):
 //   setJointAnglesOfGroup {group, angles, tm}        setJointAnglesSequenceOfGroup {group, angles:[[..]], tms}
+//   setJointAnglesSequenceOfGroups {groups:[..], angles:[[[..]..] per group], tms}: the groups on one
+//     time line, checked whole and queued together (both arms carrying one object)
 //   waitInterpolationOfGroup {group}                 clearOfGroup {group, tm?}
 //   setHandWidth {hand, width, tm}                   servoOn, servoOff, emergencyStop, goInitial {tm}, goOffPose {tm}
 //   getJointAngles -> {names, angles, time, servo, alarm}   isEmpty -> bool

@@ -18,6 +18,9 @@ class SimulatorClient : public Controller {
   void setJointAnglesOfGroup(const std::string& group, const Eigen::VectorXd& angles, double tm) override;
   void setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
                                      const std::vector<double>& tms) override;
+  void setJointAnglesSequenceOfGroups(const std::vector<std::string>& groups,
+                                      const std::vector<std::vector<Eigen::VectorXd>>& angles,
+                                      const std::vector<double>& tms) override;
   void waitInterpolationOfGroup(const std::string& group) override;
   void clearOfGroup(const std::string& group, double tm) override;
   void setHandWidth(const std::string& hand, double width, double tm) override;

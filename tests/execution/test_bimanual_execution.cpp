@@ -1,0 +1,126 @@
+// The two-hand tasks of datasets/tasks planned over 20 seeds each and executed on hironx-sim
+// (with their cell): every plan found, checked and run to its end, and the hands' relative pose
+// measured from the joint angles hironx-sim streams as it moves (every 10 ms of simulated time),
+// by forward kinematics, while both hands hold the object.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "execution/executor.h"
+#include "execution/simulator_client.h"
+#include "planning/closed_chain.h"
+#include "planning/task_planner.h"
+#include "sim_process.h"
+#include "sim_socket.h"
+#include "test_support.h"
+
+namespace cellplan::execution {
+namespace {
+
+using planning::ChainError;
+
+// The joint angles hironx-sim streams to a subscriber, collected on a thread of their own.
+class JointStream {
+ public:
+  explicit JointStream(int port) : socket_(port) {
+    socket_.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.01}})" "\n");
+    reader_ = std::thread([this] {
+      while (!stop_) {
+        const nlohmann::json j = socket_.readJson(0.2);
+        if (!j.is_object() || j.value("method", "") != "jointState") continue;
+        const auto angles = j["params"]["angles"].get<std::vector<double>>();
+        const std::lock_guard<std::mutex> lock(mutex_);
+        states_.push_back(Eigen::Map<const Eigen::VectorXd>(angles.data(), static_cast<Eigen::Index>(angles.size())));
+      }
+    });
+  }
+  ~JointStream() {
+    stop_ = true;
+    reader_.join();
+  }
+  std::vector<Eigen::VectorXd> take() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return std::exchange(states_, {});
+  }
+
+ private:
+  test::RawSocket socket_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<Eigen::VectorXd> states_;
+  std::thread reader_;
+};
+
+// The worst strain of the chain over the streamed states in which both hands are closed as the
+// plan's two-hand carries hold the object, against the relative pose each carry starts with.
+ChainError chainOver(const geometry::RobotModel& robot, const planning::Plan& plan, const std::vector<Eigen::VectorXd>& states,
+                     int& measured) {
+  const geometry::Arm& a = robot.arms().front();
+  const geometry::Arm& b = robot.arms().back();
+  const int fa = robot.groups()[*a.hand].variables.front(), fb = robot.groups()[*b.hand].variables.front();
+  geometry::KinematicsData kin(robot);
+  std::vector<std::pair<Eigen::Vector2d, geometry::Pose>> carries;  // the fingers, the hands' relative pose
+  for (const auto& step : plan.steps) {
+    if (step.kind != planning::StepKind::kTransfer || step.arm != "both") continue;
+    const Eigen::VectorXd& q = step.path.front();
+    carries.emplace_back(Eigen::Vector2d(q[fa], q[fb]), planning::handsRelativePose(robot, kin, q, a, b));
+  }
+  ChainError worst;
+  measured = 0;
+  for (const Eigen::VectorXd& q : states) {
+    for (const auto& [fingers, T] : carries) {
+      if ((Eigen::Vector2d(q[fa], q[fb]) - fingers).cwiseAbs().maxCoeff() > 1e-9) continue;
+      worst = worst.worst(planning::chainError(T, planning::handsRelativePose(robot, kin, q, a, b)));
+      ++measured;
+      break;
+    }
+  }
+  return worst;
+}
+
+class TwoHandTaskOnTheSimulator : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept) {
+  const planning::Task task = planning::readTask(test::datasetsDir() / "tasks" / (GetParam() + ".json"));
+  const planning::TaskSetup setup = planning::setUpTask(task);
+  test::SimProcess sim({"--time-scale", "10", "--scene", setup.scene.source.string(), "--robot", task.robot.string()});
+  SimulatorClient client(*setup.robot, sim.address());
+  JointStream stream(sim.port());
+  ChainError worst;
+  int executed = 0, measured = 0, bimanual = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    planning::ManipulationOptions options = planning::manipulationOptions(task);
+    options.seed = seed;
+    planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
+    ASSERT_TRUE(result.found) << "seed " << seed << ": " << result.reason;
+    planning::describeCell(setup, result.plan);
+    stream.take();
+    const ExecutionResult r = executePlan(MotionChecker::forPlan(setup.robot, result.plan), result.plan, client, {}, {});
+    ASSERT_TRUE(r.ok) << "seed " << seed << ": " << r.reason;
+    executed += 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last states streamed
+    int n = 0;
+    worst = worst.worst(chainOver(*setup.robot, result.plan, stream.take(), n));
+    measured += n;
+    bimanual += result.plan.style.rfind("bimanual", 0) == 0;
+  }
+  std::printf("[ %s ] %d of 20 seeds executed, %d two-hand plans; %d streamed states with both hands on it: the hands' "
+              "relative pose strays at most %.4f mm, %.4f deg\n",
+              GetParam().c_str(), executed, bimanual, measured, worst.position * 1e3, worst.angle * 180 / M_PI);
+  EXPECT_EQ(executed, 20);
+  if (task.options.hands == planning::Hands::kBoth || setup.problem.hands.hands == planning::Hands::kBoth) {
+    EXPECT_EQ(bimanual, 20);
+    EXPECT_GT(measured, 0);
+  }
+  EXPECT_TRUE(worst.within()) << worst.position << " m, " << worst.angle << " rad";
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandTaskOnTheSimulator,
+                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table", "task6_bar_end_for_end"));
+
+}  // namespace
+}  // namespace cellplan::execution
