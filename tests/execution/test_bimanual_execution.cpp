@@ -119,6 +119,34 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
   EXPECT_TRUE(worst.within()) << worst.position << " m, " << worst.angle << " rad";
 }
 
+TEST(TwoHandCarry, AStepThatStrainsTheChainIsRefusedBeforeAnythingMoves) {
+  const planning::Task task = planning::readTask(test::datasetsDir() / "tasks/task4_tray_to_shelf.json");
+  const planning::TaskSetup setup = planning::setUpTask(task);
+  planning::ManipulationResult result = planning::planManipulation(setup.problem, planning::manipulationOptions(task));
+  ASSERT_TRUE(result.found) << result.reason;
+  planning::describeCell(setup, result.plan);
+  const MotionChecker checker = MotionChecker::forPlan(setup.robot, result.plan);
+  const TimingLimits limits = timingLimits(*setup.robot);
+  EXPECT_NO_THROW(checkPlan(checker, result.plan, limits, 0.05));
+  // The carry with the left arm's wrist turned 0.02 rad more at its middle point: the left hand
+  // moves about 2 mm against the right one, as two arms out of step would.
+  std::size_t carry = 0;
+  for (std::size_t i = 0; i < result.plan.steps.size(); ++i)
+    if (result.plan.steps[i].kind == planning::StepKind::kTransfer && result.plan.steps[i].path.size() > 2) carry = i;
+  ASSERT_GT(carry, 0u);
+  auto& path = result.plan.steps[carry].path;
+  path[path.size() / 2][setup.robot->groupNamed("larm").variables[4]] += 0.02;
+  std::size_t failed = 0;
+  try {
+    checkPlan(checker, result.plan, limits, 0.05, 0, &failed);
+    FAIL() << "accepted";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(failed, carry);
+    EXPECT_NE(std::string(e.what()).find("both hands hold the object but their relative pose strays"), std::string::npos)
+        << e.what();
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandTaskOnTheSimulator,
                          ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table", "task6_bar_end_for_end"));
 
