@@ -245,7 +245,7 @@ GraphBuilder::HandPairs GraphBuilder::carryPairs(const Place& place, const std::
             if (out.size() >= options_.carry_pairs_per_place) return;
             const int k = carryKey(*a, *b);
             if (found) break;
-            if (taken.count(k) || from_start != initial_keys_.count(k) > 0 || !bothFree(place, *a, *b)) continue;
+            if (taken.count(k) || from_start != (initial_keys_.count(k) > 0) || !bothFree(place, *a, *b)) continue;
             out.emplace_back(*a, *b);
             taken.insert(k);
             found = true;
