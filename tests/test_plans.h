@@ -38,14 +38,15 @@ inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot) {
   using planning::StepKind;
   planning::Plan plan;
   plan.style = "right";
-  plan.steps = {{StepKind::kTransit, "right", std::nullopt, std::nullopt, {start, 0.5 * (start + above_pick), above_pick}},
-                {StepKind::kApproach, "right", 0, 0, {above_pick, pick}},
-                {StepKind::kGrasp, "right", 0, 0, {pick, picked}},
-                {StepKind::kRetreat, "right", 0, std::nullopt, {picked, lifted}},
-                {StepKind::kTransfer, "right", 0, std::nullopt, {lifted, above_place}},
-                {StepKind::kApproach, "right", 0, 1, {above_place, place}},
-                {StepKind::kRelease, "right", 0, 1, {place, released}},
-                {StepKind::kRetreat, "right", std::nullopt, 1, {released, away}}};
+  plan.steps = {
+      {StepKind::kTransit, "right", std::nullopt, std::nullopt, {start, 0.5 * (start + above_pick), above_pick}},
+      {StepKind::kApproach, "right", 0, 0, {above_pick, pick}},
+      {StepKind::kGrasp, "right", 0, 0, {pick, picked}},
+      {StepKind::kRetreat, "right", 0, std::nullopt, {picked, lifted}},
+      {StepKind::kTransfer, "right", 0, std::nullopt, {lifted, above_place}},
+      {StepKind::kApproach, "right", 0, 1, {above_place, place}},
+      {StepKind::kRelease, "right", 0, 1, {place, released}},
+      {StepKind::kRetreat, "right", std::nullopt, 1, {released, away}}};
   return plan;
 }
 

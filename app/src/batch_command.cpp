@@ -67,8 +67,10 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 std::string duration(double s) {
   std::ostringstream o;
   const long t = std::lround(s);
-  if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
-  else o << t << "s";
+  if (t >= 60)
+    o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else
+    o << t << "s";
   return o.str();
 }
 
@@ -161,7 +163,8 @@ class BatchRunner {
     while (finished_ < total_) {
       for (Slot& slot : running)
         if (!slot.child && next < todo.size()) start(slot, todo[next++]);
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // a job that ended waits this long at most for the next
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(5));  // a job that ended waits this long at most for the next
       for (Slot& slot : running)
         if (slot.child) poll(slot);
     }
@@ -173,7 +176,8 @@ class BatchRunner {
                                   batchReportHtml(all, {since(started_), static_cast<int>(slots), total_}));
     std::cout << "batch: " << all.size() << " jobs, " << all.size() - failed << " done, " << failed << " failed; "
               << total_ << " run in " << std::fixed << std::setprecision(1) << since(started_) << " s\n"
-              << "summary in " << (out_ / "summary.jsonl").string() << " and " << (out_ / "summary.html").string() << "\n";
+              << "summary in " << (out_ / "summary.jsonl").string() << " and " << (out_ / "summary.html").string()
+              << "\n";
     return failed == 0 ? 0 : 1;
   }
 
@@ -228,9 +232,9 @@ class BatchRunner {
     failed_ += summary->exit != 0;
     const double eta = since(started_) / static_cast<double>(finished_) * static_cast<double>(total_ - finished_);
     std::cerr << "batch: [" << finished_ << "/" << total_ << "] " << job.name << ": "
-              << (summary->exit == 0 ? "done" : "exit " + std::to_string(summary->exit) + ", " + summary->reason) << " ("
-              << std::fixed << std::setprecision(1) << summary->wall_s << " s); " << finished_ - failed_ << " done, "
-              << failed_ << " failed, ETA " << duration(eta) << std::endl;
+              << (summary->exit == 0 ? "done" : "exit " + std::to_string(summary->exit) + ", " + summary->reason)
+              << " (" << std::fixed << std::setprecision(1) << summary->wall_s << " s); " << finished_ - failed_
+              << " done, " << failed_ << " failed, ETA " << duration(eta) << std::endl;
   }
 
   std::vector<BatchJob> jobs_;
@@ -261,11 +265,13 @@ int batch(const BatchInput& in) {
   // The output folder: a folder of its own (a previous batch's, to resume), never inside a source.
   const fs::path out = fs::absolute(in.out);
   std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw geometry::InputError("--out " + in.out + ": not a folder");
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw geometry::InputError("--out " + in.out + ": not a folder");
   for (const std::string& source : in.sources) {
     const fs::path s = fs::weakly_canonical(fs::absolute(source)), o = fs::weakly_canonical(out);
     if (fs::is_directory(s, ec) && std::mismatch(s.begin(), s.end(), o.begin(), o.end()).first == s.end())
-      throw geometry::InputError("--out " + in.out + ": inside the source " + source + " (a batch never writes into its inputs)");
+      throw geometry::InputError("--out " + in.out + ": inside the source " + source +
+                                 " (a batch never writes into its inputs)");
   }
   return BatchRunner(std::move(jobs), settings, out).run();
 }
@@ -275,21 +281,26 @@ int batch(const BatchInput& in) {
 void addBatchCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<BatchInput>();
   CLI::App* cmd = app.add_subcommand(
-      "batch", "The cell job (perceive, plan, execute) for many recordings and tasks, each in its own process; "
-               "resumable; summary.jsonl and summary.html");
+      "batch",
+      "The cell job (perceive, plan, execute) for many recordings and tasks, each in its own process; "
+      "resumable; summary.jsonl and summary.html");
   cmd->add_option("SOURCES", in->sources, "recordings, task files, suites, or folders of them")->required();
-  cmd->add_option("--out", in->out, "the batch's folder (jobs/, summary.jsonl, summary.html); given again, complete jobs are skipped")
+  cmd->add_option("--out", in->out,
+                  "the batch's folder (jobs/, summary.jsonl, summary.html); given again, complete jobs are skipped")
       ->required();
   cmd->add_option("--jobs", in->jobs, "jobs at a time (default: one per core)")->check(CLI::Range(1, 256));
   cmd->add_flag("--no-execute", in->no_execute, "perceive and plan only");
   cmd->add_option("--time-limit", in->time_limit, "s of wall time a job may take, then killed and failed")
       ->capture_default_str()
       ->check(finiteNumberIn(1, 86400));
-  cmd->add_option("--task", in->task, "a recording's task (robot, object, its initial pose, the target)")->capture_default_str();
-  cmd->add_option("--config", in->config, "cell.yaml: its task for recordings, tasks: the task of each recording by its name, robot_at")
+  cmd->add_option("--task", in->task, "a recording's task (robot, object, its initial pose, the target)")
+      ->capture_default_str();
+  cmd->add_option("--config", in->config,
+                  "cell.yaml: its task for recordings, tasks: the task of each recording by its name, robot_at")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--robot-at", in->robot_at, "auto: for a recording without a camera pose, a virtual HiroNX at its largest table "
-                                              "moving the task's object between two free spots of it");
+  cmd->add_option("--robot-at", in->robot_at,
+                  "auto: for a recording without a camera pose, a virtual HiroNX at its largest table "
+                  "moving the task's object between two free spots of it");
   cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")
       ->capture_default_str()
       ->check(finiteNumberIn(kTimeScaleRange));

@@ -26,8 +26,8 @@ struct BatchJob {
 };
 
 struct BatchTasks {
-  std::filesystem::path task;                                  // a recording's task by default
-  std::map<std::string, std::filesystem::path> by_recording;   // cell.yaml's tasks: recording name -> task
+  std::filesystem::path task;                                 // a recording's task by default
+  std::map<std::string, std::filesystem::path> by_recording;  // cell.yaml's tasks: recording name -> task
 };
 
 // Every source's jobs, in the order given (a folder's sorted), each job once. Every task file is

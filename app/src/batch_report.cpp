@@ -13,11 +13,20 @@ std::string escaped(const std::string& text) {
   std::string out;
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -58,7 +67,8 @@ std::string stageTimesSvg(const std::vector<cell::JobSummary>& jobs) {
         << "' fill='" << kStageColours[k] << "'/>";
       x += w;
     }
-    if (j.exit != 0) s << "<text x='" << fixed(x + 4, 1) << "' y='" << y + 12 << "' fill='#c00'>exit " << j.exit << "</text>";
+    if (j.exit != 0)
+      s << "<text x='" << fixed(x + 4, 1) << "' y='" << y + 12 << "' fill='#c00'>exit " << j.exit << "</text>";
     s << "\n";
   }
   const int axis = row * static_cast<int>(jobs.size()) + 14;
@@ -66,8 +76,9 @@ std::string stageTimesSvg(const std::vector<cell::JobSummary>& jobs) {
     << "' text-anchor='end'>" << fixed(longest, 1) << " s</text>\n";
   const char* const names[] = {"perception", "planning", "execution"};
   for (int k = 0; k < 3; ++k)
-    s << "<rect x='" << label + 120 * k + 60 << "' y='" << axis + 4 << "' width='10' height='10' fill='" << kStageColours[k]
-      << "'/><text x='" << label + 120 * k + 74 << "' y='" << axis + 13 << "'>" << names[k] << "</text>";
+    s << "<rect x='" << label + 120 * k + 60 << "' y='" << axis + 4 << "' width='10' height='10' fill='"
+      << kStageColours[k] << "'/><text x='" << label + 120 * k + 74 << "' y='" << axis + 13 << "'>" << names[k]
+      << "</text>";
   s << "\n</svg>";
   return s.str();
 }
@@ -107,20 +118,22 @@ std::string batchReportHtml(const std::vector<cell::JobSummary>& jobs, const Bat
        "body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse;font-size:12px}"
        "td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}td.n{text-align:right}tr.failed{background:#fde8e8}"
        "</style></head><body>\n<h1>cellplan batch</h1>\n<p>"
-    << jobs.size() << " jobs, " << jobs.size() - failed << " done, " << failed << " failed; this call ran " << figures.run
-    << " of them, " << figures.slots << " at a time, in " << fixed(figures.wall_s, 1) << " s.</p>\n"
-    << "<h2>Seconds per stage</h2>\n" << stageTimesSvg(jobs) << "\n<h2>Styles and failures</h2>\n" << outcomeCountsSvg(jobs)
+    << jobs.size() << " jobs, " << jobs.size() - failed << " done, " << failed << " failed; this call ran "
+    << figures.run << " of them, " << figures.slots << " at a time, in " << fixed(figures.wall_s, 1) << " s.</p>\n"
+    << "<h2>Seconds per stage</h2>\n"
+    << stageTimesSvg(jobs) << "\n<h2>Styles and failures</h2>\n"
+    << outcomeCountsSvg(jobs)
     << "\n<h2>Jobs</h2>\n<table><tr><th>job</th><th>recording</th><th>task</th><th>exit</th><th>reason</th>"
        "<th>perception s</th><th>planning s</th><th>execution s</th><th>style</th><th>re-grasps</th>"
        "<th>placement error mm</th><th>deg</th></tr>\n";
   for (const auto& j : jobs) {
-    s << "<tr" << (j.exit != 0 ? " class='failed'" : "") << "><td>" << escaped(j.job) << "</td><td>" << escaped(j.dataset)
-      << "</td><td>" << escaped(j.task) << "</td><td class='n'>" << j.exit << "</td><td>" << escaped(j.reason)
-      << "</td><td class='n'>" << fixed(j.perception_s, 2) << "</td><td class='n'>" << fixed(j.planning_s, 2)
-      << "</td><td class='n'>" << fixed(j.execution_s, 2) << "</td><td>" << escaped(j.style.value_or(""))
-      << "</td><td class='n'>" << (j.regrasps ? std::to_string(*j.regrasps) : "") << "</td><td class='n'>"
-      << optionalCell(j.placement_error_mm, 1) << "</td><td class='n'>" << optionalCell(j.placement_error_deg, 1)
-      << "</td></tr>\n";
+    s << "<tr" << (j.exit != 0 ? " class='failed'" : "") << "><td>" << escaped(j.job) << "</td><td>"
+      << escaped(j.dataset) << "</td><td>" << escaped(j.task) << "</td><td class='n'>" << j.exit << "</td><td>"
+      << escaped(j.reason) << "</td><td class='n'>" << fixed(j.perception_s, 2) << "</td><td class='n'>"
+      << fixed(j.planning_s, 2) << "</td><td class='n'>" << fixed(j.execution_s, 2) << "</td><td>"
+      << escaped(j.style.value_or("")) << "</td><td class='n'>" << (j.regrasps ? std::to_string(*j.regrasps) : "")
+      << "</td><td class='n'>" << optionalCell(j.placement_error_mm, 1) << "</td><td class='n'>"
+      << optionalCell(j.placement_error_deg, 1) << "</td></tr>\n";
   }
   s << "</table>\n</body></html>\n";
   return s.str();

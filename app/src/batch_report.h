@@ -12,9 +12,9 @@
 namespace cellplan::app {
 
 struct BatchFigures {
-  double wall_s = 0;     // this call's
-  int slots = 1;         // jobs at a time
-  std::size_t run = 0;   // jobs this call ran (the others were complete)
+  double wall_s = 0;    // this call's
+  int slots = 1;        // jobs at a time
+  std::size_t run = 0;  // jobs this call ran (the others were complete)
 };
 
 std::string batchReportHtml(const std::vector<cell::JobSummary>& jobs, const BatchFigures& figures);

@@ -9,9 +9,9 @@
 #include <map>
 
 #include "cell/cell_job.h"
-#include "geometry/errors.h"
 #include "cell_config.h"
 #include "configuration_input.h"
+#include "geometry/errors.h"
 #include "suite_bench.h"
 #include "suite_summary.h"
 
@@ -29,11 +29,10 @@ struct BenchInput {
 
 double median(const std::vector<double>& v) { return percentile(v, 0.5); }
 
-
 int bench(const BenchInput& in) {
   if (in.repeats < 1) throw geometry::InputError("--repeats must be at least 1");
-  const std::vector<std::string> stages{"perception", "grasps and placements", "graph planning", "time parameterisation",
-                                        "execution (scaled)"};
+  const std::vector<std::string> stages{"perception", "grasps and placements", "graph planning",
+                                        "time parameterisation", "execution (scaled)"};
   std::map<std::string, std::vector<double>> seconds;
   double motion = 0;
   // The job as `cellplan run` runs it (cell_job.h), each stage's time taken from it.
@@ -67,15 +66,16 @@ int bench(const BenchInput& in) {
   std::cerr << "\n";
   std::cout << "cellplan bench: " << fs::path(in.dataset).filename().string() << ", " << task.name << ", median of "
             << in.repeats << " repeats\n";
-  std::cout << std::left << std::setw(26) << "stage" << std::right << std::setw(12) << "median ms" << std::setw(12) << "min ms"
-            << std::setw(12) << "max ms" << "\n";
+  std::cout << std::left << std::setw(26) << "stage" << std::right << std::setw(12) << "median ms" << std::setw(12)
+            << "min ms" << std::setw(12) << "max ms"
+            << "\n";
   double total = 0;
   for (const std::string& stage : stages) {
     const auto& v = seconds[stage];
     total += median(v);
-    std::cout << std::left << std::setw(26) << stage << std::right << std::fixed << std::setprecision(2) << std::setw(12)
-              << 1000 * median(v) << std::setw(12) << 1000 * *std::min_element(v.begin(), v.end()) << std::setw(12)
-              << 1000 * *std::max_element(v.begin(), v.end()) << "\n";
+    std::cout << std::left << std::setw(26) << stage << std::right << std::fixed << std::setprecision(2)
+              << std::setw(12) << 1000 * median(v) << std::setw(12) << 1000 * *std::min_element(v.begin(), v.end())
+              << std::setw(12) << 1000 * *std::max_element(v.begin(), v.end()) << "\n";
   }
   std::cout << std::left << std::setw(26) << "all stages" << std::right << std::setw(12) << 1000 * total << "\n";
   std::cout << "motion time " << std::setprecision(2) << motion << " s, executed at x" << in.time_scale << "\n";
@@ -87,9 +87,10 @@ int bench(const BenchInput& in) {
 void addBenchCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<BenchInput>();
   auto suite = std::make_shared<SuiteBenchInput>();
-  CLI::App* cmd = app.add_subcommand("bench", "Time each stage (perception, grasps and placements, graph planning, time "
-                                              "parameterisation, execution in scaled time), medians over repeats; or, "
-                                              "with --suite, plan and dry-run every task of a suite");
+  CLI::App* cmd = app.add_subcommand("bench",
+                                     "Time each stage (perception, grasps and placements, graph planning, time "
+                                     "parameterisation, execution in scaled time), medians over repeats; or, "
+                                     "with --suite, plan and dry-run every task of a suite");
   const std::vector<CLI::Option*> stages{
       cmd->add_option("--dataset", in->dataset, "depth dataset")->capture_default_str(),
       cmd->add_option("--task", in->task, "task.json")->capture_default_str(),
@@ -102,14 +103,19 @@ void addBenchCommand(CLI::App& app, int& exit_code) {
       "suite folder (DIR/tasks/*.json): each task planned by its own process on its own core, each plan dry-run; "
       "success rate, planning times, re-grasps, styles, failures by reason printed and written as JSON");
   const std::vector<CLI::Option*> suite_options{
-      cmd->add_option("--jobs", suite->jobs, "--suite: tasks at a time (default: one per core)")->check(CLI::Range(1, 256)),
-      cmd->add_option("--out", suite->out, "--suite: the figures' JSON file")->capture_default_str()->check(outputFile()),
-      cmd->add_option("--time-limit", suite->time_limit, "--suite: s of wall time a task's process may take, then killed")
+      cmd->add_option("--jobs", suite->jobs, "--suite: tasks at a time (default: one per core)")
+          ->check(CLI::Range(1, 256)),
+      cmd->add_option("--out", suite->out, "--suite: the figures' JSON file")
+          ->capture_default_str()
+          ->check(outputFile()),
+      cmd->add_option("--time-limit", suite->time_limit,
+                      "--suite: s of wall time a task's process may take, then killed")
           ->capture_default_str()
           ->check(finiteNumberIn(1, 3600))};
   for (CLI::Option* o : stages) suite_folder->excludes(o);
   for (CLI::Option* o : suite_options) o->needs(suite_folder);
-  cmd->callback([in, suite, suite_folder, &exit_code] { exit_code = suite_folder->count() ? benchSuite(*suite) : bench(*in); });
+  cmd->callback(
+      [in, suite, suite_folder, &exit_code] { exit_code = suite_folder->count() ? benchSuite(*suite) : bench(*in); });
 }
 
 }  // namespace cellplan::app

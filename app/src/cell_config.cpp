@@ -6,8 +6,8 @@
 #include <cctype>
 #include <set>
 
-#include "geometry/errors.h"
 #include "configuration_input.h"
+#include "geometry/errors.h"
 #include "geometry/file_io.h"
 
 namespace cellplan::app {
@@ -19,9 +19,13 @@ namespace {
 // A ROS name as roscpp takes it: a graph resource name of letters, digits, '_' and '/'.
 std::string rosName(const fs::path& file, const std::string& key, const YAML::Node& n) {
   const std::string name = n.as<std::string>();
-  const bool ok = !name.empty() && name.size() <= 256 && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '/') &&
-                  std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/'; });
-  if (!ok) throw geometry::InputError(file.string() + ": " + key + " '" + geometry::printable(name, 60) + "' is not a ROS name");
+  const bool ok =
+      !name.empty() && name.size() <= 256 && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '/') &&
+      std::all_of(name.begin(), name.end(),
+                  [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/'; });
+  if (!ok)
+    throw geometry::InputError(file.string() + ": " + key + " '" + geometry::printable(name, 60) +
+                               "' is not a ROS name");
   return name;
 }
 
@@ -32,9 +36,11 @@ void readRosNames(const fs::path& file, const YAML::Node& ros, CellSettings& s) 
     if (key == "joint_states") {
       s.ros.joint_states = rosName(file, "ros.joint_states", item.second);
     } else if (key == "actions" || key == "hands") {
-      if (!item.second.IsMap()) throw geometry::InputError(file.string() + ": 'ros." + key + "' must map names to ROS names");
+      if (!item.second.IsMap())
+        throw geometry::InputError(file.string() + ": 'ros." + key + "' must map names to ROS names");
       auto& names = key == "actions" ? s.ros.actions : s.ros.hands;
-      for (const auto& n : item.second) names[n.first.as<std::string>()] = rosName(file, "ros." + key + "." + n.first.as<std::string>(), n.second);
+      for (const auto& n : item.second)
+        names[n.first.as<std::string>()] = rosName(file, "ros." + key + "." + n.first.as<std::string>(), n.second);
     } else {
       throw geometry::InputError(file.string() + ": unknown setting 'ros." + geometry::printable(key, 60) + "'");
     }
@@ -52,10 +58,9 @@ CellSettings readCellSettings(const fs::path& file) {
     throw geometry::InputError(file.string() + ": not valid YAML (" + geometry::printable(e.what()) + ")");
   }
   if (!root.IsMap()) throw geometry::InputError(file.string() + ": expected a map of settings");
-  static const std::set<std::string> known{"dataset", "task",       "datasets", "tasks",    "target",
-                                           "out",     "time_scale", "seed",     "robot_at", "controller",
-                                           "planner", "limits",     "format",   "version",  "note",
-                                           "ros", "robot"};
+  static const std::set<std::string> known{"dataset",    "task",    "datasets", "tasks",      "target",  "out",
+                                           "time_scale", "seed",    "robot_at", "controller", "planner", "limits",
+                                           "format",     "version", "note",     "ros",        "robot"};
   const auto path = [&](const YAML::Node& n) {
     return (file.parent_path() / n.as<std::string>()).lexically_normal().string();
   };
@@ -63,7 +68,8 @@ CellSettings readCellSettings(const fs::path& file) {
   try {
     for (const auto& item : root) {
       const std::string key = item.first.as<std::string>();
-      if (!known.count(key)) throw geometry::InputError(file.string() + ": unknown setting '" + geometry::printable(key, 60) + "'");
+      if (!known.count(key))
+        throw geometry::InputError(file.string() + ": unknown setting '" + geometry::printable(key, 60) + "'");
     }
     if (root["dataset"]) s.dataset = path(root["dataset"]);
     if (root["task"]) s.task = path(root["task"]);
@@ -99,7 +105,8 @@ CellSettings readCellSettings(const fs::path& file) {
     }
     if (const YAML::Node r = root["ros"]) readRosNames(file, r, s);
   } catch (const YAML::Exception& e) {
-    throw geometry::InputError(file.string() + ": a setting has the wrong type (" + geometry::printable(e.what()) + ")");
+    throw geometry::InputError(file.string() + ": a setting has the wrong type (" + geometry::printable(e.what()) +
+                               ")");
   }
   return s;
 }

@@ -27,15 +27,15 @@
 namespace cellplan::app {
 
 // The ranges of the numbers cell.yaml and the command line share; both refuse a value outside.
-inline constexpr geometry::NumberRange kTimeScaleRange{0.01, 1000};   // simulated seconds per real second
+inline constexpr geometry::NumberRange kTimeScaleRange{0.01, 1000};  // simulated seconds per real second
 inline constexpr geometry::NumberRange kTimeLimitRange = planning::kPlannerTimeLimit;  // planner seconds
-inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};   // on every velocity cap (squared on accelerations)
-inline constexpr geometry::NumberRange kMaxVelocityRange{0.01, 10};   // rad/s; HiroNX joints reach ~3
+inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};  // on every velocity cap (squared on accelerations)
+inline constexpr geometry::NumberRange kMaxVelocityRange{0.01, 10};  // rad/s; HiroNX joints reach ~3
 inline constexpr geometry::NumberRange kMaxAccelerationRange{0.01, 50};  // rad/s^2
 
 struct CellSettings {
   std::optional<std::string> dataset, task, target, out, robot_at, controller, datasets;
-  std::optional<std::string> robot;  // a name (robotPathNamed), checked when read
+  std::optional<std::string> robot;          // a name (robotPathNamed), checked when read
   std::map<std::string, std::string> tasks;  // recording name -> task file
   std::optional<double> time_scale, time_limit, safety_factor, max_velocity;
   std::optional<std::uint64_t> seed;

@@ -9,8 +9,8 @@
 
 #include <cerrno>
 #include <cstring>
-#include <stdexcept>
 #include <iostream>
+#include <stdexcept>
 
 namespace cellplan::app {
 
@@ -19,8 +19,8 @@ namespace {
 // In the child: the rest of its setting, then the body. Never returns.
 [[noreturn]] void runChild(const std::function<int()>& body, const std::filesystem::path& out,
                            const std::filesystem::path& err, std::optional<int> core, pid_t parent) {
-  ::setpgid(0, 0);  // its own group: a kill reaches the programs it starts (hironx-sim)
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the supervisor
+  ::setpgid(0, 0);                          // its own group: a kill reaches the programs it starts (hironx-sim)
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);       // never outlive the supervisor
   if (::getppid() != parent) ::_exit(137);  // it died before the line above
   if (core) {
     cpu_set_t set;

@@ -129,7 +129,8 @@ void addUnknownOption(CLI::App& cmd, std::string& unknown) {
 
 void addBagTopicOptions(CLI::App& cmd, std::string& depth_topic, std::string& info_topic) {
   cmd.add_option("--depth-topic", depth_topic, "a bag's depth image topic (sensor_msgs/Image), when it has several");
-  cmd.add_option("--info-topic", info_topic, "a bag's camera_info topic, when it has several and none beside the depth");
+  cmd.add_option("--info-topic", info_topic,
+                 "a bag's camera_info topic, when it has several and none beside the depth");
 }
 
 CLI::Validator finiteNumberIn(double lo, double hi) {

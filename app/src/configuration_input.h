@@ -27,10 +27,10 @@ std::string defaultCellConfigPath();  // the default cell's cell.yaml
 std::string siblingProgram(const std::string& name);
 
 struct ConfigurationInput {
-  std::string pose;                 // named pose to start from; empty: "initial" if defined, else neutral
-  std::vector<double> q;            // all variables in order (replaces the pose)
-  std::vector<std::string> set;     // NAME=VALUE, a joint or a group (GROUP=v1,v2,...)
-  bool degrees = false;             // values in degrees instead of radians
+  std::string pose;              // named pose to start from; empty: "initial" if defined, else neutral
+  std::vector<double> q;         // all variables in order (replaces the pose)
+  std::vector<std::string> set;  // NAME=VALUE, a joint or a group (GROUP=v1,v2,...)
+  bool degrees = false;          // values in degrees instead of radians
 };
 
 // Throws InputError naming the offending value.

@@ -28,8 +28,8 @@ struct ExecuteInput {
   std::string robot = defaultRobotPath();
   bool dry_run = false;
   std::string controller;
-  bool ros = false;          // the cell's ROS interface (ROS_MASTER_URI; names from --config's ros:)
-  std::string config;        // cell.yaml, for the ROS names
+  bool ros = false;    // the cell's ROS interface (ROS_MASTER_URI; names from --config's ros:)
+  std::string config;  // cell.yaml, for the ROS names
   std::string export_pos;
   std::string export_bag;
   std::string log;
@@ -58,7 +58,8 @@ int exportPos(const execution::MotionChecker& checker, const planning::Plan& pla
                 << "): hrpsys plays each line to rest, peaking at that much over the line's mean speed\n";
     }
     std::cout << written.patterns << " .pos files, " << std::fixed << std::setprecision(2) << written.motion_s
-              << " s of motion, written to " << shown << " (play.py plays them with the hand calls between; sequence.txt lists the order)\n";
+              << " s of motion, written to " << shown
+              << " (play.py plays them with the hand calls between; sequence.txt lists the order)\n";
     return 0;
   } catch (...) {
     std::error_code ec;
@@ -79,19 +80,21 @@ std::optional<std::size_t> givenStep(const ExecuteInput& in, const planning::Pla
   if (used == 0 || used != in.resume_from.size() || in.resume_from[0] == '-')
     throw geometry::InputError("--resume-from " + in.resume_from + ": expected a step number or auto");
   if (step >= plan.steps.size()) {
-    throw geometry::InputError("--resume-from " + in.resume_from + ": the plan has " + std::to_string(plan.steps.size()) +
-                               " steps (0 to " + std::to_string(plan.steps.size() - 1) + ")");
+    throw geometry::InputError("--resume-from " + in.resume_from + ": the plan has " +
+                               std::to_string(plan.steps.size()) + " steps (0 to " +
+                               std::to_string(plan.steps.size() - 1) + ")");
   }
   return step;
 }
 
 // --resume-from auto: the step the robot is on, read from the controller.
-std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning::Plan& plan, execution::Controller& controller,
-                        const execution::ExecutionOptions& options, const execution::TimingLimits& limits) {
+std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning::Plan& plan,
+                        execution::Controller& controller, const execution::ExecutionOptions& options,
+                        const execution::TimingLimits& limits) {
   std::size_t nearest = 0;
   double off = 0.0;
-  const auto on = execution::stepAt(checker.robot(), plan, controller.jointAngles(), limits, options.sample_period, options.resume_distance,
-                                    &nearest, &off);
+  const auto on = execution::stepAt(checker.robot(), plan, controller.jointAngles(), limits, options.sample_period,
+                                    options.resume_distance, &nearest, &off);
   if (!on) {
     throw geometry::InputError("--resume-from auto: the robot is on no step of the plan (nearest: step " +
                                std::to_string(nearest) + ", " + std::to_string(off) + " rad away)");
@@ -102,7 +105,8 @@ std::size_t stepOfRobot(const execution::MotionChecker& checker, const planning:
 
 // The controller the command runs on: hironx-sim at --controller, or the cell's ROS interface.
 // timeout_s: how long a connection may take (a fresh one after a fault is given little).
-std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geometry::RobotModel& robot, double timeout_s) {
+std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geometry::RobotModel& robot,
+                                               double timeout_s) {
   cell::ControllerChoice choice;
   choice.address = in.ros ? "ros" : in.controller;
   if (in.ros && !in.config.empty()) choice.ros = readCellSettings(in.config).ros;
@@ -114,7 +118,8 @@ std::unique_ptr<execution::Controller> connect(const ExecuteInput& in, const geo
 std::pair<bool, std::string> observeStop(const ExecuteInput& in, const geometry::RobotModel& robot) {
   try {
     const auto fresh = connect(in, robot, 2.0);
-    if (execution::armsStill(*fresh)) return {true, "a new connection sees the arms still (the controller stopped them)"};
+    if (execution::armsStill(*fresh))
+      return {true, "a new connection sees the arms still (the controller stopped them)"};
     return {false, "a new connection sees the arms STILL MOVING: use the emergency stop"};
   } catch (const execution::ControllerError& e) {
     return {false, std::string("the controller cannot be reached to see whether the arms stopped (") + e.what() +
@@ -123,21 +128,24 @@ std::pair<bool, std::string> observeStop(const ExecuteInput& in, const geometry:
 }
 
 // --export-bag: the plan, checked, as a bag an RViz user replays (bag_export.h).
-void exportBag(const execution::MotionChecker& checker, const planning::Plan& plan, const execution::TimingLimits& limits,
-               const std::string& file) {
+void exportBag(const execution::MotionChecker& checker, const planning::Plan& plan,
+               const execution::TimingLimits& limits, const std::string& file) {
   std::vector<Eigen::Vector3d> object_path;
   if (plan.object) object_path = objectPath(checker.robot(), plan, plan.object->initial);
   const double total = execution::writePlanBag(file, checker, plan, limits, object_path);
-  std::cout << "bag written to " << file << ": " << plan.steps.size() << " steps, " << std::fixed << std::setprecision(2) << total
-            << " s of motion (" << execution::kBagTrajectoryTopic << ", " << execution::kBagDisplayTopic << " for "
-            << checker.robot().name() << (object_path.empty() ? "; the plan names no object: no object path" : std::string(", ") + execution::kBagObjectTopic)
+  std::cout << "bag written to " << file << ": " << plan.steps.size() << " steps, " << std::fixed
+            << std::setprecision(2) << total << " s of motion (" << execution::kBagTrajectoryTopic << ", "
+            << execution::kBagDisplayTopic << " for " << checker.robot().name()
+            << (object_path.empty() ? "; the plan names no object: no object path"
+                                    : std::string(", ") + execution::kBagObjectTopic)
             << ")\n";
 }
 
 int execute(const ExecuteInput& in) {
   const int modes = int(in.dry_run) + int(!in.export_pos.empty()) + int(!in.controller.empty()) + int(in.ros);
   if (modes > 1 || (modes == 0 && in.export_bag.empty())) {
-    throw geometry::InputError("give one of --controller HOST:PORT, --ros, --dry-run or --export-pos DIR (or --export-bag alone)");
+    throw geometry::InputError(
+        "give one of --controller HOST:PORT, --ros, --dry-run or --export-pos DIR (or --export-bag alone)");
   }
   if (!in.config.empty() && !in.ros) throw geometry::InputError("--config: only --ros reads the cell's settings here");
   const auto robot = geometry::loadRobot(in.robot);
@@ -154,7 +162,8 @@ int execute(const ExecuteInput& in) {
   const execution::TimingLimits limits = execution::timingLimits(*robot, options.timing);
   const std::optional<std::size_t> given = givenStep(in, plan);
   const std::filesystem::path export_folder =
-      in.export_pos.empty() ? std::filesystem::path() : geometry::checkOutputFolder(in.export_pos, in.force, "--export-pos");
+      in.export_pos.empty() ? std::filesystem::path()
+                            : geometry::checkOutputFolder(in.export_pos, in.force, "--export-pos");
   const auto refused = [](const execution::ControllerError& e) {
     std::cout << "refused: " << e.what() << "\nnothing written or sent\n";
     return 1;
@@ -190,15 +199,18 @@ int execute(const ExecuteInput& in) {
   }
   options.resume = !in.resume_from.empty();
   try {
-    options.resume_from = given ? *given : options.resume ? stepOfRobot(checker, plan, *controller, options, limits) : 0;
+    options.resume_from = given            ? *given
+                          : options.resume ? stepOfRobot(checker, plan, *controller, options, limits)
+                                           : 0;
   } catch (const execution::ControllerError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  const auto result = execution::executePlan(checker, plan, *controller, options, execution::jsonLog([&](const std::string& line) {
-    std::cout << line << "\n";
-    if (log_file) log_file << line << std::endl;  // flushed per step: nothing is lost
-  }));
+  const auto result =
+      execution::executePlan(checker, plan, *controller, options, execution::jsonLog([&](const std::string& line) {
+                               std::cout << line << "\n";
+                               if (log_file) log_file << line << std::endl;  // flushed per step: nothing is lost
+                             }));
   if (result.refused) {
     std::cerr << "refused: " << result.reason << "\nnothing was sent to the robot\n";
     return 1;
@@ -215,8 +227,8 @@ int execute(const ExecuteInput& in) {
               << "continue with --resume-from " << *result.failed_step << " (or auto) once the cause is cleared\n";
     return 1;
   }
-  std::cout << "plan done: " << result.steps_done - options.resume_from << " steps, " << std::fixed << std::setprecision(2)
-            << result.motion_time << " s of motion" << (in.dry_run ? " (dry run)" : "") << "\n";
+  std::cout << "plan done: " << result.steps_done - options.resume_from << " steps, " << std::fixed
+            << std::setprecision(2) << result.motion_time << " s of motion" << (in.dry_run ? " (dry run)" : "") << "\n";
   return 0;
 }
 
@@ -229,23 +241,42 @@ void addExecuteCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("PLAN", in->plan, "plan.json")->required()->check(CLI::ExistingFile);
   cmd->add_option("--robot", in->robot, "Robot description")->capture_default_str();
   cmd->add_option("--controller", in->controller, "Run on the controller at HOST:PORT (hironx-sim)");
-  cmd->add_flag("--ros", in->ros, "Run on the cell's ROS interface (hrpsys_ros_bridge or hironx-sim --ros) at ROS_MASTER_URI");
-  cmd->add_option("--config", in->config, "cell.yaml whose ros: section names the cell's action servers, hand services and joint states (with --ros)")
+  cmd->add_flag("--ros", in->ros,
+                "Run on the cell's ROS interface (hrpsys_ros_bridge or hironx-sim --ros) at ROS_MASTER_URI");
+  cmd->add_option(
+         "--config", in->config,
+         "cell.yaml whose ros: section names the cell's action servers, hand services and joint states (with --ros)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--export-bag", in->export_bag, "Write the plan as a ROS bag (JointTrajectory, DisplayTrajectory, the object's path as markers), once it passes the motion check")
+  cmd->add_option("--export-bag", in->export_bag,
+                  "Write the plan as a ROS bag (JointTrajectory, DisplayTrajectory, the object's path as markers), "
+                  "once it passes the motion check")
       ->check(outputFile());
-  cmd->add_flag("--dry-run", in->dry_run, "Check the plan (limits, self-collision, the cell) and every command as a controller would, and log, without one");
-  cmd->add_option("--export-pos", in->export_pos, "Write one .pos file per step (and sequence.txt, trajectory.json) to this folder, once the plan passes the motion check");
-  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")->check(outputFile());
+  cmd->add_flag("--dry-run", in->dry_run,
+                "Check the plan (limits, self-collision, the cell) and every command as a controller would, and log, "
+                "without one");
+  cmd->add_option("--export-pos", in->export_pos,
+                  "Write one .pos file per step (and sequence.txt, trajectory.json) to this folder, once the plan "
+                  "passes the motion check");
+  cmd->add_option("--trajectory", in->trajectory, "Also write the timed trajectory (trajectory.json) here")
+      ->check(outputFile());
   cmd->add_option("--log", in->log, "Append the execution log (JSON lines, flushed per step) to this file");
-  cmd->add_option("--resume-from", in->resume_from,
-                  "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
-  cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")->check(CLI::ExistingFile);
+  cmd->add_option(
+      "--resume-from", in->resume_from,
+      "After a fault: the step to go on from (where the robot stopped on it), or auto (the step the robot is on)");
+  cmd->add_option("--scene", in->scene, "scene.json to check the motion against (default: the plan's own)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--force", in->force, "--export-pos: replace a folder that is not empty");
-  cmd->add_option("--safety-factor", in->safety_factor, "Scale on every velocity cap (the joints' real limits and --max-velocity), squared on the accelerations: the motion takes 1/f as long")
-      ->capture_default_str()->check(finiteNumberIn(kSafetyFactorRange));
-  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxVelocityRange));
-  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")->capture_default_str()->check(finiteNumberIn(kMaxAccelerationRange));
+  cmd->add_option("--safety-factor", in->safety_factor,
+                  "Scale on every velocity cap (the joints' real limits and --max-velocity), squared on the "
+                  "accelerations: the motion takes 1/f as long")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kSafetyFactorRange));
+  cmd->add_option("--max-velocity", in->max_velocity, "rad/s cap for revolute joints")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kMaxVelocityRange));
+  cmd->add_option("--max-acceleration", in->max_acceleration, "rad/s^2 for revolute joints")
+      ->capture_default_str()
+      ->check(finiteNumberIn(kMaxAccelerationRange));
   cmd->callback([in, &exit_code] { exit_code = execute(*in); });
 }
 

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   app.add_option("--delay-ms", options.delay_ms, "Fault: answer every request but emergencyStop this late");
   app.add_option("--alarm-after", options.alarm_after, "Fault: servo alarm once, after N motion commands");
   bool ros = false;
-  app.add_flag("--ros", ros, "Serve ROS instead (ROS_MASTER_URI): FollowJointTrajectory per group, /joint_states, the hand services");
+  app.add_flag("--ros", ros,
+               "Serve ROS instead (ROS_MASTER_URI): FollowJointTrajectory per group, /joint_states, the hand services");
   try {
     app.parse(argc, argv);
     return ros ? cellplan::execution::runRosSimulator(options) : cellplan::execution::runSimulator(options);

@@ -1,22 +1,23 @@
 // cellplan: from recorded depth data of a HiroNX cell to executed pick-and-place motions.
 // Exit codes: 0 done, 1 a negative answer (unreachable, in collision, no plan), 2 bad input.
 
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 #include <string>
-#include <malloc.h>
 
-#include "geometry/errors.h"
+#include "batch_command.h"
+#include "bench_command.h"
 #include "execute_command.h"
+#include "geometry/errors.h"
 #include "object_commands.h"
 #include "perceive_command.h"
 #include "plan_command.h"
+#include "robot_commands.h"
 #include "run_command.h"
 #include "task_check_command.h"
-#include "batch_command.h"
-#include "bench_command.h"
-#include "robot_commands.h"
 #include "ui_command.h"
 
 int main(int argc, char** argv) {

@@ -48,8 +48,8 @@ ObjectModel load(const ObjectInput& o) {
   ObjectModel object = loadObject(o.file, options);
   std::cout << "object " << object.name << ": " << std::fixed << std::setprecision(3) << object.extent.x() << " x "
             << object.extent.y() << " x " << object.extent.z() << " m, " << std::setprecision(1)
-            << object.mass.volume * 1e6 << " cm^3, " << std::setprecision(3) << object.mass.mass << " kg, centre of mass ["
-            << object.mass.center_of_mass.transpose() << "]\n";
+            << object.mass.volume * 1e6 << " cm^3, " << std::setprecision(3) << object.mass.mass
+            << " kg, centre of mass [" << object.mass.center_of_mass.transpose() << "]\n";
   for (const auto& w : object.warnings) std::cout << "warning: " << w << "\n";
   return object;
 }
@@ -77,8 +77,8 @@ std::vector<GraspPair> graspPairs(const geometry::RobotModel& robot, const Objec
   const std::vector<GraspPair> pairs =
       rule.too_heavy ? std::vector<GraspPair>{} : addGraspPairs(object, hand, {}, request, set.grasps);
   if (set.grasps.size() > one_hand)
-    std::cout << set.grasps.size() - one_hand << " grasps far from the centre of mass added for the pairs (#" << one_hand
-              << " on)\n";
+    std::cout << set.grasps.size() - one_hand << " grasps far from the centre of mass added for the pairs (#"
+              << one_hand << " on)\n";
   std::cout << pairs.size() << " pairs of grasps for both hands (centres at most " << std::setprecision(2)
             << request.max_distance << " m apart, the centre of mass between them), in " << std::setprecision(1)
             << msSince(start) << " ms\nbest pairs:\n";
@@ -187,7 +187,9 @@ void addObjectCommands(CLI::App& app, int& exit_code) {
   CLI::App* placements_cmd =
       app.add_subcommand("placements", "Stable poses of an object and its placements on a scene's support surfaces");
   addObjectOptions(*placements_cmd, *object);
-  placements_cmd->add_option("--scene", placement->scene, "scene.json")->capture_default_str()->check(CLI::ExistingFile);
+  placements_cmd->add_option("--scene", placement->scene, "scene.json")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
   placements_cmd->add_option("--target", placement->target,
                              "surface=ID,x=X,y=Y[,yaw=DEG][,down=+x|-x|+y|-y|+z|-z]: the candidates there, and which "
                              "grasps each arm reaches them with");

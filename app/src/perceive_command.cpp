@@ -73,8 +73,8 @@ int perceive(const PerceiveInput& in) {
   const auto& s = cell.stats;
   std::cout << std::fixed << std::setprecision(3);
   for (const std::string& note : cell.notes) std::cout << "note: " << note << "\n";
-  std::cout << "points: " << s.points_in << " read, " << s.points_robot << " on the robot removed, " << s.points_fused << " fused at " << options.voxel * 1000
-            << " mm, " << s.points_kept << " kept\n";
+  std::cout << "points: " << s.points_in << " read, " << s.points_robot << " on the robot removed, " << s.points_fused
+            << " fused at " << options.voxel * 1000 << " mm, " << s.points_kept << " kept\n";
   std::cout << "support surfaces (" << cell.surfaces.size() << "):\n";
   for (const auto& f : cell.surfaces)
     std::cout << "  " << std::left << std::setw(12) << f.surface.id << std::right << " height " << f.surface.height
@@ -84,12 +84,15 @@ int perceive(const PerceiveInput& in) {
   for (const auto& o : cell.scene.obstacles) ++kinds[o.kind];
   std::cout << "obstacles (" << cell.scene.obstacles.size() << "):";
   for (const auto& [kind, count] : kinds) std::cout << " " << count << " " << kind;
-  std::cout << "\noccupancy: " << s.occupancy.free << " free, " << s.occupancy.occupied << " occupied, " << s.occupancy.unknown
-            << " unknown voxels of " << cell.occupancy->resolution() * 1000 << " mm in the workspace"
-            << (options.unknown_as_obstacle ? ", the unknown as " + std::to_string(s.unknown_boxes) + " boxes of one obstacle"
-                                            : ", the unknown taken as free (--unknown free)");
-  std::cout << "\ntime: read " << s.seconds_read << " s (robot filter " << s.seconds_robot_filter << " s), occupancy " << s.seconds_occupancy << " s, fuse " << s.seconds_fuse << " s, surfaces "
-            << s.seconds_surfaces << " s, obstacles " << s.seconds_obstacles << " s\n";
+  std::cout << "\noccupancy: " << s.occupancy.free << " free, " << s.occupancy.occupied << " occupied, "
+            << s.occupancy.unknown << " unknown voxels of " << cell.occupancy->resolution() * 1000
+            << " mm in the workspace"
+            << (options.unknown_as_obstacle
+                    ? ", the unknown as " + std::to_string(s.unknown_boxes) + " boxes of one obstacle"
+                    : ", the unknown taken as free (--unknown free)");
+  std::cout << "\ntime: read " << s.seconds_read << " s (robot filter " << s.seconds_robot_filter << " s), occupancy "
+            << s.seconds_occupancy << " s, fuse " << s.seconds_fuse << " s, surfaces " << s.seconds_surfaces
+            << " s, obstacles " << s.seconds_obstacles << " s\n";
   std::cout << "written to " << (std::filesystem::path(in.out) / "scene.json").string() << "\n";
   return cell.surfaces.empty() ? 1 : 0;
 }
@@ -100,16 +103,22 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<PerceiveInput>();
   CLI::App* cmd = app.add_subcommand(
       "perceive", "Reconstruct the cell from a depth dataset: support surfaces and obstacle polyhedra (scene.json)");
-  cmd->add_option("input", in->input, "a TUM RGB-D folder, a PCD file or folder of them, a 16-bit depth PNG, or a ROS bag")->required();
-  cmd->add_option("-o,--out", in->out, "output folder (scene.json, meshes/, environment.obj, cloud.ply); a non-empty one only with --force")
+  cmd->add_option("input", in->input,
+                  "a TUM RGB-D folder, a PCD file or folder of them, a 16-bit depth PNG, or a ROS bag")
+      ->required();
+  cmd->add_option("-o,--out", in->out,
+                  "output folder (scene.json, meshes/, environment.obj, cloud.ply); a non-empty one only with --force")
       ->required();
   cmd->add_option("--camera", in->camera, "camera.yaml (intrinsics, depth scale, camera pose in WAIST)");
   cmd->add_option("--intrinsics", in->intrinsics, "fx,fy,cx,cy[,depth_scale] for a lone depth PNG");
   addBagTopicOptions(*cmd, in->depth_topic, in->info_topic);
   cmd->add_option("--up", in->up, "auto, or X,Y,Z: the up direction in the data's frame")->capture_default_str();
-  cmd->add_option("--crop", in->crop, "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
+  cmd->add_option("--crop", in->crop,
+                  "xmin,ymin,zmin,xmax,ymax,zmax in the output frame (default: the robot's workspace when posed)");
   // Below 1 mm the grid of a cell has billions of cells; above 10 cm no table edge is left.
-  cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")->capture_default_str()->check(finiteNumberIn(0.001, 0.1));
+  cmd->add_option("--voxel", in->voxel, "fusion voxel edge, metres")
+      ->capture_default_str()
+      ->check(finiteNumberIn(0.001, 0.1));
   addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--robot", in->robot, "robot description: its links are removed from the frames of a posed dataset")
       ->capture_default_str();
@@ -117,7 +126,8 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot-padding", in->robot_padding, "metres beyond the robot's collision shapes removed with them")
       ->capture_default_str()
       ->check(finiteNumberIn(0, 0.2));
-  cmd->add_flag("--no-robot-filter", in->no_robot_filter, "keep the robot's own links in the data (they become obstacles)");
+  cmd->add_flag("--no-robot-filter", in->no_robot_filter,
+                "keep the robot's own links in the data (they become obstacles)");
   cmd->add_flag("--force", in->force, "replace a non-empty output folder (as a whole, once the new one is complete)");
   cmd->callback([in, &exit_code] { exit_code = perceive(*in); });
 }

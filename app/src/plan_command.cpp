@@ -5,8 +5,8 @@
 #include <iomanip>
 #include <iostream>
 
-#include "cell_config.h"
 #include "cell/cell_stages.h"
+#include "cell_config.h"
 #include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
@@ -29,8 +29,10 @@ int plan(const PlanInput& in) {
   planning::ManipulationOptions options = planning::manipulationOptions(task);
   options.seed = in.seed.value_or(task.options.seed);
   options.time_limit = in.time_limit.value_or(task.options.time_limit);
-  if (in.search == "depth-first") options.mode = planning::SearchMode::kDepthFirst;
-  else if (in.search != "fewest-regrasps") throw geometry::InputError("--search: expected fewest-regrasps or depth-first");
+  if (in.search == "depth-first")
+    options.mode = planning::SearchMode::kDepthFirst;
+  else if (in.search != "fewest-regrasps")
+    throw geometry::InputError("--search: expected fewest-regrasps or depth-first");
 
   std::cerr << "plan: " << task.name << ": setting up (grasps, target placements)\n";
   const planning::TaskSetup setup = planning::setUpTask(task);
@@ -47,7 +49,8 @@ int plan(const PlanInput& in) {
   const auto& st = result.stats;
   std::cout << std::fixed << std::setprecision(3);
   // The figure a suite benchmark reads: set-up and graph, the process's start-up left out.
-  const double planning_seconds = setup.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double planning_seconds =
+      setup.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::cout << "planning: " << planning_seconds << " s\n";
   result.plan.stats["seconds_planning"] = planning_seconds;
   if (in.explain || !result.found) {
@@ -59,14 +62,17 @@ int plan(const PlanInput& in) {
               << st.air_sampled << " hand-over poses kept\n";
     for (int c = 0; c < planning::kComponents; ++c)
       if (!st.component_nodes.empty() && st.component_nodes[c] > 0)
-        std::cout << "  " << std::setw(3) << st.component_nodes[c] << " holds in " << planning::componentName(c) << "\n";
+        std::cout << "  " << std::setw(3) << st.component_nodes[c] << " holds in " << planning::componentName(c)
+                  << "\n";
   }
   if (!result.found) {
     std::cout << "no plan: " << result.reason << "\n";
     return 1;
   }
-  std::cout << "plan: style " << result.plan.style << ", " << st.regrasps << " re-grasp" << (st.regrasps == 1 ? "" : "s");
-  if (options.mode == planning::SearchMode::kDepthFirst) std::cout << " (" << st.regrasps_before_merge << " before merging)";
+  std::cout << "plan: style " << result.plan.style << ", " << st.regrasps << " re-grasp"
+            << (st.regrasps == 1 ? "" : "s");
+  if (options.mode == planning::SearchMode::kDepthFirst)
+    std::cout << " (" << st.regrasps_before_merge << " before merging)";
   std::cout << ", " << result.plan.steps.size() << " steps\n";
   std::cout << "time: setup " << setup.seconds << " s, nodes " << st.seconds_nodes << " s, search " << st.seconds_search
             << " s, edges " << st.seconds_edges << " s, merge " << st.seconds_merge << " s\n";
@@ -74,9 +80,9 @@ int plan(const PlanInput& in) {
     std::cout << "path through the components:\n";
     for (const std::string& c : result.path) std::cout << "  -> " << c << "\n";
     for (const auto& step : result.plan.steps)
-      std::cout << "  " << std::left << std::setw(9) << planning::toString(step.kind) << std::right << " " << std::setw(5)
-                << step.arm << (step.grasp ? " grasp " + std::to_string(*step.grasp) : std::string()) << ", "
-                << step.path.size() << " waypoints\n";
+      std::cout << "  " << std::left << std::setw(9) << planning::toString(step.kind) << std::right << " "
+                << std::setw(5) << step.arm << (step.grasp ? " grasp " + std::to_string(*step.grasp) : std::string())
+                << ", " << step.path.size() << " waypoints\n";
   }
   if (!in.out.empty()) {
     planning::writePlan(in.out, *setup.robot, result.plan);
@@ -103,7 +109,8 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-limit", in->time_limit, "seconds for the whole query (default: the task's)")
       ->check(finiteNumberIn(kTimeLimitRange));
   cmd->add_option("--search", in->search, "fewest-regrasps (default) or depth-first (the paper's, then merging)");
-  cmd->add_flag("--explain", in->explain, "print the path through the graph's components and write the graph (Graphviz)");
+  cmd->add_flag("--explain", in->explain,
+                "print the path through the graph's components and write the graph (Graphviz)");
   cmd->callback([in, &exit_code] { exit_code = plan(*in); });
 }
 

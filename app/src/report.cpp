@@ -26,10 +26,10 @@ using geometry::Rgb;
 // The console's colours (console/web/src/view.js), so that the pictures and the 3D view agree.
 constexpr Rgb kBackground{223, 229, 236}, kObstacle{138, 150, 168}, kSurface{53, 176, 90}, kUnknown{150, 150, 150},
     kRobot{201, 210, 222}, kObject{208, 52, 44}, kPath{200, 30, 30};
-constexpr int kSupersample = 2;          // pixels rendered per picture pixel, each way: smooth edges
-constexpr int kShapeSegments = 16;       // round shapes' facets: enough at a picture's scale
+constexpr int kSupersample = 2;              // pixels rendered per picture pixel, each way: smooth edges
+constexpr int kShapeSegments = 16;           // round shapes' facets: enough at a picture's scale
 constexpr std::size_t kCloudPoints = 30000;  // the cloud in the 3D view: a third of the console's, for the file's size
-constexpr double kFrameStep = 0.1;       // s between the 3D timeline's frames (the console's)
+constexpr double kFrameStep = 0.1;           // s between the 3D timeline's frames (the console's)
 
 // The robot's collision shapes as triangles in their link frames, made once for every picture.
 using RobotMeshes = std::vector<std::pair<geometry::LinkId, geometry::TriangleMesh>>;
@@ -66,7 +66,8 @@ struct Pictures {
   geometry::Image<Rgb> draw(const Eigen::Vector3d& from, int width, int height, const Moment& m) const {
     ShadedView view(cameraOnto(box, from, kSupersample * width, kSupersample * height), kBackground);
     for (const auto& o : in.scene->obstacles)
-      if (o.kind != "unknown") view.drawMesh(*o.mesh, geometry::Pose::Identity(), o.kind == "support_slab" ? kSurface : kObstacle);
+      if (o.kind != "unknown")
+        view.drawMesh(*o.mesh, geometry::Pose::Identity(), o.kind == "support_slab" ? kSurface : kObstacle);
     geometry::KinematicsData kinematics(*in.robot);
     geometry::forwardKinematics(*in.robot, m.q, kinematics);
     for (const auto& [link, mesh] : robot) view.drawMesh(mesh, kinematics.linkPose(link), kRobot);
@@ -101,10 +102,11 @@ struct Pictures {
         weighted += cross * (a.head<2>() + b.head<2>());
       }
       if (std::abs(area) < 1e-12) continue;
-      const auto at = projection.project(Eigen::Vector3d(weighted.x() / (3 * area), weighted.y() / (3 * area), s.height));
+      const auto at =
+          projection.project(Eigen::Vector3d(weighted.x() / (3 * area), weighted.y() / (3 * area), s.height));
       if (at)
-        cv::putText(mat, s.id, cv::Point(static_cast<int>(at->x()) - 20, static_cast<int>(at->y())), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                    cv::Scalar(20, 80, 40), 1, cv::LINE_AA);
+        cv::putText(mat, s.id, cv::Point(static_cast<int>(at->x()) - 20, static_cast<int>(at->y())),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 80, 40), 1, cv::LINE_AA);
     }
   }
 };
@@ -115,7 +117,8 @@ const Eigen::Vector3d kFromAbove(-0.2, 0.0, 1.0), kFromFront(1.75, -0.75, 1.05);
 
 // The robot at the end of each step, from the front, a small panel each, four to a row.
 geometry::Image<Rgb> keyframes(const Pictures& pictures, const ReportInput& in) {
-  const int cols = 4, w = 360, h = 240, n = static_cast<int>(in.plan->steps.size()), rows = std::max(1, (n + cols - 1) / cols);
+  const int cols = 4, w = 360, h = 240, n = static_cast<int>(in.plan->steps.size()),
+            rows = std::max(1, (n + cols - 1) / cols);
   geometry::Image<Rgb> sheet(cols * w, rows * h, Rgb{255, 255, 255});
   cv::Mat mat(sheet.height, sheet.width, CV_8UC3, sheet.pixels.data());
   planning::ObjectCarry carry(*in.robot, in.initial);
@@ -124,8 +127,8 @@ geometry::Image<Rgb> keyframes(const Pictures& pictures, const ReportInput& in) 
     geometry::Image<Rgb> panel = pictures.draw(kFromFront, w, h, {step.path.back(), carry.at(step.path.back()), false});
     carry.finish(step);
     cv::Mat view(h, w, CV_8UC3, panel.pixels.data());
-    cv::putText(view, std::to_string(k + 1) + " " + std::string(planning::toString(step.kind)) + " " + step.arm, {6, 18},
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(160, 0, 0), 1, cv::LINE_AA);
+    cv::putText(view, std::to_string(k + 1) + " " + std::string(planning::toString(step.kind)) + " " + step.arm,
+                {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(160, 0, 0), 1, cv::LINE_AA);
     view.copyTo(mat(cv::Rect((k % cols) * w, (k / cols) * h, w, h)));
   }
   return sheet;
@@ -160,8 +163,10 @@ std::string pageData(const ReportInput& in, const execution::TimedPlan& timed) {
                             {"cloud", in.cloud ? base64(console::displayCloud(*in.cloud, kCloudPoints)) : ""}};
   std::string text;
   for (char c : console::jsonText(data)) {
-    if (c == '<') text += "\\u003c";
-    else text += c;
+    if (c == '<')
+      text += "\\u003c";
+    else
+      text += c;
   }
   return text;
 }
@@ -171,8 +176,10 @@ std::string pageData(const ReportInput& in, const execution::TimedPlan& timed) {
 // can stand).
 std::string inlineScript(const std::string& script) {
   std::string out = script, lower = script;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (std::size_t at = lower.rfind("</script"); at != std::string::npos; at = at == 0 ? std::string::npos : lower.rfind("</script", at - 1))
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (std::size_t at = lower.rfind("</script"); at != std::string::npos;
+       at = at == 0 ? std::string::npos : lower.rfind("</script", at - 1))
     out.replace(at, 2, "<\\/");
   return out;
 }
@@ -189,14 +196,15 @@ constexpr const char* kStyle =
     "img,svg{max-width:100%;height:auto;border:1px solid #e2e6ec;background:#fff}"
     "#stage{border:1px solid #ccd3dd}#view{width:100%;height:560px;display:block;background:#dfe5ec}"
     "#timeline{display:flex;align-items:center;gap:8px;padding:4px 10px;background:#fff;border-top:1px solid #ccd3dd}"
-    "#scrub{flex:1}#steps{columns:3;padding-left:28px}#steps li{cursor:pointer}#steps li.now{font-weight:bold;color:#0b57d0}"
+    "#scrub{flex:1}#steps{columns:3;padding-left:28px}#steps li{cursor:pointer}#steps "
+    "li.now{font-weight:bold;color:#0b57d0}"
     ".note{color:#3f4b5c}#view-note{padding:8px;background:#fff3cd}"
     "@media print{#stage,#steps,.screen{display:none}h2.page{break-before:page}}";
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const planning::Plan& plan, const geometry::Pose& initial,
-                                        geometry::Pose* final_pose) {
+std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const planning::Plan& plan,
+                                        const geometry::Pose& initial, geometry::Pose* final_pose) {
   planning::ObjectCarry carry(robot, initial);
   std::vector<Eigen::Vector3d> path;
   for (const auto& step : plan.steps) {
@@ -212,7 +220,8 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
     throw std::invalid_argument("a report needs a scene, a robot, an object and a plan with steps");
   if (in.limits.velocity.size() != in.robot->variableCount())
     throw std::invalid_argument("a report needs the velocity caps the plan was timed to, one per joint: " +
-                                std::to_string(in.limits.velocity.size()) + " for " + std::to_string(in.robot->variableCount()));
+                                std::to_string(in.limits.velocity.size()) + " for " +
+                                std::to_string(in.robot->variableCount()));
   const Eigen::VectorXd& start = in.plan->steps.front().path.front();
 
   // The still pictures frame the cell (what perception saw of it: not the haze of the unseen),
@@ -236,38 +245,55 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
   geometry::writePng(dir / "joints.png", jointPlotsPicture(plots));
 
   const bool has_script = !in.page_script.empty() && std::filesystem::is_regular_file(in.page_script);
-  std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " + escapedMarkup(in.plan->style) +
-                     "</title><style>" + kStyle + "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
-  for (const auto& [stage, what] : in.figures) html += "<tr><td><b>" + escapedMarkup(stage) + "</b></td><td>" + escapedMarkup(what) + "</td></tr>";
-  html += "</table><h2 class=\"screen\">The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support surfaces; grey: obstacles; "
-          "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). Drag "
-          "to turn the view, scroll to zoom, right-drag to pan; the slider and &#9654; run the plan.</p>"
-          "<div id=\"stage\"><canvas id=\"view\"></canvas><p id=\"view-note\"" +
-          std::string(has_script ? " hidden>" : ">The 3D view is not in this report: its script (" + escapedMarkup(in.page_script.string()) +
-                                                    ") was not found when the report was written. Build the console's page "
-                                                    "(scripts/setup.sh installs its npm packages).") +
-          "</p><div id=\"timeline\"><button id=\"play\" disabled>&#9654;</button><input id=\"scrub\" type=\"range\" min=\"0\" max=\"0\" "
-          "value=\"0\" disabled><span id=\"time\"></span><span id=\"step-now\"></span></div></div><ol id=\"steps\"></ol>";
-  html += "<h2 class=\"page\">Joints against their limits</h2><p class=\"note\">Each joint's position (top) and velocity (below) over the plan's " +
-          seconds(timed.duration()) +
-          " s: red dashes are the robot model's limits, orange the velocity the plan was timed to; steps are numbered and "
-          "shaded in turn; the black line is the 3D view's time.</p>" +
-          jointPlotsSvg(plots);
-  html += "<h2 class=\"page\">Pictures</h2><h3>The cell from above</h3><p class=\"note\">The robot at its start; the object's path in red, the object "
-          "faint where it is put down.</p><img alt=\"the cell from above\" src=\"" +
-          dataUri("image/png", dir / "top.png") + "\"><h3>From the front</h3><img alt=\"the cell from the front\" src=\"" +
-          dataUri("image/png", dir / "front.png") + "\"><h3>The end of each step</h3><img alt=\"the robot at the end of each step\" src=\"" +
-          dataUri("image/png", dir / "keyframes.png") + "\">";
+  std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " +
+                     escapedMarkup(in.plan->style) + "</title><style>" + kStyle +
+                     "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
+  for (const auto& [stage, what] : in.figures)
+    html += "<tr><td><b>" + escapedMarkup(stage) + "</b></td><td>" + escapedMarkup(what) + "</td></tr>";
+  html +=
+      "</table><h2 class=\"screen\">The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support "
+      "surfaces; grey: obstacles; "
+      "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). "
+      "Drag "
+      "to turn the view, scroll to zoom, right-drag to pan; the slider and &#9654; run the plan.</p>"
+      "<div id=\"stage\"><canvas id=\"view\"></canvas><p id=\"view-note\"" +
+      std::string(has_script
+                      ? " hidden>"
+                      : ">The 3D view is not in this report: its script (" + escapedMarkup(in.page_script.string()) +
+                            ") was not found when the report was written. Build the console's page "
+                            "(scripts/setup.sh installs its npm packages).") +
+      "</p><div id=\"timeline\"><button id=\"play\" disabled>&#9654;</button><input id=\"scrub\" type=\"range\" "
+      "min=\"0\" max=\"0\" "
+      "value=\"0\" disabled><span id=\"time\"></span><span id=\"step-now\"></span></div></div><ol id=\"steps\"></ol>";
+  html +=
+      "<h2 class=\"page\">Joints against their limits</h2><p class=\"note\">Each joint's position (top) and velocity "
+      "(below) over the plan's " +
+      seconds(timed.duration()) +
+      " s: red dashes are the robot model's limits, orange the velocity the plan was timed to; steps are numbered and "
+      "shaded in turn; the black line is the 3D view's time.</p>" +
+      jointPlotsSvg(plots);
+  html +=
+      "<h2 class=\"page\">Pictures</h2><h3>The cell from above</h3><p class=\"note\">The robot at its start; the "
+      "object's path in red, the object "
+      "faint where it is put down.</p><img alt=\"the cell from above\" src=\"" +
+      dataUri("image/png", dir / "top.png") + "\"><h3>From the front</h3><img alt=\"the cell from the front\" src=\"" +
+      dataUri("image/png", dir / "front.png") +
+      "\"><h3>The end of each step</h3><img alt=\"the robot at the end of each step\" src=\"" +
+      dataUri("image/png", dir / "keyframes.png") + "\">";
   if (!in.graph_file.empty()) {
-    html += "<h2>Manipulation graph</h2><p class=\"note\">Components and the edges between them; the solution's in red.</p>";
+    html +=
+        "<h2>Manipulation graph</h2><p class=\"note\">Components and the edges between them; the solution's in "
+        "red.</p>";
     const std::filesystem::path graph = dir / in.graph_file;
     html += in.graph_file.ends_with(".svg") && std::filesystem::is_regular_file(graph)
                 ? "<img alt=\"the manipulation graph\" src=\"" + dataUri("image/svg+xml", graph) + "\">"
-                : "<p><a href=\"" + escapedMarkup(in.graph_file) + "\">" + escapedMarkup(in.graph_file) + "</a> (Graphviz)</p>";
+                : "<p><a href=\"" + escapedMarkup(in.graph_file) + "\">" + escapedMarkup(in.graph_file) +
+                      "</a> (Graphviz)</p>";
   }
-  html += "<p class=\"note\">Beside this file: scene.json and meshes in <code>cell/</code>, <code>plan.json</code>, "
-          "<code>trajectory.json</code>, <code>execution.log</code>; the pictures as top.png, front.png, keyframes.png, "
-          "joints.png.</p>";
+  html +=
+      "<p class=\"note\">Beside this file: scene.json and meshes in <code>cell/</code>, <code>plan.json</code>, "
+      "<code>trajectory.json</code>, <code>execution.log</code>; the pictures as top.png, front.png, keyframes.png, "
+      "joints.png.</p>";
   if (has_script)
     html += "<script id=\"report-data\" type=\"application/json\">" + pageData(in, timed) + "</script><script>" +
             inlineScript(geometry::readTextFile(in.page_script)) + "</script>";

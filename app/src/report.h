@@ -29,8 +29,8 @@ struct ReportInput {
   geometry::Pose initial, target;
   std::vector<std::pair<std::string, std::string>> figures;  // (stage, what it did)
   std::string graph_file;                                    // .svg or .dot beside the report
-  execution::TimingLimits limits;  // what the plan was timed to (execution::timingLimits)
-  const perception::PointCloud* cloud = nullptr;  // the fused cloud, drawn in the 3D view; none: not drawn
+  execution::TimingLimits limits;                            // what the plan was timed to (execution::timingLimits)
+  const perception::PointCloud* cloud = nullptr;             // the fused cloud, drawn in the 3D view; none: not drawn
   // The page's script (web/report.js beside the cellplan program, bundled by console/CMakeLists.txt).
   // When it is missing the page says so in place of the 3D view; everything else is there.
   std::filesystem::path page_script;

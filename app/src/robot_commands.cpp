@@ -210,10 +210,11 @@ int reach(const RobotOptions& o, const ReachOptions& r) {
   const auto robot = loadRobot(o.robot);
   const Eigen::VectorXd seed = resolveConfiguration(*robot, o.configuration);
   const CollisionWorld world(robot, {planning::tableObject(r.table)});
-  std::cout << "reachability of top-down grasps, TCP " << r.request.grasp_height << " m above a table top at z = "
-            << r.table.height << " m (WAIST frame), x " << r.table.x_range[0] << ".." << r.table.x_range[1] << ", y "
-            << r.table.y_range[0] << ".." << r.table.y_range[1] << ", " << r.request.step << " m cells, "
-            << r.request.yaw_samples << " yaws, collision-free with the robot and the table\n";
+  std::cout << "reachability of top-down grasps, TCP " << r.request.grasp_height
+            << " m above a table top at z = " << r.table.height << " m (WAIST frame), x " << r.table.x_range[0] << ".."
+            << r.table.x_range[1] << ", y " << r.table.y_range[0] << ".." << r.table.y_range[1] << ", "
+            << r.request.step << " m cells, " << r.request.yaw_samples
+            << " yaws, collision-free with the robot and the table\n";
   const auto start = std::chrono::steady_clock::now();
   const planning::ReachabilityMap map = planning::computeReachability(world, r.table, seed, r.request);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -234,8 +235,12 @@ int reach(const RobotOptions& o, const ReachOptions& r) {
               << 100 * (m.arms.size() > 1 ? m.fraction(1) : 0.0) << "% / " << 100 * m.fractionAll() << "%\n";
   }
   if (!r.json.empty()) {
-    nlohmann::json j{{"format", "cellplan.reachability"}, {"version", 1}, {"xs", map.xs}, {"ys", map.ys},
-                     {"table_height", r.table.height}, {"grasp_height", r.request.grasp_height}};
+    nlohmann::json j{{"format", "cellplan.reachability"},
+                     {"version", 1},
+                     {"xs", map.xs},
+                     {"ys", map.ys},
+                     {"table_height", r.table.height},
+                     {"grasp_height", r.request.grasp_height}};
     for (std::size_t a = 0; a < map.arms.size(); ++a) {
       std::vector<int> cells(map.reachable[a].begin(), map.reachable[a].end());
       j["arms"][map.arms[a]] = cells;
@@ -291,12 +296,15 @@ void addRobotCommands(CLI::App& app, int& exit_code) {
   auto write = std::make_shared<bool>(false);
   CLI::App* sc_cmd = robot->add_subcommand("self-collision", "Compute the self-collision matrix by sampling");
   addRobotOption(*sc_cmd, *options);
-  sc_cmd->add_option("--samples", *samples, "Random configurations")->capture_default_str()->check(CLI::Range(1, 10000000));
+  sc_cmd->add_option("--samples", *samples, "Random configurations")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
   sc_cmd->add_flag("--write", *write, "Store it beside the robot description");
   sc_cmd->callback([options, samples, write, &exit_code] { exit_code = selfCollision(*options, *samples, *write); });
 
   auto reach_options = std::make_shared<ReachOptions>();
-  CLI::App* reach_cmd = robot->add_subcommand("reach", "Reachability map of both arms over a table in front of the robot");
+  CLI::App* reach_cmd =
+      robot->add_subcommand("reach", "Reachability map of both arms over a table in front of the robot");
   addRobotOption(*reach_cmd, *options);
   addConfigurationOptions(*reach_cmd, *options);
   reach_cmd->add_option("--table-height", reach_options->table.height, "Table top z in the WAIST frame, m")

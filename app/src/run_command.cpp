@@ -3,18 +3,18 @@
 #include <chrono>
 #include <fstream>
 #include <iomanip>
-#include <memory>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 
 #include "cell/cell_job.h"
 #include "cell/job_summary.h"
+#include "cell_config.h"
+#include "configuration_input.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "perception/perceive.h"
-#include "cell_config.h"
-#include "configuration_input.h"
 #include "report.h"
 
 namespace cellplan::app {
@@ -31,14 +31,15 @@ struct RunInput {
   std::string out = "out/run";
   double time_scale = 20.0;
   std::optional<std::uint64_t> seed;
-  std::string controller;  // HOST:PORT of a controller already running, or "ros" (the cell's ROS interface); empty: start hironx-sim
+  std::string controller;  // HOST:PORT of a controller already running, or "ros" (the cell's ROS interface); empty:
+                           // start hironx-sim
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string config;      // cell.yaml
   std::string robot;       // a robot of datasets/robots by name; empty: the task's
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
   std::optional<double> time_limit;
   std::string unknown = "obstacle";  // --unknown
-  bool force = false;  // replace a non-empty --out
+  bool force = false;                // replace a non-empty --out
 };
 
 // The cell's defaults from cell.yaml (cell_config.h) for every flag not given on the command line.
@@ -73,7 +74,8 @@ std::string fixed(double x, int digits = 2) {
 
 std::string surfacesOf(const geometry::Scene& scene) {
   std::string surfaces;
-  for (const auto& s : scene.support_surfaces) surfaces += (surfaces.empty() ? "" : ", ") + s.id + " at " + fixed(s.height, 3) + " m";
+  for (const auto& s : scene.support_surfaces)
+    surfaces += (surfaces.empty() ? "" : ", ") + s.id + " at " + fixed(s.height, 3) + " m";
   return surfaces;
 }
 
@@ -84,18 +86,19 @@ std::vector<std::pair<std::string, std::string>> stageFigures(const cell::CellJo
   const execution::ExecutionResult& done = *job.executed;
   std::string path;
   for (const auto& c : result.path) path += (path.empty() ? "" : " -> ") + c;
-  return {{"perception", std::to_string(cell.stats.frames) + " frames, " + std::to_string(cell.stats.points_robot) +
-                             " points on the robot removed, " + std::to_string(cell.stats.points_kept) + " points kept; " +
-                             std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" + surfacesOf(cell.scene) +
-                             "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
-                             std::to_string(job.perceived->object_pieces) + " pieces taken as the object itself); " +
-                             fixed(job.perception_s) + " s"},
-          {"planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) + " re-grasp(s), " +
-                           std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(job.planning_s) +
-                           " s (set-up " + fixed(job.planned->setup.seconds) + " s)"},
-          {"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
-                            fixed(job.execution_s) + " s; object put down " + fixed(*job.placement_error_mm, 1) + " mm and " +
-                            fixed(*job.placement_error_deg, 1) + " deg from the planned placement"}};
+  return {
+      {"perception", std::to_string(cell.stats.frames) + " frames, " + std::to_string(cell.stats.points_robot) +
+                         " points on the robot removed, " + std::to_string(cell.stats.points_kept) + " points kept; " +
+                         std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" +
+                         surfacesOf(cell.scene) + "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
+                         std::to_string(job.perceived->object_pieces) + " pieces taken as the object itself); " +
+                         fixed(job.perception_s) + " s"},
+      {"planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) + " re-grasp(s), " +
+                       std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(job.planning_s) +
+                       " s (set-up " + fixed(job.planned->setup.seconds) + " s)"},
+      {"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
+                        fixed(job.execution_s) + " s; object put down " + fixed(*job.placement_error_mm, 1) +
+                        " mm and " + fixed(*job.placement_error_deg, 1) + " deg from the planned placement"}};
 }
 
 int run(const RunInput& in, const CellSettings& settings) {
@@ -109,7 +112,8 @@ int run(const RunInput& in, const CellSettings& settings) {
     // The task and its target first: a malformed one is refused before the long perception.
     cell::CellJobRequest request;
     request.task = planning::readTask(in.task);
-    if (!in.target.empty()) request.task.target = planning::parsePlacementTarget(in.target), request.task.target_pose.reset();
+    if (!in.target.empty())
+      request.task.target = planning::parsePlacementTarget(in.target), request.task.target_pose.reset();
     if (!in.robot.empty()) request.task.robot = robotPathNamed(in.robot);
     request.dataset = in.dataset;
     request.dataset_options = in.dataset_options;
@@ -119,7 +123,8 @@ int run(const RunInput& in, const CellSettings& settings) {
     request.time_limit = in.time_limit;
     // Executed on hironx-sim (our own, with the perceived cell for its collision checks), on a
     // running controller, or on the cell's ROS interface.
-    request.controller = cell::ControllerChoice{in.controller, settings.ros, siblingProgram("hironx-sim"), in.time_scale, "", ""};
+    request.controller =
+        cell::ControllerChoice{in.controller, settings.ros, siblingProgram("hironx-sim"), in.time_scale, "", ""};
     request.execution.timing = in.timing;
     cell::CellJobEvents events;
     events.stage = [](cell::CellStage stage, const std::string& what) {
@@ -142,18 +147,29 @@ int run(const RunInput& in, const CellSettings& settings) {
     const planning::ManipulationResult& result = job.planned->result;
     const std::vector<Eigen::Vector3d> object_path = objectPath(*setup.robot, result.plan, setup.task.initial_pose);
     const execution::TimingLimits limits = execution::timingLimits(*setup.robot, request.execution.timing);
-    ReportInput report{&cell.scene, setup.robot.get(), &result.plan, setup.object.get(), object_path, setup.task.initial_pose,
-                       result.placed.T_world_object, stageFigures(job), fs::exists(work / "graph.svg") ? "graph.svg" : "graph.dot",
-                       limits, &cell.cloud, fs::path(siblingProgram("web")) / "report.js"};
+    ReportInput report{&cell.scene,
+                       setup.robot.get(),
+                       &result.plan,
+                       setup.object.get(),
+                       object_path,
+                       setup.task.initial_pose,
+                       result.placed.T_world_object,
+                       stageFigures(job),
+                       fs::exists(work / "graph.svg") ? "graph.svg" : "graph.dot",
+                       limits,
+                       &cell.cloud,
+                       fs::path(siblingProgram("web")) / "report.js"};
     if (!fs::is_regular_file(report.page_script))
-      std::cerr << "      note: " << report.page_script.string() << " not found: the report has no 3D view (build the console's page)\n";
+      std::cerr << "      note: " << report.page_script.string()
+                << " not found: the report has no 3D view (build the console's page)\n";
     writeReport(work, report);
     cell::writeJobSummary(work / "summary.json", cell::summarise(out.filename().string(), request, job, since(start)));
     geometry::replaceFolder(work, out);
     std::cout << "robot: " << setup.robot->name() << " (" << setup.task.robot.string() << ")\n"
               << "surfaces: " << cell.scene.support_surfaces.size() << " (" << surfacesOf(cell.scene) << ")\n"
               << "style: " << result.plan.style << ", re-grasps: " << result.stats.regrasps << "\n"
-              << "planning time: " << fixed(job.planning_s) << " s, motion time: " << fixed(job.executed->motion_time) << " s\n"
+              << "planning time: " << fixed(job.planning_s) << " s, motion time: " << fixed(job.executed->motion_time)
+              << " s\n"
               << "object placed " << fixed(*job.placement_error_mm, 1) << " mm, " << fixed(*job.placement_error_deg, 1)
               << " deg from the target placement\n"
               << "outputs in " << in.out << " (report.html, summary.json)\n"
@@ -170,29 +186,40 @@ int run(const RunInput& in, const CellSettings& settings) {
 
 void addRunCommand(CLI::App& app, int& exit_code) {
   auto in = std::make_shared<RunInput>();
-  CLI::App* cmd = app.add_subcommand("run", "The whole job: perceive a dataset, plan the task in it, execute on hironx-sim, report");
-  cmd->add_option("--dataset", in->dataset, "depth dataset of the cell (a TUM folder, PCD, depth PNG or ROS bag)")->capture_default_str();
-  addBagTopicOptions(*cmd, in->dataset_options.depth_topic, in->dataset_options.info_topic);
-  cmd->add_option("--task", in->task, "task.json: robot, object, its initial pose and the target (its scene is replaced by the perceived one)")
+  CLI::App* cmd = app.add_subcommand(
+      "run", "The whole job: perceive a dataset, plan the task in it, execute on hironx-sim, report");
+  cmd->add_option("--dataset", in->dataset, "depth dataset of the cell (a TUM folder, PCD, depth PNG or ROS bag)")
       ->capture_default_str();
-  cmd->add_option("--target", in->target, "surface=ID,x=X,y=Y[,yaw=DEG][,down=+z]: overrides the task's target (a surface not in the "
-                                          "perceived scene means the one under the point)");
-  cmd->add_option("--out", in->out, "output folder, written whole when the run succeeds; a non-empty one only with --force")
+  addBagTopicOptions(*cmd, in->dataset_options.depth_topic, in->dataset_options.info_topic);
+  cmd->add_option(
+         "--task", in->task,
+         "task.json: robot, object, its initial pose and the target (its scene is replaced by the perceived one)")
+      ->capture_default_str();
+  cmd->add_option("--target", in->target,
+                  "surface=ID,x=X,y=Y[,yaw=DEG][,down=+z]: overrides the task's target (a surface not in the "
+                  "perceived scene means the one under the point)");
+  cmd->add_option("--out", in->out,
+                  "output folder, written whole when the run succeeds; a non-empty one only with --force")
       ->capture_default_str();
   cmd->add_flag("--force", in->force, "replace a non-empty --out folder (as a whole, once the run succeeded)");
   cmd->add_option("--time-scale", in->time_scale, "simulated controller's speed-up")
       ->capture_default_str()
       ->check(finiteNumberIn(kTimeScaleRange));
   cmd->add_option("--seed", in->seed, "planner seed (default: the task's)")->check(seedRange());
-  cmd->add_option("--robot-at", in->robot_at, "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
-                                              "table, moving the task's object between two free spots of it");
-  cmd->add_option("--controller", in->controller, "HOST:PORT of a running controller to execute on instead of starting hironx-sim, "
-                                                  "or ros: the cell's ROS interface at ROS_MASTER_URI (names from cell.yaml's ros:)");
+  cmd->add_option("--robot-at", in->robot_at,
+                  "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
+                  "table, moving the task's object between two free spots of it");
+  cmd->add_option("--controller", in->controller,
+                  "HOST:PORT of a running controller to execute on instead of starting hironx-sim, "
+                  "or ros: the cell's ROS interface at ROS_MASTER_URI (names from cell.yaml's ros:)");
   cmd->add_option("--robot", in->robot, "a robot of the datasets by name (hironx, nextage; default: the task's)");
   addUnknownOption(*cmd, in->unknown);
   cmd->add_option("--config", in->config, "cell.yaml with the cell's settings (flags override it)");
-  cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")->check(finiteNumberIn(kTimeLimitRange));
-  cmd->add_option("--safety-factor", in->timing.safety_factor, "scale on every velocity cap (the joints' real limits and --max-velocity), squared on the accelerations: the motion takes 1/f as long")
+  cmd->add_option("--time-limit", in->time_limit, "planner seconds (default: the task's)")
+      ->check(finiteNumberIn(kTimeLimitRange));
+  cmd->add_option("--safety-factor", in->timing.safety_factor,
+                  "scale on every velocity cap (the joints' real limits and --max-velocity), squared on the "
+                  "accelerations: the motion takes 1/f as long")
       ->capture_default_str()
       ->check(finiteNumberIn(kSafetyFactorRange));
   cmd->add_option("--max-velocity", in->timing.max_velocity, "rad/s cap for the arms")

@@ -28,7 +28,8 @@ CellController::CellController(const ControllerChoice& choice) : choice_(choice)
   if (choice_.address.empty()) simulator_.emplace(choice_.simulator, choice_.time_scale, choice_.scene, choice_.robot);
 }
 
-std::unique_ptr<execution::Controller> CellController::connect(const geometry::RobotModel& robot, double timeout_s) const {
+std::unique_ptr<execution::Controller> CellController::connect(const geometry::RobotModel& robot,
+                                                               double timeout_s) const {
   if (!choice_.ros_interface()) return std::make_unique<execution::SimulatorClient>(robot, address(), timeout_s);
   execution::RosControllerOptions options = rosControllerOptions(choice_.ros, robot);
   options.connect_timeout_s = std::min(options.connect_timeout_s, timeout_s);

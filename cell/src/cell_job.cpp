@@ -18,20 +18,28 @@ using Clock = std::chrono::steady_clock;
 
 const char* toString(JobState state) {
   switch (state) {
-    case JobState::kIdle: return "idle";
-    case JobState::kRunning: return "running";
-    case JobState::kDone: return "done";
-    case JobState::kStopped: return "stopped";
-    case JobState::kFailed: return "failed";
+    case JobState::kIdle:
+      return "idle";
+    case JobState::kRunning:
+      return "running";
+    case JobState::kDone:
+      return "done";
+    case JobState::kStopped:
+      return "stopped";
+    case JobState::kFailed:
+      return "failed";
   }
   return "?";
 }
 
 const char* toString(CellStage stage) {
   switch (stage) {
-    case CellStage::kPerception: return "perception";
-    case CellStage::kPlanning: return "planning";
-    case CellStage::kExecution: return "execution";
+    case CellStage::kPerception:
+      return "perception";
+    case CellStage::kPlanning:
+      return "planning";
+    case CellStage::kExecution:
+      return "execution";
   }
   return "?";
 }
@@ -67,9 +75,7 @@ class CellJob {
     stage_ = stage;
     if (events_.stage) events_.stage(stage, what);
   }
-  void fail(int code, const std::string& why) {
-    out_.exit = code, out_.reason = why, out_.failed_stage = stage_;
-  }
+  void fail(int code, const std::string& why) { out_.exit = code, out_.reason = why, out_.failed_stage = stage_; }
 
   // The recording perceived for the task; the perceived cell written, and read back: planned in
   // the scene as written, so that plan and scene.json agree to the digit.
@@ -120,7 +126,8 @@ class CellJob {
     t = Clock::now();
     const std::unique_ptr<execution::Controller> connection = controller.connect(*planned.setup.robot);
     std::ofstream log(work_ / "execution.log");
-    const execution::ExecutionEvents json_log = execution::jsonLog([&](const std::string& line) { log << line << std::endl; });
+    const execution::ExecutionEvents json_log =
+        execution::jsonLog([&](const std::string& line) { log << line << std::endl; });
     const execution::ExecutionResult done =
         execution::executePlan(checker, plan, *connection, in_.execution, [&](const execution::ExecutionEvent& e) {
           json_log(e);

@@ -38,7 +38,8 @@ int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, c
     return measure(own) > 0 && measure(common) >= 0.5 * measure(own);
   };
   const std::size_t before = scene.obstacles.size() + scene.support_surfaces.size();
-  std::erase_if(scene.obstacles, [&](const geometry::Obstacle& o) { return o.kind != "unknown" && mostlyInside(o.mesh->vertices); });
+  std::erase_if(scene.obstacles,
+                [&](const geometry::Obstacle& o) { return o.kind != "unknown" && mostlyInside(o.mesh->vertices); });
   for (geometry::Obstacle& o : scene.obstacles)
     if (o.kind == "unknown") o = geometry::withoutBox(o, box);
   std::erase_if(scene.support_surfaces, [&](const geometry::SupportSurface& s) { return mostlyInside(s.polygon); });
@@ -131,7 +132,8 @@ void chooseDemoTask(const geometry::Scene& scene, const std::shared_ptr<const ge
 }  // namespace
 
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
-                              const perception::PerceptionOptions& perception_options, const perception::Progress& progress) {
+                              const perception::PerceptionOptions& perception_options,
+                              const perception::Progress& progress) {
   PerceivedTask out;
   out.robot = geometry::loadRobot(task.robot);
   perception::PerceptionOptions options = perception_options;

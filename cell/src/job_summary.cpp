@@ -3,8 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include "geometry/errors.h"
-#include "geometry/input_checks.h"
 #include "geometry/file_io.h"
+#include "geometry/input_checks.h"
 
 namespace cellplan::cell {
 
@@ -24,7 +24,8 @@ void takeIf(const json& j, const char* key, std::optional<T>& value) {
 
 }  // namespace
 
-JobSummary summarise(const std::string& job, const CellJobRequest& request, const CellJobResult& result, double wall_s) {
+JobSummary summarise(const std::string& job, const CellJobRequest& request, const CellJobResult& result,
+                     double wall_s) {
   JobSummary s;
   s.job = job;
   s.dataset = request.dataset.string();

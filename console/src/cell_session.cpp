@@ -30,7 +30,7 @@ constexpr double kTimelineStep = 0.1;          // s between the timeline's frame
 
 struct CellSession::Cell {
   std::string dataset;
-  cell::PerceivedTask perceived;  // its robot is the cell's
+  cell::PerceivedTask perceived;   // its robot is the cell's
   geometry::Scene planning_scene;  // scene.json as written
   std::string scene_json, cloud;
 };
@@ -76,7 +76,8 @@ CellSession::~CellSession() {
 void CellSession::start(const std::string& kind, std::function<void()> work) {
   {
     std::lock_guard lock(mutex_);
-    if (job_.state == cell::JobState::kRunning) throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
+    if (job_.state == cell::JobState::kRunning)
+      throw Conflict(job_.kind + " is running: wait for it to end (or press Stop)");
     job_ = Job{kind, cell::JobState::kRunning, "starting", "", 0, 0, 0};
     pending_ = std::move(work);
     // A Stop from now on is for this job; no run of it is connected yet.
@@ -203,7 +204,7 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   progress("grasps, placements and the manipulation graph");
   auto view = std::make_shared<PlanView>();
   view->planned = cell::planTask(task, cell->planning_scene, options_.seed.value_or(task.options.seed),
-                                options_.time_limit.value_or(task.options.time_limit));
+                                 options_.time_limit.value_or(task.options.time_limit));
   const planning::ManipulationResult& result = view->planned.result;
   const geometry::RobotModel& robot = *view->planned.setup.robot;
   if (!result.graphviz.empty()) {
@@ -219,7 +220,8 @@ void CellSession::runPlanning(planning::PlacementTarget target, std::shared_ptr<
   execution::writeTrajectory(options_.out / "trajectory.json", *view->checker, result.plan, limits);
 
   // The timeline: the robot's links and the object every kTimelineStep, step after step.
-  json plan = timelineView(robot, result.plan, execution::timePlan(result.plan, limits), task.initial_pose, kTimelineStep);
+  json plan =
+      timelineView(robot, result.plan, execution::timePlan(result.plan, limits), task.initial_pose, kTimelineStep);
   plan.update(json{{"style", result.plan.style},
                    {"regrasps", result.stats.regrasps},
                    {"path", result.path},
@@ -268,7 +270,10 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
       // it is; the executor refuses a step the robot is not on.
       progress(options_.controller.empty() ? "starting hironx-sim" : "connecting");
       ex.controller.reset();
-      ex.controller.emplace(cell::ControllerChoice{options_.controller, {}, options_.simulator, options_.time_scale,
+      ex.controller.emplace(cell::ControllerChoice{options_.controller,
+                                                   {},
+                                                   options_.simulator,
+                                                   options_.time_scale,
                                                    (options_.out / "cell/scene.json").string(),
                                                    view->planned.setup.task.robot.string()});
       if (options_.controller.empty()) first = 0;
@@ -282,7 +287,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
       std::lock_guard lock(mutex_);
       ex.address = address;
       if (ex.stop_requested) {  // Stop came while connecting: nothing has moved
-        ex.state = cell::JobState::kStopped, ex.message = "stopped by the operator before it moved", ex.resume_from = first;
+        ex.state = cell::JobState::kStopped, ex.message = "stopped by the operator before it moved",
+        ex.resume_from = first;
         return;
       }
     }
@@ -323,7 +329,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
 
     progress("executing");
     std::ofstream log(options_.out / "execution.log", std::ios::app);
-    const execution::ExecutionEvents json_log = execution::jsonLog([&](const std::string& line) { log << line << std::endl; });
+    const execution::ExecutionEvents json_log =
+        execution::jsonLog([&](const std::string& line) { log << line << std::endl; });
     execution::ExecutionOptions options;
     options.timing = options_.timing;
     options.resume_from = first;
@@ -400,8 +407,10 @@ json CellSession::status() const {
   std::lock_guard lock(mutex_);
   json job = nullptr;
   if (!job_.kind.empty())
-    job = {{"kind", job_.kind},   {"state", cell::toString(job_.state)}, {"stage", job_.stage},    {"done", job_.done},
-           {"total", job_.total}, {"error", job_.error}, {"seconds", job_.seconds}};
+    job = {{"kind", job_.kind},      {"state", cell::toString(job_.state)},
+           {"stage", job_.stage},    {"done", job_.done},
+           {"total", job_.total},    {"error", job_.error},
+           {"seconds", job_.seconds}};
   const Execution& ex = *execution_;
   json execution{{"state", cell::toString(ex.state)}, {"message", ex.message}, {"step", ex.step}, {"steps", ex.steps}};
   if (!ex.links.empty())

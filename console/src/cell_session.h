@@ -16,8 +16,8 @@
 #include <string>
 #include <thread>
 
-#include "console/console.h"
 #include "cell/cell_job.h"
+#include "console/console.h"
 #include "console/dataset_folder.h"
 #include "planning/placement_planner.h"
 

@@ -130,7 +130,10 @@ json robotView(const geometry::RobotModel& robot) {
   }
   json joints = json::array();
   for (int v = 0; v < robot.variableCount(); ++v) joints.push_back(robot.variableName(v));
-  return {{"name", robot.name()}, {"links", links}, {"rest", linkPoses(robot, robot.defaultConfiguration())}, {"joints", joints}};
+  return {{"name", robot.name()},
+          {"links", links},
+          {"rest", linkPoses(robot, robot.defaultConfiguration())},
+          {"joints", joints}};
 }
 
 std::vector<double> linkPoses(const geometry::RobotModel& robot, const Eigen::VectorXd& q) {

@@ -10,10 +10,10 @@
 #include <tuple>
 
 #include "cell_session.h"
+#include "console/json_text.h"
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
-#include "console/json_text.h"
 #include "operator_seat.h"
 
 // Last: it brings cpp-httplib's <resolv.h>, whose _res macro breaks Eigen's headers included after it.
@@ -55,8 +55,10 @@ int nestingOf(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (c == '\\') ++i;  // an escaped character, perhaps a quote
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;  // an escaped character, perhaps a quote
+      else if (c == '"')
+        in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {

@@ -78,7 +78,8 @@ fs::path DatasetFolder::resolve(const std::string& name) const {
   const fs::path real = fs::canonical(root_ / relative, ec);
   if (ec) throw refuse("no such recording in the datasets folder");
   if (!within(root_, real)) throw refuse("it leads out of the datasets folder (a link)");
-  if (kindOf(real).empty()) throw refuse("not a recording (a TUM RGB-D folder, a PCD file or folder, a depth PNG, a ROS bag)");
+  if (kindOf(real).empty())
+    throw refuse("not a recording (a TUM RGB-D folder, a PCD file or folder, a depth PNG, a ROS bag)");
   return real;
 }
 

@@ -176,7 +176,7 @@ bool HttpServer::admit(Connection& connection) {
       longest_waiting = other;
   }
   if (open >= kConnections) {
-    if (!longest_waiting) return false;  // every one is being answered: this one is dropped
+    if (!longest_waiting) return false;          // every one is being answered: this one is dropped
     ::shutdown(longest_waiting->fd, SHUT_RDWR);  // its thread wakes, fails its read and retires it
     longest_waiting->fd = INVALID_SOCKET;
   }

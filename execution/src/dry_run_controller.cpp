@@ -35,10 +35,12 @@ void DryRunController::setJointAnglesOfGroup(const std::string& name, const Eige
   if (log_) log_("setJointAnglesOfGroup " + name + " in " + std::to_string(tm) + " s");
 }
 
-void DryRunController::setJointAnglesSequenceOfGroup(const std::string& name, const std::vector<Eigen::VectorXd>& angles,
+void DryRunController::setJointAnglesSequenceOfGroup(const std::string& name,
+                                                     const std::vector<Eigen::VectorXd>& angles,
                                                      const std::vector<double>& tms) {
   const auto& g = group(name);
-  if (angles.size() != tms.size() || angles.empty()) throw ControllerError(kInvalidParams, "sequence: angles and times differ in count");
+  if (angles.size() != tms.size() || angles.empty())
+    throw ControllerError(kInvalidParams, "sequence: angles and times differ in count");
   // Validate the whole sequence before anything moves, as the controller does.
   const Eigen::VectorXd start = q_;
   double total = 0.0;
@@ -49,7 +51,9 @@ void DryRunController::setJointAnglesSequenceOfGroup(const std::string& name, co
     throw;
   }
   motion_time_ += total;
-  if (log_) log_("setJointAnglesSequenceOfGroup " + name + ": " + std::to_string(angles.size()) + " points, " + std::to_string(total) + " s");
+  if (log_)
+    log_("setJointAnglesSequenceOfGroup " + name + ": " + std::to_string(angles.size()) + " points, " +
+         std::to_string(total) + " s");
 }
 
 void DryRunController::waitInterpolationOfGroup(const std::string& name) { group(name); }

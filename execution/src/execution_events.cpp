@@ -9,20 +9,33 @@ namespace {
 using nlohmann::json;
 
 json toJson(const PlanChecked& e) {
-  return {{"status", "checked"}, {"check", "passed"}, {"steps", e.steps},
-          {"cell", e.cell},      {"collision_checks", e.collision_checks}, {"seconds", e.seconds}};
+  return {{"status", "checked"},
+          {"check", "passed"},
+          {"steps", e.steps},
+          {"cell", e.cell},
+          {"collision_checks", e.collision_checks},
+          {"seconds", e.seconds}};
 }
 
 json toJson(const ServosOn& e) { return {{"status", "servo on"}, {"alarm_reset", e.alarm_reset}}; }
 
 json toJson(const StepDone& e) {
-  return {{"step", e.step},         {"kind", e.kind},           {"arm", e.arm},          {"status", "done"},
-          {"duration_s", e.duration_s}, {"max_error", e.max_error}, {"resumed", e.resumed}};
+  return {{"step", e.step},
+          {"kind", e.kind},
+          {"arm", e.arm},
+          {"status", "done"},
+          {"duration_s", e.duration_s},
+          {"max_error", e.max_error},
+          {"resumed", e.resumed}};
 }
 
 json toJson(const StepFault& e) {
-  json line{{"step", e.step},       {"status", "fault"},        {"code", e.code},
-            {"reason", e.reason},   {"motion_sent", e.motion_sent}, {"stop_confirmed", e.stop_confirmed},
+  json line{{"step", e.step},
+            {"status", "fault"},
+            {"code", e.code},
+            {"reason", e.reason},
+            {"motion_sent", e.motion_sent},
+            {"stop_confirmed", e.stop_confirmed},
             {"stop", e.stop}};
   if (e.kind) line["kind"] = *e.kind;
   if (e.arm) line["arm"] = *e.arm;

@@ -38,7 +38,8 @@ std::pair<bool, std::string> stopAll(const geometry::RobotModel& robot, Controll
   }
   if (!unanswered.empty()) return {false, "the stop was not answered (" + unanswered + ")"};
   try {
-    if (armsStill(controller)) return {true, "both arms stopped (confirmed: the controller answered and the arms are still)"};
+    if (armsStill(controller))
+      return {true, "both arms stopped (confirmed: the controller answered and the arms are still)"};
     return {false, "the controller answered the stop but the arms are still moving"};
   } catch (const ControllerError& e) {
     return {false, std::string("the stop was answered but the arms could not be seen afterwards (") + e.what() + ")"};
@@ -99,8 +100,8 @@ double handsToStart(const geometry::RobotModel& robot, const Eigen::VectorXd& he
   return longest;
 }
 
-bool handsDiffer(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tolerance,
-                 bool& body_differs) {
+bool handsDiffer(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                 double tolerance, bool& body_differs) {
   bool hands = false;
   body_differs = false;
   std::vector<bool> is_hand(static_cast<std::size_t>(robot.variableCount()), false);
@@ -118,8 +119,8 @@ bool handsDiffer(const geometry::RobotModel& robot, const Eigen::VectorXd& a, co
 
 }  // namespace
 
-std::vector<Eigen::VectorXd> remainingPath(const geometry::RobotModel& robot, const TimedPath& step, const Eigen::VectorXd& q,
-                                           double sample_period, double& distance) {
+std::vector<Eigen::VectorXd> remainingPath(const geometry::RobotModel& robot, const TimedPath& step,
+                                           const Eigen::VectorXd& q, double sample_period, double& distance) {
   Eigen::VectorXd weight = Eigen::VectorXd::Ones(robot.variableCount());
   for (int v = 0; v < robot.variableCount(); ++v)
     if (robot.joint(robot.variableJoint(v)).type == geometry::JointType::kPrismatic) weight[v] = 25.0;
@@ -143,8 +144,9 @@ bool armsStill(Controller& controller, double interval_s) {
   return (controller.jointAngles() - before).cwiseAbs().maxCoeff() <= 1e-6;
 }
 
-std::optional<std::size_t> stepAt(const geometry::RobotModel& robot, const planning::Plan& plan, const Eigen::VectorXd& q, const TimingLimits& limits,
-                                  double sample_period, double distance, std::size_t* nearest, double* off) {
+std::optional<std::size_t> stepAt(const geometry::RobotModel& robot, const planning::Plan& plan,
+                                  const Eigen::VectorXd& q, const TimingLimits& limits, double sample_period,
+                                  double distance, std::size_t* nearest, double* off) {
   double best = std::numeric_limits<double>::infinity();
   std::size_t best_step = 0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
@@ -165,8 +167,9 @@ namespace {
 
 // Where the robot is when a step starts is read, not assumed: the end of the previous step, or,
 // when resuming, anywhere along this one. Refused when it is on another step's path or on none.
-void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan, std::size_t i, const Eigen::VectorXd& here, double off_path,
-                   const TimingLimits& limits, const ExecutionOptions& options) {
+void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan, std::size_t i,
+                   const Eigen::VectorXd& here, double off_path, const TimingLimits& limits,
+                   const ExecutionOptions& options) {
   std::ostringstream why;
   why << std::fixed << std::setprecision(3) << "the robot is " << off_path << " rad from step " << i << "'s path; ";
   std::size_t nearest = 0;
@@ -180,7 +183,8 @@ void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan
 }
 
 // After an alarm that the operator has cleared, or servos switched off, a resume switches them on.
-void servosOnForResume(Controller& controller, const ExecutionOptions& options, const std::function<void(const ExecutionEvent&)>& emit) {
+void servosOnForResume(Controller& controller, const ExecutionOptions& options,
+                       const std::function<void(const ExecutionEvent&)>& emit) {
   const ControllerStatus status = controller.status();
   if (status.servo_on && !status.alarm) return;
   if (!options.resume) {
@@ -190,7 +194,8 @@ void servosOnForResume(Controller& controller, const ExecutionOptions& options, 
   }
   controller.servoOn();
   const ControllerStatus after = controller.status();
-  if (!after.servo_on || after.alarm) throw ControllerError(ControllerError::kServoAlarm, "the servos did not come back on");
+  if (!after.servo_on || after.alarm)
+    throw ControllerError(ControllerError::kServoAlarm, "the servos did not come back on");
   emit(ServosOn{status.alarm});
 }
 
@@ -212,7 +217,8 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
     result.reason = e.what();
     std::tie(result.stop_confirmed, result.stop) = stopAll(robot, controller);
     StepFault event{i, std::nullopt, std::nullopt, e.code(), e.what(), sent, result.stop_confirmed, result.stop};
-    if (i < plan.steps.size()) event.kind = std::string(planning::toString(plan.steps[i].kind)), event.arm = plan.steps[i].arm;
+    if (i < plan.steps.size())
+      event.kind = std::string(planning::toString(plan.steps[i].kind)), event.arm = plan.steps[i].arm;
     emit(event);
     return result;
   };
@@ -235,7 +241,8 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
     try {
       const TimedPath timed = parameterize(step.path, limits);
       // After a fault the robot may still be finishing what it had received: let it settle.
-      for (int k = 0; k < 6000 && !controller.isEmpty(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      for (int k = 0; k < 6000 && !controller.isEmpty(); ++k)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
       Eigen::VectorXd here = controller.jointAngles();
       bool body_off = false;
       if (handsDiffer(robot, here, step.path.front(), options.tolerance, body_off) && !body_off) {

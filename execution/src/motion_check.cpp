@@ -113,7 +113,8 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
   return check(points, nullptr);
 }
 
-std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::VectorXd>>& points, const Holding* holding) const {
+std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::VectorXd>>& points,
+                                 const Holding* holding) const {
   geometry::CollisionData data(*world_);
   geometry::KinematicsData kinematics(robot());
   std::vector<geometry::MovableObject> objects;
@@ -127,24 +128,26 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
       const geometry::Pose T_world_object = kinematics.linkPose(*holding->object.attached_to) * holding->object.pose;
       objects.front().check_environment = true;
       for (const auto& rest : *holding->rests)
-        if ((rest.translation() - T_world_object.translation()).norm() <= support_contact) objects.front().check_environment = false;
+        if ((rest.translation() - T_world_object.translation()).norm() <= support_contact)
+          objects.front().check_environment = false;
     }
     if (holding && holding->second) {
-      const planning::ChainError e = planning::chainError(
-          holding->T_first_second, planning::handsRelativePose(robot(), kinematics, q, *holding->first, *holding->second));
+      const planning::ChainError e =
+          planning::chainError(holding->T_first_second,
+                               planning::handsRelativePose(robot(), kinematics, q, *holding->first, *holding->second));
       if (!e.within()) {
         std::ostringstream what;
         what.precision(3);
-        what << std::fixed << "both hands hold the object but their relative pose strays " << e.position * 1e3 << " mm, "
-             << e.angle * 180 / M_PI << " deg (at most " << planning::kChainPositionLimit * 1e3 << " mm, "
+        what << std::fixed << "both hands hold the object but their relative pose strays " << e.position * 1e3
+             << " mm, " << e.angle * 180 / M_PI << " deg (at most " << planning::kChainPositionLimit * 1e3 << " mm, "
              << planning::kChainAngleLimit * 180 / M_PI << " deg) " << at(t);
         throw ControllerError(ControllerError::kLimit, what.str());
       }
     }
     const auto r = geometry::checkCollision(*world_, data, q, objects);
     if (r.collision) {
-      throw ControllerError(ControllerError::kCollision, r.pairs.front().body_a + " collides with " +
-                                                             r.pairs.front().body_b + " " + at(t));
+      throw ControllerError(ControllerError::kCollision,
+                            r.pairs.front().body_a + " collides with " + r.pairs.front().body_b + " " + at(t));
     }
   };
   double t = 0.0;
@@ -152,7 +155,8 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
     const auto& [tm, q] = points[k];
     t += tm;
     if (!q.allFinite()) throw ControllerError(ControllerError::kLimit, "a configuration is not finite " + at(t));
-    if (auto violation = robot().limitViolation(q, 1e-9)) throw ControllerError(ControllerError::kLimit, *violation + " " + at(t));
+    if (auto violation = robot().limitViolation(q, 1e-9))
+      throw ControllerError(ControllerError::kLimit, *violation + " " + at(t));
     if (k == 0) {
       collisionFree(q, t);
       continue;
@@ -174,9 +178,11 @@ namespace {
 // a hand closes on it or opens off it, and while the hands pass it over (a second hand comes to
 // it, or the first backs off it).
 std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, const planning::PlanStep& step,
-                                            const std::optional<std::string>& holder, const std::optional<std::string>& second) {
+                                            const std::optional<std::string>& holder,
+                                            const std::optional<std::string>& second) {
   using planning::StepKind;
-  const bool both = planning::isHandAction(step.kind) || (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat)) ||
+  const bool both = planning::isHandAction(step.kind) ||
+                    (holder && (step.kind == StepKind::kApproach || step.kind == StepKind::kRetreat)) ||
                     second.has_value();
   std::vector<geometry::LinkId> links;
   for (const auto& arm : robot.arms()) {
@@ -220,8 +226,12 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
     std::optional<MotionChecker::Holding> holding;
     if (carry) {
       const geometry::Pose T_world_object = carry->at(step.path.front());
-      geometry::MovableObject m{object->name, object->geometry, std::nullopt, T_world_object,
-                                touchingLinks(robot, step, carry->holder(), carry->secondHand()), false};
+      geometry::MovableObject m{object->name,
+                                object->geometry,
+                                std::nullopt,
+                                T_world_object,
+                                touchingLinks(robot, step, carry->holder(), carry->secondHand()),
+                                false};
       holding = MotionChecker::Holding{std::move(m), &rests};
       if (carry->holder()) {
         geometry::KinematicsData kinematics(robot);
@@ -231,7 +241,8 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
         if (carry->secondHand()) {  // a closed chain: the hands keep the relative pose they take the step with
           holding->first = &robot.armNamed(*carry->holder());
           holding->second = &robot.armNamed(*carry->secondHand());
-          holding->T_first_second = planning::handsRelativePose(robot, kinematics, step.path.front(), *holding->first, *holding->second);
+          holding->T_first_second =
+              planning::handsRelativePose(robot, kinematics, step.path.front(), *holding->first, *holding->second);
         }
       }
       carry->at(step.path.back());
@@ -242,8 +253,8 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
       checks += checker.check(sampling(parameterize(step.path, limits)), holding ? &*holding : nullptr);
     } catch (const ControllerError& e) {
       if (failed) *failed = i;
-      throw ControllerError(e.code(), "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) +
-                                          "): " + e.what());
+      throw ControllerError(
+          e.code(), "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) + "): " + e.what());
     }
   }
   return checks;

@@ -25,9 +25,10 @@ std::vector<int> controllerJoints(const geometry::RobotModel& robot) {
 double controllerCycle(const geometry::RobotModel& robot) {
   const auto& controller = robot.description().controller;
   if (!controller) {
-    throw geometry::InputError(robot.description().source.string() +
-                               ": names no controller cycle (\"controller\": {\"cycle_s\": ...}), which a .pos pattern is "
-                               "written at");
+    throw geometry::InputError(
+        robot.description().source.string() +
+        ": names no controller cycle (\"controller\": {\"cycle_s\": ...}), which a .pos pattern is "
+        "written at");
   }
   return controller->cycle_s;
 }
@@ -49,7 +50,8 @@ Sampling patternSampling(double cycle) {
   return [cycle](const TimedPath& path) { return patternPoints(path, cycle); };
 }
 
-TimingLimits patternLimits(const geometry::RobotModel& robot, const TimingLimits& limits, std::vector<std::string>* lowered) {
+TimingLimits patternLimits(const geometry::RobotModel& robot, const TimingLimits& limits,
+                           std::vector<std::string>* lowered) {
   TimingLimits out = limits;
   for (int v : controllerJoints(robot)) {
     const double most = robot.velocityLimits()[v] / kHoffArbibPeak;
@@ -61,7 +63,8 @@ TimingLimits patternLimits(const geometry::RobotModel& robot, const TimingLimits
   return out;
 }
 
-ReplayPeak replayPeak(const geometry::RobotModel& robot, const std::vector<std::pair<double, Eigen::VectorXd>>& points) {
+ReplayPeak replayPeak(const geometry::RobotModel& robot,
+                      const std::vector<std::pair<double, Eigen::VectorXd>>& points) {
   ReplayPeak peak;
   double t = 0.0;
   for (std::size_t k = 1; k < points.size(); ++k) {
@@ -169,11 +172,11 @@ std::string handCall(const geometry::RobotModel& robot, const HandCommand& c, do
   const auto& controller = robot.description().controller;
   if (controller && controller->hands == geometry::RobotDescription::HandCalls::kGripper) {
     // NEXTAGE OPEN's grippers open and close through the controller's digital outputs.
-    call << "robot._hands.gripper_" << c.hand.substr(0, 1) << (c.opens ? "_open()" : "_close()") << "; time.sleep(" << seconds
-         << ")";
+    call << "robot._hands.gripper_" << c.hand.substr(0, 1) << (c.opens ? "_open()" : "_close()") << "; time.sleep("
+         << seconds << ")";
   } else {
-    call << "robot.setHandWidth('" << c.hand << "', " << c.width_mm << ", " << seconds << "); robot.seq_svc.waitInterpolationOfGroup('"
-         << c.hand << "')";
+    call << "robot.setHandWidth('" << c.hand << "', " << c.width_mm << ", " << seconds
+         << "); robot.seq_svc.waitInterpolationOfGroup('" << c.hand << "')";
   }
   return call.str();
 }
@@ -200,20 +203,22 @@ std::string playScript(const geometry::RobotModel& robot, const std::vector<Play
         "    now = [math.radians(a) for a in robot.getJointAngles()[:BODY_JOINTS]]\n"
         "    far = max(abs(a - b) for a, b in zip(now, _first_line(pattern)))\n"
         "    if far > AT_START_RAD:\n"
-        "        raise RuntimeError('%s: the robot is %.3f rad from where the pattern starts: not played' % (pattern, far))\n\n"
+        "        raise RuntimeError('%s: the robot is %.3f rad from where the pattern starts: not played' % (pattern, "
+        "far))\n\n"
         "def play(robot, reach_first_s=0.2, first=0):\n"
         "    \"\"\"Plays the steps from `first` on (a plan step's number, to resume after a stop).\"\"\"\n";
   for (std::size_t k = 0; k < played.size(); ++k) {
     const PlayedStep& s = played[k];
-    py << "    if first <= " << s.plan_step << ":  # step " << s.plan_step << " (" << planning::toString(s.step.kind) << "), "
-       << seconds[k] << " s\n";
+    py << "    if first <= " << s.plan_step << ":  # step " << s.plan_step << " (" << planning::toString(s.step.kind)
+       << "), " << seconds[k] << " s\n";
     if (s.pattern) {
       const std::string name = patternName(s);
       py << "        _check_at_start(robot, '" << name << "')\n"
          << "        robot.seq_svc.loadPattern(os.path.join(FOLDER, '" << name << "'), reach_first_s)\n"
          << "        robot.seq_svc.waitInterpolation()\n";
     } else {
-      for (const HandCommand& c : handCommands(robot, s.step)) py << "        " << handCall(robot, c, seconds[k]) << "\n";
+      for (const HandCommand& c : handCommands(robot, s.step))
+        py << "        " << handCall(robot, c, seconds[k]) << "\n";
     }
   }
   return py.str();
@@ -249,8 +254,9 @@ PosExport writePosFiles(const std::filesystem::path& folder, const MotionChecker
     const ReplayPeak peak = replayPeak(robot, points);
     if (peak.ratio > 1.0 + 1e-9) {  // cannot happen with patternLimits: the guard on what is written
       std::ostringstream why;
-      why << "step " << s.plan_step << ": replayed by hrpsys line to line at rest, " << robot.variableName(peak.variable)
-          << " would peak at " << peak.ratio * robot.velocityLimits()[peak.variable] << " rad/s, over its "
+      why << "step " << s.plan_step << ": replayed by hrpsys line to line at rest, "
+          << robot.variableName(peak.variable) << " would peak at "
+          << peak.ratio * robot.velocityLimits()[peak.variable] << " rad/s, over its "
           << robot.velocityLimits()[peak.variable] << " rad/s, at t = " << peak.time << " s";
       throw ControllerError(ControllerError::kLimit, why.str());
     }

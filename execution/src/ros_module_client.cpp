@@ -10,11 +10,14 @@
 namespace cellplan::execution {
 namespace {
 
-const RosModule& rosModule() { return geometry::loadModule<RosModule>(CELLPLAN_ROS_MODULE, "cellplan_ros_module", kRosModuleVersion); }
+const RosModule& rosModule() {
+  return geometry::loadModule<RosModule>(CELLPLAN_ROS_MODULE, "cellplan_ros_module", kRosModuleVersion);
+}
 
 }  // namespace
 
-std::unique_ptr<Controller> connectRosController(const geometry::RobotModel& robot, const RosControllerOptions& options) {
+std::unique_ptr<Controller> connectRosController(const geometry::RobotModel& robot,
+                                                 const RosControllerOptions& options) {
   return rosModule().connect(robot, options);
 }
 

@@ -185,13 +185,14 @@ class Checker {
   explicit Checker(sim::MotionModel& model) : commands_(model) {}
 
   void submit(Job job) {
-    commands_.submit(job.client, std::move(job.motion), [this, client = job.client, id = job.id](std::optional<ControllerError> error) {
-      {
-        std::lock_guard lock(mutex_);
-        done_.push_back({client, id, std::move(error)});
-      }
-      wake();
-    });
+    commands_.submit(job.client, std::move(job.motion),
+                     [this, client = job.client, id = job.id](std::optional<ControllerError> error) {
+                       {
+                         std::lock_guard lock(mutex_);
+                         done_.push_back({client, id, std::move(error)});
+                       }
+                       wake();
+                     });
   }
 
   std::vector<Done> finished() {
@@ -435,7 +436,9 @@ class Server {
     }
   }
 
-  const geometry::JointGroup& group(const json& params, const char* key) const { return groupNamed(params.at(key), key); }
+  const geometry::JointGroup& group(const json& params, const char* key) const {
+    return groupNamed(params.at(key), key);
+  }
   const geometry::JointGroup& groupNamed(const json& name, const std::string& key) const {
     if (!name.is_string()) invalid("'" + key + "' must be a joint group's name");
     if (const auto* g = model_.robot().findGroup(name.get<std::string>())) return *g;
@@ -487,9 +490,15 @@ class Server {
       c.pending = Client::Pending::kWait, c.pending_id = id, c.wait_for = &g;
       return std::nullopt;
     }
-    static const std::set<std::string> kCommands{
-        "servoOn",      "servoOff",  "clearOfGroup", "setJointAnglesOfGroup", "setJointAnglesSequenceOfGroup",
-        "setJointAnglesSequenceOfGroups", "setHandWidth", "goInitial", "goOffPose"};
+    static const std::set<std::string> kCommands{"servoOn",
+                                                 "servoOff",
+                                                 "clearOfGroup",
+                                                 "setJointAnglesOfGroup",
+                                                 "setJointAnglesSequenceOfGroup",
+                                                 "setJointAnglesSequenceOfGroups",
+                                                 "setHandWidth",
+                                                 "goInitial",
+                                                 "goOffPose"};
     if (!kCommands.count(method)) throw ControllerError(-32601, "unknown method '" + method + "'");
     // Everything below commands the robot: only the client in control.
     model_.take(c.id);

@@ -39,7 +39,8 @@ struct SimulatorClient::Impl {
         buffer.erase(0, nl + 1);
         return line;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) lost("no answer within " + std::to_string(timeout_s) + " s");
       pollfd p{fd, POLLIN, 0};
       if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
@@ -76,12 +77,14 @@ struct SimulatorClient::Impl {
 SimulatorClient::SimulatorClient(const geometry::RobotModel& robot, const std::string& address, double timeout_s)
     : impl_(std::make_unique<Impl>(robot, address, timeout_s)) {
   const auto colon = address.rfind(':');
-  if (colon == std::string::npos) throw ControllerError(ControllerError::kConnection, "controller address '" + address + "': expected HOST:PORT");
+  if (colon == std::string::npos)
+    throw ControllerError(ControllerError::kConnection, "controller address '" + address + "': expected HOST:PORT");
   addrinfo hints{};
   hints.ai_family = AF_INET;
   hints.ai_socktype = SOCK_STREAM;
   addrinfo* found = nullptr;
-  if (::getaddrinfo(address.substr(0, colon).c_str(), address.substr(colon + 1).c_str(), &hints, &found) != 0 || !found) {
+  if (::getaddrinfo(address.substr(0, colon).c_str(), address.substr(colon + 1).c_str(), &hints, &found) != 0 ||
+      !found) {
     throw ControllerError(ControllerError::kConnection, "controller address '" + address + "' cannot be resolved");
   }
   const int fd = ::socket(found->ai_family, found->ai_socktype, found->ai_protocol);
@@ -108,7 +111,8 @@ void SimulatorClient::setJointAnglesOfGroup(const std::string& group, const Eige
   impl_->call("setJointAnglesOfGroup", {{"group", group}, {"angles", impl_->groupAngles(angles)}, {"tm", tm}});
 }
 
-void SimulatorClient::setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
+void SimulatorClient::setJointAnglesSequenceOfGroup(const std::string& group,
+                                                    const std::vector<Eigen::VectorXd>& angles,
                                                     const std::vector<double>& tms) {
   json points = json::array();
   for (const auto& a : angles) points.push_back(impl_->groupAngles(a));
@@ -165,11 +169,12 @@ ControllerStatus SimulatorClient::status() {
 }
 
 Eigen::VectorXd SimulatorClient::jointAngles() {
-  const auto angles = read<std::vector<double>>(impl_->call("getJointAngles", json::object()), "getJointAngles",
-                                                [](const json& j) { return j.at("angles").get<std::vector<double>>(); });
+  const auto angles =
+      read<std::vector<double>>(impl_->call("getJointAngles", json::object()), "getJointAngles",
+                                [](const json& j) { return j.at("angles").get<std::vector<double>>(); });
   if (static_cast<int>(angles.size()) != impl_->robot.variableCount()) {
-    throw ControllerError(-32603, "the controller reports " + std::to_string(angles.size()) + " joints, the robot has " +
-                                      std::to_string(impl_->robot.variableCount()));
+    throw ControllerError(-32603, "the controller reports " + std::to_string(angles.size()) +
+                                      " joints, the robot has " + std::to_string(impl_->robot.variableCount()));
   }
   return Eigen::Map<const Eigen::VectorXd>(angles.data(), static_cast<Eigen::Index>(angles.size()));
 }

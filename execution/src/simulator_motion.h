@@ -7,19 +7,19 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <condition_variable>
-#include <functional>
-#include <optional>
-#include <thread>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "geometry/collision_world.h"
 #include "execution/controller.h"
 #include "execution/simulator.h"
+#include "geometry/collision_world.h"
 #include "geometry/robot_model.h"
 
 namespace cellplan::execution::sim {

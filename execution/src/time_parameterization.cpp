@@ -21,15 +21,18 @@ struct Basis {
 };
 Basis position(double s) {
   const double s3 = s * s * s, s4 = s3 * s, s5 = s4 * s;
-  return {1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5, -4 * s3 + 7 * s4 - 3 * s5, 10 * s3 - 15 * s4 + 6 * s5};
+  return {1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5, -4 * s3 + 7 * s4 - 3 * s5,
+          10 * s3 - 15 * s4 + 6 * s5};
 }
 Basis velocity(double s) {  // d/ds
   const double s2 = s * s, s3 = s2 * s, s4 = s3 * s;
-  return {-30 * s2 + 60 * s3 - 30 * s4, 1 - 18 * s2 + 32 * s3 - 15 * s4, -12 * s2 + 28 * s3 - 15 * s4, 30 * s2 - 60 * s3 + 30 * s4};
+  return {-30 * s2 + 60 * s3 - 30 * s4, 1 - 18 * s2 + 32 * s3 - 15 * s4, -12 * s2 + 28 * s3 - 15 * s4,
+          30 * s2 - 60 * s3 + 30 * s4};
 }
 Basis acceleration(double s) {  // d2/ds2
   const double s2 = s * s, s3 = s2 * s;
-  return {-60 * s + 180 * s2 - 120 * s3, -36 * s + 96 * s2 - 60 * s3, -24 * s + 84 * s2 - 60 * s3, 60 * s - 180 * s2 + 120 * s3};
+  return {-60 * s + 180 * s2 - 120 * s3, -36 * s + 96 * s2 - 60 * s3, -24 * s + 84 * s2 - 60 * s3,
+          60 * s - 180 * s2 + 120 * s3};
 }
 
 // Via-point velocities from the segment durations: the mean slope where both neighbours agree
@@ -57,8 +60,8 @@ double accelerationAt(const std::vector<Eigen::VectorXd>& p, const std::vector<E
 
 // How far segment i exceeds the limits: max of |qd| / vmax over samples and of sqrt(|qdd| / amax)
 // at its exact extremes (the ends and where the jerk, a quadratic in s, is zero).
-double excess(const std::vector<Eigen::VectorXd>& p, const std::vector<Eigen::VectorXd>& v, const std::vector<double>& T,
-              std::size_t i, const TimingLimits& limits) {
+double excess(const std::vector<Eigen::VectorXd>& p, const std::vector<Eigen::VectorXd>& v,
+              const std::vector<double>& T, std::size_t i, const TimingLimits& limits) {
   if (T[i] <= 0) return 0.0;
   double worst = 0.0;
   const double t = T[i];
@@ -122,7 +125,8 @@ TimingLimits timingLimits(const geometry::RobotModel& robot, const TimingOptions
   return limits;
 }
 
-TimedPath parameterize(const std::vector<Eigen::VectorXd>& waypoints, const TimingLimits& limits, Waypoints waypoint_mode) {
+TimedPath parameterize(const std::vector<Eigen::VectorXd>& waypoints, const TimingLimits& limits,
+                       Waypoints waypoint_mode) {
   if (waypoints.empty()) throw std::invalid_argument("time parameterisation of an empty path");
   for (const auto& w : waypoints) {
     if (w.size() != limits.velocity.size()) throw std::invalid_argument("waypoint size does not match the limits");
@@ -149,7 +153,8 @@ TimedPath parameterize(const std::vector<Eigen::VectorXd>& waypoints, const Timi
     if (round + 1 == kStretchRounds) {
       // Not settled: stretch the whole path uniformly, which keeps every ratio and cannot fail.
       double worst = 0.0;
-      for (std::size_t i = 0; i < segments; ++i) worst = std::max(worst, excess(path.points_, path.velocities_, T, i, limits));
+      for (std::size_t i = 0; i < segments; ++i)
+        worst = std::max(worst, excess(path.points_, path.velocities_, T, i, limits));
       for (double& t : T) t *= std::max(1.0, worst) * 1.01;
       viaVelocities(path.points_, T, waypoint_mode, path.velocities_);
     }
@@ -176,7 +181,8 @@ void TimedPath::evaluate(double t, Eigen::VectorXd& q, Eigen::VectorXd* qd, Eige
   q = points_[i] * b.h0 + T * velocities_[i] * b.h1 + T * velocities_[i + 1] * b.h4 + points_[i + 1] * b.h5;
   if (qd) {
     const Basis bv = velocity(s);
-    *qd = (points_[i] * bv.h0 + T * velocities_[i] * bv.h1 + T * velocities_[i + 1] * bv.h4 + points_[i + 1] * bv.h5) / T;
+    *qd =
+        (points_[i] * bv.h0 + T * velocities_[i] * bv.h1 + T * velocities_[i + 1] * bv.h4 + points_[i + 1] * bv.h5) / T;
   }
   if (qdd) {
     const Basis ba = acceleration(s);

@@ -12,7 +12,10 @@ void writeTrajectory(const std::filesystem::path& file, const MotionChecker& che
   using nlohmann::json;
   checkPlan(checker, plan, limits, sample_period);
   const geometry::RobotModel& robot = checker.robot();
-  json j{{"format", "cellplan.trajectory"}, {"version", 1}, {"style", plan.style}, {"sample_period", sample_period},
+  json j{{"format", "cellplan.trajectory"},
+         {"version", 1},
+         {"style", plan.style},
+         {"sample_period", sample_period},
          {"steps", json::array()}};
   const TimedPlan timed_plan = timePlan(plan, limits);
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {

@@ -70,10 +70,14 @@ double minimise(G&& g, double a, double b) {
 
 std::string_view toString(IkStatus status) {
   switch (status) {
-    case IkStatus::kSolved: return "solved";
-    case IkStatus::kOutOfReach: return "out of reach";
-    case IkStatus::kOutsideJointLimits: return "outside joint limits";
-    case IkStatus::kOrientationUnreachable: return "orientation unreachable";
+    case IkStatus::kSolved:
+      return "solved";
+    case IkStatus::kOutOfReach:
+      return "out of reach";
+    case IkStatus::kOutsideJointLimits:
+      return "outside joint limits";
+    case IkStatus::kOrientationUnreachable:
+      return "orientation unreachable";
   }
   return "?";
 }
@@ -131,7 +135,8 @@ ArmIkSolver::ArmIkSolver(const RobotModel& model, std::string_view arm_name)
   const Eigen::Vector3d d4 = J[4]->T_parent_joint.translation();
   if (d4.head<2>().norm() > kStructureTolerance) unsupported("J3's axis misses J4's origin");
 
-  j0_index_ = static_cast<std::size_t>(std::find(arm_.chain.begin(), arm_.chain.end(), group.joints[0]) - arm_.chain.begin());
+  j0_index_ =
+      static_cast<std::size_t>(std::find(arm_.chain.begin(), arm_.chain.end(), group.joints[0]) - arm_.chain.begin());
   T_j0parent_j0_ = J[0]->T_parent_joint;
   d2_ = J[2]->T_parent_joint.translation();
   e_ = J[3]->T_parent_joint.translation() + d4;
@@ -233,8 +238,8 @@ void ArmIkSolver::solveAtBase(const Pose& T_base_tcp, const Eigen::VectorXd& see
   }
 }
 
-void ArmIkSolver::scanArc(const Circle& circle, double lo, double hi, const std::vector<WristPoint>& points,
-                          int branch, const Pose& T_base_5, const Eigen::VectorXd& seed, const Pose& T_root_tcp,
+void ArmIkSolver::scanArc(const Circle& circle, double lo, double hi, const std::vector<WristPoint>& points, int branch,
+                          const Pose& T_base_5, const Eigen::VectorXd& seed, const Pose& T_root_tcp,
                           const IkRequest& request, IkResult& result, SearchNotes& notes) const {
   auto f = [&](double angle, bool& valid) { return condition(circle.point(angle), branch, valid); };
   struct Sample {
@@ -382,7 +387,8 @@ IkResult ArmIkSolver::solve(const Pose& T_root_tcp, const IkRequest& request) co
     const int count = std::max(1, static_cast<int>(std::floor((hi - lo) / request.chest_step)) + 1);
     // The seed's own chest angle first, so a pose reachable without turning the chest is found.
     chest_values = {seed[v]};
-    for (int i = 0; i < count; ++i) chest_values.push_back(lo + (hi - lo) * (count == 1 ? 0.5 : double(i) / (count - 1)));
+    for (int i = 0; i < count; ++i)
+      chest_values.push_back(lo + (hi - lo) * (count == 1 ? 0.5 : double(i) / (count - 1)));
   }
 
   IkResult result;

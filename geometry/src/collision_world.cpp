@@ -102,7 +102,8 @@ CollisionWorld::CollisionWorld(std::shared_ptr<const RobotModel> robot, std::vec
 
 std::size_t CollisionWorld::checkedSelfPairs() const {
   std::vector<std::pair<LinkId, LinkId>> links;
-  for (const auto& [i, j] : impl_->self_pairs) links.emplace_back(impl_->robot_shapes[i].link, impl_->robot_shapes[j].link);
+  for (const auto& [i, j] : impl_->self_pairs)
+    links.emplace_back(impl_->robot_shapes[i].link, impl_->robot_shapes[j].link);
   std::sort(links.begin(), links.end());
   return static_cast<std::size_t>(std::unique(links.begin(), links.end()) - links.begin());
 }
@@ -147,7 +148,9 @@ class Query {
   template <class Visit>
   void forEachPair(const CollisionRequest& request, Visit&& visit) {
     const RobotModel& model = world_.robot();
-    auto linkName = [&](std::size_t shape) -> const std::string& { return model.link(w_.robot_shapes[shape].link).name; };
+    auto linkName = [&](std::size_t shape) -> const std::string& {
+      return model.link(w_.robot_shapes[shape].link).name;
+    };
     auto envName = [&](std::size_t shape) -> const std::string& {
       return world_.environment()[w_.environment_owner[shape]].name;
     };
@@ -168,7 +171,8 @@ class Query {
       for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
         const LinkId link = w_.robot_shapes[i].link;
         if (object.attached_to == link) continue;
-        if (std::find(object.touching_links.begin(), object.touching_links.end(), link) != object.touching_links.end()) {
+        if (std::find(object.touching_links.begin(), object.touching_links.end(), link) !=
+            object.touching_links.end()) {
           continue;
         }
         if (visit(*m.object, *d_.robot_objects[i], object.name, linkName(i))) return;
@@ -247,13 +251,13 @@ CollisionResult checkCollision(const CollisionWorld& world, CollisionData& data,
   // can be large and goes through its bounding-volume tree.
   CollisionRequest direct = request;
   direct.environment = false;
-  query.forEachPair(direct, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na,
-                                const std::string& nb) {
-    if (!collide(a, b)) return false;
-    result.collision = true;
-    addPair(result, na, nb);
-    return !request.all_pairs;
-  });
+  query.forEachPair(
+      direct, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na, const std::string& nb) {
+        if (!collide(a, b)) return false;
+        result.collision = true;
+        addPair(result, na, nb);
+        return !request.all_pairs;
+      });
   if (result.collision && !request.all_pairs) return result;
   if (request.environment) query.environmentCollision(request, result);
   return result;
@@ -265,15 +269,15 @@ DistanceResult distance(const CollisionWorld& world, CollisionData& data, const 
   best.distance = std::numeric_limits<double>::infinity();
   Query query(world, data, q, objects);
   const fcl::DistanceRequestd distance_request;
-  query.forEachPair(request, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na,
-                                 const std::string& nb) {
-    fcl::DistanceResultd r;
-    fcl::distance(&a, &b, distance_request, r);
-    // FCL reports a negative or zero distance for touching shapes; in collision is in collision.
-    const double d = collide(a, b) ? std::min(0.0, r.min_distance) : r.min_distance;
-    if (d < best.distance) best = {d, na, nb};
-    return false;
-  });
+  query.forEachPair(
+      request, [&](fcl::CollisionObjectd& a, fcl::CollisionObjectd& b, const std::string& na, const std::string& nb) {
+        fcl::DistanceResultd r;
+        fcl::distance(&a, &b, distance_request, r);
+        // FCL reports a negative or zero distance for touching shapes; in collision is in collision.
+        const double d = collide(a, b) ? std::min(0.0, r.min_distance) : r.min_distance;
+        if (d < best.distance) best = {d, na, nb};
+        return false;
+      });
   return best;
 }
 

@@ -23,7 +23,8 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 }  // namespace
 
 TriangleMesh convexHull(const std::vector<Eigen::Vector3d>& points) {
-  if (points.size() < 4) throw InputError("convex hull of " + std::to_string(points.size()) + " points: needs 4 or more");
+  if (points.size() < 4)
+    throw InputError("convex hull of " + std::to_string(points.size()) + " points: needs 4 or more");
   std::vector<Point> cgal_points;
   cgal_points.reserve(points.size());
   for (const auto& p : points) cgal_points.emplace_back(p.x(), p.y(), p.z());
@@ -31,8 +32,8 @@ TriangleMesh convexHull(const std::vector<Eigen::Vector3d>& points) {
   const Point* a = &cgal_points[0];
   const auto b = std::find_if(cgal_points.begin(), cgal_points.end(), [&](const Point& p) { return p != *a; });
   if (b == cgal_points.end()) throw InputError("convex hull: all points coincide");
-  const auto c = std::find_if(cgal_points.begin(), cgal_points.end(),
-                              [&](const Point& p) { return !CGAL::collinear(*a, *b, p); });
+  const auto c =
+      std::find_if(cgal_points.begin(), cgal_points.end(), [&](const Point& p) { return !CGAL::collinear(*a, *b, p); });
   if (c == cgal_points.end()) throw InputError("convex hull: all points are collinear");
   const auto d = std::find_if(cgal_points.begin(), cgal_points.end(),
                               [&](const Point& p) { return !CGAL::coplanar(*a, *b, *c, p); });

@@ -15,7 +15,8 @@ std::shared_ptr<fcl::CollisionGeometryd> meshToFcl(const Mesh& m) {
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
-    triangles.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]), static_cast<std::size_t>(t[2]));
+    triangles.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                           static_cast<std::size_t>(t[2]));
   }
   bvh->beginModel();
   bvh->addSubModel(mesh.vertices, triangles);

@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include <fstream>
 #include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include "geometry/errors.h"
@@ -58,8 +58,10 @@ void checkJsonDepth(std::string_view text, const std::string& where) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (c == '\\') ++i;  // the escaped character cannot end the string
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;  // the escaped character cannot end the string
+      else if (c == '"')
+        in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
@@ -80,8 +82,8 @@ void checkInputFile(const fs::path& file, std::uintmax_t max_bytes) {
   const std::uintmax_t size = fs::file_size(file, ec);
   if (ec) throw InputError(file.string() + ": cannot read (" + ec.message() + ")");
   if (size > max_bytes) {
-    throw InputError(file.string() + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(max_bytes) +
-                     " this input may have");
+    throw InputError(file.string() + ": " + std::to_string(size) + " bytes, more than the " +
+                     std::to_string(max_bytes) + " this input may have");
   }
 }
 
@@ -100,7 +102,8 @@ fs::path checkOutputFolder(const fs::path& dir, bool force, const std::string& f
   const fs::path cwd = fs::current_path(ec);
   if (!ec) {
     const auto [t, c] = std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end());
-    if (t == target.end()) throw InputError(named + ": is or holds the current folder; name a folder to write, e.g. -o out");
+    if (t == target.end())
+      throw InputError(named + ": is or holds the current folder; name a folder to write, e.g. -o out");
   }
   if (!fs::exists(target, ec)) {
     if (fs::exists(target.parent_path(), ec) && !fs::is_directory(target.parent_path(), ec))
@@ -156,7 +159,8 @@ void checkOutputFile(const fs::path& file, const std::string& flag) {
   const std::string named = flag + " " + file.string();
   if (file.empty()) throw InputError(flag + ": no file given");
   std::error_code ec;
-  if (!file.has_filename() || fs::is_directory(file, ec)) throw InputError(named + ": is a folder, not a file to write");
+  if (!file.has_filename() || fs::is_directory(file, ec))
+    throw InputError(named + ": is a folder, not a file to write");
   const fs::path parent = fs::absolute(file).parent_path();
   if (!fs::is_directory(parent, ec)) throw InputError(named + ": the folder " + parent.string() + " does not exist");
 }

@@ -3,15 +3,15 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
-#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "geometry/errors.h"
@@ -60,11 +60,11 @@ struct PlyElement {
 
 std::optional<PlyProperty> plyType(const std::string& type) {
   static const std::map<std::string, PlyProperty> kTypes{
-      {"char", {"", 1, 0, false, true}},    {"int8", {"", 1, 0, false, true}},     {"uchar", {"", 1, 0, false, false}},
-      {"uint8", {"", 1, 0, false, false}},  {"short", {"", 2, 0, false, true}},    {"int16", {"", 2, 0, false, true}},
-      {"ushort", {"", 2, 0, false, false}}, {"uint16", {"", 2, 0, false, false}},  {"int", {"", 4, 0, false, true}},
-      {"int32", {"", 4, 0, false, true}},   {"uint", {"", 4, 0, false, false}},    {"uint32", {"", 4, 0, false, false}},
-      {"float", {"", 4, 0, true, true}},    {"float32", {"", 4, 0, true, true}},   {"double", {"", 8, 0, true, true}},
+      {"char", {"", 1, 0, false, true}},    {"int8", {"", 1, 0, false, true}},    {"uchar", {"", 1, 0, false, false}},
+      {"uint8", {"", 1, 0, false, false}},  {"short", {"", 2, 0, false, true}},   {"int16", {"", 2, 0, false, true}},
+      {"ushort", {"", 2, 0, false, false}}, {"uint16", {"", 2, 0, false, false}}, {"int", {"", 4, 0, false, true}},
+      {"int32", {"", 4, 0, false, true}},   {"uint", {"", 4, 0, false, false}},   {"uint32", {"", 4, 0, false, false}},
+      {"float", {"", 4, 0, true, true}},    {"float32", {"", 4, 0, true, true}},  {"double", {"", 8, 0, true, true}},
       {"float64", {"", 8, 0, true, true}}};
   const auto it = kTypes.find(type);
   return it == kTypes.end() ? std::nullopt : std::optional<PlyProperty>(it->second);
@@ -83,7 +83,9 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
     std::istringstream s(line);
     std::vector<std::string> w;
     for (std::string word; s >> word;) w.push_back(word);
-    const auto bad = [&] { return InputError(where + "header line " + std::to_string(number + 1) + " '" + line.substr(0, 60) + "'"); };
+    const auto bad = [&] {
+      return InputError(where + "header line " + std::to_string(number + 1) + " '" + line.substr(0, 60) + "'");
+    };
     if (number == 0) {
       if (w.size() != 1 || w[0] != "ply") throw bad();
     } else if (number == 1) {
@@ -98,7 +100,8 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
     } else if (w[0] == "comment" || w[0] == "obj_info") {
       continue;
     } else if (w[0] == "element") {
-      if (w.size() != 3 || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 9) throw bad();
+      if (w.size() != 3 || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 9)
+        throw bad();
       elements.push_back({w[1], std::stoull(w[2]), {}});
     } else if (w[0] == "property" && !elements.empty()) {
       std::optional<PlyProperty> p;
@@ -122,18 +125,21 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
 // One value of the body as a number (the bytes in the file's order), or from the ascii text.
 class PlyBody {
  public:
-  PlyBody(std::istream& in, std::string format, std::string where) : in_(in), format_(std::move(format)), where_(std::move(where)) {}
+  PlyBody(std::istream& in, std::string format, std::string where)
+      : in_(in), format_(std::move(format)), where_(std::move(where)) {}
   double next(int size, bool is_float, bool is_signed) {
     if (format_ == "ascii") {
       std::string word;
       if (!(in_ >> word)) throw InputError(where_ + "the body ends before the header's last element");
       char* end = nullptr;
       const double v = std::strtod(word.c_str(), &end);
-      if (end == word.c_str() || *end != '\0') throw InputError(where_ + "'" + word.substr(0, 40) + "' in the body is not a number");
+      if (end == word.c_str() || *end != '\0')
+        throw InputError(where_ + "'" + word.substr(0, 40) + "' in the body is not a number");
       return v;
     }
     unsigned char b[8];
-    if (!in_.read(reinterpret_cast<char*>(b), size)) throw InputError(where_ + "the body ends before the header's last element");
+    if (!in_.read(reinterpret_cast<char*>(b), size))
+      throw InputError(where_ + "the body ends before the header's last element");
     if (format_ == "binary_big_endian") std::reverse(b, b + size);
     std::uint64_t u = 0;
     std::memcpy(&u, b, static_cast<std::size_t>(size));  // little-endian machine
@@ -166,7 +172,9 @@ void checkPlyFile(const std::filesystem::path& file) {
   for (const PlyElement& e : elements) {
     if (e.name == "vertex") vertices = e.count;
     // Each item has a byte (ascii: two) or more: a count beyond the file is a lie, found without reading.
-    if (e.count > size) throw InputError(where + "element " + e.name + " of " + std::to_string(e.count) + " items in a file of " + std::to_string(size) + " bytes");
+    if (e.count > size)
+      throw InputError(where + "element " + e.name + " of " + std::to_string(e.count) + " items in a file of " +
+                       std::to_string(size) + " bytes");
   }
   PlyBody body(in, format, where);
   for (const PlyElement& e : elements) {
@@ -177,14 +185,18 @@ void checkPlyFile(const std::filesystem::path& file) {
           continue;
         }
         const double n = body.next(p.count_size, false, false);
-        if (!(n >= 0 && n <= 1 << 16)) throw InputError(where + e.name + " " + std::to_string(i) + ": a list of " + std::to_string(n) + " items");
+        if (!(n >= 0 && n <= 1 << 16))
+          throw InputError(where + e.name + " " + std::to_string(i) + ": a list of " + std::to_string(n) + " items");
         const bool indices = p.name == "vertex_indices" || p.name == "vertex_index";
         // A face of fewer than 3 corners trips an assertion in assimp's triangulation (an abort).
-        if (indices && n < 3) throw InputError(where + e.name + " " + std::to_string(i) + ": a face of " + std::to_string(int(n)) + " corners");
+        if (indices && n < 3)
+          throw InputError(where + e.name + " " + std::to_string(i) + ": a face of " + std::to_string(int(n)) +
+                           " corners");
         for (int k = 0; k < static_cast<int>(n); ++k) {
           const double v = body.next(p.size, p.is_float, p.is_signed);
           if (indices && !(v >= 0 && v < static_cast<double>(vertices)))
-            throw InputError(where + e.name + " " + std::to_string(i) + ": vertex index " + std::to_string(v) + " of " + std::to_string(vertices) + " vertices");
+            throw InputError(where + e.name + " " + std::to_string(i) + ": vertex index " + std::to_string(v) + " of " +
+                             std::to_string(vertices) + " vertices");
         }
       }
     }
@@ -209,8 +221,8 @@ MeshFile readMeshFile(const std::filesystem::path& file, const Eigen::Vector3d& 
   // reading a small mesh. The scene it returns lives until its next ReadFile.
   thread_local Assimp::Importer importer;
   // DAE files carry their own unit and up axis; assimp applies them to the node transforms.
-  const aiScene* scene = importer.ReadFile(
-      file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(file.string() + ": cannot read mesh: " + importer.GetErrorString());
   }
@@ -221,8 +233,8 @@ MeshFile readMeshFile(const std::filesystem::path& file, const Eigen::Vector3d& 
     const Eigen::Vector3d& v = mesh.vertices[i];
     if (!v.allFinite() || v.cwiseAbs().maxCoeff() > kMaxMeshCoordinate) {
       std::ostringstream s;
-      s << file.string() << ": vertex " << i << " is (" << v.x() << ", " << v.y() << ", " << v.z() << "): "
-        << (v.allFinite() ? "absurdly far out" : "not finite");
+      s << file.string() << ": vertex " << i << " is (" << v.x() << ", " << v.y() << ", " << v.z()
+        << "): " << (v.allFinite() ? "absurdly far out" : "not finite");
       throw InputError(s.str());
     }
   }
@@ -235,8 +247,9 @@ MeshFile readMeshFile(const std::filesystem::path& file, const Eigen::Vector3d& 
   out.degenerate_triangles = static_cast<int>(std::erase_if(mesh.triangles, degenerate));
   if (mesh.empty()) {
     throw InputError(file.string() + ": mesh has no triangles" +
-                     (out.degenerate_triangles ? " with an area (" + std::to_string(out.degenerate_triangles) + " degenerate)"
-                                               : std::string()));
+                     (out.degenerate_triangles
+                          ? " with an area (" + std::to_string(out.degenerate_triangles) + " degenerate)"
+                          : std::string()));
   }
   return out;
 }
@@ -256,9 +269,9 @@ void saveMesh(const std::filesystem::path& file, const TriangleMesh& mesh) {
   // A one-mesh scene; aiScene's destructor frees what is handed to it, so arrays are new[]'d.
   aiScene scene;
   scene.mRootNode = new aiNode();
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene.mNumMaterials = 1;
-  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mMeshes = new aiMesh* [1] { new aiMesh() };
   scene.mNumMeshes = 1;
   scene.mRootNode->mMeshes = new unsigned[1]{0};
   scene.mRootNode->mNumMeshes = 1;

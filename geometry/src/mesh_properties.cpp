@@ -55,7 +55,8 @@ MassProperties massProperties(const TriangleMesh& mesh, double density) {
 
 Eigen::Vector3d triangleNormal(const TriangleMesh& mesh, int triangle) {
   const Eigen::Vector3i& t = mesh.triangles[static_cast<std::size_t>(triangle)];
-  const Eigen::Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+  const Eigen::Vector3d n =
+      (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
   const double norm = n.norm();
   return norm > 0.0 ? Eigen::Vector3d(n / norm) : Eigen::Vector3d::Zero();
 }

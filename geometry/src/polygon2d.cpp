@@ -37,7 +37,8 @@ bool contains(const Polygon2d& polygon, const Eigen::Vector2d& p) {
 
 double distanceToBoundary(const Polygon2d& polygon, const Eigen::Vector2d& p) {
   double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) d = std::min(d, segmentDistance(p, polygon[i], polygon[(i + 1) % n]));
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i)
+    d = std::min(d, segmentDistance(p, polygon[i], polygon[(i + 1) % n]));
   return d;
 }
 

@@ -55,7 +55,8 @@ RobotDescription::Payload readPayload(const std::filesystem::path& file, const j
   }
   RobotDescription::Payload payload;
   payload.arm_kg = finiteIn(p.at("arm_kg").get<double>(), 1e-3, 1e3, file.string() + ": payload.arm_kg");
-  payload.both_kg = finiteIn(p.at("both_kg").get<double>(), payload.arm_kg, 2e3, file.string() + ": payload.both_kg (at least arm_kg)");
+  payload.both_kg = finiteIn(p.at("both_kg").get<double>(), payload.arm_kg, 2e3,
+                             file.string() + ": payload.both_kg (at least arm_kg)");
   return payload;
 }
 

@@ -22,19 +22,26 @@ bool isContinuous(const Joint& j) { return j.type == JointType::kContinuous; }
 
 std::string_view toString(JointType type) {
   switch (type) {
-    case JointType::kRevolute: return "revolute";
-    case JointType::kContinuous: return "continuous";
-    case JointType::kPrismatic: return "prismatic";
-    case JointType::kFixed: return "fixed";
+    case JointType::kRevolute:
+      return "revolute";
+    case JointType::kContinuous:
+      return "continuous";
+    case JointType::kPrismatic:
+      return "prismatic";
+    case JointType::kFixed:
+      return "fixed";
   }
   return "?";
 }
 
 std::string_view toString(SelfCollisionReason reason) {
   switch (reason) {
-    case SelfCollisionReason::kAdjacent: return "adjacent";
-    case SelfCollisionReason::kAlways: return "always";
-    case SelfCollisionReason::kNever: return "never";
+    case SelfCollisionReason::kAdjacent:
+      return "adjacent";
+    case SelfCollisionReason::kAlways:
+      return "always";
+    case SelfCollisionReason::kNever:
+      return "never";
   }
   return "?";
 }
@@ -58,8 +65,9 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
     const std::string where = "joint '" + j.name + "'";
     const JointId id(static_cast<std::uint32_t>(joints_.size()));
     if (!joint_ids.emplace(j.name, id).second) fail(d, where + " is defined twice");
-    Joint joint{j.name, j.type, linkId(j.parent, where), linkId(j.child, where), j.T_parent_joint,
-                j.axis,     j.limits, std::nullopt, std::nullopt};
+    Joint joint{
+        j.name,       j.type,      linkId(j.parent, where), linkId(j.child, where), j.T_parent_joint, j.axis, j.limits,
+        std::nullopt, std::nullopt};
     if (joint.moves()) {
       if (!(joint.axis.norm() > 1e-9)) fail(d, where + ": axis is zero");
       joint.axis.normalize();
@@ -120,7 +128,8 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
     for (const auto& name : g.joints) {
       auto it = joint_ids.find(name);
       if (it == joint_ids.end()) fail(d, "group '" + g.name + "': unknown joint '" + name + "'");
-      if (joints_[it->second.index()].variable) fail(d, "group '" + g.name + "': joint '" + name + "' is in two groups");
+      if (joints_[it->second.index()].variable)
+        fail(d, "group '" + g.name + "': joint '" + name + "' is in two groups");
       addVariable(it->second);
       if (!joints_[it->second.index()].variable) {
         fail(d, "group '" + g.name + "': joint '" + name + "' is fixed or a mimic joint");
@@ -148,7 +157,8 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
     if (group == groups_.end()) fail(d, where + ": unknown group '" + a.group + "'");
     Arm arm{a.name, static_cast<std::size_t>(group - groups_.begin()), std::nullopt, linkId(a.tcp_link, where), {}, {}};
     if (!a.hand_group.empty()) {
-      auto hand = std::find_if(groups_.begin(), groups_.end(), [&](const JointGroup& g) { return g.name == a.hand_group; });
+      auto hand =
+          std::find_if(groups_.begin(), groups_.end(), [&](const JointGroup& g) { return g.name == a.hand_group; });
       if (hand == groups_.end()) fail(d, where + ": unknown hand group '" + a.hand_group + "'");
       arm.hand = static_cast<std::size_t>(hand - groups_.begin());
     }
@@ -167,8 +177,8 @@ RobotModel::RobotModel(RobotDescription description) : description_(std::move(de
       } else if (joint.variable && next == 0) {
         arm.base_variables.push_back(*joint.variable);
       } else if (joint.variable) {
-        fail(d, where + ": joint '" + joint.name + "' moves between the arm's joints but is not in group '" +
-                    a.group + "'");
+        fail(d, where + ": joint '" + joint.name + "' moves between the arm's joints but is not in group '" + a.group +
+                    "'");
       }
     }
     if (next != group->joints.size()) {

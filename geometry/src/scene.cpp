@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -41,7 +41,8 @@ Eigen::Vector3d unitVector(const json& j, const std::string& what) {
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // Whether segments ab and cd cross at a point inside both (touching ends do not count).
-bool properlyCross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+bool properlyCross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                   const Eigen::Vector2d& d) {
   const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
   return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
@@ -65,7 +66,8 @@ void checkPolygon(const SupportSurface& surface) {
 // An obstacle's mesh file: relative to the scene, inside its folder.
 std::filesystem::path meshPathOf(const std::filesystem::path& scene_file, const std::string& name) {
   const std::filesystem::path relative(name);
-  if (relative.empty() || relative.is_absolute()) throw InputError("mesh '" + name + "' must be a path relative to the scene");
+  if (relative.empty() || relative.is_absolute())
+    throw InputError("mesh '" + name + "' must be a path relative to the scene");
   for (const auto& part : relative.lexically_normal())
     if (part == "..") throw InputError("mesh '" + name + "' is outside the scene's folder");
   return scene_file.parent_path() / relative;
@@ -135,7 +137,8 @@ Scene readScene(const std::filesystem::path& file) {
     if (j.contains("up")) scene.up = unitVector(j.at("up"), "up");
     if (j.contains("camera_pose")) {
       where = "camera_pose: ";
-      scene.camera_pose = poseFromXyzRpy(vec3(j.at("camera_pose").at("xyz")), vec3(j.at("camera_pose").at("rpy"), 100.0));
+      scene.camera_pose =
+          poseFromXyzRpy(vec3(j.at("camera_pose").at("xyz")), vec3(j.at("camera_pose").at("rpy"), 100.0));
     }
     where = "environment_mesh: ";
     scene.environment_mesh = j.value("environment_mesh", "");
@@ -191,8 +194,12 @@ std::string sceneJson(const Scene& scene, const std::string& stats_json) {
   for (const SupportSurface& s : scene.support_surfaces) {
     json polygon = json::array();
     for (const Eigen::Vector3d& p : s.polygon) polygon.push_back(v3(p));
-    j["support_surfaces"].push_back({{"id", s.id}, {"normal", v3(s.normal)}, {"offset", s.offset}, {"polygon", polygon},
-                                     {"area_m2", s.area_m2}, {"height", s.height}});
+    j["support_surfaces"].push_back({{"id", s.id},
+                                     {"normal", v3(s.normal)},
+                                     {"offset", s.offset},
+                                     {"polygon", polygon},
+                                     {"area_m2", s.area_m2},
+                                     {"height", s.height}});
   }
   j["obstacles"] = json::array();
   for (const Obstacle& o : scene.obstacles)
@@ -237,7 +244,8 @@ std::vector<TriangleMesh> connectedPieces(const TriangleMesh& mesh) {
 Obstacle unknownObstacle(const std::vector<Eigen::AlignedBox3d>& cells) {
   TriangleMesh mesh;
   for (const Eigen::AlignedBox3d& cell : cells)
-    if ((cell.sizes().array() > 1e-3).all()) appendBox(mesh, Eigen::AlignedBox3d(cell.min().array() + 1e-4, cell.max().array() - 1e-4));
+    if ((cell.sizes().array() > 1e-3).all())
+      appendBox(mesh, Eigen::AlignedBox3d(cell.min().array() + 1e-4, cell.max().array() - 1e-4));
   Obstacle o;
   o.id = "unknown";
   o.kind = "unknown";
@@ -279,15 +287,18 @@ Obstacle withoutBox(const Obstacle& unknown, const Eigen::AlignedBox3d& box) {
   for (TriangleMesh& piece : connectedPieces(*unknown.mesh)) {
     Eigen::AlignedBox3d bounds;
     for (const Eigen::Vector3d& v : piece.vertices) bounds.extend(v);
-    const bool aligned = piece.vertices.size() == 8 && std::all_of(piece.vertices.begin(), piece.vertices.end(), [&](const Eigen::Vector3d& v) {
-      return ((v - bounds.min()).cwiseAbs().array() < 1e-9 || (v - bounds.max()).cwiseAbs().array() < 1e-9).all();
-    });
+    const bool aligned =
+        piece.vertices.size() == 8 &&
+        std::all_of(piece.vertices.begin(), piece.vertices.end(), [&](const Eigen::Vector3d& v) {
+          return ((v - bounds.min()).cwiseAbs().array() < 1e-9 || (v - bounds.max()).cwiseAbs().array() < 1e-9).all();
+        });
     if (!aligned) {
       appendMesh(turned, piece);
       continue;
     }
     // Grown back to the whole cell unknownObstacle shrank, so that the pieces shrink once more.
-    for (const Eigen::AlignedBox3d& rest : subtract(Eigen::AlignedBox3d(bounds.min().array() - 1e-4, bounds.max().array() + 1e-4), box))
+    for (const Eigen::AlignedBox3d& rest :
+         subtract(Eigen::AlignedBox3d(bounds.min().array() - 1e-4, bounds.max().array() + 1e-4), box))
       cells.push_back(rest);
   }
   Obstacle out = unknownObstacle(cells);
@@ -307,7 +318,8 @@ std::vector<EnvironmentObject> environmentOf(const Scene& scene) {
       // One convex shape per cell: a collision model of the union, inside and out, where one
       // mesh of it would only collide with its faces.
       for (TriangleMesh& piece : connectedPieces(*o.mesh))
-        object.shapes.push_back(PlacedShape{Mesh{std::make_shared<const TriangleMesh>(std::move(piece)), true}, Pose::Identity()});
+        object.shapes.push_back(
+            PlacedShape{Mesh{std::make_shared<const TriangleMesh>(std::move(piece)), true}, Pose::Identity()});
     } else {
       object.shapes.push_back(PlacedShape{Mesh{o.mesh, o.convex()}, Pose::Identity()});
     }

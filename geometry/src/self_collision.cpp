@@ -70,7 +70,8 @@ SelfCollisionMatrix computeSelfCollisionMatrix(const RobotModel& model, const Se
 SelfCollisionMatrix readSelfCollisionMatrix(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
-    throw InputError(file.string() + ": self-collision matrix not found; create it with `cellplan robot self-collision --write`");
+    throw InputError(file.string() +
+                     ": self-collision matrix not found; create it with `cellplan robot self-collision --write`");
   }
   const std::string text = readJsonText(file);
   try {
@@ -78,8 +79,8 @@ SelfCollisionMatrix readSelfCollisionMatrix(const std::filesystem::path& file) {
     if (j.value("format", "") != "cellplan.self_collision" || j.value("version", 0) != 1) {
       throw InputError(file.string() + ": expected \"format\": \"cellplan.self_collision\", \"version\": 1");
     }
-    SelfCollisionMatrix m{j.at("urdf_fingerprint").get<std::string>(), j.at("samples").get<int>(),
-                          j.at("seed").get<std::uint64_t>(), {}};
+    SelfCollisionMatrix m{
+        j.at("urdf_fingerprint").get<std::string>(), j.at("samples").get<int>(), j.at("seed").get<std::uint64_t>(), {}};
     for (const auto& p : j.at("allowed")) {
       m.allowed.push_back({p.at("a").get<std::string>(), p.at("b").get<std::string>(),
                            parseReason(file, p.at("reason").get<std::string>())});
@@ -91,8 +92,8 @@ SelfCollisionMatrix readSelfCollisionMatrix(const std::filesystem::path& file) {
 }
 
 void writeSelfCollisionMatrix(const std::filesystem::path& file, const SelfCollisionMatrix& matrix) {
-  json j{{"format", "cellplan.self_collision"}, {"version", 1}, {"urdf_fingerprint", matrix.urdf_fingerprint},
-         {"samples", matrix.samples}, {"seed", matrix.seed}, {"allowed", json::array()}};
+  json j{{"format", "cellplan.self_collision"}, {"version", 1},        {"urdf_fingerprint", matrix.urdf_fingerprint},
+         {"samples", matrix.samples},           {"seed", matrix.seed}, {"allowed", json::array()}};
   for (const auto& p : matrix.allowed) {
     j["allowed"].push_back({{"a", p.link_a}, {"b", p.link_b}, {"reason", std::string(toString(p.reason))}});
   }

@@ -96,13 +96,20 @@ ShapeGeometry toShape(const std::filesystem::path& file, const std::string& link
 
 JointType toJointType(const std::filesystem::path& file, const urdf::Joint& j) {
   switch (j.type) {
-    case urdf::Joint::REVOLUTE: return JointType::kRevolute;
-    case urdf::Joint::CONTINUOUS: return JointType::kContinuous;
-    case urdf::Joint::PRISMATIC: return JointType::kPrismatic;
-    case urdf::Joint::FIXED: return JointType::kFixed;
-    case urdf::Joint::FLOATING: throw InputError(file.string() + ": joint '" + j.name + "': type 'floating' is not supported");
-    case urdf::Joint::PLANAR: throw InputError(file.string() + ": joint '" + j.name + "': type 'planar' is not supported");
-    default: break;
+    case urdf::Joint::REVOLUTE:
+      return JointType::kRevolute;
+    case urdf::Joint::CONTINUOUS:
+      return JointType::kContinuous;
+    case urdf::Joint::PRISMATIC:
+      return JointType::kPrismatic;
+    case urdf::Joint::FIXED:
+      return JointType::kFixed;
+    case urdf::Joint::FLOATING:
+      throw InputError(file.string() + ": joint '" + j.name + "': type 'floating' is not supported");
+    case urdf::Joint::PLANAR:
+      throw InputError(file.string() + ": joint '" + j.name + "': type 'planar' is not supported");
+    default:
+      break;
   }
   throw InputError(file.string() + ": joint '" + j.name + "': unknown joint type");
 }
@@ -134,9 +141,11 @@ RobotDescription readUrdf(const std::filesystem::path& urdf_file) {
     j.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
     if (j.type != JointType::kFixed) {
       if (!joint->limits) throw InputError(urdf_file.string() + ": joint '" + name + "': no <limit> element");
-      j.limits = JointLimits{joint->limits->lower, joint->limits->upper, joint->limits->velocity, joint->limits->effort};
+      j.limits =
+          JointLimits{joint->limits->lower, joint->limits->upper, joint->limits->velocity, joint->limits->effort};
     }
-    if (joint->mimic) j.mimic = RobotDescription::Mimic{joint->mimic->joint_name, joint->mimic->multiplier, joint->mimic->offset};
+    if (joint->mimic)
+      j.mimic = RobotDescription::Mimic{joint->mimic->joint_name, joint->mimic->multiplier, joint->mimic->offset};
     d.joints.push_back(std::move(j));
   }
   return d;

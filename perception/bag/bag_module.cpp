@@ -41,11 +41,13 @@ constexpr char kBagMagic[] = "#ROSBAG V2.0\n";
 void openBag(rosbag::Bag& bag, const std::string& file) {
   char head[sizeof kBagMagic - 1] = {};
   std::ifstream(file, std::ios::binary).read(head, sizeof head);
-  if (std::string(head, sizeof head) != kBagMagic) throw InputError(file + ": not a ROS bag (it does not begin with #ROSBAG V2.0)");
+  if (std::string(head, sizeof head) != kBagMagic)
+    throw InputError(file + ": not a ROS bag (it does not begin with #ROSBAG V2.0)");
   try {
     bag.open(file, rosbag::bagmode::Read);
   } catch (const rosbag::BagUnindexedException&) {
-    throw InputError(file + ": the bag has no index: it is truncated or its recording was cut off (rosbag reindex repairs one)");
+    throw InputError(
+        file + ": the bag has no index: it is truncated or its recording was cut off (rosbag reindex repairs one)");
   } catch (const std::exception& e) {
     throw InputError(file + ": a truncated or corrupt ROS bag (" + std::string(e.what()) + ")");
   }
@@ -96,10 +98,12 @@ std::string chooseDepthTopic(const rosbag::Bag& bag, const Topics& topics, const
   const std::vector<std::string> images = ofType(topics, kImageType);
   if (!requested.empty()) {
     if (std::find(images.begin(), images.end(), requested) == images.end())
-      throw InputError("--depth-topic " + requested + ": not a sensor_msgs/Image topic of the bag (its image topics: " + joined(images) + ")");
+      throw InputError("--depth-topic " + requested +
+                       ": not a sensor_msgs/Image topic of the bag (its image topics: " + joined(images) + ")");
     return requested;
   }
-  if (images.empty()) throw InputError("no depth image topic (sensor_msgs/Image) in the bag; its topics: " + listing(topics));
+  if (images.empty())
+    throw InputError("no depth image topic (sensor_msgs/Image) in the bag; its topics: " + listing(topics));
   std::vector<std::string> depth, others;
   for (const std::string& topic : images) {
     const std::string encoding = firstEncoding(bag, topic);
@@ -108,7 +112,8 @@ std::string chooseDepthTopic(const rosbag::Bag& bag, const Topics& topics, const
   if (depth.empty())
     throw InputError("no depth image topic: the image topics " + joined(others) +
                      " have no depth encoding (16UC1 in mm or 32FC1 in m)");
-  if (depth.size() > 1) throw InputError("several depth image topics: " + joined(depth) + "; choose one with --depth-topic");
+  if (depth.size() > 1)
+    throw InputError("several depth image topics: " + joined(depth) + "; choose one with --depth-topic");
   return depth.front().substr(0, depth.front().rfind(" ("));
 }
 
@@ -117,15 +122,20 @@ std::string chooseInfoTopic(const Topics& topics, const std::string& depth_topic
   const auto has = [&](const std::string& t) { return std::find(infos.begin(), infos.end(), t) != infos.end(); };
   if (!requested.empty()) {
     if (!has(requested))
-      throw InputError("--info-topic " + requested + ": not a sensor_msgs/CameraInfo topic of the bag (its camera_info topics: " + joined(infos) + ")");
+      throw InputError("--info-topic " + requested +
+                       ": not a sensor_msgs/CameraInfo topic of the bag (its camera_info topics: " + joined(infos) +
+                       ")");
     return requested;
   }
   if (infos.size() == 1) return infos.front();
   // image_transport's convention: an image's camera_info is its sibling.
   const std::string sibling = depth_topic.substr(0, depth_topic.rfind('/')) + "/camera_info";
   if (has(sibling)) return sibling;
-  if (infos.empty()) throw InputError("no camera_info (sensor_msgs/CameraInfo) topic in the bag for " + depth_topic + "; its topics: " + listing(topics));
-  throw InputError("several camera_info topics: " + joined(infos) + ", none beside " + depth_topic + "; choose one with --info-topic");
+  if (infos.empty())
+    throw InputError("no camera_info (sensor_msgs/CameraInfo) topic in the bag for " + depth_topic +
+                     "; its topics: " + listing(topics));
+  throw InputError("several camera_info topics: " + joined(infos) + ", none beside " + depth_topic +
+                   "; choose one with --info-topic");
 }
 
 CameraInfo cameraInfoOf(const rosbag::Bag& bag, const std::string& topic) {
@@ -164,15 +174,16 @@ std::unique_ptr<tf2::BufferCore> tfTree(const rosbag::Bag& bag, const Topics& to
   return tree;
 }
 
-std::optional<std::array<double, 7>> poseAt(const tf2::BufferCore& tree, const std::string& base, const sensor_msgs::Image& image,
-                                            const std::string& where) {
+std::optional<std::array<double, 7>> poseAt(const tf2::BufferCore& tree, const std::string& base,
+                                            const sensor_msgs::Image& image, const std::string& where) {
   geometry_msgs::TransformStamped t;
   try {
     t = tree.lookupTransform(base, image.header.frame_id, image.header.stamp);
   } catch (const tf2::ExtrapolationException&) {
     return std::nullopt;  // tf does not cover this stamp: the frame is skipped
   } catch (const tf2::TransformException& e) {
-    throw InputError(where + ": no tf path from '" + image.header.frame_id + "' to " + base + " in /tf and /tf_static (" + e.what() + ")");
+    throw InputError(where + ": no tf path from '" + image.header.frame_id + "' to " + base +
+                     " in /tf and /tf_static (" + e.what() + ")");
   }
   const auto& p = t.transform.translation;
   const auto& q = t.transform.rotation;
@@ -190,8 +201,9 @@ DepthImage decode(const sensor_msgs::Image& image, const CameraInfo& camera, con
   const bool is_float = image.encoding == "32FC1";
   const std::size_t bytes = is_float ? 4 : 2;
   if (image.step < image.width * bytes || image.data.size() < std::size_t(image.step) * image.height)
-    throw InputError(where + ": " + std::to_string(image.data.size()) + " bytes of data, step " + std::to_string(image.step) +
-                     ", too short for " + std::to_string(image.width) + "x" + std::to_string(image.height) + " " + image.encoding);
+    throw InputError(where + ": " + std::to_string(image.data.size()) + " bytes of data, step " +
+                     std::to_string(image.step) + ", too short for " + std::to_string(image.width) + "x" +
+                     std::to_string(image.height) + " " + image.encoding);
   const bool swap = image.is_bigendian != (__BYTE_ORDER__ == __ORDER_BIG_ENDIAN__);
   DepthImage out{camera.width, camera.height, std::vector<std::uint16_t>(std::size_t(camera.width) * camera.height)};
   for (std::size_t r = 0; r < image.height; ++r) {
@@ -218,7 +230,8 @@ std::string jointTopicOf(const Topics& topics) {
   const auto it = topics.find("/joint_states");
   if (it != topics.end() && it->second == kJointStateType) return it->first;
   const std::vector<std::string> joints = ofType(topics, kJointStateType);
-  if (joints.size() > 1) throw InputError("several sensor_msgs/JointState topics and none is /joint_states: " + joined(joints));
+  if (joints.size() > 1)
+    throw InputError("several sensor_msgs/JointState topics and none is /joint_states: " + joined(joints));
   return joints.empty() ? "" : joints.front();
 }
 
@@ -229,7 +242,8 @@ void readJointStates(const rosbag::Bag& bag, ListResult& out) {
     const std::string where = out.joint_topic + " message " + std::to_string(++n);
     const auto js = instantiate<sensor_msgs::JointState>(m, where);
     if (js->position.size() != js->name.size())
-      throw InputError(where + ": " + std::to_string(js->name.size()) + " names but " + std::to_string(js->position.size()) + " positions");
+      throw InputError(where + ": " + std::to_string(js->name.size()) + " names but " +
+                       std::to_string(js->position.size()) + " positions");
     if (out.joint_names.empty()) out.joint_names = js->name;
     JointStateMessage sample{js->header.stamp.toSec(), std::vector<double>(out.joint_names.size())};
     if (js->name.size() != out.joint_names.size())
@@ -238,7 +252,8 @@ void readJointStates(const rosbag::Bag& bag, ListResult& out) {
     for (std::size_t i = 0; i < js->name.size(); ++i) {
       const auto at = std::find(out.joint_names.begin(), out.joint_names.end(), js->name[i]);
       if (at == out.joint_names.end())
-        throw InputError(where + ": joint '" + js->name[i] + "' is not in the first message: every message must name the same joints");
+        throw InputError(where + ": joint '" + js->name[i] +
+                         "' is not in the first message: every message must name the same joints");
       sample.positions[at - out.joint_names.begin()] = js->position[i];
     }
     out.joint_states.push_back(std::move(sample));
@@ -262,8 +277,8 @@ ListResult list(const std::string& file, const ListRequest& request) {
     if (out.encoding.empty()) out.encoding = image->encoding;
     if (image->encoding != out.encoding)
       throw InputError(where + ": encoding " + image->encoding + " after " + out.encoding + " (one encoding a topic)");
-    out.images.push_back({image->header.stamp.toSec(), static_cast<std::int64_t>(m.getTime().toNSec()), image->header.frame_id,
-                          poseAt(*tree, request.base_frame, *image, where)});
+    out.images.push_back({image->header.stamp.toSec(), static_cast<std::int64_t>(m.getTime().toNSec()),
+                          image->header.frame_id, poseAt(*tree, request.base_frame, *image, where)});
   }
   out.units_per_metre = out.encoding == "32FC1" ? kFloatDepthUnitsPerMetre : kMillimetres;
   out.joint_topic = jointTopicOf(topics);
@@ -301,7 +316,9 @@ auto guarded(const std::string& file, F f) {
 
 const Module kModule{
     kModuleVersion,
-    [](const std::string& file, const ListRequest& request) { return guarded(file, [&] { return list(file, request); }); },
+    [](const std::string& file, const ListRequest& request) {
+      return guarded(file, [&] { return list(file, request); });
+    },
     [](const std::string& file, const std::string& topic, std::int64_t recorded_ns) {
       return guarded(file, [&] { return readDepth(file, topic, recorded_ns); });
     },
@@ -310,4 +327,6 @@ const Module kModule{
 }  // namespace
 }  // namespace cellplan::perception::bag
 
-extern "C" const cellplan::perception::bag::Module* cellplan_bag_module() { return &cellplan::perception::bag::kModule; }
+extern "C" const cellplan::perception::bag::Module* cellplan_bag_module() {
+  return &cellplan::perception::bag::kModule;
+}

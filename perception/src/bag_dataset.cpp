@@ -19,7 +19,9 @@ using geometry::InputError;
 
 // The module's table (geometry/module_loader.h: a missing or stale module is an installation
 // fault, not the bag's, and a failed load is tried again on the next bag).
-const bag::Module& bagModule() { return geometry::loadModule<bag::Module>(CELLPLAN_BAG_MODULE, "cellplan_bag_module", bag::kModuleVersion); }
+const bag::Module& bagModule() {
+  return geometry::loadModule<bag::Module>(CELLPLAN_BAG_MODULE, "cellplan_bag_module", bag::kModuleVersion);
+}
 
 CameraIntrinsics intrinsicsOf(const bag::ListResult& bag, const std::string& where) {
   const bag::CameraInfo& c = bag.camera;
@@ -28,10 +30,12 @@ CameraIntrinsics intrinsicsOf(const bag::ListResult& bag, const std::string& whe
   k.fx = c.K[0], k.cx = c.K[2], k.fy = c.K[4], k.cy = c.K[5];
   k.depth_scale = bag.units_per_metre;
   if (k.width < 1 || k.height < 1 || k.width > kMaxImageSide || k.height > kMaxImageSide)
-    throw InputError(where + ": the camera is " + sizeText(k.width, k.height) + ", not 1 to " + std::to_string(kMaxImageSide) + " pixels a side");
+    throw InputError(where + ": the camera is " + sizeText(k.width, k.height) + ", not 1 to " +
+                     std::to_string(kMaxImageSide) + " pixels a side");
   for (double v : c.K)
     if (!std::isfinite(v)) throw InputError(where + ": K is not finite");
-  if (!(k.fx > 0) || !(k.fy > 0)) throw InputError(where + ": the focal lengths in K are not positive (an uncalibrated camera?)");
+  if (!(k.fx > 0) || !(k.fy > 0))
+    throw InputError(where + ": the focal lengths in K are not positive (an uncalibrated camera?)");
   if (std::abs(k.cx) > 2.0 * k.width || std::abs(k.cy) > 2.0 * k.height)
     throw InputError(where + ": the principal point in K is far outside the image");
   return k;
@@ -63,17 +67,22 @@ class BagReader final : public DatasetReader {
 
   Dataset open(const fs::path& p, const DatasetOptions& options) const override {
     // Its depth units come with the encoding, the camera with camera_info: no camera.yaml to mix in.
-    if (options.camera_file) throw InputError(p.string() + ": a bag carries its camera (camera_info): --camera is for the other layouts");
+    if (options.camera_file)
+      throw InputError(p.string() + ": a bag carries its camera (camera_info): --camera is for the other layouts");
     const bag::ListResult bag = bagModule().list(p.string(), {options.depth_topic, options.info_topic, "WAIST"});
     const std::string info = p.string() + ": " + bag.info_topic;
-    Dataset d{p, DatasetLayout::Bag, CameraCalibration{intrinsicsOf(bag, info), std::nullopt, geometry::Pose::Identity()}, {}};
+    Dataset d{p,
+              DatasetLayout::Bag,
+              CameraCalibration{intrinsicsOf(bag, info), std::nullopt, geometry::Pose::Identity()},
+              {}};
     for (std::size_t i = 0; i < bag.images.size(); ++i) {
       const bag::Image& image = bag.images[i];
       if (!image.pose) {
         ++d.frames_skipped;
         continue;
       }
-      const std::string where = p.string() + ": " + bag.depth_topic + " image " + std::to_string(i + 1) + "'s pose in WAIST";
+      const std::string where =
+          p.string() + ": " + bag.depth_topic + " image " + std::to_string(i + 1) + "'s pose in WAIST";
       DepthFrame f{p, image.stamp, poseFromQuaternion(image.pose->data(), image.pose->data() + 3, where)};
       f.topic = bag.depth_topic;
       f.recorded_ns = image.recorded_ns;
@@ -86,8 +95,8 @@ class BagReader final : public DatasetReader {
       throw InputError(s.str());
     }
     if (d.frames_skipped)
-      d.notes.push_back(std::to_string(d.frames_skipped) + " of " + std::to_string(bag.images.size()) + " images on " + bag.depth_topic +
-                        " skipped: tf gives no camera pose in WAIST at their stamps");
+      d.notes.push_back(std::to_string(d.frames_skipped) + " of " + std::to_string(bag.images.size()) + " images on " +
+                        bag.depth_topic + " skipped: tf gives no camera pose in WAIST at their stamps");
     if (!bag.joint_topic.empty()) attachJointStates(d, jointStatesOf(p, bag));
     return d;
   }
@@ -95,10 +104,12 @@ class BagReader final : public DatasetReader {
   PointCloud readFrame(const Dataset& d, std::size_t index) const override {
     const DepthFrame& frame = d.frames.at(index);
     const bag::DepthImage image = bagModule().readDepth(frame.file.string(), frame.topic, frame.recorded_ns);
-    const std::string what = frame.file.string() + ": " + frame.topic + " image at " + std::to_string(frame.timestamp) + " s";
+    const std::string what =
+        frame.file.string() + ": " + frame.topic + " image at " + std::to_string(frame.timestamp) + " s";
     const CameraIntrinsics& k = d.camera->intrinsics;
     if (image.width != k.width || image.height != k.height)
-      throw InputError(what + ": the image is " + sizeText(image.width, image.height) + " but the camera is " + sizeText(k.width, k.height));
+      throw InputError(what + ": the image is " + sizeText(image.width, image.height) + " but the camera is " +
+                       sizeText(k.width, k.height));
     return requireDepth(depthToCloud(image.pixels, k), what);
   }
 };

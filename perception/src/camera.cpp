@@ -124,7 +124,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& fla
       throw InputError(flag + " '" + text + "': '" + item + "' is not a finite number");
     }
   }
-  if (count && v.size() != count) throw InputError(flag + " '" + text + "': expected " + std::to_string(count) + " numbers");
+  if (count && v.size() != count)
+    throw InputError(flag + " '" + text + "': expected " + std::to_string(count) + " numbers");
   return v;
 }
 
@@ -138,7 +139,8 @@ CameraIntrinsics parseIntrinsics(const std::string& text, const std::string& fla
   k.cx = v[2];
   k.cy = v[3];
   if (v.size() == 5) k.depth_scale = v[4];
-  if (k.fx <= 0 || k.fy <= 0 || k.depth_scale <= 0) throw InputError(flag + ": focal lengths and scale must be positive");
+  if (k.fx <= 0 || k.fy <= 0 || k.depth_scale <= 0)
+    throw InputError(flag + ": focal lengths and scale must be positive");
   if (std::abs(k.cx) > 2.0 * kMaxImageSide || std::abs(k.cy) > 2.0 * kMaxImageSide)
     throw InputError(flag + ": the principal point is far outside any image");
   k.width = 0;  // unknown until the image is read: checked against the principal point then

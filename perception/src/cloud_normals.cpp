@@ -55,10 +55,11 @@ void organisedNormals(PointCloud& cloud, float smoothing, float max_depth_change
       const Eigen::Vector3f& p = cloud.points[i];
       if (!p.allFinite()) continue;
       Eigen::Vector3f left, right, up, down;
-      if (!mean(r, c - step, left) || !mean(r, c + step, right) || !mean(r - step, c, up) || !mean(r + step, c, down)) continue;
+      if (!mean(r, c - step, left) || !mean(r, c + step, right) || !mean(r - step, c, up) || !mean(r + step, c, down))
+        continue;
       const float limit = max_depth_change * p.z();
-      if (std::abs(left.z() - p.z()) > limit || std::abs(right.z() - p.z()) > limit || std::abs(up.z() - p.z()) > limit ||
-          std::abs(down.z() - p.z()) > limit)
+      if (std::abs(left.z() - p.z()) > limit || std::abs(right.z() - p.z()) > limit ||
+          std::abs(up.z() - p.z()) > limit || std::abs(down.z() - p.z()) > limit)
         continue;  // across a depth jump: the window mixes two surfaces
       Eigen::Vector3f n = (right - left).cross(down - up);
       const float norm = n.norm();

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 #include <unordered_map>
+#include <utility>
 
 #include "voxel_hash.h"
 
@@ -139,7 +139,8 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
     out.points.push_back(a.sum / static_cast<float>(a.count));
     if (normals) {
       const float norm = a.normal.norm();
-      out.normals.push_back(a.normals > 0 && norm > 1e-6f ? Eigen::Vector3f(a.normal / norm) : Eigen::Vector3f(kNaN, kNaN, kNaN));
+      out.normals.push_back(a.normals > 0 && norm > 1e-6f ? Eigen::Vector3f(a.normal / norm)
+                                                          : Eigen::Vector3f(kNaN, kNaN, kNaN));
     }
     if (labels) out.labels.push_back(a.label);
     if (counts) counts->push_back(a.count);
@@ -213,7 +214,8 @@ PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double std
       }
       float sum = 0;
       for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(nearest[j]), beyond);
-      mean_distance[sorted[r].second] = (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+      mean_distance[sorted[r].second] =
+          (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
     }
   }
   double mean = 0, square = 0;

@@ -56,7 +56,8 @@ Dataset openTum(const fs::path& dir, const DatasetOptions& options) {
     DepthFrame f{dir / l.fields[1], toNumber(l.fields[0], listing, l.line), std::nullopt};
     if (!d.frames.empty() && f.timestamp <= d.frames.back().timestamp)
       throw InputError(at(listing, l.line) + ": timestamps out of order");
-    if (!fs::is_regular_file(f.file)) throw InputError(at(listing, l.line) + ": " + f.file.string() + " does not exist");
+    if (!fs::is_regular_file(f.file))
+      throw InputError(at(listing, l.line) + ": " + f.file.string() + " does not exist");
     d.frames.push_back(std::move(f));
   }
   if (d.frames.empty()) throw InputError(listing.string() + ": lists no frames");
@@ -154,7 +155,9 @@ class PcdFolderReader final : public DatasetReader {
   // PCD files without poses are separate recordings (each offered by itself), not one.
   bool offered(const fs::path& p) const override { return recognises(p) && hasFile(p, "poses.txt"); }
   Dataset open(const fs::path& p, const DatasetOptions& options) const override { return openPcdFolder(p, options); }
-  PointCloud readFrame(const Dataset& d, std::size_t index) const override { return readPcdFrame(d.frames.at(index).file); }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override {
+    return readPcdFrame(d.frames.at(index).file);
+  }
 };
 
 class PcdFileReader final : public DatasetReader {
@@ -169,7 +172,9 @@ class PcdFileReader final : public DatasetReader {
     }
     return d;
   }
-  PointCloud readFrame(const Dataset& d, std::size_t index) const override { return readPcdFrame(d.frames.at(index).file); }
+  PointCloud readFrame(const Dataset& d, std::size_t index) const override {
+    return readPcdFrame(d.frames.at(index).file);
+  }
 };
 
 class DepthPngReader final : public DatasetReader {
@@ -183,7 +188,8 @@ class DepthPngReader final : public DatasetReader {
     } else if (options.intrinsics) {
       d.camera = CameraCalibration{*options.intrinsics, std::nullopt, geometry::Pose::Identity()};
     } else {
-      throw InputError(p.string() + ": a depth PNG needs its camera: give --intrinsics fx,fy,cx,cy[,scale] or --camera");
+      throw InputError(p.string() +
+                       ": a depth PNG needs its camera: give --intrinsics fx,fy,cx,cy[,scale] or --camera");
     }
     d.frames[0].camera_pose = d.camera->camera_pose;
     return d;
@@ -202,7 +208,8 @@ void attachJointStates(Dataset& d, JointStates states) {
     if (!s) {
       std::ostringstream msg;
       msg.precision(17);
-      msg << states.file.string() << ": no joint state within " << kMaxJointStateOffset << " s of depth frame " << f.timestamp;
+      msg << states.file.string() << ": no joint state within " << kMaxJointStateOffset << " s of depth frame "
+          << f.timestamp;
       throw InputError(msg.str());
     }
     f.joint_state = static_cast<std::size_t>(s - states.samples.data());
@@ -212,17 +219,23 @@ void attachJointStates(Dataset& d, JointStates states) {
 
 std::string toString(DatasetLayout layout) {
   switch (layout) {
-    case DatasetLayout::Tum: return "TUM RGB-D folder";
-    case DatasetLayout::PcdFile: return "PCD file";
-    case DatasetLayout::PcdFolder: return "folder of PCD files";
-    case DatasetLayout::DepthPng: return "depth PNG";
-    case DatasetLayout::Bag: return "ROS bag";
+    case DatasetLayout::Tum:
+      return "TUM RGB-D folder";
+    case DatasetLayout::PcdFile:
+      return "PCD file";
+    case DatasetLayout::PcdFolder:
+      return "folder of PCD files";
+    case DatasetLayout::DepthPng:
+      return "depth PNG";
+    case DatasetLayout::Bag:
+      return "ROS bag";
   }
   return "?";
 }
 
 bool Dataset::posed() const {
-  return !frames.empty() && std::all_of(frames.begin(), frames.end(), [](const DepthFrame& f) { return f.camera_pose.has_value(); });
+  return !frames.empty() &&
+         std::all_of(frames.begin(), frames.end(), [](const DepthFrame& f) { return f.camera_pose.has_value(); });
 }
 
 const std::vector<const DatasetReader*>& datasetReaders() {
@@ -245,14 +258,17 @@ Dataset openDataset(const fs::path& input, const DatasetOptions& options) {
   if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
   const DatasetReader* reader = datasetReaderFor(input);
   if (!reader)
-    throw InputError(input.string() + ": not a dataset (expected a TUM folder, a folder of PCD files, a .pcd, a depth .png or a ROS .bag)");
+    throw InputError(
+        input.string() +
+        ": not a dataset (expected a TUM folder, a folder of PCD files, a .pcd, a depth .png or a ROS .bag)");
   Dataset d = reader->open(input, options);
   d.reader = reader;
   return d;
 }
 
 PointCloud readFrame(const Dataset& dataset, std::size_t index) {
-  if (!dataset.reader) throw std::logic_error(dataset.source.string() + ": a dataset not opened by openDataset has no reader");
+  if (!dataset.reader)
+    throw std::logic_error(dataset.source.string() + ": a dataset not opened by openDataset has no reader");
   return dataset.reader->readFrame(dataset, index);
 }
 

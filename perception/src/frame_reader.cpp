@@ -7,9 +7,9 @@
 
 #include "geometry/errors.h"
 #include "geometry/input_checks.h"
+#include "pcd_file.h"
 #include "perception/cloud_ops.h"
 #include "perception/dataset.h"
-#include "pcd_file.h"
 
 namespace cellplan::perception {
 

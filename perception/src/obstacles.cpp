@@ -109,7 +109,8 @@ std::vector<TriangleMesh> surfaceSlabs(const geometry::SupportSurface& s, double
   for (const Eigen::Vector3d& p : s.polygon) outline.emplace_back(u.dot(p - origin), v.dot(p - origin));
   if (geometry::signedArea(outline) < 0) std::reverse(outline.begin(), outline.end());
   Traits::Polygon_2 polygon;
-  for (const Eigen::Vector2d& p : geometry::offsetPolygon(outline, margin)) polygon.push_back(Traits::Point_2(p.x(), p.y()));
+  for (const Eigen::Vector2d& p : geometry::offsetPolygon(outline, margin))
+    polygon.push_back(Traits::Point_2(p.x(), p.y()));
   std::vector<std::vector<Eigen::Vector2d>> pieces;
   if (polygon.is_simple() && polygon.is_convex()) {
     pieces.emplace_back();
@@ -179,13 +180,15 @@ struct Decomposer {
       pcl::PointIndices inliers;
       pcl::ModelCoefficients coefficients;
       seg.segment(inliers, coefficients);
-      if (inliers.indices.size() < static_cast<std::size_t>(o.min_cluster_points) || coefficients.values.size() != 4) return;
+      if (inliers.indices.size() < static_cast<std::size_t>(o.min_cluster_points) || coefficients.values.size() != 4)
+        return;
       Eigen::Vector3d n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
       n = (n - n.dot(up) * up).normalized();
       const Eigen::Vector3d a = up.cross(n);
       Index on;
       std::vector<char> used(rest.size(), 0);
-      for (int k : inliers.indices) on.push_back(rest[static_cast<std::size_t>(k)]), used[static_cast<std::size_t>(k)] = 1;
+      for (int k : inliers.indices)
+        on.push_back(rest[static_cast<std::size_t>(k)]), used[static_cast<std::size_t>(k)] = 1;
       Index remaining;
       for (std::size_t k = 0; k < rest.size(); ++k)
         if (!used[k]) remaining.push_back(rest[k]);
@@ -202,17 +205,21 @@ struct Decomposer {
           centre += p;
         }
         centre /= static_cast<double>(piece.size());
-        if ((hi.x() - lo.x()) * (hi.y() - lo.y()) < o.min_wall_area || piece.size() < static_cast<std::size_t>(o.min_cluster_points)) {
+        if ((hi.x() - lo.x()) * (hi.y() - lo.y()) < o.min_wall_area ||
+            piece.size() < static_cast<std::size_t>(o.min_cluster_points)) {
           remaining.insert(remaining.end(), piece.begin(), piece.end());
           continue;
         }
         if (hi.z() - lo.z() < o.min_wall_thickness) {
-          if (n.dot(viewpoint - centre) > 0) lo.z() = hi.z() - o.min_wall_thickness;
-          else hi.z() = lo.z() + o.min_wall_thickness;
+          if (n.dot(viewpoint - centre) > 0)
+            lo.z() = hi.z() - o.min_wall_thickness;
+          else
+            hi.z() = lo.z() + o.min_wall_thickness;
         }
         std::vector<Eigen::Vector3d> corners;
         for (int c = 0; c < 8; ++c)
-          corners.push_back((c & 1 ? hi.x() : lo.x()) * a + (c & 2 ? hi.y() : lo.y()) * up + (c & 4 ? hi.z() : lo.z()) * n);
+          corners.push_back((c & 1 ? hi.x() : lo.x()) * a + (c & 2 ? hi.y() : lo.y()) * up +
+                            (c & 4 ? hi.z() : lo.z()) * n);
         slabs.push_back(geometry::convexHull(corners));
         any = true;
       }
@@ -341,7 +348,8 @@ std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<
     Index remaining = clusters[c];
     std::vector<TriangleMesh> walls;
     decomposer.walls(remaining, walls);
-    for (TriangleMesh& w : walls) out.push_back(obstacle("wall_" + std::to_string(next_id++), "wall_slab", std::move(w)));
+    for (TriangleMesh& w : walls)
+      out.push_back(obstacle("wall_" + std::to_string(next_id++), "wall_slab", std::move(w)));
     // What is left besides the walls: hulls again, each split finer while it still swallows space.
     const std::function<void(const Index&, double)> hulls = [&](const Index& points, double tolerance) {
       for (const Index& part : euclideanClusters(cloud, points, tolerance, o.min_cluster_points)) {

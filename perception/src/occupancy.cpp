@@ -28,7 +28,8 @@ constexpr unsigned char kCastExit = 8;  // the ray through it out of the region 
 constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
 
 // The parameters t in [0, 1] of a + t (b - a) inside `box`, or nothing.
-std::optional<std::pair<double, double>> clipToBox(const Eigen::Vector3d& a, const Eigen::Vector3d& d, const Eigen::AlignedBox3d& box) {
+std::optional<std::pair<double, double>> clipToBox(const Eigen::Vector3d& a, const Eigen::Vector3d& d,
+                                                   const Eigen::AlignedBox3d& box) {
   double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(d[k]) < 1e-15) {
@@ -47,7 +48,8 @@ std::optional<std::pair<double, double>> clipToBox(const Eigen::Vector3d& a, con
 }  // namespace
 
 OccupancyMap::OccupancyMap(const Eigen::AlignedBox3d& region, double resolution) : edge_(resolution), region_(region) {
-  if (!(resolution > 0) || region.isEmpty()) throw geometry::InputError("occupancy map: an empty region or a resolution that is not positive");
+  if (!(resolution > 0) || region.isEmpty())
+    throw geometry::InputError("occupancy map: an empty region or a resolution that is not positive");
   grid_ = gridOf(region);
   const std::size_t n = static_cast<std::size_t>(grid_.n.prod());
   log_odds_.assign(n, kUnknown);
@@ -165,9 +167,12 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
 OccupancyCounts OccupancyMap::count(const Eigen::AlignedBox3d& region) const {
   OccupancyCounts counts;
   forEachVoxel(gridOf(region), [&](std::size_t, Space s, int, int, int) {
-    if (s == Space::Unknown) ++counts.unknown;
-    else if (s == Space::Free) ++counts.free;
-    else ++counts.occupied;
+    if (s == Space::Unknown)
+      ++counts.unknown;
+    else if (s == Space::Free)
+      ++counts.free;
+    else
+      ++counts.occupied;
   });
   return counts;
 }
@@ -180,7 +185,8 @@ void OccupancyMap::writeOcTree(const std::filesystem::path& file) const {
         const float l = log_odds_[grid_.index(x, y, z)];
         if (std::isnan(l)) continue;
         const Eigen::Vector3d c = grid_.centre(x, y, z);
-        tree.setNodeValue(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())), l, true);
+        tree.setNodeValue(
+            octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())), l, true);
       }
   tree.updateInnerOccupancy();
   if (!tree.writeBinary(file.string())) throw geometry::InputError(file.string() + ": cannot write the occupancy map");
@@ -212,7 +218,8 @@ std::vector<Eigen::AlignedBox3d> OccupancyMap::mergeIntoBoxes(const Grid& g, std
         for (int zz = z; zz < z1; ++zz)
           for (int yy = y; yy < y1; ++yy)
             for (int k = x; k < x1; ++k) cells[g.index(k, yy, zz)] = 0;
-        boxes.emplace_back(g.origin + g.edge * Eigen::Vector3d(x, y, z), g.origin + g.edge * Eigen::Vector3d(x1, y1, z1));
+        boxes.emplace_back(g.origin + g.edge * Eigen::Vector3d(x, y, z),
+                           g.origin + g.edge * Eigen::Vector3d(x1, y1, z1));
       }
   return boxes;
 }

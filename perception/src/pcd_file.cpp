@@ -108,8 +108,10 @@ void checkNoHeaderAfterData(std::istream& in, const std::string& where) {
   const std::string first_line(head, std::strcspn(head, "\n"));
   std::istringstream words(first_line);
   std::string word;
-  if (first_line.starts_with("# .PCD")) word = "# .PCD";
-  else if (!(words >> word) || !isHeaderKey(word)) return;
+  if (first_line.starts_with("# .PCD"))
+    word = "# .PCD";
+  else if (!(words >> word) || !isHeaderKey(word))
+    return;
   throw InputError(where + ": a header line (" + word + ") after DATA: a header written twice, or corrupt");
 }
 

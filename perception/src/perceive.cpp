@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "../module/perception_module.h"
@@ -26,7 +26,9 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 // The HiroNX's workspace with a margin, in WAIST: what a posed dataset is cropped to unless told
 // otherwise (the floor, the room's walls and the operator are not the planner's business).
-Eigen::AlignedBox3f defaultWorkspace() { return {Eigen::Vector3f(-0.6f, -1.2f, -0.6f), Eigen::Vector3f(1.5f, 1.2f, 1.0f)}; }
+Eigen::AlignedBox3f defaultWorkspace() {
+  return {Eigen::Vector3f(-0.6f, -1.2f, -0.6f), Eigen::Vector3f(1.5f, 1.2f, 1.0f)};
+}
 
 std::string vectorText(const Eigen::Vector3d& v) {
   std::ostringstream s;
@@ -112,7 +114,9 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   std::vector<PointCloud> cell_points;  // of each frame, the readings off the robot: what is fused
   frames.reserve(n);
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
-  const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop : posed ? std::optional(defaultWorkspace()) : std::nullopt;
+  const std::optional<Eigen::AlignedBox3f> crop = options.crop ? options.crop
+                                                  : posed      ? std::optional(defaultWorkspace())
+                                                               : std::nullopt;
   const std::optional<Eigen::AlignedBox3d> workspace = crop ? std::optional(crop->cast<double>()) : std::nullopt;
   // The map covers the workspace; without one (a lone cloud), what the first frame spans from its
   // camera, which is where every unposed frame is taken from.
@@ -124,7 +128,8 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
     if (options.pixel_step > 1) frame = subsampleOrganised(frame, options.pixel_step);
     stats.points_in += frame.validCount();
     if (frame.organised()) organisedNormals(frame);
-    const Eigen::Vector3d camera = posed ? Eigen::Vector3d(dataset.frames[i].camera_pose->translation()) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d camera =
+        posed ? Eigen::Vector3d(dataset.frames[i].camera_pose->translation()) : Eigen::Vector3d::Zero();
     if (posed) transformCloud(frame, *dataset.frames[i].camera_pose);
     viewpoint += camera;
     // The cell is what lies in the workspace (the crop) and off the robot. Cropped first, before
@@ -155,8 +160,9 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   if (!cloud.hasNormals()) searchNormals(cloud, viewpoint.cast<float>());
   stats.points_kept = cloud.size();
   stats.seconds_fuse = since(t);
-  if (cloud.size() < 100) throw geometry::InputError(dataset.source.string() + ": only " + std::to_string(cloud.size()) +
-                                                     " points left after filtering and the crop: nothing to reconstruct");
+  if (cloud.size() < 100)
+    throw geometry::InputError(dataset.source.string() + ": only " + std::to_string(cloud.size()) +
+                               " points left after filtering and the crop: nothing to reconstruct");
 
   t = Clock::now();
   if (progress) progress("support surfaces", 0, 1);
@@ -166,9 +172,11 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   } else if (!posed) {
     std::size_t on_plane = 0;
     up = dominantPlaneNormal(cloud, viewpoint.cast<float>(), options.surfaces.plane_tolerance, &on_plane);
-    if (up.isZero()) throw geometry::InputError(dataset.source.string() + ": no plane in the data to take 'up' from; give --up");
+    if (up.isZero())
+      throw geometry::InputError(dataset.source.string() + ": no plane in the data to take 'up' from; give --up");
     cell.notes.push_back("no camera pose: 'up' " + vectorText(up) + " inferred from the dominant plane (" +
-                         std::to_string(on_plane) + " of " + std::to_string(cloud.size()) + " points); the scene is in the camera frame");
+                         std::to_string(on_plane) + " of " + std::to_string(cloud.size()) +
+                         " points); the scene is in the camera frame");
   }
   // The organised frames say where space was seen empty (the obstacles stage asks).
   std::vector<FrameView> views;
@@ -207,7 +215,8 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   if (posed) scene.camera_pose = dataset.frames.front().camera_pose;
   for (const FoundSurface& s : cell.surfaces) scene.support_surfaces.push_back(s.surface);
   const FreeTest seen_free = [&](const Eigen::Vector3d& p) { return seenFreeInSomeView(views, p, tolerance); };
-  scene.obstacles = buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
+  scene.obstacles =
+      buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
   frames.clear();
   const Eigen::AlignedBox3d region = workspace ? *workspace : boundsOf(cloud);
   stats.occupancy = occupancy->count(region);
@@ -215,8 +224,9 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   // with no pose and no crop has no workspace to bound the unknown by (where the robot stands in
   // it is not known; `--robot-at auto` puts a virtual one there): it is counted, not an obstacle.
   if (options.unknown_as_obstacle && !workspace)
-    cell.notes.push_back("no camera pose and no --crop: the robot's workspace in the data is unknown, so the space no view "
-                         "observed is not made an obstacle");
+    cell.notes.push_back(
+        "no camera pose and no --crop: the robot's workspace in the data is unknown, so the space no view "
+        "observed is not made an obstacle");
   if (options.unknown_as_obstacle && workspace) {
     // The voxels just under a support surface (their centre within one and a half voxels below
     // its plane, and above it by half a voxel at most: the voxel the surface cuts) are the
@@ -234,7 +244,8 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       return false;
     };
     // Nor is the space the robot filled while the cell was recorded unknown: nothing else was there.
-    const auto onRobot = robot_filter.runs() ? robot_filter.robotVolume() : std::function<bool(const Eigen::Vector3d&)>{};
+    const auto onRobot =
+        robot_filter.runs() ? robot_filter.robotVolume() : std::function<bool(const Eigen::Vector3d&)>{};
     // The obstacle is what the cameras watched and did not see: within some view's field, the
     // shadows behind things, the space behind what was seen, rays that came back with nothing.
     // Outside every field no camera was meant to watch (the robot's own side of the cell when the
@@ -243,7 +254,8 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
     std::size_t unwatched = 0;
     const auto watched = [&](const Eigen::Vector3d& p) {
       if (views.empty()) return true;
-      const bool in = std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
+      const bool in =
+          std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
       unwatched += !in;
       return in;
     };
@@ -282,13 +294,26 @@ void writePerceivedCellInModule(const PerceivedCell& cell, const fs::path& dir) 
     writePly(tmp / "cloud.ply", cell.cloud);
     cell.occupancy->writeOcTree(tmp / "occupancy.bt");
     const PerceptionStats& s = cell.stats;
-    nlohmann::json stats = {{"frames", s.frames}, {"points_in", s.points_in}, {"points_fused", s.points_fused},
-                            {"points_kept", s.points_kept}, {"points_robot", s.points_robot}, {"cloud", "cloud.ply"},
-                            {"occupancy", {{"map", "occupancy.bt"}, {"resolution", cell.occupancy->resolution()}, {"free_voxels", s.occupancy.free},
-                                           {"occupied_voxels", s.occupancy.occupied}, {"unknown_voxels", s.occupancy.unknown},
-                                           {"unknown_boxes", s.unknown_boxes}}},
-                            {"seconds", {{"read", s.seconds_read}, {"robot_filter", s.seconds_robot_filter}, {"occupancy", s.seconds_occupancy},
-                                         {"fuse", s.seconds_fuse}, {"surfaces", s.seconds_surfaces}, {"obstacles", s.seconds_obstacles}}},
+    nlohmann::json stats = {{"frames", s.frames},
+                            {"points_in", s.points_in},
+                            {"points_fused", s.points_fused},
+                            {"points_kept", s.points_kept},
+                            {"points_robot", s.points_robot},
+                            {"cloud", "cloud.ply"},
+                            {"occupancy",
+                             {{"map", "occupancy.bt"},
+                              {"resolution", cell.occupancy->resolution()},
+                              {"free_voxels", s.occupancy.free},
+                              {"occupied_voxels", s.occupancy.occupied},
+                              {"unknown_voxels", s.occupancy.unknown},
+                              {"unknown_boxes", s.unknown_boxes}}},
+                            {"seconds",
+                             {{"read", s.seconds_read},
+                              {"robot_filter", s.seconds_robot_filter},
+                              {"occupancy", s.seconds_occupancy},
+                              {"fuse", s.seconds_fuse},
+                              {"surfaces", s.seconds_surfaces},
+                              {"obstacles", s.seconds_obstacles}}},
                             {"notes", cell.notes}};
     geometry::Scene scene = cell.scene;
     if (cell.scene.obstacles.empty()) scene.environment_mesh.clear();

@@ -7,7 +7,8 @@ namespace cellplan::perception {
 namespace {
 
 const PerceptionModule& perceptionModule() {
-  return geometry::loadModule<PerceptionModule>(CELLPLAN_PERCEPTION_MODULE, "cellplan_perception_module", kPerceptionModuleVersion);
+  return geometry::loadModule<PerceptionModule>(CELLPLAN_PERCEPTION_MODULE, "cellplan_perception_module",
+                                                kPerceptionModuleVersion);
 }
 
 }  // namespace

@@ -177,7 +177,8 @@ PointCloud RobotFilter::withoutRobot(const PointCloud& cloud, const Eigen::Vecto
 std::function<bool(const Eigen::Vector3d&)> DatasetRobotFilter::robotVolume() const {
   std::vector<Eigen::VectorXd> distinct;
   for (const Eigen::VectorXd& q : configurations_)
-    if (std::none_of(distinct.begin(), distinct.end(), [&](const Eigen::VectorXd& d) { return d.isApprox(q, 1e-9); })) distinct.push_back(q);
+    if (std::none_of(distinct.begin(), distinct.end(), [&](const Eigen::VectorXd& d) { return d.isApprox(q, 1e-9); }))
+      distinct.push_back(q);
   std::vector<std::function<bool(const Eigen::Vector3f&)>> tests;
   for (const Eigen::VectorXd& q : distinct) tests.push_back(filter_->linksAt(q));
   return [tests = std::move(tests)](const Eigen::Vector3d& p) {

@@ -10,9 +10,9 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <unordered_map>
-#include <opencv2/imgproc.hpp>
 
 #include "geometry/polygon2d.h"
 #include "pcl_conversions.h"
@@ -53,7 +53,9 @@ struct PlaneGrid {
   cv::Point cellOf(const Eigen::Vector2d& p) const {
     return {static_cast<int>((p.x() - umin) / cell) + pad, static_cast<int>((p.y() - vmin) / cell) + pad};
   }
-  Eigen::Vector2d uvOf(const cv::Point& c) const { return {umin + (c.x - pad + 0.5) * cell, vmin + (c.y - pad + 0.5) * cell}; }
+  Eigen::Vector2d uvOf(const cv::Point& c) const {
+    return {umin + (c.x - pad + 0.5) * cell, vmin + (c.y - pad + 0.5) * cell};
+  }
   bool contains(const cv::Point& c) const { return c.x >= 0 && c.y >= 0 && c.x < cols && c.y < rows; }
 };
 
@@ -69,8 +71,8 @@ struct PlaneEvidence {
 // `standing_gap` of the plane. A thing is a set of points clear of the plane that touch in 3D
 // (26-connected voxels of a grid cell's edge), so that an arm or a shelf hanging over a box
 // standing on the plane is a thing of its own: it hides the plane rather than standing on it.
-PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earlier, const PlaneGrid& grid, double tolerance,
-                         double standing_gap) {
+PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earlier, const PlaneGrid& grid,
+                         double tolerance, double standing_gap) {
   PlaneEvidence evidence{cv::Mat::zeros(grid.rows, grid.cols, CV_8U), cv::Mat::zeros(grid.rows, grid.cols, CV_8U)};
   struct Voxel {
     cv::Point cell;
@@ -165,13 +167,16 @@ bool cutOpenHoles(cv::Mat& mask, double reach) {
       return first >= 0;
     };
     int x = left + width / 2, first = -1, last = -1;
-    for (int d = 0; d < width && !rowsOfHole(x, first, last); ++d) x = left + width / 2 + (d % 2 ? -(d + 1) / 2 : (d + 1) / 2);
+    for (int d = 0; d < width && !rowsOfHole(x, first, last); ++d)
+      x = left + width / 2 + (d % 2 ? -(d + 1) / 2 : (d + 1) / 2);
     if (first < 0) continue;
     int up = first - 1, down = last + 1;
     while (up >= 0 && mask.at<std::uint8_t>(up, x)) --up;
     while (down < mask.rows && mask.at<std::uint8_t>(down, x)) ++down;
-    if (first - up <= down - last) mask.col(x).rowRange(up + 1, first).setTo(0);
-    else mask.col(x).rowRange(last + 1, down).setTo(0);
+    if (first - up <= down - last)
+      mask.col(x).rowRange(up + 1, first).setTo(0);
+    else
+      mask.col(x).rowRange(last + 1, down).setTo(0);
     cut = true;
   }
   return cut;
@@ -200,7 +205,8 @@ Pieces observedPieces(const cv::Mat& region, const std::vector<std::vector<cv::P
   cv::findContours(mask, pieces.outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   pieces.label = cv::Mat::zeros(region.size(), CV_32S);
   for (std::size_t k = 0; k < pieces.outlines.size(); ++k)
-    cv::drawContours(pieces.label, pieces.outlines, static_cast<int>(k), cv::Scalar(static_cast<int>(k) + 1), cv::FILLED);
+    cv::drawContours(pieces.label, pieces.outlines, static_cast<int>(k), cv::Scalar(static_cast<int>(k) + 1),
+                     cv::FILLED);
   return pieces;
 }
 
@@ -262,7 +268,8 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
     for (int it = 0; it < 3 && plane.normal.dot(up) >= cos_tilt; ++it) {
       std::vector<std::size_t> next;
       for (std::size_t i : candidates)
-        if (!taken[i] && std::abs(plane.normal.dot(cloud.points[i].cast<double>() - plane.centroid)) <= o.plane_tolerance)
+        if (!taken[i] &&
+            std::abs(plane.normal.dot(cloud.points[i].cast<double>() - plane.centroid)) <= o.plane_tolerance)
           next.push_back(i);
       if (next.size() < min_points) break;
       const bool settled = next == inliers;
@@ -331,7 +338,12 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
     }
     // The pad holds the closing's reach.
     const int pad = o.close_cells + 2;
-    const PlaneGrid grid{plane, umin, vmin, o.cell, pad, static_cast<int>((umax - umin) / o.cell) + 1 + 2 * pad,
+    const PlaneGrid grid{plane,
+                         umin,
+                         vmin,
+                         o.cell,
+                         pad,
+                         static_cast<int>((umax - umin) / o.cell) + 1 + 2 * pad,
                          static_cast<int>((vmax - vmin) / o.cell) + 1 + 2 * pad};
     const int rows = grid.rows, cols = grid.cols;
     const auto cellOf = [&](const Eigen::Vector2d& p) { return grid.cellOf(p); };
@@ -339,7 +351,8 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
     cv::Mat occupancy = cv::Mat::zeros(rows, cols, CV_8U);
     for (const Eigen::Vector2d& p : uv) occupancy.at<std::uint8_t>(cellOf(p)) = 255;
     if (o.close_cells > 0) {
-      const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.close_cells + 1, 2 * o.close_cells + 1));
+      const cv::Mat kernel =
+          cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.close_cells + 1, 2 * o.close_cells + 1));
       cv::morphologyEx(occupancy, occupancy, cv::MORPH_CLOSE, kernel);
     }
     // One-cell spurs (stray points, a row of cells through a gap in a wall) are not surface.
@@ -364,51 +377,53 @@ std::vector<FoundSurface> findSupportSurfaces(const PointCloud& cloud, const Eig
         const int piece = pieces.label.at<int>(cellOf(uv[k]));
         if (piece > 0) piece_members[piece - 1].push_back(inliers[k]);
       }
-    for (std::size_t p = 0; p < pieces.outlines.size(); ++p) {
-      if (piece_members[p].size() < min_points) continue;
-      const std::vector<cv::Point>& outline = pieces.outlines[p];
-      std::vector<cv::Point> simple;
-      cv::approxPolyDP(outline, simple, o.simplify / o.cell, true);
-      if (simple.size() < 3) continue;
-      geometry::Polygon2d poly;
-      for (const cv::Point& p : simple) poly.push_back(uvOf(p));
-      if (geometry::signedArea(poly) < 0) std::reverse(poly.begin(), poly.end());
-      poly = geometry::offsetPolygon(poly, o.edge_allowance);
-      const double area = geometry::signedArea(poly);
-      if (area < o.min_area) continue;
+      for (std::size_t p = 0; p < pieces.outlines.size(); ++p) {
+        if (piece_members[p].size() < min_points) continue;
+        const std::vector<cv::Point>& outline = pieces.outlines[p];
+        std::vector<cv::Point> simple;
+        cv::approxPolyDP(outline, simple, o.simplify / o.cell, true);
+        if (simple.size() < 3) continue;
+        geometry::Polygon2d poly;
+        for (const cv::Point& p : simple) poly.push_back(uvOf(p));
+        if (geometry::signedArea(poly) < 0) std::reverse(poly.begin(), poly.end());
+        poly = geometry::offsetPolygon(poly, o.edge_allowance);
+        const double area = geometry::signedArea(poly);
+        if (area < o.min_area) continue;
 
-      FoundSurface s;
-      s.inliers = std::move(piece_members[p]);
-      const PlaneFit own = fitPlane(cloud, s.inliers, up);
-      if (own.normal.dot(up) < cos_tilt) continue;  // a sloped patch, not a support
-      double ss = 0;
-      for (std::size_t i : s.inliers) ss += std::pow(own.normal.dot(cloud.points[i].cast<double>() - own.centroid), 2);
-      s.rms = std::sqrt(ss / static_cast<double>(s.inliers.size()));
-      geometry::SupportSurface& out = s.surface;
-      out.normal = own.normal;
-      out.offset = -own.normal.dot(own.centroid);
-      // The outline, traced in the first fit's frame, lifted onto this region's own plane.
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (const Eigen::Vector2d& p : poly) {
-        Eigen::Vector3d q = plane.centroid + p.x() * plane.u + p.y() * plane.v;
-        q -= (own.normal.dot(q) + out.offset) * own.normal;
-        out.polygon.push_back(q);
-        centre += q;
+        FoundSurface s;
+        s.inliers = std::move(piece_members[p]);
+        const PlaneFit own = fitPlane(cloud, s.inliers, up);
+        if (own.normal.dot(up) < cos_tilt) continue;  // a sloped patch, not a support
+        double ss = 0;
+        for (std::size_t i : s.inliers)
+          ss += std::pow(own.normal.dot(cloud.points[i].cast<double>() - own.centroid), 2);
+        s.rms = std::sqrt(ss / static_cast<double>(s.inliers.size()));
+        geometry::SupportSurface& out = s.surface;
+        out.normal = own.normal;
+        out.offset = -own.normal.dot(own.centroid);
+        // The outline, traced in the first fit's frame, lifted onto this region's own plane.
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector2d& p : poly) {
+          Eigen::Vector3d q = plane.centroid + p.x() * plane.u + p.y() * plane.v;
+          q -= (own.normal.dot(q) + out.offset) * own.normal;
+          out.polygon.push_back(q);
+          centre += q;
+        }
+        // Counter-clockwise seen from above: (u, v, normal) is right-handed, and the normal is up.
+        out.area_m2 = area;
+        out.height = up.dot(centre / static_cast<double>(out.polygon.size()));
+        found.push_back(std::move(s));
       }
-      // Counter-clockwise seen from above: (u, v, normal) is right-handed, and the normal is up.
-      out.area_m2 = area;
-      out.height = up.dot(centre / static_cast<double>(out.polygon.size()));
-      found.push_back(std::move(s));
-    }
     }
   }
-  std::sort(found.begin(), found.end(), [](const FoundSurface& a, const FoundSurface& b) { return a.surface.area_m2 > b.surface.area_m2; });
+  std::sort(found.begin(), found.end(),
+            [](const FoundSurface& a, const FoundSurface& b) { return a.surface.area_m2 > b.surface.area_m2; });
   for (std::size_t i = 0; i < found.size(); ++i) found[i].surface.id = "surface_" + std::to_string(i);
   return found;
 }
 
-Eigen::Vector3d dominantPlaneNormal(const PointCloud& cloud, const Eigen::Vector3f& viewpoint, double distance_threshold,
-                                    std::size_t* inliers) {
+Eigen::Vector3d dominantPlaneNormal(const PointCloud& cloud, const Eigen::Vector3f& viewpoint,
+                                    double distance_threshold, std::size_t* inliers) {
   PointCloud valid = selectPoints(cloud, [&](std::size_t i) { return cloud.points[i].allFinite(); });
   auto pcl_cloud = toPcl(valid);
   pcl::SACSegmentation<pcl::PointXYZ> seg;

@@ -39,7 +39,8 @@ double bothArmsReach(const geometry::RobotModel& robot) {
     const geometry::Joint& j0 = robot.joint(robot.armGroup(arm).joints.front());
     shoulders.push_back((kin.linkPose(j0.parent) * j0.T_parent_joint).translation());
     // The arm's length: its joints' offsets from the shoulder out to the TCP, stretched in a line.
-    double length = (kin.linkPose(arm.tcp).translation() - kin.linkPose(robot.joint(arm.chain.back()).child).translation()).norm();
+    double length =
+        (kin.linkPose(arm.tcp).translation() - kin.linkPose(robot.joint(arm.chain.back()).child).translation()).norm();
     bool past_shoulder = false;
     for (geometry::JointId j : arm.chain) {
       if (past_shoulder) length += robot.joint(j).T_parent_joint.translation().norm();
@@ -58,8 +59,8 @@ GraspPairRequest graspPairRequest(const geometry::RobotModel& robot, const Objec
   return request;
 }
 
-std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel& hand, const std::vector<Grasp>& grasps,
-                                      const GraspPairRequest& request) {
+std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel& hand,
+                                      const std::vector<Grasp>& grasps, const GraspPairRequest& request) {
   const Eigen::Vector3d& com = object.mass.center_of_mass;
   std::vector<GraspPair> candidates;
   for (std::size_t i = 0; i < grasps.size(); ++i) {
@@ -76,7 +77,8 @@ std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel
       p.second = static_cast<int>(j);
       p.distance = distance;
       p.share_first = 1.0 - t;  // the lever rule: the nearer hand bears more
-      if (request.arm_payload && request.mass * std::max(p.share_first, 1.0 - p.share_first) > *request.arm_payload) continue;
+      if (request.arm_payload && request.mass * std::max(p.share_first, 1.0 - p.share_first) > *request.arm_payload)
+        continue;
       const double balance = 1.0 - std::abs(2.0 * t - 1.0);
       // The centre of mass off the line between the hands twists the object in them; hands far
       // apart hold it against turning with a longer lever (up to the object's length).
@@ -87,7 +89,8 @@ std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel
       candidates.push_back(p);
     }
   }
-  std::stable_sort(candidates.begin(), candidates.end(), [](const GraspPair& x, const GraspPair& y) { return x.score > y.score; });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const GraspPair& x, const GraspPair& y) { return x.score > y.score; });
   std::vector<GraspPair> pairs;
   // A grasp in a few pairs at most, so that the pairs spread over the object: where the robot
   // reaches only part of it, some of them are there.
@@ -95,7 +98,8 @@ std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel
   for (const GraspPair& p : candidates) {
     if (pairs.size() >= request.max_pairs) break;
     if (uses[p.first] >= request.pairs_per_grasp || uses[p.second] >= request.pairs_per_grasp) continue;
-    if (!handsClear(hand, grasps[static_cast<std::size_t>(p.first)], grasps[static_cast<std::size_t>(p.second)], request.clearance))
+    if (!handsClear(hand, grasps[static_cast<std::size_t>(p.first)], grasps[static_cast<std::size_t>(p.second)],
+                    request.clearance))
       continue;
     ++uses[p.first], ++uses[p.second];
     pairs.push_back(p);

@@ -36,12 +36,12 @@ constexpr double kRefineAngle = 0.1 * kChainAngleLimit;
 // Newton's projection onto the chain stops within this (m and rad alike: 10 um, 0.6 mdeg).
 constexpr double kProjectionTolerance = 1e-5;
 // The object's straight path (lift, lowering) is followed in steps of at most this.
-constexpr double kStraightStep = 0.002;            // m
+constexpr double kStraightStep = 0.002;             // m
 constexpr double kStraightTurn = 0.5 * M_PI / 180;  // rad
 // A step of the IK along a straight path that jumps farther than this has changed branch.
-constexpr double kBranchJump = 0.2;  // rad
-constexpr int kIterations = 3000;    // RRT-Connect's budget, counted (the same seed, the same path)
-constexpr double kCarryReach = 0.5;  // rad each joint may stray beyond its two ends' range
+constexpr double kBranchJump = 0.2;        // rad
+constexpr int kIterations = 3000;          // RRT-Connect's budget, counted (the same seed, the same path)
+constexpr double kCarryReach = 0.5;        // rad each joint may stray beyond its two ends' range
 constexpr unsigned int kNewtonSteps = 20;  // Newton's iterations per projection (it converges in a few, or not)
 
 // The chain as OMPL's constraint: F(x) = the hands' relative pose minus the grasps', position and
@@ -51,8 +51,8 @@ constexpr unsigned int kNewtonSteps = 20;  // Newton's iterations per projection
 // projection twenty-fold).
 class HandsKeepTheirPose : public ob::Constraint {
  public:
-  HandsKeepTheirPose(const geometry::RobotModel& robot, const Config& base, std::vector<int> variables, const geometry::Arm& a,
-                     const geometry::Arm& b, const geometry::Pose& T_a_b)
+  HandsKeepTheirPose(const geometry::RobotModel& robot, const Config& base, std::vector<int> variables,
+                     const geometry::Arm& a, const geometry::Arm& b, const geometry::Pose& T_a_b)
       : ob::Constraint(static_cast<unsigned int>(variables.size()), 6, kProjectionTolerance),
         robot_(robot),
         base_(base),
@@ -101,7 +101,9 @@ class HandsKeepTheirPose : public ob::Constraint {
     for (std::size_t i = 0; i < variables_.size(); ++i) x[static_cast<Eigen::Index>(i)] = q[variables_[i]];
     return x;
   }
-  ChainError error(const Config& q) const { return chainError(T_a_b_, handsRelativePose(robot_, kinematics_, q, a_, b_)); }
+  ChainError error(const Config& q) const {
+    return chainError(T_a_b_, handsRelativePose(robot_, kinematics_, q, a_, b_));
+  }
 
  private:
   // The revolute joint of `variable` on the arm's chain, if it is on it.
@@ -145,8 +147,8 @@ struct ClosedChainEdgePlanner::Impl {
   bool planEdge(const ManipulationGraph& graph, Edge& e, std::uint64_t seed, double time_limit);
   std::pair<geometry::Pose, geometry::Pose> objectAtEnds(const Leg& l);
   std::vector<Config> follow(const Leg& l, const std::vector<geometry::Pose>& via, const MotionRequest& request);
-  std::vector<Config> carry(const Leg& l, const HandsKeepTheirPose& chain, const MotionRequest& request, std::uint64_t seed,
-                            double time_limit);
+  std::vector<Config> carry(const Leg& l, const HandsKeepTheirPose& chain, const MotionRequest& request,
+                            std::uint64_t seed, double time_limit);
   std::vector<Config> onManifold(const Leg& l, const HandsKeepTheirPose& chain, const MotionRequest& request,
                                  std::uint64_t seed, double time_limit);
   bool refine(std::vector<Config>& path, const HandsKeepTheirPose& chain, const MotionRequest& request);
@@ -195,10 +197,12 @@ std::vector<Config> ClosedChainEdgePlanner::Impl::follow(const Leg& l, const std
       Config q = path.back();
       for (const auto& [hand, T_object_tcp] : {std::pair{&a, l.T_object_tcp}, std::pair{&b, *l.T_object_other_tcp}}) {
         const geometry::IkRequest ik_request{path.back()};
-        const auto solutions = ik[static_cast<std::size_t>(hand - robot.arms().data())].solve(T * T_object_tcp, ik_request).solutions;
-        const auto nearest = std::min_element(solutions.begin(), solutions.end(), [&](const Config& x, const Config& y) {
-          return (x - path.back()).squaredNorm() < (y - path.back()).squaredNorm();
-        });
+        const auto solutions =
+            ik[static_cast<std::size_t>(hand - robot.arms().data())].solve(T * T_object_tcp, ik_request).solutions;
+        const auto nearest =
+            std::min_element(solutions.begin(), solutions.end(), [&](const Config& x, const Config& y) {
+              return (x - path.back()).squaredNorm() < (y - path.back()).squaredNorm();
+            });
         if (nearest == solutions.end()) return {};
         for (int v : robot.armGroup(*hand).variables) q[v] = (*nearest)[v];
       }
@@ -217,20 +221,23 @@ std::vector<Config> ClosedChainEdgePlanner::Impl::follow(const Leg& l, const std
 // heights, across, and down (by IK, as the lift is), and where that is blocked, the chain's
 // manifold searched by RRT-Connect.
 std::vector<Config> ClosedChainEdgePlanner::Impl::carry(const Leg& l, const HandsKeepTheirPose& chain,
-                                                        const MotionRequest& request, std::uint64_t seed, double time_limit) {
+                                                        const MotionRequest& request, std::uint64_t seed,
+                                                        double time_limit) {
   const auto [T0, T1] = objectAtEnds(l);
   geometry::Pose up = T0, over = T1;
   up.translation().z() = over.translation().z() = std::max(T0.translation().z(), T1.translation().z());
   std::vector<geometry::Pose> via{T0};
   for (const geometry::Pose& T : {up, over, T1})
-    if ((T.translation() - via.back().translation()).norm() > 1e-6 || !T.linear().isApprox(via.back().linear())) via.push_back(T);
+    if ((T.translation() - via.back().translation()).norm() > 1e-6 || !T.linear().isApprox(via.back().linear()))
+      via.push_back(T);
   if (std::vector<Config> path = follow(l, via, request); !path.empty()) return path;
   return onManifold(l, chain, request, seed, time_limit);
 }
 
 // The carry on the chain's manifold: RRT-Connect in OMPL's projected state space.
 std::vector<Config> ClosedChainEdgePlanner::Impl::onManifold(const Leg& l, const HandsKeepTheirPose& chain,
-                                                        const MotionRequest& request, std::uint64_t seed, double time_limit) {
+                                                             const MotionRequest& request, std::uint64_t seed,
+                                                             double time_limit) {
   const geometry::RobotModel& robot = world.robot();
   quietOnce();
   const auto dimension = static_cast<unsigned int>(variables.size());
@@ -286,7 +293,8 @@ std::vector<Config> ClosedChainEdgePlanner::Impl::onManifold(const Leg& l, const
   }
   path.interpolate();  // onto the manifold, delta apart
   std::vector<Config> out;
-  for (std::size_t k = 0; k < path.getStateCount(); ++k) out.push_back(chain.full(*path.getState(k)->as<ob::ConstrainedStateSpace::StateType>()));
+  for (std::size_t k = 0; k < path.getStateCount(); ++k)
+    out.push_back(chain.full(*path.getState(k)->as<ob::ConstrainedStateSpace::StateType>()));
   out.front() = l.from;
   out.back() = l.to;
   return out;
@@ -295,7 +303,8 @@ std::vector<Config> ClosedChainEdgePlanner::Impl::onManifold(const Leg& l, const
 // Points projected onto the chain are added between two that the straight segment joining them
 // strains beyond the refinement's limits, until none does; then every segment is checked for
 // collision at the request's resolution.
-bool ClosedChainEdgePlanner::Impl::refine(std::vector<Config>& path, const HandsKeepTheirPose& chain, const MotionRequest& request) {
+bool ClosedChainEdgePlanner::Impl::refine(std::vector<Config>& path, const HandsKeepTheirPose& chain,
+                                          const MotionRequest& request) {
   const auto strained = [&](const Config& p, const Config& q) {
     for (double t : {0.25, 0.5, 0.75})
       if (!chain.error(p + t * (q - p)).within(kRefinePosition, kRefineAngle)) return true;
@@ -321,7 +330,8 @@ bool ClosedChainEdgePlanner::Impl::refine(std::vector<Config>& path, const Hands
   return true;
 }
 
-bool ClosedChainEdgePlanner::Impl::planEdge(const ManipulationGraph& graph, Edge& e, std::uint64_t seed, double time_limit) {
+bool ClosedChainEdgePlanner::Impl::planEdge(const ManipulationGraph& graph, Edge& e, std::uint64_t seed,
+                                            double time_limit) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::vector<Config>> paths(e.legs.size());
   // The straight legs first: cheap, and where a carry fails most often.
@@ -333,7 +343,8 @@ bool ClosedChainEdgePlanner::Impl::planEdge(const ManipulationGraph& graph, Edge
     const geometry::Pose T_a_b = graspsRelativePose(l.T_object_tcp, *l.T_object_other_tcp);
     const HandsKeepTheirPose chain(world.robot(), l.from, variables, arm(l.holder), arm(l.touching), T_a_b);
     MotionRequest request;
-    request.resolution = l.object == LegObject::kHeld ? 0.5 * resolution : resolution;  // as MotionEdgePlanner's carries
+    request.resolution =
+        l.object == LegObject::kHeld ? 0.5 * resolution : resolution;  // as MotionEdgePlanner's carries
     request.objects = objects.of(graph, l);
     request.variables = variables;
     const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

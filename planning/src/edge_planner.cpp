@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 
-
 namespace cellplan::planning {
 
 double motionSeconds(const std::vector<Eigen::VectorXd>& path) {
@@ -13,9 +12,7 @@ double motionSeconds(const std::vector<Eigen::VectorXd>& path) {
   return s;
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 double legSeconds(const Leg& leg, const std::vector<Eigen::VectorXd>& path) {
   return motionSeconds(path) + (isHandAction(leg.kind) ? kHandAction : 0.0);
@@ -27,8 +24,8 @@ double estimateSeconds(const Edge& edge) {
   return s;
 }
 
-MotionEdgePlanner::MotionEdgePlanner(const geometry::CollisionWorld& world, const ObjectModel& object, double resolution,
-                                     double edge_time_limit)
+MotionEdgePlanner::MotionEdgePlanner(const geometry::CollisionWorld& world, const ObjectModel& object,
+                                     double resolution, double edge_time_limit)
     : world_(world),
       objects_(world, object),
       resolution_(resolution),
@@ -39,7 +36,8 @@ MotionEdgePlanner::MotionEdgePlanner(const geometry::CollisionWorld& world, cons
   for (const auto& arm : robot.arms()) {
     arm_variables_.push_back(robot.groups()[arm.group].variables);
     for (int v : arm.base_variables)
-      if (std::find(chest_variables_.begin(), chest_variables_.end(), v) == chest_variables_.end()) chest_variables_.push_back(v);
+      if (std::find(chest_variables_.begin(), chest_variables_.end(), v) == chest_variables_.end())
+        chest_variables_.push_back(v);
   }
 }
 
@@ -68,7 +66,8 @@ bool MotionEdgePlanner::plan(const ManipulationGraph& graph, Edge& e, std::uint6
   // often, so an edge that cannot be is found out before the sampling planner runs for it.
   std::vector<std::size_t> order(e.legs.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_partition(order.begin(), order.end(), [&](std::size_t k) { return e.legs[k].straight || isHandAction(e.legs[k].kind); });
+  std::stable_partition(order.begin(), order.end(),
+                        [&](std::size_t k) { return e.legs[k].straight || isHandAction(e.legs[k].kind); });
   std::vector<std::vector<Eigen::VectorXd>> paths(e.legs.size());
   for (std::size_t k : order) {
     const Leg& l = e.legs[k];

@@ -47,7 +47,9 @@ std::set<int> GraphBuilder::pairGrasps(const std::vector<const std::vector<Reach
   const auto taken = [&](int g0, int g1) {
     const std::string& arm0 = robot_.arms().front().name;
     const std::string& arm1 = robot_.arms().back().name;
-    return std::all_of(sets.begin(), sets.end(), [&](const auto& set) { return set.count({arm0, g0}) && set.count({arm1, g1}); });
+    return std::all_of(sets.begin(), sets.end(), [&](const auto& set) {
+      return set.count({arm0, g0}) && set.count({arm1, g1});
+    });
   };
   std::set<int> out;
   std::size_t n = 0;
@@ -88,7 +90,8 @@ int GraphBuilder::key(const HandHold& h) const {
 
 // reachableGrasps over the places split between the machine's cores (each thread with its own
 // collision workspace, the world shared read-only); the result in place order whatever the timing.
-std::vector<ReachableGrasp> GraphBuilder::reach(const std::vector<int>& ids, const std::vector<Placement>& places) const {
+std::vector<ReachableGrasp> GraphBuilder::reach(const std::vector<int>& ids,
+                                                const std::vector<Placement>& places) const {
   std::vector<Grasp> grasps;
   for (int g : ids) grasps.push_back(grasps_[static_cast<std::size_t>(g)]);
   GraspReachRequest request;
@@ -134,7 +137,8 @@ bool GraphBuilder::lifted(const Place& place, HandHold& h) {
   });
   if (nearest == solutions.end()) return false;
   const Config& q = *nearest;  // the seed (q_grasp, hand closed) with the arm set
-  geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(h.arm)], h.T_object_tcp);
+  geometry::MovableObject m =
+      heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(h.arm)], h.T_object_tcp);
   m.check_environment = true;
   ++stats_.collision_checks;
   if (checkCollision(*problem_.world, data_, q, {m}).collision) return false;
@@ -154,10 +158,12 @@ std::vector<HandHold> GraphBuilder::handHolds(const Place& place, const std::vec
     h.q_grasp = r.q_grasp;
     h.q_pre = r.q_pre_grasp;
     h.q_open = r.q_grasp;
-    for (int v : robot_.groups()[*robot_.arms()[static_cast<std::size_t>(h.arm)].hand].variables) h.q_open[v] = h.q_pre[v];
+    for (int v : robot_.groups()[*robot_.arms()[static_cast<std::size_t>(h.arm)].hand].variables)
+      h.q_open[v] = h.q_pre[v];
     if (place.kind == PlaceKind::kAir) {
       // Held in the air it must clear the cell too (at a placement it touches its support).
-      geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(h.arm)], h.T_object_tcp);
+      geometry::MovableObject m =
+          heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(h.arm)], h.T_object_tcp);
       m.check_environment = true;
       ++stats_.collision_checks;
       if (checkCollision(*problem_.world, data_, h.q_grasp, {m}).collision) continue;
@@ -177,7 +183,8 @@ bool GraphBuilder::bothFree(const Place& place, const HandHold& a, const HandHol
   if (std::any_of(chest.begin(), chest.end(), [&](int v) { return std::abs(a.q_grasp[v] - b.q_grasp[v]) > 1e-9; }))
     return false;  // the chest turned differently for each
   const Config both = withArm(a.q_grasp, b.q_grasp, b.arm);
-  geometry::MovableObject m = heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(a.arm)], a.T_object_tcp);
+  geometry::MovableObject m =
+      heldObject(*problem_.object, geometry_, hands_[static_cast<std::size_t>(a.arm)], a.T_object_tcp);
   const auto& more = hands_[static_cast<std::size_t>(b.arm)].links;
   m.touching_links.insert(m.touching_links.end(), more.begin(), more.end());
   m.check_environment = place.kind == PlaceKind::kAir;
@@ -202,7 +209,8 @@ GraphBuilder::HandPairs GraphBuilder::pairs(const Place& place, const std::vecto
     const HandHold& a = *first[order[n] % first.size()];
     const HandHold& b = *second[order[n] / first.size()];
     if (!bothFree(place, a, b)) continue;
-    if (std::any_of(out.begin(), out.end(), [&](const auto& p) { return key(p.first) == key(a) && key(p.second) == key(b); }))
+    if (std::any_of(out.begin(), out.end(),
+                    [&](const auto& p) { return key(p.first) == key(a) && key(p.second) == key(b); }))
       continue;
     out.emplace_back(a, b);
   }
@@ -272,8 +280,8 @@ std::vector<int> GraphBuilder::keysOf(const Place& place, const std::vector<Hand
 }
 
 // --- legs ------------------------------------------------------------------------------------
-Leg GraphBuilder::held(StepKind kind, int arm, const Config& from, const Config& to, LegObject object, const HandHold& holder,
-                       int touching, PlaceId place, bool straight) const {
+Leg GraphBuilder::held(StepKind kind, int arm, const Config& from, const Config& to, LegObject object,
+                       const HandHold& holder, int touching, PlaceId place, bool straight) const {
   Leg l;
   l.kind = kind;
   l.arm = arm;
@@ -299,7 +307,9 @@ Leg GraphBuilder::heldByBoth(StepKind kind, const Config& from, const Config& to
   return l;
 }
 
-Config GraphBuilder::lifted(const Hold& hold) const { return withArm(hold.hands[0].q_lift, hold.hands[1].q_lift, hold.hands[1].arm); }
+Config GraphBuilder::lifted(const Hold& hold) const {
+  return withArm(hold.hands[0].q_lift, hold.hands[1].q_lift, hold.hands[1].arm);
+}
 
 // Both arms to their pre-grasps, in along their approaches together, and both hands close.
 std::vector<Leg> GraphBuilder::bimanualPickLegs(const Hold& hold) const {
@@ -317,7 +327,8 @@ std::vector<Leg> GraphBuilder::bimanualPickLegs(const Hold& hold) const {
   approach.from = transit.to;
   approach.to = withArm(a.q_open, b.q_open, b.arm);
   approach.straight = true;
-  return {transit, approach, heldByBoth(StepKind::kGrasp, approach.to, hold.q, LegObject::kHeldLoose, hold, hold.place, true)};
+  return {transit, approach,
+          heldByBoth(StepKind::kGrasp, approach.to, hold.q, LegObject::kHeldLoose, hold, hold.place, true)};
 }
 
 // Both hands open, back off along their approaches together, and the robot goes home.
@@ -358,7 +369,8 @@ std::vector<Leg> GraphBuilder::pickLegs(const Config& from, const Hold& hold, Pl
   approach.from = h.q_pre;
   approach.to = h.q_open;
   approach.straight = true;
-  return {transit, approach, held(StepKind::kGrasp, h.arm, h.q_open, h.q_grasp, LegObject::kHeldLoose, h, -1, place, true)};
+  return {transit, approach,
+          held(StepKind::kGrasp, h.arm, h.q_open, h.q_grasp, LegObject::kHeldLoose, h, -1, place, true)};
 }
 
 std::vector<Leg> GraphBuilder::releaseLegs(const Hold& hold, PlaceId place) const {
@@ -461,8 +473,8 @@ HoldId GraphBuilder::addBothAtPlacement(PlaceId pid, const HandHold& a, const Ha
   const HoldId both = graph_.addHold({pid, {a, b}, q, pair});
   for (const auto& [stay, come, from] : {std::tuple{&a, &b, ha}, std::tuple{&b, &a, hb}}) {
     const Config base = graph_.hold(from).q;
-    Leg transit = held(StepKind::kTransit, come->arm, base, withArm(base, come->q_pre, come->arm), LegObject::kHeldLoose,
-                       *stay, -1, pid, false);
+    Leg transit = held(StepKind::kTransit, come->arm, base, withArm(base, come->q_pre, come->arm),
+                       LegObject::kHeldLoose, *stay, -1, pid, false);
     Leg approach = held(StepKind::kApproach, come->arm, transit.to, withArm(base, come->q_open, come->arm),
                         LegObject::kHeldLoose, *stay, come->arm, pid, true);
     Leg close = held(StepKind::kHandover, -1, approach.to, q, LegObject::kHeldLoose, *stay, come->arm, pid, true);
@@ -475,7 +487,8 @@ HoldId GraphBuilder::addBothAtPlacement(PlaceId pid, const HandHold& a, const Ha
                        go->arm, pid, true);
     Leg retreat = held(StepKind::kRetreat, go->arm, release.to, withArm(q, go->q_pre, go->arm), LegObject::kHeldLoose,
                        *keep, go->arm, pid, true);
-    Leg home = held(StepKind::kTransit, go->arm, retreat.to, graph_.hold(to).q, LegObject::kHeldLoose, *keep, -1, pid, false);
+    Leg home =
+        held(StepKind::kTransit, go->arm, retreat.to, graph_.hold(to).q, LegObject::kHeldLoose, *keep, -1, pid, false);
     release.grasp = retreat.grasp = go->grasp;
     release.other_grasp = keep->grasp;
     if (!withArm(retreat.to, problem_.home, go->arm).isApprox(graph_.hold(to).q, 1e-9)) continue;
@@ -536,12 +549,12 @@ void GraphBuilder::addHandoverIn(HoldId from, HoldId air, int giving) {
   const Config at = give.q_grasp;  // the giving arm there, the other at home
   std::vector<Leg> legs{held(StepKind::kTransfer, h.arm, h.q_grasp, h.q_lift, LegObject::kHeldLoose, h, -1, pid, true),
                         held(StepKind::kTransfer, h.arm, h.q_lift, at, LegObject::kHeld, give, -1, air_place, false),
-                        held(StepKind::kTransit, take.arm, at, withArm(at, take.q_pre, take.arm), LegObject::kHeld, give, -1,
-                             air_place, false),
+                        held(StepKind::kTransit, take.arm, at, withArm(at, take.q_pre, take.arm), LegObject::kHeld,
+                             give, -1, air_place, false),
                         held(StepKind::kApproach, take.arm, withArm(at, take.q_pre, take.arm),
                              withArm(at, take.q_open, take.arm), LegObject::kHeld, give, take.arm, air_place, true),
-                        held(StepKind::kHandover, -1, withArm(at, take.q_open, take.arm), both.q, LegObject::kHeld, give,
-                             take.arm, air_place, true)};
+                        held(StepKind::kHandover, -1, withArm(at, take.q_open, take.arm), both.q, LegObject::kHeld,
+                             give, take.arm, air_place, true)};
   for (std::size_t k = 2; k < legs.size(); ++k) legs[k].grasp = take.grasp;
   legs.back().other_grasp = give.grasp;
   addEdge(from, air, EdgeKind::kHandoverIn, legs, 1);
@@ -670,7 +683,8 @@ bool GraphBuilder::addTargetBatch() {
   if (!more.empty()) {
     std::vector<HandHold> hands;
     std::map<int, HoldId> ids;
-    for (HoldId id : one_hand_[initial_]) hands.push_back(graph_.hold(id).hands.front()), ids.insert_or_assign(key(hands.back()), id);
+    for (HoldId id : one_hand_[initial_])
+      hands.push_back(graph_.hold(id).hands.front()), ids.insert_or_assign(key(hands.back()), id);
     for (const auto& [a, b] : carryPairs(initial, hands)) {
       const int k = carryKey(a, b);
       if (initial_keys_.count(k)) continue;  // there already
@@ -755,8 +769,10 @@ int GraphBuilder::evaluate(const std::vector<Sample>& samples, Keep keep) {
     if (!wanted) continue;
     addPlace(place, hands, both, carry);
     ++kept;
-    if (place.kind == PlaceKind::kAir) ++stats_.air_kept;
-    else ++stats_.places_kept;
+    if (place.kind == PlaceKind::kAir)
+      ++stats_.air_kept;
+    else
+      ++stats_.places_kept;
   }
   return kept;
 }
@@ -774,7 +790,8 @@ void GraphBuilder::sample(const Deadline& deadline, int after_connection) {
 }
 
 void GraphBuilder::sampleAlternatives(const Deadline& deadline, int count) {
-  for (int kept = 0; kept < count && !deadline.passed() && samplesLeft();) kept += evaluate(draw(8, 4), Keep::kAlternatives);
+  for (int kept = 0; kept < count && !deadline.passed() && samplesLeft();)
+    kept += evaluate(draw(8, 4), Keep::kAlternatives);
 }
 
 int GraphBuilder::neededRegrasps(const std::vector<int>* extra) const {

@@ -74,7 +74,8 @@ class GraphBuilder {
   std::vector<int> keysOf(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both,
                           const HandPairs& carry) const;
 
-  PlaceId addPlace(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both, const HandPairs& carry);
+  PlaceId addPlace(const Place& place, const std::vector<HandHold>& hands, const HandPairs& both,
+                   const HandPairs& carry);
   HoldId addOneHand(PlaceId place, const HandHold& hand);
   HoldId addBothAtPlacement(PlaceId place, const HandHold& a, const HandHold& b, HoldId ha, HoldId hb,
                             std::optional<int> pair);
@@ -93,8 +94,8 @@ class GraphBuilder {
   Leg held(StepKind kind, int arm, const Eigen::VectorXd& from, const Eigen::VectorXd& to, LegObject object,
            const HandHold& holder, int touching, PlaceId place, bool straight) const;
   // Held by both hands of a bimanual hold: the closed chain of its two grasps.
-  Leg heldByBoth(StepKind kind, const Eigen::VectorXd& from, const Eigen::VectorXd& to, LegObject object, const Hold& hold,
-                 PlaceId place, bool straight) const;
+  Leg heldByBoth(StepKind kind, const Eigen::VectorXd& from, const Eigen::VectorXd& to, LegObject object,
+                 const Hold& hold, PlaceId place, bool straight) const;
   std::vector<Leg> bimanualPickLegs(const Hold& hold) const;
   std::vector<Leg> bimanualPlaceLegs(const Hold& hold) const;
   Eigen::VectorXd lifted(const Hold& hold) const;  // both arms with the object lifted
@@ -117,17 +118,17 @@ class GraphBuilder {
   geometry::CollisionData data_;
   std::mt19937_64 rng_;
 
-  std::vector<Grasp> grasps_;  // the problem's, with id = index
-  std::set<int> chosen_;       // the grasps the graph uses
+  std::vector<Grasp> grasps_;                  // the problem's, with id = index
+  std::set<int> chosen_;                       // the grasps the graph uses
   std::vector<ReachableGrasp> initial_reach_;  // every grasp at the initial place
   PlaceId initial_{0};
   std::size_t next_target_ = 0;
 
-  std::map<PlaceId, std::vector<HoldId>> one_hand_;        // per place
-  std::map<int, std::vector<HoldId>> by_key_;              // one-hand holds at placements, per grasp key
+  std::map<PlaceId, std::vector<HoldId>> one_hand_;                // per place
+  std::map<int, std::vector<HoldId>> by_key_;                      // one-hand holds at placements, per grasp key
   std::map<int, std::vector<std::pair<HoldId, int>>> air_by_key_;  // air holds and the hand with the key
-  std::map<int, std::vector<HoldId>> carry_by_key_;        // bimanual holds, per carry key
-  std::map<std::pair<int, int>, int> pair_index_;          // the grasp pair of two grasps (lower first)
+  std::map<int, std::vector<HoldId>> carry_by_key_;                // bimanual holds, per carry key
+  std::map<std::pair<int, int>, int> pair_index_;                  // the grasp pair of two grasps (lower first)
   std::set<int> initial_keys_, target_keys_;
   std::vector<std::vector<int>> hubs_;  // grasp keys of each place where a re-grasp can happen
   mutable std::map<int, int> parent_;   // union-find over grasp keys joined at hubs

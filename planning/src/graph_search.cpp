@@ -52,7 +52,9 @@ std::optional<std::vector<EdgeId>> dijkstra(SearchContext& c) {
   Reached r{std::vector<std::optional<EdgeId>>(states), std::vector<std::size_t>(states, 0)};
   using Item = std::pair<Cost, std::size_t>;
   // Ties broken by the state's index: the order the graph was built in, never an address.
-  auto worse = [](const Item& x, const Item& y) { return y.first < x.first || (!(x.first < y.first) && y.second < x.second); };
+  auto worse = [](const Item& x, const Item& y) {
+    return y.first < x.first || (!(x.first < y.first) && y.second < x.second);
+  };
   std::priority_queue<Item, std::vector<Item>, decltype(worse)> open(worse);
   best[0] = {0, 0.0};
   open.push({best[0], 0});
@@ -176,8 +178,10 @@ SearchOutcome exhaustive(SearchContext& c) {
       best[to] = next;
       r.via[to] = ei;
       r.from[to] = s;
-      if (e.regrasps == 0) open.push_front(to);
-      else open.push_back(to);
+      if (e.regrasps == 0)
+        open.push_front(to);
+      else
+        open.push_back(to);
     }
   }
   c.stats.seconds_search += since(t);
@@ -194,8 +198,8 @@ void mergePath(SearchContext& c, std::vector<EdgeId>& path) {
       for (std::size_t i = 0; i + span <= path.size() && !merged; ++i) {
         const std::vector<EdgeId> run(path.begin() + static_cast<long>(i), path.begin() + static_cast<long>(i + span));
         const HoldId from = c.graph.edge(run.front()).from, to = c.graph.edge(run.back()).to;
-        if (from == to && (i == 0 || i + span >= path.size() ||
-                           mayFollow(c.graph.edge(path[i - 1]), c.graph.edge(path[i + span])))) {
+        if (from == to &&
+            (i == 0 || i + span >= path.size() || mayFollow(c.graph.edge(path[i - 1]), c.graph.edge(path[i + span])))) {
           // The run comes back where it began: drop it.
           path.erase(path.begin() + static_cast<long>(i), path.begin() + static_cast<long>(i + span));
           merged = true;

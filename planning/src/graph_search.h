@@ -26,7 +26,9 @@ struct Deadline {
 struct PathCost {
   int regrasps = 0;
   double seconds = 0.0;
-  bool operator<(const PathCost& o) const { return regrasps != o.regrasps ? regrasps < o.regrasps : seconds < o.seconds; }
+  bool operator<(const PathCost& o) const {
+    return regrasps != o.regrasps ? regrasps < o.regrasps : seconds < o.seconds;
+  }
   PathCost operator+(const PathCost& o) const { return {regrasps + o.regrasps, seconds + o.seconds}; }
 };
 PathCost costOf(const Edge& edge);
@@ -64,6 +66,5 @@ SearchOutcome exhaustive(SearchContext& context);
 // re-grasps (or as many, but fewer put-downs) is replaced, until nothing merges: a transfer after a
 // transfer, a re-grasp after a re-grasp, a pick's transit with the re-grasp after it, hand-overs.
 void mergePath(SearchContext& context, std::vector<EdgeId>& path);
-
 
 }  // namespace cellplan::planning

@@ -23,7 +23,8 @@ namespace {
 
 constexpr double kGridCell = 0.002;  // m: resolution of the contact-area estimate
 
-Polygon2d project(const geometry::TriangleMesh& mesh, int triangle, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+Polygon2d project(const geometry::TriangleMesh& mesh, int triangle, const Eigen::Vector3d& u,
+                  const Eigen::Vector3d& v) {
   Polygon2d p;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d& x = mesh.vertices[mesh.triangles[static_cast<std::size_t>(triangle)][k]];
@@ -58,7 +59,9 @@ class OverlapGrid {
     rasterise(a, [&](std::size_t c) { on_a[c] = 1; });
     rasterise(b, [&](std::size_t c) { cells_[c] = on_a[c] != 0; });
   }
-  double area() const { return kGridCell * kGridCell * static_cast<double>(std::count(cells_.begin(), cells_.end(), true)); }
+  double area() const {
+    return kGridCell * kGridCell * static_cast<double>(std::count(cells_.begin(), cells_.end(), true));
+  }
   Eigen::Vector2d lo() const { return lo_; }
   Eigen::Vector2d hi() const { return lo_ + kGridCell * Eigen::Vector2d(nx_, ny_); }
   bool covered(const Eigen::Vector2d& p) const {
@@ -93,7 +96,8 @@ class OverlapGrid {
       const int j1 = std::min(ny_ - 1, static_cast<int>((b.y() - lo_.y()) / kGridCell));
       for (int i = i0; i <= i1; ++i) {
         for (int j = j0; j <= j1; ++j) {
-          if (inTriangle(t, lo_ + kGridCell * Eigen::Vector2d(i + 0.5, j + 0.5))) mark(static_cast<std::size_t>(i * ny_ + j));
+          if (inTriangle(t, lo_ + kGridCell * Eigen::Vector2d(i + 0.5, j + 0.5)))
+            mark(static_cast<std::size_t>(i * ny_ + j));
         }
       }
     }
@@ -106,8 +110,8 @@ class OverlapGrid {
 // A patch pair seen along the closing axis: the plane (u, v) perpendicular to it.
 struct PairView {
   Eigen::Vector3d axis, u, v;
-  double mid;    // axis coordinate of the plane halfway between the patches
-  double width;  // distance between them
+  double mid;                                       // axis coordinate of the plane halfway between the patches
+  double width;                                     // distance between them
   std::vector<Polygon2d> triangles_a, triangles_b;  // the patches' triangles in (u, v)
 };
 
@@ -230,7 +234,8 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
       }
     }
   }
-  std::stable_sort(set.grasps.begin(), set.grasps.end(), [](const Grasp& a, const Grasp& b) { return a.score > b.score; });
+  std::stable_sort(set.grasps.begin(), set.grasps.end(),
+                   [](const Grasp& a, const Grasp& b) { return a.score > b.score; });
   // Patch pairs of a noisy or tessellated mesh can give one grasp twice (or its finger-swapped
   // twin): keep the better-scored one.
   std::vector<Grasp> unique;

@@ -18,7 +18,8 @@ geometry::MovableObject heldObject(const ObjectModel& object, const geometry::Co
 namespace {
 
 void setOpening(const geometry::RobotModel& robot, const geometry::Arm& arm, double opening, Eigen::VectorXd& q) {
-  for (int v : robot.groups()[*arm.hand].variables) q[v] = std::clamp(0.5 * opening, robot.lowerLimits()[v], robot.upperLimits()[v]);
+  for (int v : robot.groups()[*arm.hand].variables)
+    q[v] = std::clamp(0.5 * opening, robot.lowerLimits()[v], robot.upperLimits()[v]);
 }
 
 // Chest angles that face the object: the chest's front turned to it, and half way (the arm's own
@@ -64,7 +65,8 @@ std::vector<ReachableGrasp> reachableGrasps(const geometry::CollisionWorld& worl
             const Pose T_world_tcp = placement.T_world_object * T_object_tcp;
             for (Eigen::VectorXd q : solver.solve(T_world_tcp, {from}).solutions) {
               setOpening(robot, arm, grasp.width, q);
-              if (checkCollision(world, data, q, {heldObject(object, geometry, hand, T_object_tcp)}).collision) continue;
+              if (checkCollision(world, data, q, {heldObject(object, geometry, hand, T_object_tcp)}).collision)
+                continue;
               Pose T_pre = T_world_tcp;
               T_pre.translation() -= grasp.pre_grasp_offset * T_world_tcp.linear().col(2);
               // The pre-grasp solution nearest the grasp one: the approach is then a short straight move.

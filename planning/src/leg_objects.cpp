@@ -29,14 +29,16 @@ LegObjects::LegObjects(const geometry::CollisionWorld& world, const ObjectModel&
       geometry_(collisionGeometry(object)),
       clearance_geometry_(collisionGeometry(grown(object, kCarryClearance))) {
   const geometry::RobotModel& robot = world.robot();
-  for (std::size_t i = 0; i < robot.links().size(); ++i) robot_links_.push_back(geometry::LinkId(static_cast<std::uint32_t>(i)));
+  for (std::size_t i = 0; i < robot.links().size(); ++i)
+    robot_links_.push_back(geometry::LinkId(static_cast<std::uint32_t>(i)));
   for (const auto& arm : robot.arms()) hands_.push_back(handModel(robot, arm));
 }
 
 std::vector<geometry::MovableObject> LegObjects::of(const ManipulationGraph& graph, const Leg& l) const {
   if (l.object == LegObject::kResting)
     return {{object_.name, geometry_, std::nullopt, graph.place(l.place).placement.T_world_object, {}, false}};
-  geometry::MovableObject m = heldObject(object_, geometry_, hands_[static_cast<std::size_t>(l.holder)], l.T_object_tcp);
+  geometry::MovableObject m =
+      heldObject(object_, geometry_, hands_[static_cast<std::size_t>(l.holder)], l.T_object_tcp);
   m.check_environment = l.object == LegObject::kHeld;
   if (l.touching >= 0) {
     const auto& other = hands_[static_cast<std::size_t>(l.touching)].links;

@@ -4,27 +4,42 @@ namespace cellplan::planning {
 
 std::string_view toString(PlaceKind kind) {
   switch (kind) {
-    case PlaceKind::kInitial: return "initial";
-    case PlaceKind::kIntermediate: return "intermediate";
-    case PlaceKind::kTarget: return "target";
-    case PlaceKind::kAir: return "air";
+    case PlaceKind::kInitial:
+      return "initial";
+    case PlaceKind::kIntermediate:
+      return "intermediate";
+    case PlaceKind::kTarget:
+      return "target";
+    case PlaceKind::kAir:
+      return "air";
   }
   return "?";
 }
 
 std::string_view toString(EdgeKind kind) {
   switch (kind) {
-    case EdgeKind::kPick: return "pick";
-    case EdgeKind::kPlace: return "place";
-    case EdgeKind::kTransfer: return "transfer";
-    case EdgeKind::kRegrasp: return "re-grasp";
-    case EdgeKind::kJoin: return "second hand";
-    case EdgeKind::kLeave: return "let go";
-    case EdgeKind::kHandoverIn: return "hand-over";
-    case EdgeKind::kHandoverOut: return "hand-over out";
-    case EdgeKind::kBimanualPick: return "two-hand pick";
-    case EdgeKind::kBimanualCarry: return "two-hand carry";
-    case EdgeKind::kBimanualPlace: return "two-hand place";
+    case EdgeKind::kPick:
+      return "pick";
+    case EdgeKind::kPlace:
+      return "place";
+    case EdgeKind::kTransfer:
+      return "transfer";
+    case EdgeKind::kRegrasp:
+      return "re-grasp";
+    case EdgeKind::kJoin:
+      return "second hand";
+    case EdgeKind::kLeave:
+      return "let go";
+    case EdgeKind::kHandoverIn:
+      return "hand-over";
+    case EdgeKind::kHandoverOut:
+      return "hand-over out";
+    case EdgeKind::kBimanualPick:
+      return "two-hand pick";
+    case EdgeKind::kBimanualCarry:
+      return "two-hand carry";
+    case EdgeKind::kBimanualPlace:
+      return "two-hand place";
   }
   return "?";
 }
@@ -69,7 +84,9 @@ int ManipulationGraph::component(HoldId id) const {
   if (h.hands.empty()) return -1;
   const PlaceKind k = place(h.place).kind;
   if (k == PlaceKind::kAir) return 9;
-  const int hand = h.hands.size() > 1 ? 2 : arm_names_[static_cast<std::size_t>(h.hands.front().arm)] == "right" ? 0 : 1;
+  const int hand = h.hands.size() > 1                                                     ? 2
+                   : arm_names_[static_cast<std::size_t>(h.hands.front().arm)] == "right" ? 0
+                                                                                          : 1;
   return static_cast<int>(k) * 3 + hand;
 }
 

@@ -5,10 +5,10 @@
 #include <sstream>
 
 #include "geometry/errors.h"
-#include "planning/closed_chain_edge_planner.h"
 #include "graph_builder.h"
 #include "graph_search.h"
 #include "plan_assembly.h"
+#include "planning/closed_chain_edge_planner.h"
 
 namespace cellplan::planning {
 namespace {
@@ -19,7 +19,8 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 // up with one; one hand: no two-hand carry. A style that changes hands (handover, place-regrasp)
 // allows every arm; without one, only the named arms hold the object; bimanual allows the
 // two-hand carries.
-std::function<bool(const Edge&)> allowedBy(const std::vector<std::string>& styles, Hands hands, const ManipulationGraph& graph) {
+std::function<bool(const Edge&)> allowedBy(const std::vector<std::string>& styles, Hands hands,
+                                           const ManipulationGraph& graph) {
   const auto handsAllow = [hands](const Edge& e) {
     if (hands == Hands::kBoth) return !carriesWithOneHand(e.kind);
     if (hands == Hands::kOne) return !isBimanual(e.kind);
@@ -29,7 +30,8 @@ std::function<bool(const Edge&)> allowedBy(const std::vector<std::string>& style
   std::set<std::string> allowed(styles.begin(), styles.end());
   for (const std::string& s : styles) {
     const auto& arms = graph.armNames();
-    if (s != "handover" && s != "place-regrasp" && s != "bimanual" && std::find(arms.begin(), arms.end(), s) == arms.end())
+    if (s != "handover" && s != "place-regrasp" && s != "bimanual" &&
+        std::find(arms.begin(), arms.end(), s) == arms.end())
       throw geometry::InputError("unknown style '" + s + "' (an arm's name, handover, place-regrasp or bimanual)");
   }
   const bool handover = allowed.count("handover") > 0, regrasp = allowed.count("place-regrasp") > 0;
@@ -63,31 +65,39 @@ std::string whyNoPlan(const ManipulationGraph& graph, const GraphBuilder& builde
   if (timed_out) why << "no plan within the time limit of " << time_limit << " s; ";
   if (problem.hands.hands == Hands::kBoth) {
     why << "it needs both hands (" << problem.hands.reason << ") but ";
-    const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial), target_arms = builder.armsAt(PlaceKind::kTarget);
-    if (problem.grasp_pairs.empty()) why << "it has no pair of grasps on opposite sides that the hands can share";
+    const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial),
+                        target_arms = builder.armsAt(PlaceKind::kTarget);
+    if (problem.grasp_pairs.empty())
+      why << "it has no pair of grasps on opposite sides that the hands can share";
     else if (!builder.bimanualAt(PlaceKind::kInitial))
       why << "no pair of grasps is taken by both arms at once where it is (" << armList(start_arms, graph) << " reach"
           << (start_arms.size() == 1 ? "es" : "") << " a grasp there)";
     else if (!builder.bimanualAt(PlaceKind::kTarget))
-      why << "no pair of grasps is taken by both arms at once at the " << st.targets_evaluated << " target placements tried ("
-          << armList(target_arms, graph) << " reach" << (target_arms.size() == 1 ? "es" : "") << " a grasp there)";
+      why << "no pair of grasps is taken by both arms at once at the " << st.targets_evaluated
+          << " target placements tried (" << armList(target_arms, graph) << " reach"
+          << (target_arms.size() == 1 ? "es" : "") << " a grasp there)";
     else
       why << "the two-hand motions of every path could not be planned: " << st.edges_planned << " edges tried, "
           << st.edges_failed << " without a collision-free motion";
     return why.str();
   }
   const int need = builder.neededRegrasps();
-  const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial), target_arms = builder.armsAt(PlaceKind::kTarget);
+  const std::set<int> start_arms = builder.armsAt(PlaceKind::kInitial),
+                      target_arms = builder.armsAt(PlaceKind::kTarget);
   if (need >= GraphBuilder::kUnreachable) {
-    why << "the object must change grasp (" << armList(start_arms, graph) << " where it is, " << armList(target_arms, graph)
-        << " at the " << st.targets_evaluated << " target placements tried) but ";
-    if (st.places_kept == 0) why << "no intermediate place was found that the arm letting go and another grasp both reach";
-    else why << "the " << st.places_kept << " intermediate places kept do not connect the grasps";
+    why << "the object must change grasp (" << armList(start_arms, graph) << " where it is, "
+        << armList(target_arms, graph) << " at the " << st.targets_evaluated << " target placements tried) but ";
+    if (st.places_kept == 0)
+      why << "no intermediate place was found that the arm letting go and another grasp both reach";
+    else
+      why << "the " << st.places_kept << " intermediate places kept do not connect the grasps";
     why << " (" << st.places_sampled << " drawn";
     if (!problem.sample_place && problem.intermediates.empty()) why << ": the cell has none to offer";
     why << "), and ";
-    if (st.air_kept == 0) why << "no collision-free hand-over pose was found";
-    else why << "the " << st.air_kept << " hand-over poses kept do not connect them";
+    if (st.air_kept == 0)
+      why << "no collision-free hand-over pose was found";
+    else
+      why << "the " << st.air_kept << " hand-over poses kept do not connect them";
     why << " (" << st.air_sampled << " drawn)";
   } else {
     why << "the graph joins the object's place to a target with " << need << " re-grasp" << (need == 1 ? "" : "s")
@@ -124,7 +134,8 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
   ManipulationGraph graph(arms);
   const auto usable = allowedBy(options.styles, problem.hands.hands, graph);
   GraphBuilder builder(problem, options, graph, st);
-  const Deadline deadline{start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit))};
+  const Deadline deadline{
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit))};
   SearchContext context{graph, edge_planner, usable, deadline, options.seed, st};
   st.targets_total = static_cast<int>(problem.targets.size());
 
@@ -161,9 +172,10 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
     }
     builder.sample(deadline, 24);
     const std::size_t edges_before = graph.edgeCount();
-    const SearchOutcome found = options.mode == SearchMode::kFewestRegrasps ? lazyShortestPath(context, options.rerank_edges)
-                                : options.mode == SearchMode::kDepthFirst   ? depthFirst(context)
-                                                                            : exhaustive(context);
+    const SearchOutcome found = options.mode == SearchMode::kFewestRegrasps
+                                    ? lazyShortestPath(context, options.rerank_edges)
+                                : options.mode == SearchMode::kDepthFirst ? depthFirst(context)
+                                                                          : exhaustive(context);
     if (found.status == SearchStatus::kFound) {
       if (!best || costOf(graph, found.path) < costOf(graph, *best)) best = found.path;
       refine_batches = refine_batches < 0 ? options.refine_batches : refine_batches - 1;
@@ -196,14 +208,23 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
   st.regrasps = costOf(graph, path).regrasps;
   assemblePlan(graph, builder.grasps(), path, result);
   finish(path);
-  result.plan.stats = {{"regrasps", st.regrasps}, {"regrasps_before_merge", st.regrasps_before_merge},
-                       {"graph_holds", st.nodes}, {"graph_edges", st.edges}, {"edges_planned", st.edges_planned},
-                       {"edges_failed", st.edges_failed}, {"searches", st.searches},
-                       {"targets_evaluated", st.targets_evaluated}, {"targets_total", st.targets_total},
-                       {"places_sampled", st.places_sampled}, {"places_kept", st.places_kept},
-                       {"air_sampled", st.air_sampled}, {"air_kept", st.air_kept},
-                       {"seconds_nodes", st.seconds_nodes}, {"seconds_search", st.seconds_search},
-                       {"seconds_edges", st.seconds_edges}, {"seconds_merge", st.seconds_merge},
+  result.plan.stats = {{"regrasps", st.regrasps},
+                       {"regrasps_before_merge", st.regrasps_before_merge},
+                       {"graph_holds", st.nodes},
+                       {"graph_edges", st.edges},
+                       {"edges_planned", st.edges_planned},
+                       {"edges_failed", st.edges_failed},
+                       {"searches", st.searches},
+                       {"targets_evaluated", st.targets_evaluated},
+                       {"targets_total", st.targets_total},
+                       {"places_sampled", st.places_sampled},
+                       {"places_kept", st.places_kept},
+                       {"air_sampled", st.air_sampled},
+                       {"air_kept", st.air_kept},
+                       {"seconds_nodes", st.seconds_nodes},
+                       {"seconds_search", st.seconds_search},
+                       {"seconds_edges", st.seconds_edges},
+                       {"seconds_merge", st.seconds_merge},
                        {"collision_checks", st.collision_checks}};
   return result;
 }

@@ -1,7 +1,5 @@
 #include "planning/motion_planner.h"
 
-#include "ompl_seeding.h"
-
 #include <ompl/base/ProjectionEvaluator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -16,18 +14,26 @@
 #include <mutex>
 #include <random>
 
+#include "ompl_seeding.h"
+
 namespace cellplan::planning {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 std::string_view toString(MotionStatus status) {
   switch (status) {
-    case MotionStatus::kStraightLine: return "straight line";
-    case MotionStatus::kPlanned: return "planned";
-    case MotionStatus::kStartInCollision: return "start in collision";
-    case MotionStatus::kGoalInCollision: return "goal in collision";
-    case MotionStatus::kOutsideLimits: return "outside joint limits";
-    case MotionStatus::kTimeout: return "no path within the time limit";
+    case MotionStatus::kStraightLine:
+      return "straight line";
+    case MotionStatus::kPlanned:
+      return "planned";
+    case MotionStatus::kStartInCollision:
+      return "start in collision";
+    case MotionStatus::kGoalInCollision:
+      return "goal in collision";
+    case MotionStatus::kOutsideLimits:
+      return "outside joint limits";
+    case MotionStatus::kTimeout:
+      return "no path within the time limit";
   }
   return "?";
 }
@@ -66,7 +72,9 @@ bool free(const geometry::CollisionWorld& world, geometry::CollisionData& data, 
 
 class SeededSbl : public og::SBL {
  public:
-  SeededSbl(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::SBL(si) { rng_.setLocalSeed(localSeed(seed, 1)); }
+  SeededSbl(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::SBL(si) {
+    rng_.setLocalSeed(localSeed(seed, 1));
+  }
 };
 
 }  // namespace
@@ -142,9 +150,10 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   // Stopped after a count of iterations, so that the same seed gives the same path on a busy
   // machine; the time limit only caps it.
   auto iterations = std::make_shared<int>(0);
-  const ob::PlannerTerminationCondition counted([iterations, limit = request.iterations] { return ++*iterations > limit; });
-  const ob::PlannerStatus status =
-      planner->solve(ob::plannerOrTerminationCondition(counted, ob::timedPlannerTerminationCondition(request.time_limit)));
+  const ob::PlannerTerminationCondition counted(
+      [iterations, limit = request.iterations] { return ++*iterations > limit; });
+  const ob::PlannerStatus status = planner->solve(
+      ob::plannerOrTerminationCondition(counted, ob::timedPlannerTerminationCondition(request.time_limit)));
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return finish(MotionStatus::kTimeout);
 
   auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
@@ -159,7 +168,8 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   }
   std::vector<Eigen::VectorXd> waypoints;
   for (std::size_t k = 0; k < path.getStateCount(); ++k) {
-    waypoints.push_back(withMoving(start, request.variables, path.getState(k)->as<ob::RealVectorStateSpace::StateType>()->values));
+    waypoints.push_back(
+        withMoving(start, request.variables, path.getState(k)->as<ob::RealVectorStateSpace::StateType>()->values));
   }
   waypoints.front() = start;
   waypoints.back() = goal;

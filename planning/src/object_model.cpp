@@ -67,7 +67,8 @@ ObjectModel makeObject(std::string name, geometry::TriangleMesh mesh, const Obje
 geometry::CollisionGeometry collisionGeometry(const ObjectModel& object) {
   // Not known to be convex: checked through its bounding-volume tree.
   return geometry::CollisionGeometry(
-      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false}, geometry::Pose::Identity()}});
+      {{geometry::Mesh{std::make_shared<geometry::TriangleMesh>(object.collisionMesh()), false},
+        geometry::Pose::Identity()}});
 }
 
 geometry::CollisionGeometry hullGeometry(const ObjectModel& object) {

@@ -28,7 +28,8 @@ inline void quietOnce() {
 // state sampler's and the shortcutter's are all seeded from the request, so that the same request
 // gives the same path in one process or two, whatever was planned before it.
 inline std::uint_fast32_t localSeed(std::uint64_t seed, std::uint64_t salt) {
-  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), static_cast<std::uint32_t>(salt)};
+  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                         static_cast<std::uint32_t>(salt)};
   std::uint32_t out[1];
   sequence.generate(out, out + 1);
   return out[0];
@@ -36,14 +37,16 @@ inline std::uint_fast32_t localSeed(std::uint64_t seed, std::uint64_t salt) {
 
 class SeededSampler : public ompl::base::RealVectorStateSampler {
  public:
-  SeededSampler(const ompl::base::StateSpace* space, std::uint_fast32_t seed) : ompl::base::RealVectorStateSampler(space) {
+  SeededSampler(const ompl::base::StateSpace* space, std::uint_fast32_t seed)
+      : ompl::base::RealVectorStateSampler(space) {
     rng_.setLocalSeed(seed);
   }
 };
 
 class SeededSimplifier : public ompl::geometric::PathSimplifier {
  public:
-  SeededSimplifier(const ompl::base::SpaceInformationPtr& si, std::uint64_t seed) : ompl::geometric::PathSimplifier(si) {
+  SeededSimplifier(const ompl::base::SpaceInformationPtr& si, std::uint64_t seed)
+      : ompl::geometric::PathSimplifier(si) {
     rng_.setLocalSeed(localSeed(seed, 3));
   }
 };

@@ -27,7 +27,8 @@ PlacementPlanner::Fit PlacementPlanner::tryPlacement(const geometry::SupportSurf
   // The footprint in the polygon's coordinates (the surface frame at the origin, yaw 0).
   const Pose T_plane_support = surface.frameAt(Eigen::Vector3d::Zero(), 0.0).inverse() * T_world_support;
   geometry::Polygon2d footprint;
-  for (const auto& p : pose.footprint) footprint.push_back((T_plane_support * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>());
+  for (const auto& p : pose.footprint)
+    footprint.push_back((T_plane_support * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>());
   if (!geometry::containsConvex(polygon, footprint, request.edge_margin)) return Fit::kOffSurface;
   T_world_object = T_world_support * pose.T_support_object;
   // Checked a little above the surface (it touches that) and grown by the clearance, as a
@@ -94,7 +95,8 @@ std::optional<Placement> PlacementPlanner::sample(std::mt19937_64& rng, const Pl
 }
 
 bool PlacementTarget::wantsFaceOf(const StablePose& pose) const {
-  return !face_down || std::acos(std::clamp(pose.face_normal.dot(face_down->normalized()), -1.0, 1.0)) <= face_tolerance;
+  return !face_down ||
+         std::acos(std::clamp(pose.face_normal.dot(face_down->normalized()), -1.0, 1.0)) <= face_tolerance;
 }
 
 const std::vector<NamedFace>& namedFaces() {
@@ -112,7 +114,8 @@ std::vector<const StablePose*> PlacementPlanner::posesWithFaceDown(const Placeme
   return poses;
 }
 
-std::vector<Placement> PlacementPlanner::forTarget(const PlacementTarget& target, const PlacementRequest& request) const {
+std::vector<Placement> PlacementPlanner::forTarget(const PlacementTarget& target,
+                                                   const PlacementRequest& request) const {
   const geometry::SupportSurface& surface = scene_.surface(target.surface);
   const geometry::Polygon2d polygon = surface.polygon2d();
   const Eigen::Vector3d point(target.point.x(), target.point.y(), 0.0);
@@ -170,7 +173,8 @@ PlacementTarget parsePlacementTarget(const std::string& spec) {
   std::stringstream fields(spec);
   for (std::string field; std::getline(fields, field, ',');) {
     const auto eq = field.find('=');
-    if (eq == std::string::npos) throw geometry::InputError("target '" + spec + "': field '" + field + "' is not KEY=VALUE");
+    if (eq == std::string::npos)
+      throw geometry::InputError("target '" + spec + "': field '" + field + "' is not KEY=VALUE");
     const std::string key = field.substr(0, eq), value = field.substr(eq + 1);
     // x and y within the cell's scale (metres), a yaw within two turns (degrees).
     auto number = [&](double bound) {
@@ -195,7 +199,8 @@ PlacementTarget parsePlacementTarget(const std::string& spec) {
     } else if (key == "down") {
       const auto& faces = namedFaces();
       const auto face = std::find_if(faces.begin(), faces.end(), [&](const NamedFace& f) { return value == f.name; });
-      if (face == faces.end()) throw geometry::InputError("target '" + spec + "': down = '" + value + "': use +x -x +y -y +z -z");
+      if (face == faces.end())
+        throw geometry::InputError("target '" + spec + "': down = '" + value + "': use +x -x +y -y +z -z");
       target.face_down = face->down;
     } else {
       throw geometry::InputError("target '" + spec + "': unknown field '" + key + "' (surface, x, y, yaw, down)");

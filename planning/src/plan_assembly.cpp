@@ -17,7 +17,8 @@ std::string styleOf(const ManipulationGraph& g, const std::vector<EdgeId>& path)
     for (const Leg& l : e.legs)
       if (l.arm >= 0 && l.kind != StepKind::kTransit) arms.insert(l.arm);
   }
-  if (bimanual) return handover || place_regrasp ? "bimanual+" + std::string(handover ? "handover" : "place-regrasp") : "bimanual";
+  if (bimanual)
+    return handover || place_regrasp ? "bimanual+" + std::string(handover ? "handover" : "place-regrasp") : "bimanual";
   if (handover && place_regrasp) return "handover+place-regrasp";
   if (handover) return "handover";
   if (place_regrasp) return "place-regrasp";
@@ -71,7 +72,8 @@ std::string graphviz(const ManipulationGraph& g, const std::vector<EdgeId>& solu
   s << "  start [label=\"start\", shape=ellipse];\n  done [label=\"done\", shape=ellipse];\n";
   for (int c = 0; c < kComponents; ++c) {
     const int n = sizes[static_cast<std::size_t>(c)];
-    s << "  c" << c << " [label=\"" << componentName(c) << "\\n" << n << " holds\"" << (n ? "" : ", color=gray") << "];\n";
+    s << "  c" << c << " [label=\"" << componentName(c) << "\\n"
+      << n << " holds\"" << (n ? "" : ", color=gray") << "];\n";
   }
   // Appended rather than `"c" + std::to_string(c)`, which GCC 12 misreads as an overlapping copy (-Wrestrict).
   const auto name = [](int c) -> std::string {

@@ -1,5 +1,3 @@
-#include "planning/plan.h"
-
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -7,6 +5,7 @@
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/input_checks.h"
+#include "planning/plan.h"
 
 namespace cellplan::planning {
 namespace {
@@ -28,7 +27,8 @@ std::filesystem::path existingPath(const std::filesystem::path& file, const json
   const std::filesystem::path path = text.get<std::string>();
   const auto resolved = path.is_absolute() ? path : (file.parent_path() / path).lexically_normal();
   if (!std::filesystem::is_regular_file(resolved))
-    throw InputError(std::string("its ") + what + " " + resolved.string() + " is not there (the plan is checked against it)");
+    throw InputError(std::string("its ") + what + " " + resolved.string() +
+                     " is not there (the plan is checked against it)");
   return resolved;
 }
 
@@ -53,13 +53,20 @@ StepKind parseKind(const std::string& text) {
 
 std::string_view toString(StepKind kind) {
   switch (kind) {
-    case StepKind::kTransit: return "transit";
-    case StepKind::kTransfer: return "transfer";
-    case StepKind::kApproach: return "approach";
-    case StepKind::kRetreat: return "retreat";
-    case StepKind::kGrasp: return "grasp";
-    case StepKind::kRelease: return "release";
-    case StepKind::kHandover: return "handover";
+    case StepKind::kTransit:
+      return "transit";
+    case StepKind::kTransfer:
+      return "transfer";
+    case StepKind::kApproach:
+      return "approach";
+    case StepKind::kRetreat:
+      return "retreat";
+    case StepKind::kGrasp:
+      return "grasp";
+    case StepKind::kRelease:
+      return "release";
+    case StepKind::kHandover:
+      return "handover";
   }
   return "?";
 }
@@ -100,7 +107,8 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
       object.scale = o.value("scale", 1.0);
       if (!std::isfinite(object.scale) || object.scale <= 0) throw InputError("scale must be a positive number");
       const json& pose = o.at("initial_pose");
-      object.initial = geometry::poseFromXyzRpy(finite3(pose.at("xyz"), "initial_pose.xyz"), finite3(pose.at("rpy"), "initial_pose.rpy"));
+      object.initial = geometry::poseFromXyzRpy(finite3(pose.at("xyz"), "initial_pose.xyz"),
+                                                finite3(pose.at("rpy"), "initial_pose.rpy"));
       plan.object = object;
       where.clear();
     }
@@ -142,8 +150,8 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
 void writePlan(const std::filesystem::path& file, const geometry::RobotModel& robot, const Plan& plan) {
   json names = json::array();
   for (int v = 0; v < robot.variableCount(); ++v) names.push_back(robot.variableName(v));
-  json j{{"format", "cellplan.plan"}, {"version", 1}, {"style", plan.style}, {"robot", robot.name()}, {"joint_names", names},
-         {"steps", json::array()}};
+  json j{{"format", "cellplan.plan"}, {"version", 1},         {"style", plan.style},
+         {"robot", robot.name()},     {"joint_names", names}, {"steps", json::array()}};
   for (const auto& s : plan.steps) {
     json step{{"kind", std::string(toString(s.kind))}, {"arm", s.arm}, {"path", json::array()}};
     step["grasp"] = s.grasp ? json(*s.grasp) : json(nullptr);
@@ -154,7 +162,8 @@ void writePlan(const std::filesystem::path& file, const geometry::RobotModel& ro
   }
   if (!plan.scene.empty()) j["scene"] = pathText(file, plan.scene);
   if (plan.object) {
-    const Eigen::Vector3d xyz = plan.object->initial.translation(), rpy = geometry::rpyFromRotation(plan.object->initial.linear());
+    const Eigen::Vector3d xyz = plan.object->initial.translation(),
+                          rpy = geometry::rpyFromRotation(plan.object->initial.linear());
     j["object"] = {{"mesh", pathText(file, plan.object->mesh)},
                    {"scale", plan.object->scale},
                    {"initial_pose", {{"xyz", {xyz.x(), xyz.y(), xyz.z()}}, {"rpy", {rpy.x(), rpy.y(), rpy.z()}}}}};

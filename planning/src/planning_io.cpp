@@ -16,12 +16,9 @@ json pose(const geometry::Pose& T) {
 }
 
 json objectJson(const ObjectModel& object) {
-  return {{"name", object.name},
-          {"volume_m3", object.mass.volume},
-          {"mass_kg", object.mass.mass},
-          {"center_of_mass", vec(object.mass.center_of_mass)},
-          {"extent", vec(object.extent)},
-          {"mass_from_hull", object.mass_from_hull},
+  return {{"name", object.name},          {"volume_m3", object.mass.volume},
+          {"mass_kg", object.mass.mass},  {"center_of_mass", vec(object.mass.center_of_mass)},
+          {"extent", vec(object.extent)}, {"mass_from_hull", object.mass_from_hull},
           {"warnings", object.warnings}};
 }
 
@@ -33,11 +30,13 @@ void writeGrasps(const std::filesystem::path& file, const ObjectModel& object, c
          {"version", 1},
          {"frame", "object"},
          {"object", objectJson(object)},
-         {"hand", {{"max_opening", hand.max_opening},
-                   {"pad_z", {hand.pad_z_min, hand.pad_z_max}},
-                   {"pad_x", {hand.pad_x_min, hand.pad_x_max}}}},
-         {"note", "palm_pose is the TCP (z approach, y closing axis); each grasp also stands for its twin turned "
-                  "half a turn about the approach"},
+         {"hand",
+          {{"max_opening", hand.max_opening},
+           {"pad_z", {hand.pad_z_min, hand.pad_z_max}},
+           {"pad_x", {hand.pad_x_min, hand.pad_x_max}}}},
+         {"note",
+          "palm_pose is the TCP (z approach, y closing axis); each grasp also stands for its twin turned "
+          "half a turn about the approach"},
          {"stats", {{"patch_pairs", grasps.patch_pairs}, {"candidates", grasps.candidates}}},
          {"grasps", json::array()}};
   for (const auto& g : grasps.grasps) {
@@ -55,7 +54,9 @@ void writeGrasps(const std::filesystem::path& file, const ObjectModel& object, c
     j["pairs"] = json::array();
     for (const GraspPair& p : *pairs) {
       j["pairs"].push_back({{"id", p.id},
-                            {"grasps", {grasps.grasps[static_cast<std::size_t>(p.first)].id, grasps.grasps[static_cast<std::size_t>(p.second)].id}},
+                            {"grasps",
+                             {grasps.grasps[static_cast<std::size_t>(p.first)].id,
+                              grasps.grasps[static_cast<std::size_t>(p.second)].id}},
                             {"distance", p.distance},
                             {"shares", {p.share_first, 1.0 - p.share_first}},
                             {"score", p.score}});
@@ -65,8 +66,11 @@ void writeGrasps(const std::filesystem::path& file, const ObjectModel& object, c
 }
 
 void writePlacements(const std::filesystem::path& file, const ObjectModel& object, const PlacementReport& report) {
-  json j{{"format", "cellplan.placements"}, {"version", 1}, {"object", objectJson(object)},
-         {"stable_poses", json::array()},   {"placements", json::array()}};
+  json j{{"format", "cellplan.placements"},
+         {"version", 1},
+         {"object", objectJson(object)},
+         {"stable_poses", json::array()},
+         {"placements", json::array()}};
   for (const auto& s : report.stable_poses) {
     j["stable_poses"].push_back({{"id", s.id},
                                  {"face_normal", vec(s.face_normal)},
@@ -85,8 +89,12 @@ void writePlacements(const std::filesystem::path& file, const ObjectModel& objec
   if (!report.reachable.empty()) {
     j["reachable"] = json::array();
     for (const auto& r : report.reachable) {
-      j["reachable"].push_back({{"grasp", r.grasp}, {"flipped", r.flipped}, {"placement", r.placement}, {"arm", r.arm},
-                                {"q_grasp", std::vector<double>(r.q_grasp.data(), r.q_grasp.data() + r.q_grasp.size())}});
+      j["reachable"].push_back(
+          {{"grasp", r.grasp},
+           {"flipped", r.flipped},
+           {"placement", r.placement},
+           {"arm", r.arm},
+           {"q_grasp", std::vector<double>(r.q_grasp.data(), r.q_grasp.data() + r.q_grasp.size())}});
     }
   }
   geometry::writeFileAtomically(file, j.dump(1) + "\n");

@@ -49,10 +49,10 @@ std::vector<StablePose> stablePoses(const ObjectModel& object, const StablePoseR
   // hull's faces happened to come in: the margin, then the face normal.
   const auto rounded = [](double x) { return std::llround(x * 1e6); };
   std::sort(poses.begin(), poses.end(), [&](const auto& a, const auto& b) {
-    const auto ka = std::tuple{-rounded(a.tip_angle), -rounded(a.margin), rounded(a.face_normal.z()), rounded(a.face_normal.y()),
-                               rounded(a.face_normal.x())};
-    const auto kb = std::tuple{-rounded(b.tip_angle), -rounded(b.margin), rounded(b.face_normal.z()), rounded(b.face_normal.y()),
-                               rounded(b.face_normal.x())};
+    const auto ka = std::tuple{-rounded(a.tip_angle), -rounded(a.margin), rounded(a.face_normal.z()),
+                               rounded(a.face_normal.y()), rounded(a.face_normal.x())};
+    const auto kb = std::tuple{-rounded(b.tip_angle), -rounded(b.margin), rounded(b.face_normal.z()),
+                               rounded(b.face_normal.y()), rounded(b.face_normal.x())};
     return ka < kb;
   });
   for (std::size_t i = 0; i < poses.size(); ++i) poses[i].id = static_cast<int>(i);

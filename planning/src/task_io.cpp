@@ -1,11 +1,10 @@
-#include "planning/task.h"
-
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/input_checks.h"
+#include "planning/task.h"
 
 namespace cellplan::planning {
 namespace {
@@ -23,7 +22,8 @@ Eigen::Vector3d vec3(const json& j, const std::string& what, double bound) {
 
 // A pose in the cell: a position within its scale, angles in radians (a few turns at most).
 geometry::Pose pose(const json& j, const std::string& what) {
-  return geometry::poseFromXyzRpy(vec3(j.at("xyz"), what + ".xyz", geometry::kCellScale), vec3(j.at("rpy"), what + ".rpy", 100.0));
+  return geometry::poseFromXyzRpy(vec3(j.at("xyz"), what + ".xyz", geometry::kCellScale),
+                                  vec3(j.at("rpy"), what + ".rpy", 100.0));
 }
 
 double number(const json& j, const std::string& what, geometry::NumberRange range) {
@@ -81,7 +81,8 @@ Task readTask(const std::filesystem::path& file) {
       if (!options["seed"].is_number_unsigned()) throw InputError("seed must be a whole number, 0 or more");
       task.options.seed = options["seed"].get<std::uint64_t>();
     }
-    if (options.contains("time_limit")) task.options.time_limit = number(options["time_limit"], "time_limit (s)", kPlannerTimeLimit);
+    if (options.contains("time_limit"))
+      task.options.time_limit = number(options["time_limit"], "time_limit (s)", kPlannerTimeLimit);
     task.options.styles = options.value("styles", std::vector<std::string>{});
     if (options.contains("hands")) task.options.hands = parseHands(options["hands"].get<std::string>());
     return task;

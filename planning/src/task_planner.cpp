@@ -21,8 +21,10 @@ std::vector<Placement> orderTargets(std::vector<Placement> targets) {
     return reversed[k];
   };
   std::stable_sort(targets.begin(), targets.end(), [&](const Placement& a, const Placement& b) {
-    const auto ka = std::tuple{yawRank(a.yaw), a.stable_pose, a.T_world_object.translation().x(), a.T_world_object.translation().y()};
-    const auto kb = std::tuple{yawRank(b.yaw), b.stable_pose, b.T_world_object.translation().x(), b.T_world_object.translation().y()};
+    const auto ka = std::tuple{yawRank(a.yaw), a.stable_pose, a.T_world_object.translation().x(),
+                               a.T_world_object.translation().y()};
+    const auto kb = std::tuple{yawRank(b.yaw), b.stable_pose, b.T_world_object.translation().x(),
+                               b.T_world_object.translation().y()};
     return ka < kb;
   });
   return targets;
@@ -53,8 +55,9 @@ std::optional<Eigen::AlignedBox3d> handoverRegion(const geometry::RobotModel& ro
   const double reach_ahead = shoulders.sizes().y();  // as far ahead as the shoulders are apart, and as far again
   double floor = shoulders.min().z() - 2 * reach_ahead;
   if (const geometry::SupportSurface* largest = scene.largestSurface()) floor = largest->height + clearance;
-  Eigen::AlignedBox3d box(Eigen::Vector3d(shoulders.max().x() + 0.5 * reach_ahead, shoulders.min().y(), floor),
-                          Eigen::Vector3d(shoulders.max().x() + 2.0 * reach_ahead, shoulders.max().y(), shoulders.min().z()));
+  Eigen::AlignedBox3d box(
+      Eigen::Vector3d(shoulders.max().x() + 0.5 * reach_ahead, shoulders.min().y(), floor),
+      Eigen::Vector3d(shoulders.max().x() + 2.0 * reach_ahead, shoulders.max().y(), shoulders.min().z()));
   if (box.isEmpty()) return std::nullopt;
   return box;
 }
@@ -69,12 +72,20 @@ ManipulationOptions manipulationOptions(const Task& task) {
   return o;
 }
 
-TaskSetup setUpTask(const Task& task, const TaskSetupOptions& o) { return setUpTask(task, geometry::readScene(task.scene), o); }
+TaskSetup setUpTask(const Task& task, const TaskSetupOptions& o) {
+  return setUpTask(task, geometry::readScene(task.scene), o);
+}
 
 TaskSetup setUpTask(const Task& task, geometry::Scene scene, const TaskSetupOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  TaskSetup s{task, geometry::loadRobot(task.robot), std::move(scene), nullptr,
-              std::make_shared<const ObjectModel>(loadObject(task.object_mesh, task.object)), {}, {}, 0.0};
+  TaskSetup s{task,
+              geometry::loadRobot(task.robot),
+              std::move(scene),
+              nullptr,
+              std::make_shared<const ObjectModel>(loadObject(task.object_mesh, task.object)),
+              {},
+              {},
+              0.0};
   s.world = std::make_unique<geometry::CollisionWorld>(s.robot, geometry::environmentOf(s.scene));
   const PlacementPlanner placements(*s.object, stablePoses(*s.object), s.scene, *s.world);
   ManipulationProblem& p = s.problem;

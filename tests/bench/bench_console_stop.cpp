@@ -65,8 +65,8 @@ struct Console {
 void report(const char* what, std::vector<double> ms) {
   std::sort(ms.begin(), ms.end());
   const auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * ms.size()))]; };
-  std::printf("%-30s %4zu stops  median %7.2f ms  p90 %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", what, ms.size(),
-              at(0.5), at(0.9), at(0.99), ms.back());
+  std::printf("%-30s %4zu stops  median %7.2f ms  p90 %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", what, ms.size(), at(0.5),
+              at(0.9), at(0.99), ms.back());
 }
 
 }  // namespace

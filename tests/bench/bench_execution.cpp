@@ -3,27 +3,27 @@
 
 #include <benchmark/benchmark.h>
 
-#include <random>
-
-#include "execution/time_parameterization.h"
-#include "geometry/robot_loader.h"
-#include "execution/simulator_client.h"
-#include "sim_process.h"
-#include "sim_socket.h"
-#include "test_plans.h"
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <random>
 #include <thread>
+
+#include "execution/simulator_client.h"
+#include "execution/time_parameterization.h"
+#include "geometry/robot_loader.h"
+#include "sim_process.h"
+#include "sim_socket.h"
+#include "test_plans.h"
 
 namespace {
 
 using namespace cellplan;
 
 const std::shared_ptr<const geometry::RobotModel>& robot() {
-  static const auto model = geometry::loadRobot(std::string(CELLPLAN_DATASETS_DIR) + "/robots/hironx/hironx.robot.json");
+  static const auto model =
+      geometry::loadRobot(std::string(CELLPLAN_DATASETS_DIR) + "/robots/hironx/hironx.robot.json");
   return model;
 }
 

@@ -121,7 +121,9 @@ void BM_FullRobotCollisionCheckInitialPose(benchmark::State& state) {
 BENCHMARK(BM_FullRobotCollisionCheckInitialPose);
 
 // Random configurations: many collide, and the check stops at the first colliding pair.
-void BM_FullRobotCollisionCheckRandom(benchmark::State& state) { collisionChecks(state, randomConfigurations(1024, 4)); }
+void BM_FullRobotCollisionCheckRandom(benchmark::State& state) {
+  collisionChecks(state, randomConfigurations(1024, 4));
+}
 BENCHMARK(BM_FullRobotCollisionCheckRandom);
 
 // Collision-free configurations near the table: every pair must be checked.

@@ -7,6 +7,7 @@
 // labelled table. Run with scripts/bench.sh (one core).
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
@@ -18,7 +19,6 @@
 #include <Eigen/Eigenvalues>
 #include <cstdio>
 #include <filesystem>
-#include <malloc.h>
 #include <map>
 
 #include "geometry/robot_loader.h"
@@ -56,7 +56,10 @@ void BM_FrameToSupportSurfaces(benchmark::State& state) {
   }
   state.counters["surfaces"] = static_cast<double>(surfaces);
 }
-BENCHMARK(BM_FrameToSupportSurfaces)->Unit(benchmark::kMillisecond)->Repetitions(15)->ReportAggregatesOnly(true)
+BENCHMARK(BM_FrameToSupportSurfaces)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(15)
+    ->ReportAggregatesOnly(true)
     ->ComputeStatistics("p90", [](const std::vector<double>& v) {
       std::vector<double> s = v;
       std::sort(s.begin(), s.end());
@@ -146,8 +149,14 @@ void BM_RobotFilterFrame(benchmark::State& state, const char* pose) {
   state.counters["removed"] = static_cast<double>(removed);
   state.counters["kept"] = static_cast<double>(kept);
 }
-BENCHMARK_CAPTURE(BM_RobotFilterFrame, recorded, nullptr)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-BENCHMARK_CAPTURE(BM_RobotFilterFrame, initial, "initial")->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(BM_RobotFilterFrame, recorded, nullptr)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+BENCHMARK_CAPTURE(BM_RobotFilterFrame, initial, "initial")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 void BM_DefaultDatasetToScene(benchmark::State& state) {
   const fs::path out = fs::temp_directory_path() / "cellplan_bench_scene";
@@ -155,7 +164,8 @@ void BM_DefaultDatasetToScene(benchmark::State& state) {
   perception::PerceptionOptions options;  // as `cellplan run` perceives: the robot filtered out
   options.robot_filter.robot = hironx();
   for (auto _ : state) {
-    const perception::PerceivedCell cell = perception::perceive(perception::openDataset(kDatasets / "recordings/paper_cell"), options);
+    const perception::PerceivedCell cell =
+        perception::perceive(perception::openDataset(kDatasets / "recordings/paper_cell"), options);
     perception::writePerceivedCell(cell, out);
     obstacles = cell.scene.obstacles.size();
   }
@@ -177,7 +187,8 @@ MosdFrame mosd(const std::string& name) {
   m.cloud = perception::readFrame(perception::openDataset(kShared / "data/kinect/mosd-learn" / (name + ".pcd")), 0);
   std::vector<Eigen::Vector3d> table;
   for (std::size_t i = 0; i < m.cloud.size(); ++i)
-    if (m.cloud.points[i].allFinite() && m.cloud.labels[i] >= 1 && m.cloud.labels[i] <= 9) table.push_back(m.cloud.points[i].cast<double>());
+    if (m.cloud.points[i].allFinite() && m.cloud.labels[i] >= 1 && m.cloud.labels[i] <= 9)
+      table.push_back(m.cloud.points[i].cast<double>());
   m.centroid = Eigen::Vector3d::Zero();
   for (const auto& p : table) m.centroid += p;
   m.centroid /= static_cast<double>(table.size());
@@ -227,7 +238,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs)
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median") medians_[run.run_name.function_name] = run.GetAdjustedRealTime();
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
+        medians_[run.run_name.function_name] = run.GetAdjustedRealTime();
     ConsoleReporter::ReportRuns(runs);
   }
   double median(const std::string& name) const {
@@ -246,15 +258,19 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   for (const char* name : kMosd) {
-    benchmark::RegisterBenchmark((std::string("BM_MosdTableOurs/") + name).c_str(), BM_MosdTableOurs, name)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((std::string("BM_MosdTablePclRansac/") + name).c_str(), BM_MosdTablePclRansac, name)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("BM_MosdTableOurs/") + name).c_str(), BM_MosdTableOurs, name)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("BM_MosdTablePclRansac/") + name).c_str(), BM_MosdTablePclRansac, name)
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double ours = reporter.median("BM_FrameToSupportSurfaces"), pcl = reporter.median("BM_FramePclVoxelGridRansac");
   if (ours > 0 && pcl > 0)
-    std::printf("support-surface stage: %.2f ms, PCL voxel grid + RANSAC plane: %.2f ms on the same frame: ratio %.2f (issue 15: at most 1.5)\n",
-                ours, pcl, ours / pcl);
+    std::printf(
+        "support-surface stage: %.2f ms, PCL voxel grid + RANSAC plane: %.2f ms on the same frame: ratio %.2f (issue "
+        "15: at most 1.5)\n",
+        ours, pcl, ours / pcl);
   benchmark::Shutdown();
 }

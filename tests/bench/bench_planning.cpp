@@ -7,14 +7,14 @@
 #include <algorithm>
 #include <numbers>
 
+#include "geometry/arm_ik.h"
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
 #include "planning/grasp_planner.h"
-#include "geometry/arm_ik.h"
 #include "planning/grasp_reachability.h"
 #include "planning/motion_planner.h"
-#include "planning/reachability.h"
 #include "planning/placement_planner.h"
+#include "planning/reachability.h"
 #include "planning/task_planner.h"
 #include "test_meshes.h"
 
@@ -84,7 +84,8 @@ void BM_MotionPlanOverTheCageWall(benchmark::State& state) {
   const auto& robot_model = *robot();
   const geometry::ArmIkSolver solver(robot_model, "right");
   auto handAt = [&](const Eigen::Vector3d& p) {
-    return solver.solve(planning::topDownGrasp(p, std::numbers::pi / 2), {robot_model.defaultConfiguration()}).solutions.front();
+    return solver.solve(planning::topDownGrasp(p, std::numbers::pi / 2), {robot_model.defaultConfiguration()})
+        .solutions.front();
   };
   const Eigen::VectorXd start = handAt({0.28, -0.28, -0.12}), goal = handAt({0.30, -0.05, -0.12});
   planning::SblMotionPlanner planner(cell.world);
@@ -153,17 +154,29 @@ double p90(const std::vector<double>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (const char* task : {"task1_right_cage_to_table", "task2_right_cage_to_left_box", "task3_tray_to_box_upside_down"}) {
+  for (const char* task :
+       {"task1_right_cage_to_table", "task2_right_cage_to_left_box", "task3_tray_to_box_upside_down"}) {
     benchmark::RegisterBenchmark((std::string("BM_PlanTask/fewest_regrasps/") + task).c_str(), BM_PlanTask, task,
                                  planning::SearchMode::kFewestRegrasps)
-        ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(10)->ReportAggregatesOnly(true)->ComputeStatistics("p90", p90);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(10)
+        ->ReportAggregatesOnly(true)
+        ->ComputeStatistics("p90", p90);
     benchmark::RegisterBenchmark((std::string("BM_PlanTask/paper_depth_first/") + task).c_str(), BM_PlanTask, task,
                                  planning::SearchMode::kDepthFirst)
-        ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(3)
+        ->ReportAggregatesOnly(true);
   }
   for (const char* task : {"task4_tray_to_shelf", "task5_heavy_box_across_table"}) {
     benchmark::RegisterBenchmark((std::string("BM_PlanTwoHandTask/") + task).c_str(), BM_PlanTwoHandTask, task)
-        ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(20)->ReportAggregatesOnly(true)->ComputeStatistics("p90", p90);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(20)
+        ->ReportAggregatesOnly(true)
+        ->ComputeStatistics("p90", p90);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -1,11 +1,10 @@
 // The cell job as the front ends run it (cell/cell_job.h) and its summary (cell/job_summary.h).
-#include "cell/cell_job.h"
-
 #include <gtest/gtest.h>
-
-#include <fstream>
 #include <unistd.h>
 
+#include <fstream>
+
+#include "cell/cell_job.h"
 #include "cell/job_summary.h"
 #include "geometry/errors.h"
 #include "planning/task.h"
@@ -60,7 +59,8 @@ TEST(CellJob, TaskPlannedAndExecutedReportsEveryStepToTheCallerAndTheLog) {
   const fs::path work = workFolder("executed");
   const CellJobResult job = runCellJob(request, work, observe);
   ASSERT_TRUE(job.ok()) << job.reason;
-  EXPECT_EQ(stages, (std::vector<CellStage>{CellStage::kPlanning, CellStage::kExecution}));  // no recording: no perception
+  EXPECT_EQ(stages,
+            (std::vector<CellStage>{CellStage::kPlanning, CellStage::kExecution}));  // no recording: no perception
   const planning::Plan& plan = job.planned->result.plan;
   ASSERT_EQ(events.size(), plan.steps.size() + 1);  // the check, then each step
   EXPECT_TRUE(std::holds_alternative<execution::PlanChecked>(events.front()));
@@ -127,7 +127,8 @@ TEST(JobSummary, ReadsBackWhatItWrites) {
 
 TEST(JobSummary, RefusesWhatIsNotOne) {
   EXPECT_THROW(parseJobSummary("{\"format\": \"cellplan.task\", \"version\": 1}", "x"), geometry::InputError);
-  EXPECT_THROW(parseJobSummary("{\"format\": \"cellplan.job_summary\", \"version\": 1}", "x"), geometry::InputError);  // no fields
+  EXPECT_THROW(parseJobSummary("{\"format\": \"cellplan.job_summary\", \"version\": 1}", "x"),
+               geometry::InputError);  // no fields
   EXPECT_THROW(parseJobSummary("not json", "x"), geometry::InputError);
   std::string line = toJsonLine(JobSummary{});
   line.replace(line.find("\"exit\":0"), 8, "\"exit\":\"zero\"");

@@ -2,13 +2,13 @@
 // carries everything it shows (no file or network beside it), and its plots name each joint's
 // limits as the robot model has them. The page in a browser: console/web/tests/report_test.mjs.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <unistd.h>
 
 #include "execution/time_parameterization.h"
 #include "geometry/file_io.h"
@@ -36,10 +36,18 @@ class Report : public ::testing::Test {
     dir_ = std::filesystem::temp_directory_path() / ("cellplan_report_test_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    ReportInput in{&setup_->scene, setup_->robot.get(), &result_->plan, setup_->object.get(),
-                   objectPath(*setup_->robot, result_->plan, setup_->task.initial_pose), setup_->task.initial_pose,
-                   result_->placed.T_world_object, {{"planning", "style " + result_->plan.style}}, "",
-                   execution::timingLimits(*setup_->robot), nullptr, std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js"};
+    ReportInput in{&setup_->scene,
+                   setup_->robot.get(),
+                   &result_->plan,
+                   setup_->object.get(),
+                   objectPath(*setup_->robot, result_->plan, setup_->task.initial_pose),
+                   setup_->task.initial_pose,
+                   result_->placed.T_world_object,
+                   {{"planning", "style " + result_->plan.style}},
+                   "",
+                   execution::timingLimits(*setup_->robot),
+                   nullptr,
+                   std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js"};
     writeReport(dir_, in);
   }
   static void TearDownTestSuite() {
@@ -48,7 +56,9 @@ class Report : public ::testing::Test {
     delete setup_;
   }
   static std::string html() { return geometry::readTextFile(dir_ / "report.html"); }
-  static bool hasScript() { return std::filesystem::is_regular_file(std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js"); }
+  static bool hasScript() {
+    return std::filesystem::is_regular_file(std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js");
+  }
 
   static inline planning::TaskSetup* setup_ = nullptr;
   static inline planning::ManipulationResult* result_ = nullptr;
@@ -101,7 +111,8 @@ TEST_F(Report, PageCarriesEverythingItShows) {
     EXPECT_EQ(document.compare(at + 5, 11, "data:image/"), 0) << document.substr(at, 60);
   EXPECT_EQ(document.find("href=\"http"), std::string::npos) << "no link to the network";
   EXPECT_EQ(pictures, 3) << "top, front and key frames";
-  if (!hasScript()) GTEST_SKIP() << CELLPLAN_WEB_DIR << "/report.js is not built (the console's npm packages are missing)";
+  if (!hasScript())
+    GTEST_SKIP() << CELLPLAN_WEB_DIR << "/report.js is not built (the console's npm packages are missing)";
   const std::string open = "<script id=\"report-data\" type=\"application/json\">";
   const auto at = page.find(open);
   ASSERT_NE(at, std::string::npos);
@@ -120,12 +131,23 @@ TEST_F(Report, PageCarriesEverythingItShows) {
 TEST_F(Report, WithoutThePagesScriptThePageSaysSoAndKeepsThePlotsAndPictures) {
   const auto dir = dir_ / "no_script";
   std::filesystem::create_directories(dir);
-  ReportInput in{&setup_->scene, setup_->robot.get(), &result_->plan, setup_->object.get(), {}, setup_->task.initial_pose,
-                 result_->placed.T_world_object, {}, "", execution::timingLimits(*setup_->robot), nullptr, dir / "absent.js"};
+  ReportInput in{&setup_->scene,
+                 setup_->robot.get(),
+                 &result_->plan,
+                 setup_->object.get(),
+                 {},
+                 setup_->task.initial_pose,
+                 result_->placed.T_world_object,
+                 {},
+                 "",
+                 execution::timingLimits(*setup_->robot),
+                 nullptr,
+                 dir / "absent.js"};
   writeReport(dir, in);
   const std::string page = geometry::readTextFile(dir / "report.html");
-  EXPECT_NE(page.find("The 3D view is not in this report: its script (" + (dir / "absent.js").string() + ") was not found"),
-            std::string::npos);
+  EXPECT_NE(
+      page.find("The 3D view is not in this report: its script (" + (dir / "absent.js").string() + ") was not found"),
+      std::string::npos);
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_NE(page.find("<svg class=\"joint-plots\""), std::string::npos);
   EXPECT_NE(page.find("src=\"data:image/png;base64,"), std::string::npos);
@@ -150,12 +172,14 @@ TEST_F(Report, PlotsNameEveryJointOfBothArmsWithTheRobotModelsLimits) {
     // The hand's opening: twice the finger joint's travel, in mm.
     const int finger = robot.groups()[*arm.hand].variables.front();
     EXPECT_NE(page.find(arm.name + " hand opening"), std::string::npos) << arm.name;
-    EXPECT_NE(page.find(formatted("upper limit %.1f mm", 2000 * robot.upperLimits()[finger])), std::string::npos) << arm.name;
+    EXPECT_NE(page.find(formatted("upper limit %.1f mm", 2000 * robot.upperLimits()[finger])), std::string::npos)
+        << arm.name;
     ++panels;
   }
   // Every panel has a time cursor for the page's timeline; the plan's steps are numbered.
   std::size_t cursors = 0;
-  for (auto at = page.find("class=\"cursor\""); at != std::string::npos; at = page.find("class=\"cursor\"", at + 1)) ++cursors;
+  for (auto at = page.find("class=\"cursor\""); at != std::string::npos; at = page.find("class=\"cursor\"", at + 1))
+    ++cursors;
   EXPECT_GE(cursors, static_cast<std::size_t>(panels));
   EXPECT_GE(panels, 14);
 }

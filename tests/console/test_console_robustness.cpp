@@ -123,8 +123,7 @@ TEST_F(ConsoleApi, AStopRightAfterExecuteKeepsTheArmsStill) {
   EXPECT_TRUE(json::parse(res->body).at("stopped").get<bool>()) << res->body;
   const json s = waitForJob(session);
   EXPECT_EQ(s.at("execution").at("state"), "stopped") << s.dump();
-  EXPECT_NE(s.at("execution").at("message").get<std::string>().find("before it moved"), std::string::npos)
-      << s.dump();
+  EXPECT_NE(s.at("execution").at("message").get<std::string>().find("before it moved"), std::string::npos) << s.dump();
 }
 
 TEST_F(ConsoleApi, DropsSlowAndIdleClients) {
@@ -198,11 +197,12 @@ TEST_F(ConsoleApi, AnswersOddRequestsAndStaysUp) {
       post + "Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n",
       post + "Transfer-Encoding: chunked\r\n\r\nzz\r\n{}\r\n0\r\n\r\n",
       post + "Transfer-Encoding: chunked\r\n\r\nffffffffffffffff\r\n{}\r\n0\r\n\r\n",
-      post + "Transfer-Encoding: chunked\r\n\r\n" + [] {
-        std::string chunks;  // more than the body limit in small chunks
-        for (int i = 0; i < 20'000; ++i) chunks += "8\r\n\"aaaaaa\"\r\n";
-        return chunks + "0\r\n\r\n";
-      }(),
+      post + "Transfer-Encoding: chunked\r\n\r\n" +
+          [] {
+            std::string chunks;  // more than the body limit in small chunks
+            for (int i = 0; i < 20'000; ++i) chunks += "8\r\n\"aaaaaa\"\r\n";
+            return chunks + "0\r\n\r\n";
+          }(),
       "FOO /api/stop HTTP/1.1\r\n" + host + "\r\n",
       "GET / HTTP/9.9\r\n" + host + "\r\n",
       "GET\r\n\r\n",
@@ -236,10 +236,9 @@ TEST_F(ConsoleApi, ABadRecordingFailsItsJobWithTheReason) {
   // these files, and no console can catch a crash). Until that is merged, this test skips;
   // after, it runs: exit 2 from `cellplan perceive` says the reader is guarded.
   const fs::path probe = root_ / "probe";
-  const int exit_status =
-      std::system((std::string(CELLPLAN_BINARY) + " perceive " + (datasets / "empty.pcd").string() + " -o " +
-                   probe.string() + " >/dev/null 2>&1")
-                      .c_str());
+  const int exit_status = std::system((std::string(CELLPLAN_BINARY) + " perceive " + (datasets / "empty.pcd").string() +
+                                       " -o " + probe.string() + " >/dev/null 2>&1")
+                                          .c_str());
   const bool crashed = WIFSIGNALED(exit_status) || (WIFEXITED(exit_status) && WEXITSTATUS(exit_status) >= 128);
   if (crashed) {
     fs::remove(datasets / "empty.pcd"), fs::remove(datasets / "random.pcd");
@@ -270,9 +269,9 @@ class ConsoleWithLargeBodies : public ConsoleApi {
 TEST_F(ConsoleWithLargeBodies, RefusesJsonNestedTooDeep) {
   const std::string session = operatorSession();
   const int depth = 200'000;  // json's copies recurse once per level: this overflowed the stack
-  auto res = client().Post("/api/plan", {{"X-Cellplan-Session", session}},
-                           "{\"target\": " + std::string(depth, '[') + std::string(depth, ']') + "}",
-                           "application/json");
+  auto res =
+      client().Post("/api/plan", {{"X-Cellplan-Session", session}},
+                    "{\"target\": " + std::string(depth, '[') + std::string(depth, ']') + "}", "application/json");
   ASSERT_TRUE(res) << "no answer";
   EXPECT_EQ(res->status, 400);
   EXPECT_NE(errorOf(res).find("nests deeper than 64"), std::string::npos) << errorOf(res);
@@ -368,9 +367,9 @@ TEST_F(ConsoleOnASeparateController, KilledMidExecutionTheArmsStop) {
   const std::string session = operatorSession();
   ASSERT_EQ(executeUntilMoving(session).at("state"), "running");
   ASSERT_GT(jointMotion(), 1e-4) << "the arms move";
-  const auto killed_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                             std::chrono::system_clock::now().time_since_epoch())
-                             .count();
+  const auto killed_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count();
   server_->kill();  // SIGKILL: no chance to stop anything itself
   std::this_thread::sleep_for(200ms);
   EXPECT_LT(jointMotion(), 1e-5) << "the arms still move after the console was killed";

@@ -32,8 +32,8 @@ TEST(DatasetFolder, ListsEveryKindOfRecordingTheReadersRecogniseBagsToo) {
   const console::DatasetFolder folder(root);
   std::vector<std::string> listed;
   for (const console::DatasetEntry& e : folder.list()) listed.push_back(e.name + " " + e.kind);
-  EXPECT_EQ(listed, (std::vector<std::string>{"bags/monday.bag bag", "frame.png png", "loose_pcds/b.pcd pcd", "posed_pcds pcd-folder",
-                                              "real_cell.bag bag", "tum tum"}));
+  EXPECT_EQ(listed, (std::vector<std::string>{"bags/monday.bag bag", "frame.png png", "loose_pcds/b.pcd pcd",
+                                              "posed_pcds pcd-folder", "real_cell.bag bag", "tum tum"}));
   EXPECT_EQ(folder.resolve("bags/monday.bag"), fs::canonical(root / "bags/monday.bag"));
   EXPECT_THROW(folder.resolve("notes.txt"), geometry::InputError);
   EXPECT_THROW(folder.resolve("../real_cell.bag"), geometry::InputError);

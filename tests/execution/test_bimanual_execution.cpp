@@ -27,7 +27,8 @@ using planning::ChainError;
 class JointStream {
  public:
   explicit JointStream(int port) : socket_(port) {
-    socket_.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.01}})" "\n");
+    socket_.send(R"({"jsonrpc": "2.0", "id": 1, "method": "subscribe", "params": {"period": 0.01}})"
+                 "\n");
     reader_ = std::thread([this] {
       while (!stop_) {
         const nlohmann::json j = socket_.readJson(0.2);
@@ -57,8 +58,8 @@ class JointStream {
 
 // The worst strain of the chain over the streamed states in which both hands are closed as the
 // plan's two-hand carries hold the object, against the relative pose each carry starts with.
-ChainError chainOver(const geometry::RobotModel& robot, const planning::Plan& plan, const std::vector<Eigen::VectorXd>& states,
-                     int& measured) {
+ChainError chainOver(const geometry::RobotModel& robot, const planning::Plan& plan,
+                     const std::vector<Eigen::VectorXd>& states, int& measured) {
   const geometry::Arm& a = robot.arms().front();
   const geometry::Arm& b = robot.arms().back();
   const int fa = robot.groups()[*a.hand].variables.front(), fb = robot.groups()[*b.hand].variables.front();
@@ -99,7 +100,8 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
     ASSERT_TRUE(result.found) << "seed " << seed << ": " << result.reason;
     planning::describeCell(setup, result.plan);
     stream.take();
-    const ExecutionResult r = executePlan(MotionChecker::forPlan(setup.robot, result.plan), result.plan, client, {}, {});
+    const ExecutionResult r =
+        executePlan(MotionChecker::forPlan(setup.robot, result.plan), result.plan, client, {}, {});
     ASSERT_TRUE(r.ok) << "seed " << seed << ": " << r.reason;
     executed += 1;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last states streamed
@@ -108,9 +110,10 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
     measured += n;
     bimanual += result.plan.style.rfind("bimanual", 0) == 0;
   }
-  std::printf("[ %s ] %d of 20 seeds executed, %d two-hand plans; %d streamed states with both hands on it: the hands' "
-              "relative pose strays at most %.4f mm, %.4f deg\n",
-              GetParam().c_str(), executed, bimanual, measured, worst.position * 1e3, worst.angle * 180 / M_PI);
+  std::printf(
+      "[ %s ] %d of 20 seeds executed, %d two-hand plans; %d streamed states with both hands on it: the hands' "
+      "relative pose strays at most %.4f mm, %.4f deg\n",
+      GetParam().c_str(), executed, bimanual, measured, worst.position * 1e3, worst.angle * 180 / M_PI);
   EXPECT_EQ(executed, 20);
   if (task.options.hands == planning::Hands::kBoth || setup.problem.hands.hands == planning::Hands::kBoth) {
     EXPECT_EQ(bimanual, 20);
@@ -142,13 +145,15 @@ TEST(TwoHandCarry, AStepThatStrainsTheChainIsRefusedBeforeAnythingMoves) {
     FAIL() << "accepted";
   } catch (const ControllerError& e) {
     EXPECT_EQ(failed, carry);
-    EXPECT_NE(std::string(e.what()).find("both hands hold the object but their relative pose strays"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("both hands hold the object but their relative pose strays"),
+              std::string::npos)
         << e.what();
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandTaskOnTheSimulator,
-                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table", "task6_bar_end_for_end"));
+                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table",
+                                           "task6_bar_end_for_end"));
 
 }  // namespace
 }  // namespace cellplan::execution

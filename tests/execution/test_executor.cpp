@@ -1,10 +1,9 @@
-#include "execution/executor.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "execution/dry_run_controller.h"
+#include "execution/executor.h"
 #include "execution/motion_check.h"
 #include "execution/pos_file.h"
 #include "geometry/errors.h"
@@ -12,8 +11,8 @@
 #include "geometry/kinematics.h"
 #include "geometry/mesh_io.h"
 #include "geometry/scene.h"
-#include "test_plans.h"
 #include "test_meshes.h"
+#include "test_plans.h"
 #include "test_support.h"
 
 namespace cellplan::execution {
@@ -53,7 +52,8 @@ TEST(Executor, PlanRunsToItsLastConfigurationAndLogsEveryStep) {
   const planning::Plan plan = test::rightPickAndPlace(robot);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<std::string> log;
-  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, jsonLog([&](const std::string& l) { log.push_back(l); }));
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {},
+                                        jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.steps_done, plan.steps.size());
   ASSERT_EQ(log.size(), plan.steps.size() + 1);  // the check, then every step
@@ -70,8 +70,8 @@ TEST(Executor, ReportsTheCheckThenEveryStepAsTypedEvents) {
   const planning::Plan plan = test::rightPickAndPlace(robot);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<ExecutionEvent> events;
-  const ExecutionResult r =
-      executePlan(MotionChecker(hironx(), nullptr), plan, controller, {}, [&](const ExecutionEvent& e) { events.push_back(e); });
+  const ExecutionResult r = executePlan(MotionChecker(hironx(), nullptr), plan, controller, {},
+                                        [&](const ExecutionEvent& e) { events.push_back(e); });
   ASSERT_TRUE(r.ok) << r.reason;
   ASSERT_EQ(events.size(), plan.steps.size() + 1);
   ASSERT_TRUE(std::holds_alternative<PlanChecked>(events[0]));
@@ -109,7 +109,8 @@ TEST(Executor, LostControllerMidStepStopsBothArmsAndResumeFinishesThePlan) {
   ExecutionOptions resume;
   resume.resume_from = *failed.failed_step;
   resume.resume = true;
-  const ExecutionResult done = executePlan(MotionChecker(hironx(), nullptr), plan, controller, resume, jsonLog(collect));
+  const ExecutionResult done =
+      executePlan(MotionChecker(hironx(), nullptr), plan, controller, resume, jsonLog(collect));
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_NE(log[log.size() - (plan.steps.size() - *failed.failed_step)].find("\"resumed\":true"), std::string::npos);
   EXPECT_LT((controller.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
@@ -142,7 +143,8 @@ TEST(Executor, RobotOnNoStepOfThePlanIsSaidSo) {
   EXPECT_FALSE(stepAt(robot, plan, elsewhere, timingLimits(robot), 0.05, 0.05, &nearest).has_value());
   EXPECT_EQ(nearest, 0u);
   // Where one step ends the next begins: a robot there is on the next one.
-  EXPECT_EQ(stepAt(robot, plan, plan.steps[3].path.back(), timingLimits(robot), 0.05, 0.05), std::optional<std::size_t>(4));
+  EXPECT_EQ(stepAt(robot, plan, plan.steps[3].path.back(), timingLimits(robot), 0.05, 0.05),
+            std::optional<std::size_t>(4));
 }
 
 // A controller that raises a servo alarm at its second motion command, as hironx-sim's
@@ -188,7 +190,8 @@ TEST(Executor, ResumeAfterAServoAlarmSwitchesTheServosBackOnAndFinishes) {
   EXPECT_EQ(controller.servo_ons, 0);
   std::vector<std::string> log;
   again.resume = true;
-  const ExecutionResult done = executePlan(checker, plan, controller, again, jsonLog([&](const std::string& l) { log.push_back(l); }));
+  const ExecutionResult done =
+      executePlan(checker, plan, controller, again, jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_TRUE(done.ok) << done.reason;
   EXPECT_EQ(controller.servo_ons, 1);
   EXPECT_NE(log.at(1).find("\"alarm_reset\":true,\"status\":\"servo on\""), std::string::npos) << log.at(1);
@@ -252,7 +255,8 @@ TEST(MotionChecker, SelfCollidingPlanIsRefusedBeforeAnythingMovesOrIsWritten) {
   const MotionChecker checker(hironx(), nullptr);
   DryRunController controller(robot, plan.steps.front().path.front());
   std::vector<std::string> log;
-  const ExecutionResult r = executePlan(checker, plan, controller, {}, jsonLog([&](const std::string& l) { log.push_back(l); }));
+  const ExecutionResult r =
+      executePlan(checker, plan, controller, {}, jsonLog([&](const std::string& l) { log.push_back(l); }));
   ASSERT_FALSE(r.ok);
   EXPECT_NE(r.reason.find("CHEST_JOINT0_Link"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("RARM_JOINT1_Link"), std::string::npos) << r.reason;
@@ -398,7 +402,8 @@ TEST(PlanFile, WrittenPlanReadsBackAndBadPlansNameTheStep) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(broken("\"kind\": \"grasp\"", "\"kind\": \"dance\"").find("step 2: unknown step kind 'dance'"), std::string::npos);
+  EXPECT_NE(broken("\"kind\": \"grasp\"", "\"kind\": \"dance\"").find("step 2: unknown step kind 'dance'"),
+            std::string::npos);
   EXPECT_NE(broken("\"RARM_JOINT0\"", "\"RARM_JOINTX\"").find("joint_names[3]"), std::string::npos);
   std::filesystem::remove_all(dir);
 }

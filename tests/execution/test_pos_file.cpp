@@ -2,8 +2,6 @@
 // rest by the interpolator's default Hoff-Arbib profile within the real velocity limits, the
 // hands as separate calls of the written script.
 
-#include "execution/pos_file.h"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -12,6 +10,7 @@
 #include <sstream>
 
 #include "execution/controller.h"
+#include "execution/pos_file.h"
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "test_plans.h"
@@ -43,7 +42,8 @@ Eigen::VectorXd hrpsysReplayPeaks(const PosPattern& pattern) {
                    a5 = (6 * A - 3 * B + 0.5 * C) / (T * T);
       for (int s = 1; s <= 64; ++s) {
         const double t = T * s / 64;
-        peak[i] = std::max(peak[i], std::abs(a1 + 2 * a2 * t + 3 * a3 * t * t + 4 * a4 * t * t * t + 5 * a5 * t * t * t * t));
+        peak[i] =
+            std::max(peak[i], std::abs(a1 + 2 * a2 * t + 3 * a3 * t * t + 4 * a4 * t * t * t + 5 * a5 * t * t * t * t));
       }
       x[i] = a0 + a1 * T + a2 * T * T + a3 * T * T * T + a4 * T * T * T * T + a5 * T * T * T * T * T;
       v[i] = a1 + 2 * a2 * T + 3 * a3 * T * T + 4 * a4 * T * T * T + 5 * a5 * T * T * T * T;
@@ -189,8 +189,11 @@ TEST_F(PosExportTest, TheScriptPlaysPatternsAndCallsTheHandsBetweenThemInThePlan
                                     "robot.seq_svc.loadPattern(os.path.join(FOLDER, 'step_00_transit')",
                                     "robot.seq_svc.loadPattern(os.path.join(FOLDER, 'step_01_approach')",
                                     "robot.setHandWidth('rhand', 50, ",
-                                    "'step_03_retreat'", "'step_04_transfer'", "'step_05_approach'",
-                                    "robot.setHandWidth('rhand', 80, ", "'step_07_retreat'"};
+                                    "'step_03_retreat'",
+                                    "'step_04_transfer'",
+                                    "'step_05_approach'",
+                                    "robot.setHandWidth('rhand', 80, ",
+                                    "'step_07_retreat'"};
   std::size_t at = 0;
   for (const auto& call : expected) {
     const std::size_t found = py.find(call, at);

@@ -1,6 +1,7 @@
 // hironx-sim as a real subprocess on loopback, driven through the client and through raw sockets.
 
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -8,12 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <fstream>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <random>
 #include <thread>
 
@@ -70,7 +69,8 @@ TEST(Simulator, MotionIntoTheCellIsRefusedWithTheCollidingPair) {
     for (int i = 0; i < 8; ++i) {
       obj << "v " << (i & 1 ? 0.38 : 0.28) << " " << (i & 2 ? -0.13 : -0.23) << " " << (i & 4 ? -0.06 : -0.16) << "\n";
     }
-    for (const char* f : {"1 3 2", "2 3 4", "5 6 7", "6 8 7", "1 2 5", "2 6 5", "3 7 4", "4 7 8", "1 5 3", "3 5 7", "2 4 6", "4 8 6"}) {
+    for (const char* f :
+         {"1 3 2", "2 3 4", "5 6 7", "6 8 7", "1 2 5", "2 6 5", "3 7 4", "4 7 8", "1 5 3", "3 5 7", "2 4 6", "4 8 6"}) {
       obj << "f " << f << "\n";
     }
     std::ofstream(dir / "scene.json") << R"({"format": "cellplan.scene", "version": 1, "support_surfaces": [],
@@ -176,7 +176,8 @@ TEST(Simulator, MalformedTruncatedAndOversizedRequestsGetErrorsAndServingGoesOn)
   EXPECT_EQ(s.readJson()["error"]["code"], -32700);
   s.send("{\"jsonrpc\": \"2.0\", \"id\": 3, \"method\": \"dance\"}\n");
   EXPECT_EQ(s.readJson()["error"]["code"], -32601);
-  s.send("{\"jsonrpc\": \"2.0\", \"id\": 4, \"method\": \"setJointAnglesOfGroup\", \"params\": {\"group\": \"rarm\"}}\n");
+  s.send(
+      "{\"jsonrpc\": \"2.0\", \"id\": 4, \"method\": \"setJointAnglesOfGroup\", \"params\": {\"group\": \"rarm\"}}\n");
   EXPECT_EQ(s.readJson()["error"]["code"], -32602);
   s.send(std::string(2 << 20, 'x') + "\n");  // 2 MiB
   EXPECT_EQ(s.readJson()["error"]["code"], -32600);

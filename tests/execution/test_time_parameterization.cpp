@@ -1,5 +1,3 @@
-#include "execution/time_parameterization.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +6,7 @@
 #include <random>
 
 #include "execution/motion_check.h"
+#include "execution/time_parameterization.h"
 #include "execution/timed_plan.h"
 #include "geometry/errors.h"
 #include "test_plans.h"
@@ -36,10 +35,12 @@ void expectWithinLimits(const TimedPath& path, const TimingLimits& limits) {
 TEST(TimeParameterization, RestToRestIsTheMinimumJerkProfileAtTheBindingLimit) {
   // Hoff-Arbib: peak velocity 1.875 d / T, peak acceleration 5.7735 d / T^2.
   const double d = 1.0;
-  const TimedPath velocity_bound = parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 1.0, 100.0));
+  const TimedPath velocity_bound =
+      parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 1.0, 100.0));
   EXPECT_GE(velocity_bound.duration(), 1.875 * d / 1.0);
   EXPECT_LE(velocity_bound.duration(), 1.875 * d / 1.0 * 1.03);
-  const TimedPath acceleration_bound = parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 100.0, 1.5));
+  const TimedPath acceleration_bound =
+      parameterize({Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)}, uniform(1, 100.0, 1.5));
   EXPECT_GE(acceleration_bound.duration(), std::sqrt(5.7735 * d / 1.5) * 0.999);
   EXPECT_LE(acceleration_bound.duration(), std::sqrt(5.7735 * d / 1.5) * 1.03);
   Eigen::VectorXd q, qd, qdd;
@@ -159,7 +160,7 @@ TEST(TimeParameterization, SafetyFactorScalesEveryCapSoMotionTimeStretchesByItsI
   const auto& robot = *test::hironx();
   const TimingLimits full = timingLimits(robot);
   const planning::Plan capped = capLimitedPlan(robot), short_moves = test::rightPickAndPlace(robot);
-  ASSERT_GT(peakOverLimit(capped, full), 0.99);  // at the 1.0 rad/s cap
+  ASSERT_GT(peakOverLimit(capped, full), 0.99);      // at the 1.0 rad/s cap
   ASSERT_LT(peakOverLimit(short_moves, full), 0.9);  // the acceleration decides
   for (const planning::Plan* plan : {&capped, &short_moves}) {
     for (const double f : {0.5, 0.3}) {
@@ -230,7 +231,8 @@ TEST(TimedPlan, StepsFollowOneAnotherAndCurveSamplesMissNoVelocityPeak) {
   double start = 0.0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     EXPECT_DOUBLE_EQ(timed.steps[i].start, start) << "step " << i;
-    EXPECT_DOUBLE_EQ(timed.steps[i].path.duration(), parameterize(plan.steps[i].path, limits).duration()) << "step " << i;
+    EXPECT_DOUBLE_EQ(timed.steps[i].path.duration(), parameterize(plan.steps[i].path, limits).duration())
+        << "step " << i;
     start += timed.steps[i].path.duration();
   }
   EXPECT_DOUBLE_EQ(timed.duration(), start);
@@ -259,7 +261,8 @@ TEST(TimedPlan, StepsFollowOneAnotherAndCurveSamplesMissNoVelocityPeak) {
   // 0.1 %, a 1 ms step's distance from the peak on a 0.1 s segment).
   Eigen::VectorXd q, qd, dense_peak = Eigen::VectorXd::Zero(robot.variableCount());
   for (const auto& step : timed.steps)
-    for (double t = 0.0; t <= step.path.duration(); t += 1e-3) step.path.evaluate(t, q, &qd), dense_peak = dense_peak.cwiseMax(qd.cwiseAbs());
+    for (double t = 0.0; t <= step.path.duration(); t += 1e-3)
+      step.path.evaluate(t, q, &qd), dense_peak = dense_peak.cwiseMax(qd.cwiseAbs());
   for (int v = 0; v < robot.variableCount(); ++v) {
     EXPECT_GE(sampled_peak[v], dense_peak[v] - 1e-12) << robot.variableName(v);
     EXPECT_LE(sampled_peak[v], dense_peak[v] * 1.001 + 1e-12) << robot.variableName(v);

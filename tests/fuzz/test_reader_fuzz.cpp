@@ -64,11 +64,38 @@ long residentKb() {
 }
 
 // Values that break readers that trust numbers: sizes, NaN and infinities, JSON nesting, PCD words.
-const std::vector<std::string> kTokens{"0",          "-1",     "nan",   "inf",      "-inf",      "1e300",  "-1e300",
-                                       "4294967296", "1e9",    "99999999999999999999", "",      "[",      "{",
-                                       "]]]]",       "\"",     "null",  "true",     "1.5",       "x",      "binary",
-                                       "ascii",      "binary_compressed", "F",      "U",         "8",      "3",
-                                       "\n",         "2147483647", "0.0 0.0 0.0", "-0",     "1e-300", "[[[[[[[[[[[["};
+const std::vector<std::string> kTokens{"0",
+                                       "-1",
+                                       "nan",
+                                       "inf",
+                                       "-inf",
+                                       "1e300",
+                                       "-1e300",
+                                       "4294967296",
+                                       "1e9",
+                                       "99999999999999999999",
+                                       "",
+                                       "[",
+                                       "{",
+                                       "]]]]",
+                                       "\"",
+                                       "null",
+                                       "true",
+                                       "1.5",
+                                       "x",
+                                       "binary",
+                                       "ascii",
+                                       "binary_compressed",
+                                       "F",
+                                       "U",
+                                       "8",
+                                       "3",
+                                       "\n",
+                                       "2147483647",
+                                       "0.0 0.0 0.0",
+                                       "-0",
+                                       "1e-300",
+                                       "[[[[[[[[[[[["};
 
 class Mutator {
  public:
@@ -84,7 +111,9 @@ class Mutator {
  private:
   std::mt19937_64 rng_;
   int pick(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
-  std::size_t at(const std::string& s) { return s.empty() ? 0 : std::uniform_int_distribution<std::size_t>(0, s.size() - 1)(rng_); }
+  std::size_t at(const std::string& s) {
+    return s.empty() ? 0 : std::uniform_int_distribution<std::size_t>(0, s.size() - 1)(rng_);
+  }
 
   void once(std::string& s) {
     switch (pick(0, 5)) {
@@ -93,7 +122,8 @@ class Mutator {
         break;
       case 1: {  // a word replaced by a troublesome value (most of what the readers check is words)
         const std::size_t p = at(s);
-        const std::size_t start = s.find_last_of(" \n\t,[]{}:", p) == std::string::npos ? 0 : s.find_last_of(" \n\t,[]{}:", p) + 1;
+        const std::size_t start =
+            s.find_last_of(" \n\t,[]{}:", p) == std::string::npos ? 0 : s.find_last_of(" \n\t,[]{}:", p) + 1;
         std::size_t end = s.find_first_of(" \n\t,[]{}:", start);
         if (end == std::string::npos) end = s.size();
         s.replace(start, end - start, kTokens[static_cast<std::size_t>(pick(0, static_cast<int>(kTokens.size()) - 1))]);
@@ -159,7 +189,8 @@ class Watchdog {
 void campaign(const std::string& name, const fs::path& seed_file, const fs::path& input,
               const std::function<void(const fs::path&)>& read) {
   const double seconds = envNumber("CELLPLAN_FUZZ_SECONDS", 3.0);
-  const auto seed = static_cast<std::uint64_t>(envNumber("CELLPLAN_FUZZ_SEED", static_cast<double>(std::random_device{}())));
+  const auto seed =
+      static_cast<std::uint64_t>(envNumber("CELLPLAN_FUZZ_SEED", static_cast<double>(std::random_device{}())));
   const std::string original = geometry::readTextFile(seed_file);
   std::cout << name << ": seed " << seed << ", " << seconds << " s, input in " << input << "\n";
   // The unspoiled input is read: a campaign whose seed fails tells nothing.
@@ -213,15 +244,17 @@ class ReaderFuzz : public ::testing::Test {
     cloud.sensor_origin_ = Eigen::Vector4f(0.1f, 0.2f, 0.3f, 0.0f);
     cloud.sensor_orientation_ = Eigen::Quaternionf(Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitZ()));
     const fs::path file = dir / ("seed_" + encoding + ".pcd");
-    if (encoding == "ascii") pcl::io::savePCDFileASCII(file.string(), cloud);
-    else if (encoding == "binary") pcl::io::savePCDFileBinary(file.string(), cloud);
-    else pcl::io::savePCDFileBinaryCompressed(file.string(), cloud);
+    if (encoding == "ascii")
+      pcl::io::savePCDFileASCII(file.string(), cloud);
+    else if (encoding == "binary")
+      pcl::io::savePCDFileBinary(file.string(), cloud);
+    else
+      pcl::io::savePCDFileBinaryCompressed(file.string(), cloud);
     return file;
   }
   void pcdCampaign(const std::string& encoding) {
-    campaign("pcd " + encoding, pcdSeed(encoding), dir / "input.pcd", [](const fs::path& f) {
-      perception::readFrame(perception::openDataset(f), 0);
-    });
+    campaign("pcd " + encoding, pcdSeed(encoding), dir / "input.pcd",
+             [](const fs::path& f) { perception::readFrame(perception::openDataset(f), 0); });
   }
 };
 
@@ -244,7 +277,8 @@ bool pclReadsAnotherHeader(const fs::path& file) {
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_at = 0;
-  if (pcl::PCDReader().readHeader(file.string(), cloud, origin, orientation, version, data_type, data_at) < 0) return false;
+  if (pcl::PCDReader().readHeader(file.string(), cloud, origin, orientation, version, data_type, data_at) < 0)
+    return false;
   std::ifstream in(file, std::ios::binary);
   for (std::string line; std::getline(in, line);)
     if (line.rfind("DATA", 0) == 0) return static_cast<std::streamoff>(data_at) != in.tellg();
@@ -284,9 +318,8 @@ TEST_F(ReaderFuzz, DepthPng) {
   geometry::writePng(seed, depth);
   perception::DatasetOptions options;
   options.intrinsics = perception::parseIntrinsics("52.5,52.5,31.5,23.5", "intrinsics");
-  campaign("depth png", seed, dir / "input.png", [&](const fs::path& f) {
-    perception::readFrame(perception::openDataset(f, options), 0);
-  });
+  campaign("depth png", seed, dir / "input.png",
+           [&](const fs::path& f) { perception::readFrame(perception::openDataset(f, options), 0); });
 }
 
 TEST_F(ReaderFuzz, Bag) {

@@ -1,9 +1,8 @@
-#include "geometry/arm_ik.h"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "geometry/arm_ik.h"
 #include "geometry/kinematics.h"
 #include "test_support.h"
 

@@ -1,12 +1,11 @@
 // Self-collision, the cell, a held object, distances, and the broad phase cross-checked.
 
-#include "geometry/collision_world.h"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "geometry/arm_ik.h"
+#include "geometry/collision_world.h"
 #include "geometry/self_collision.h"
 #include "planning/reachability.h"
 #include "test_meshes.h"
@@ -59,7 +58,8 @@ class Cell : public ::testing::Test {
 TEST_F(Cell, NamedPosesAreFreeOfSelfCollisionAndOfTheTable) {
   for (const auto& name : robot().namedPoseNames()) {
     const CollisionResult r = checkCollision(world_, data_, robot().namedPose(name), {}, allPairs());
-    EXPECT_FALSE(r.collision) << name << ": " << (r.pairs.empty() ? "" : r.pairs[0].body_a + " <-> " + r.pairs[0].body_b);
+    EXPECT_FALSE(r.collision) << name << ": "
+                              << (r.pairs.empty() ? "" : r.pairs[0].body_a + " <-> " + r.pairs[0].body_b);
   }
 }
 
@@ -111,9 +111,12 @@ TEST_F(Cell, HeldObjectIsCheckedAgainstTheCellButNotAgainstTheFingersHoldingIt) 
   // A 5 x 5 x 10 cm box held between the fingers, its long axis along the approach.
   Pose T_tcp_box = Pose::Identity();
   T_tcp_box.translation() = Eigen::Vector3d(0, 0, 0.03);
-  MovableObject box{"box", CollisionGeometry({{Box{Eigen::Vector3d(0.05, 0.05, 0.1)}, Pose::Identity()}}), arm.tcp,
-                    T_tcp_box, {robot().linkNamed("RHAND_FINGER0_Link"), robot().linkNamed("RHAND_FINGER1_Link"),
-                                robot().linkNamed("RARM_JOINT5_Link")}};
+  MovableObject box{"box",
+                    CollisionGeometry({{Box{Eigen::Vector3d(0.05, 0.05, 0.1)}, Pose::Identity()}}),
+                    arm.tcp,
+                    T_tcp_box,
+                    {robot().linkNamed("RHAND_FINGER0_Link"), robot().linkNamed("RHAND_FINGER1_Link"),
+                     robot().linkNamed("RARM_JOINT5_Link")}};
   EXPECT_FALSE(checkCollision(world_, data_, q, {box}).collision);
   // Lowered 5 cm: the box's bottom (8 cm below the TCP) goes into the table; the hand does not.
   const Eigen::VectorXd low = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.07), 0.0), q);
@@ -129,8 +132,9 @@ TEST_F(Cell, ObjectRestingOnTheTableIsAnObstacleForTheArm) {
   const planning::TableTop& table = table_;
   Pose T_world_box = Pose::Identity();
   T_world_box.translation() = Eigen::Vector3d(0.28, -0.2, table.height + 0.05);
-  const MovableObject box{"box", CollisionGeometry({{Box{Eigen::Vector3d(0.05, 0.05, 0.1)}, Pose::Identity()}}),
-                          std::nullopt, T_world_box, {}, false};
+  const MovableObject box{"box",        CollisionGeometry({{Box{Eigen::Vector3d(0.05, 0.05, 0.1)}, Pose::Identity()}}),
+                          std::nullopt, T_world_box,
+                          {},           false};
   Eigen::VectorXd q = robot().namedPose("initial");
   q = armAt("right", topDownGrasp(Eigen::Vector3d(0.28, -0.2, table.height + 0.09), 0.0), q);  // closed hand on it
   EXPECT_TRUE(involves(checkCollision(world_, data_, q, {box}, allPairs()), "box", "RHAND"));
@@ -174,7 +178,7 @@ TEST(CollisionWorld, BroadPhaseAgreesWithPairwiseDistancesInAClutteredCell) {
     EXPECT_EQ(hit, d <= 0.0) << "configuration " << i << ", distance " << d;
     collisions += hit;
   }
-  EXPECT_GT(collisions, 30);   // the check is not vacuous either way
+  EXPECT_GT(collisions, 30);  // the check is not vacuous either way
   EXPECT_LT(collisions, 290);
 }
 
@@ -206,8 +210,8 @@ TEST(CollisionWorld, ConvexPolyhedronAndMeshObstaclesAnswerAsTheBoxTheyDescribe)
 
 TEST(CollisionWorld, StoredSelfCollisionMatrixIsWhatSamplingGivesAgain) {
   const RobotModel& robot = *hironx();
-  const SelfCollisionMatrix stored = readSelfCollisionMatrix(
-      test::hironxDescription().parent_path() / "hironx.self_collision.json");
+  const SelfCollisionMatrix stored =
+      readSelfCollisionMatrix(test::hironxDescription().parent_path() / "hironx.self_collision.json");
   SelfCollisionSampling sampling;
   sampling.samples = stored.samples;
   sampling.seed = stored.seed;

@@ -32,8 +32,8 @@ std::string inputError(F f) {
 class InputFiles : public ::testing::Test {
  protected:
   fs::path dir = fs::temp_directory_path() /
-                 ("cellplan_input_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                  std::to_string(::getpid()));
+                 ("cellplan_input_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                  "_" + std::to_string(::getpid()));
   void SetUp() override { fs::create_directories(dir); }
   void TearDown() override {
     std::error_code ec;
@@ -46,7 +46,8 @@ class InputFiles : public ::testing::Test {
   }
   // A unit box as OBJ text (boxMesh's corners, first the one at -0.5), the first vertex's line
   // replaced by `first_vertex`, `extra` lines appended (more vertices and faces).
-  fs::path cube(const std::string& name, const std::string& first_vertex = "v -0.5 -0.5 -0.5", const std::string& extra = "") {
+  fs::path cube(const std::string& name, const std::string& first_vertex = "v -0.5 -0.5 -0.5",
+                const std::string& extra = "") {
     const TriangleMesh box = test::boxMesh(Eigen::Vector3d::Ones());
     std::ostringstream obj;
     obj << first_vertex << "\n";
@@ -55,17 +56,22 @@ class InputFiles : public ::testing::Test {
     return write(name, obj.str() + extra);
   }
   // scene.json with one table (its fields as given) and the obstacles' JSON.
-  fs::path scene(const std::string& table_fields, const std::string& obstacles = "[]", const std::string& up = "[0, 0, 1]") {
-    return write("scene.json", R"({"format": "cellplan.scene", "version": 1, "up": )" + up + R"(, "support_surfaces": [{)" +
-                                   table_fields + R"(}], "obstacles": )" + obstacles + "}");
+  fs::path scene(const std::string& table_fields, const std::string& obstacles = "[]",
+                 const std::string& up = "[0, 0, 1]") {
+    return write("scene.json", R"({"format": "cellplan.scene", "version": 1, "up": )" + up +
+                                   R"(, "support_surfaces": [{)" + table_fields + R"(}], "obstacles": )" + obstacles +
+                                   "}");
   }
-  const std::string table = R"("id": "table", "normal": [0, 0, 1], "offset": 0.2, "polygon": [[0, 0, -0.2], [1, 0, -0.2], [1, 1, -0.2], [0, 1, -0.2]])";
+  const std::string table =
+      R"("id": "table", "normal": [0, 0, 1], "offset": 0.2, "polygon": [[0, 0, -0.2], [1, 0, -0.2], [1, 1, -0.2], [0, 1, -0.2]])";
 };
 
 TEST_F(InputFiles, JsonDepthIsLimitedOutsideStrings) {
-  EXPECT_EQ(inputError([] { checkJsonDepth(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "f"); }), "");
-  EXPECT_NE(inputError([] { checkJsonDepth(std::string(100000, '['), "f.json"); }).find("f.json: JSON nested more than 64"),
-            std::string::npos);
+  EXPECT_EQ(inputError([] { checkJsonDepth(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "f"); }),
+            "");
+  EXPECT_NE(
+      inputError([] { checkJsonDepth(std::string(100000, '['), "f.json"); }).find("f.json: JSON nested more than 64"),
+      std::string::npos);
   // Brackets inside strings, escaped quotes included, are text.
   EXPECT_EQ(inputError([] { checkJsonDepth(R"({"a": "\"[[[[)" + std::string(200, '[') + R"("})", "f"); }), "");
   const fs::path deep = write("deep.json", std::string(100000, '['));
@@ -75,7 +81,8 @@ TEST_F(InputFiles, JsonDepthIsLimitedOutsideStrings) {
 
 TEST_F(InputFiles, NumbersMustBeFiniteAndInRange) {
   EXPECT_EQ(finiteIn(0.5, 0, 1, "x"), 0.5);
-  EXPECT_EQ(inputError([] { finiteIn(std::nan(""), 0, 1, "--max-velocity"); }), "--max-velocity: nan is not a finite number in [0, 1]");
+  EXPECT_EQ(inputError([] { finiteIn(std::nan(""), 0, 1, "--max-velocity"); }),
+            "--max-velocity: nan is not a finite number in [0, 1]");
   EXPECT_NE(inputError([] { finiteIn(-1, 0, 1, "mass"); }), "");
   EXPECT_NE(inputError([] { finiteIn(HUGE_VAL, 0, HUGE_VAL, "x"); }), "");
   EXPECT_EQ(printable("a\xff\n"), "a\\xff\\x0a");
@@ -87,7 +94,8 @@ TEST_F(InputFiles, OutputFolderRefusedWhenItHoldsSomething) {
   fs::create_directories(out);
   EXPECT_EQ(checkOutputFolder(out.string() + "/", false, "-o"), out);  // empty, trailing '/' is the folder
   write("out/notes.txt", "keep me");
-  EXPECT_NE(inputError([&] { checkOutputFolder(out, false, "-o"); }).find("not empty (give --force"), std::string::npos);
+  EXPECT_NE(inputError([&] { checkOutputFolder(out, false, "-o"); }).find("not empty (give --force"),
+            std::string::npos);
   EXPECT_EQ(checkOutputFolder(out, true, "-o"), out);
   EXPECT_NE(inputError([&] { checkOutputFolder(out / "notes.txt", true, "-o"); }).find("is a file"), std::string::npos);
   EXPECT_NE(inputError([] { checkOutputFolder(".", true, "-o"); }).find("current folder"), std::string::npos);
@@ -117,8 +125,10 @@ TEST_F(InputFiles, FileOutputNamingAFolderIsRefusedAndLeavesNoTmp) {
 
 TEST_F(InputFiles, MeshWithANanVertexIsRefused) {
   EXPECT_EQ(readMeshFile(cube("ok.obj")).mesh.triangles.size(), 12u);
-  EXPECT_NE(inputError([&] { readMeshFile(cube("nan.obj", "v nan 0 0")); }).find("nan.obj: vertex 0 is (nan"), std::string::npos);
-  EXPECT_NE(inputError([&] { readMeshFile(cube("far.obj", "v 1e300 0 0")); }).find("far.obj: vertex 0"), std::string::npos);
+  EXPECT_NE(inputError([&] { readMeshFile(cube("nan.obj", "v nan 0 0")); }).find("nan.obj: vertex 0 is (nan"),
+            std::string::npos);
+  EXPECT_NE(inputError([&] { readMeshFile(cube("far.obj", "v 1e300 0 0")); }).find("far.obj: vertex 0"),
+            std::string::npos);
 }
 
 TEST_F(InputFiles, DegenerateTrianglesAreDroppedAndCounted) {
@@ -138,43 +148,58 @@ TEST_F(InputFiles, TruncatedOrBrokenPlyIsRefusedBeforeAssimp) {
   const fs::path cut = write("cut.ply", text.substr(0, text.find("end_header") + 12));  // assimp read past the end
   EXPECT_NE(inputError([&] { readMeshFile(cut); }).find("the body ends"), std::string::npos);
   std::string no_end = text;
-  no_end.replace(no_end.find("end_header"), 10, "end_h\xd6" "ader");  // assimp looped for ever
+  no_end.replace(no_end.find("end_header"), 10,
+                 "end_h\xd6"
+                 "ader");  // assimp looped for ever
   EXPECT_NE(inputError([&] { readMeshFile(write("noend.ply", no_end)); }).find("PLY"), std::string::npos);
   std::string blank = text;
   blank.insert(blank.find("property float y"), "\n\n");  // assimp crashed on it
   EXPECT_NE(inputError([&] { readMeshFile(write("blank.ply", blank)); }).find("PLY: header line"), std::string::npos);
-  EXPECT_NE(inputError([&] { readMeshFile(write("m.3ds", "x")); }).find("not a mesh file this reads"), std::string::npos);
+  EXPECT_NE(inputError([&] { readMeshFile(write("m.3ds", "x")); }).find("not a mesh file this reads"),
+            std::string::npos);
 }
 
 TEST_F(InputFiles, SceneFieldsAreValidated) {
   cube("wall.obj");
   const std::string wall = R"([{"id": "wall", "mesh": "wall.obj", "kind": "wall_slab"}])";
   EXPECT_EQ(inputError([&] { readScene(scene(table, wall)); }), "");
-  const auto error = [&](const std::string& fields, const std::string& obstacles = "[]", const std::string& up = "[0, 0, 1]") {
+  const auto error = [&](const std::string& fields, const std::string& obstacles = "[]",
+                         const std::string& up = "[0, 0, 1]") {
     return inputError([&] { readScene(scene(fields, obstacles, up)); });
   };
   EXPECT_NE(error(table, "[]", "[0, 0, 0]").find("up [0 0 0] is not a unit vector"), std::string::npos);
   EXPECT_NE(error(table, "[]", "[0, 0, 1e400]").find("number overflow"), std::string::npos);  // JSON has no infinity
-  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 0], "offset": 0, "polygon": [[0,0,0],[1,0,0],[1,1,0]])").find("normal"), std::string::npos);
-  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 1e300, "polygon": [[0,0,0],[1,0,0],[1,1,0]])").find("offset"),
-            std::string::npos);
-  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[1,0,0],[1,0,0],[0,0,0]])").find("3 distinct"),
+  EXPECT_NE(
+      error(R"("id": "t", "normal": [0, 0, 0], "offset": 0, "polygon": [[0,0,0],[1,0,0],[1,1,0]])").find("normal"),
+      std::string::npos);
+  EXPECT_NE(
+      error(R"("id": "t", "normal": [0, 0, 1], "offset": 1e300, "polygon": [[0,0,0],[1,0,0],[1,1,0]])").find("offset"),
+      std::string::npos);
+  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[1,0,0],[1,0,0],[0,0,0]])")
+                .find("3 distinct"),
             std::string::npos);
   // A bow tie: its edges cross.
-  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[1,1,0],[1,0,0],[0,1,0]])").find("cross"),
+  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[1,1,0],[1,0,0],[0,1,0]])")
+                .find("cross"),
             std::string::npos);
-  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[0,1,0],[1,1,0],[1,0,0]])").find("clockwise"),
+  EXPECT_NE(error(R"("id": "t", "normal": [0, 0, 1], "offset": 0, "polygon": [[0,0,0],[0,1,0],[1,1,0],[1,0,0]])")
+                .find("clockwise"),
             std::string::npos);
-  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "wall.obj"}, {"id": "a", "mesh": "wall.obj"}])").find("obstacle 'a': the id"),
+  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "wall.obj"}, {"id": "a", "mesh": "wall.obj"}])")
+                .find("obstacle 'a': the id"),
             std::string::npos);
-  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "../wall.obj"}])").find("outside the scene's folder"), std::string::npos);
-  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "wall.obj", "kind": "cnovex"}])").find("kind 'cnovex'"), std::string::npos);
+  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "../wall.obj"}])").find("outside the scene's folder"),
+            std::string::npos);
+  EXPECT_NE(error(table, R"([{"id": "a", "mesh": "wall.obj", "kind": "cnovex"}])").find("kind 'cnovex'"),
+            std::string::npos);
   cube("huge.obj", "v 0 0 1000");
-  EXPECT_NE(error(table, R"([{"id": "big", "mesh": "huge.obj"}])").find("obstacle 'big': " + (dir / "huge.obj").string() + ": a vertex is more than 100 m"),
+  EXPECT_NE(error(table, R"([{"id": "big", "mesh": "huge.obj"}])")
+                .find("obstacle 'big': " + (dir / "huge.obj").string() + ": a vertex is more than 100 m"),
             std::string::npos);
   cube("nan.obj", "v nan 0 0");
   const std::string nan = error(table, R"([{"id": "cage", "mesh": "nan.obj"}])");
-  EXPECT_NE(nan.find("scene.json: obstacle 'cage': " + (dir / "nan.obj").string() + ": vertex 0"), std::string::npos) << nan;
+  EXPECT_NE(nan.find("scene.json: obstacle 'cage': " + (dir / "nan.obj").string() + ": vertex 0"), std::string::npos)
+      << nan;
 }
 
 }  // namespace

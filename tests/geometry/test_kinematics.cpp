@@ -1,8 +1,6 @@
 // Forward kinematics of the project's HiroNX model against the public reference URDF, walked
 // here by an independent implementation over urdfdom's own types.
 
-#include "geometry/kinematics.h"
-
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -12,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "geometry/kinematics.h"
 #include "test_support.h"
 
 namespace cellplan::geometry {

@@ -1,13 +1,12 @@
 // Reading robots from files: what a malformed input says, and meshes in each format.
 
-#include "geometry/robot_loader.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "geometry/errors.h"
 #include "geometry/mesh_io.h"
+#include "geometry/robot_loader.h"
 #include "test_support.h"
 
 namespace cellplan::geometry {
@@ -18,7 +17,8 @@ class TempDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / ("cellplan_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    dir_ = std::filesystem::temp_directory_path() /
+           ("cellplan_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -50,7 +50,8 @@ std::string twoLinks(const std::string& joint) {
 }
 
 TEST_F(TempDir, MalformedXmlNamesTheFileAndLine) {
-  const std::string error = urdfError("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"base\">\n</robot>\n");
+  const std::string error =
+      urdfError("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"base\">\n</robot>\n");
   EXPECT_NE(error.find("robot.urdf:"), std::string::npos) << error;
   EXPECT_NE(error.find("malformed XML"), std::string::npos) << error;
 }
@@ -81,15 +82,15 @@ TEST_F(TempDir, JointWithZeroVelocityLimitIsRefused) {
 }
 
 TEST_F(TempDir, UnknownJointTypeIsRefusedByName) {
-  const std::string error = urdfError(twoLinks(
-      R"(<joint name="twist" type="screw"><parent link="base"/><child link="arm"/></joint>)"));
+  const std::string error =
+      urdfError(twoLinks(R"(<joint name="twist" type="screw"><parent link="base"/><child link="arm"/></joint>)"));
   EXPECT_NE(error.find("twist"), std::string::npos) << error;
   EXPECT_NE(error.find("screw"), std::string::npos) << error;
 }
 
 TEST_F(TempDir, FloatingJointIsRefusedAsUnsupported) {
-  const std::string error = urdfError(twoLinks(
-      R"(<joint name="free" type="floating"><parent link="base"/><child link="arm"/></joint>)"));
+  const std::string error =
+      urdfError(twoLinks(R"(<joint name="free" type="floating"><parent link="base"/><child link="arm"/></joint>)"));
   EXPECT_NE(error.find("joint 'free': type 'floating' is not supported"), std::string::npos) << error;
 }
 
@@ -130,11 +131,12 @@ f 4 5 8
 )";
 
 std::string cubePly() {
-  std::string ply = "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
-                    "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
   ply += "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
-  for (const char* f : {"0 2 1", "0 3 2", "4 5 6", "4 6 7", "0 1 5", "0 5 4", "1 2 6", "1 6 5", "2 3 7", "2 7 6",
-                        "3 0 4", "3 4 7"}) {
+  for (const char* f :
+       {"0 2 1", "0 3 2", "4 5 6", "4 6 7", "0 1 5", "0 5 4", "1 2 6", "1 6 5", "2 3 7", "2 7 6", "3 0 4", "3 4 7"}) {
     ply += std::string("3 ") + f + "\n";
   }
   return ply;
@@ -147,7 +149,8 @@ std::string cubeStl() {
   std::string stl = "solid cube\n";
   for (const auto& t : f) {
     stl += "facet normal 0 0 0\nouter loop\n";
-    for (int i : t) stl += "vertex " + std::to_string(v[i][0]) + " " + std::to_string(v[i][1]) + " " + std::to_string(v[i][2]) + "\n";
+    for (int i : t)
+      stl += "vertex " + std::to_string(v[i][0]) + " " + std::to_string(v[i][1]) + " " + std::to_string(v[i][2]) + "\n";
     stl += "endloop\nendfacet\n";
   }
   return stl + "endsolid cube\n";
@@ -181,7 +184,8 @@ TEST_F(TempDir, MeshesLoadFromStlObjPlyAndDaeWithScale) {
     EXPECT_EQ(mesh.triangles.size(), 12u) << name;
     Eigen::Vector3d lo = mesh.vertices.front(), hi = mesh.vertices.front();
     for (const auto& p : mesh.vertices) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    EXPECT_TRUE((hi - lo).isApprox(Eigen::Vector3d(0.001, 0.002, 0.003), 1e-9)) << name << ": " << (hi - lo).transpose();
+    EXPECT_TRUE((hi - lo).isApprox(Eigen::Vector3d(0.001, 0.002, 0.003), 1e-9))
+        << name << ": " << (hi - lo).transpose();
   }
 }
 
@@ -239,10 +243,10 @@ TEST(RobotLoader, HironxDescriptionHasItsGroupsArmsAndNamedPoses) {
   EXPECT_EQ(robot.variableCount(), 17);  // chest, 2 head, 2 x 6 arm, 2 hands
   for (const char* g : {"torso", "head", "rarm", "larm", "rhand", "lhand"}) EXPECT_NE(robot.findGroup(g), nullptr) << g;
   // The configuration's first 15 entries are in the real controller's order (the .pos format).
-  const std::vector<std::string> controller_order{
-      "CHEST_JOINT0", "HEAD_JOINT0", "HEAD_JOINT1", "RARM_JOINT0", "RARM_JOINT1", "RARM_JOINT2", "RARM_JOINT3",
-      "RARM_JOINT4",  "RARM_JOINT5", "LARM_JOINT0", "LARM_JOINT1", "LARM_JOINT2", "LARM_JOINT3", "LARM_JOINT4",
-      "LARM_JOINT5"};
+  const std::vector<std::string> controller_order{"CHEST_JOINT0", "HEAD_JOINT0", "HEAD_JOINT1", "RARM_JOINT0",
+                                                  "RARM_JOINT1",  "RARM_JOINT2", "RARM_JOINT3", "RARM_JOINT4",
+                                                  "RARM_JOINT5",  "LARM_JOINT0", "LARM_JOINT1", "LARM_JOINT2",
+                                                  "LARM_JOINT3",  "LARM_JOINT4", "LARM_JOINT5"};
   for (int v = 0; v < 15; ++v) EXPECT_EQ(robot.variableName(v), controller_order[static_cast<std::size_t>(v)]);
   EXPECT_EQ(robot.armNamed("right").base_variables, std::vector<int>{0});  // the chest
   for (const char* p : {"initial", "factory_initial", "off"}) EXPECT_TRUE(robot.withinLimits(robot.namedPose(p))) << p;

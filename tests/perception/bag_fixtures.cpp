@@ -6,10 +6,10 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
 
-#include "tf_message.h"
-
 #include <cmath>
 #include <cstring>
+
+#include "tf_message.h"
 
 namespace cellplan::test {
 
@@ -23,8 +23,8 @@ FixtureBag::FixtureBag(const std::filesystem::path& file) : bag_(std::make_uniqu
 
 FixtureBag::~FixtureBag() = default;
 
-void FixtureBag::image(const std::string& topic, const std::string& encoding, double stamp, const std::string& frame_id, double metres,
-                       int width, int height) {
+void FixtureBag::image(const std::string& topic, const std::string& encoding, double stamp, const std::string& frame_id,
+                       double metres, int width, int height) {
   sensor_msgs::Image m;
   m.header.stamp = ros::Time(stamp);
   m.header.frame_id = frame_id;
@@ -58,8 +58,8 @@ void FixtureBag::cameraInfo(const std::string& topic, double stamp, int width, i
   bag_->bag.write(topic, ros::Time(stamp), m);
 }
 
-void FixtureBag::transform(const std::string& parent, const std::string& child, double stamp, const Eigen::Isometry3d& T,
-                           bool is_static) {
+void FixtureBag::transform(const std::string& parent, const std::string& child, double stamp,
+                           const Eigen::Isometry3d& T, bool is_static) {
   tf2_msgs::TFMessage m;
   m.transforms.push_back(recorder::transformMessage(parent, child, ros::Time(stamp), T));
   bag_->bag.write(is_static ? "/tf_static" : "/tf", ros::Time(stamp), m);

@@ -16,10 +16,11 @@ class FixtureBag {
   ~FixtureBag();
   // An image of a flat wall `metres` in front of the camera, every pixel ("16UC1": mm, "32FC1": m,
   // anything else: bytes of 3 channels).
-  void image(const std::string& topic, const std::string& encoding, double stamp, const std::string& frame_id, double metres,
-             int width = 64, int height = 48);
+  void image(const std::string& topic, const std::string& encoding, double stamp, const std::string& frame_id,
+             double metres, int width = 64, int height = 48);
   void cameraInfo(const std::string& topic, double stamp, int width = 64, int height = 48, double focal = 50.0);
-  void transform(const std::string& parent, const std::string& child, double stamp, const Eigen::Isometry3d& T, bool is_static);
+  void transform(const std::string& parent, const std::string& child, double stamp, const Eigen::Isometry3d& T,
+                 bool is_static);
   void jointState(double stamp, const std::vector<std::string>& names, const std::vector<double>& positions);
   void close();
 

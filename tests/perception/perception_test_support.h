@@ -2,15 +2,14 @@
 // What the perception tests share: the fixture over the rendered recordings, and plane fits and
 // polygon areas computed independently of the code under test (plain least squares and
 // rasterisation), to compare its answers with.
-#include <Eigen/Eigenvalues>
-#include <cmath>
-#include <set>
-#include <vector>
-
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
 #include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "geometry/polygon2d.h"
 #include "geometry/scene.h"
@@ -40,7 +39,8 @@ inline double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 // Points in a support surface's own 2-D frame (the one its polygon2d() uses).
-inline std::vector<Eigen::Vector2d> onSurface(const geometry::SupportSurface& s, const std::vector<Eigen::Vector3d>& points) {
+inline std::vector<Eigen::Vector2d> onSurface(const geometry::SupportSurface& s,
+                                              const std::vector<Eigen::Vector3d>& points) {
   const geometry::Pose T = s.frameAt(Eigen::Vector3d::Zero(), 0.0).inverse();
   std::vector<Eigen::Vector2d> out;
   for (const auto& p : points) out.push_back((T * p).head<2>());
@@ -50,7 +50,8 @@ inline std::vector<Eigen::Vector2d> onSurface(const geometry::SupportSurface& s,
 // The area of the cells of a `cell` grid holding at least one of the points.
 inline double coveredArea(const std::vector<Eigen::Vector2d>& points, double cell) {
   std::set<std::pair<long, long>> cells;
-  for (const auto& p : points) cells.insert({std::lround(std::floor(p.x() / cell)), std::lround(std::floor(p.y() / cell))});
+  for (const auto& p : points)
+    cells.insert({std::lround(std::floor(p.x() / cell)), std::lround(std::floor(p.y() / cell))});
   return static_cast<double>(cells.size()) * cell * cell;
 }
 

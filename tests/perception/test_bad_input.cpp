@@ -2,7 +2,6 @@
 // turns it into exit code 2), and perceive writes nothing. OpenCV writes the PNGs in formats the
 // project never writes (8-bit grey, 16-bit colour).
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <fstream>
@@ -27,7 +26,8 @@ class BadDataset : public ::testing::Test {
   fs::path source = datasetsDir() / "recordings/paper_cell";
   void SetUp() override {
     if (!fs::exists(source / "depth.txt")) GTEST_SKIP() << "default recording absent";
-    dir = fs::temp_directory_path() / ("cellplan_bad_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir = fs::temp_directory_path() /
+          ("cellplan_bad_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir);
     fs::create_directories(dir / "depth");
     fs::copy_file(source / "camera.yaml", dir / "camera.yaml");
@@ -140,8 +140,9 @@ class BadJointStates : public BadDataset {
 TEST_F(BadJointStates, TheUnspoiledFileWorks) { EXPECT_EQ(spoilt("timestamp", "timestamp"), ""); }
 
 TEST_F(BadJointStates, AJointOfAnotherRobot) {
-  EXPECT_NE(spoilt("HEAD_JOINT1", "NECK_JOINT").find("joint_states.txt: joint 'NECK_JOINT' is not a joint of robot 'HiroNX'"),
-            std::string::npos)
+  EXPECT_NE(
+      spoilt("HEAD_JOINT1", "NECK_JOINT").find("joint_states.txt: joint 'NECK_JOINT' is not a joint of robot 'HiroNX'"),
+      std::string::npos)
       << error();
 }
 
@@ -152,7 +153,8 @@ TEST_F(BadJointStates, AJointMissing) {
   text.replace(text.find(" LHAND_FINGER_JOINT0"), 20, "");
   text.erase(text.rfind(' '));  // the last column
   write("joint_states.txt", text + "\n");
-  EXPECT_NE(error().find("joint_states.txt: no column for joint 'LHAND_FINGER_JOINT0' of robot 'HiroNX'"), std::string::npos)
+  EXPECT_NE(error().find("joint_states.txt: no column for joint 'LHAND_FINGER_JOINT0' of robot 'HiroNX'"),
+            std::string::npos)
       << error();
 }
 
@@ -163,12 +165,14 @@ TEST_F(BadJointStates, AMimicJoint) {
 }
 
 TEST_F(BadJointStates, AJointNamedTwice) {
-  EXPECT_NE(spoilt("HEAD_JOINT1", "HEAD_JOINT0").find("joint_states.txt:2: joint 'HEAD_JOINT0' named twice"), std::string::npos)
+  EXPECT_NE(spoilt("HEAD_JOINT1", "HEAD_JOINT0").find("joint_states.txt:2: joint 'HEAD_JOINT0' named twice"),
+            std::string::npos)
       << error();
 }
 
 TEST_F(BadJointStates, NoHeader) {
-  EXPECT_NE(spoilt("timestamp", "time").find("joint_states.txt:2: expected the header 'timestamp JOINT...'"), std::string::npos)
+  EXPECT_NE(spoilt("timestamp", "time").find("joint_states.txt:2: expected the header 'timestamp JOINT...'"),
+            std::string::npos)
       << error();
 }
 
@@ -176,21 +180,24 @@ TEST_F(BadJointStates, AValueThatIsNotAFiniteNumber) {
   EXPECT_NE(spoilt("1.000000 0 0 0", "1.000000 0 nan 0").find("joint_states.txt:3: 'nan' is not a finite number"),
             std::string::npos)
       << error();
-  EXPECT_NE(spoilt("1.000000 0 0 0", "1.000000 0 inf 0").find("'inf' is not a finite number"), std::string::npos) << error();
+  EXPECT_NE(spoilt("1.000000 0 0 0", "1.000000 0 inf 0").find("'inf' is not a finite number"), std::string::npos)
+      << error();
 }
 
 TEST_F(BadJointStates, AnAngleOutOfItsLimits) {
   // The initial pose's RARM_JOINT2 (the elbow) is -1.745 rad; its limits are [-2.758, 0].
-  EXPECT_NE(spoilt(" -1.745329252 ", " 0.5 ").find("joint_states.txt:3: RARM_JOINT2 = 0.500000 outside"), std::string::npos)
+  EXPECT_NE(spoilt(" -1.745329252 ", " 0.5 ").find("joint_states.txt:3: RARM_JOINT2 = 0.500000 outside"),
+            std::string::npos)
       << error();
 }
 
 TEST_F(BadJointStates, TimestampsOutOfOrder) {
-  const std::string line = perception::jointStatesText(*hironx(), {1.0}, {hironx()->namedPose("initial")}, "").substr(
-      perception::jointStatesText(*hironx(), {}, {}, "").size());
+  const std::string line = perception::jointStatesText(*hironx(), {1.0}, {hironx()->namedPose("initial")}, "")
+                               .substr(perception::jointStatesText(*hironx(), {}, {}, "").size());
   std::string later = line;
   later.replace(0, 8, "0.990000");
-  EXPECT_NE(spoilt(line, line + later).find("joint_states.txt:4: timestamps out of order"), std::string::npos) << error();
+  EXPECT_NE(spoilt(line, line + later).find("joint_states.txt:4: timestamps out of order"), std::string::npos)
+      << error();
 }
 
 TEST_F(BadJointStates, NoStateNearTheFrame) {
@@ -211,7 +218,8 @@ TEST_F(BadDataset, CameraFileValuesOutOfRange) {
   };
   EXPECT_NE(spoilt("fx", "-525").find("'fx': -525 is not a finite number"), std::string::npos) << error();
   EXPECT_NE(spoilt("fy", ".nan").find("'fy': nan is not a finite number"), std::string::npos) << error();
-  EXPECT_NE(spoilt("width", "1000000").find("'width': 1e+06 is not a finite number in [1, 8192]"), std::string::npos) << error();
+  EXPECT_NE(spoilt("width", "1000000").find("'width': 1e+06 is not a finite number in [1, 8192]"), std::string::npos)
+      << error();
   EXPECT_NE(spoilt("depth_scale", "0").find("'depth_scale'"), std::string::npos) << error();
 }
 
@@ -220,10 +228,12 @@ class BadPcdFile : public ::testing::Test {
  protected:
   fs::path file = fs::temp_directory_path() / ("cellplan_pcd_" + std::to_string(::getpid()) + ".pcd");
   void TearDown() override { fs::remove(file); }
-  std::string read(const std::string& size_lines, const std::string& data, const std::string& viewpoint = "0 0 0 1 0 0 0") {
+  std::string read(const std::string& size_lines, const std::string& data,
+                   const std::string& viewpoint = "0 0 0 1 0 0 0") {
     std::ofstream(file, std::ios::binary | std::ios::trunc)
-        << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n" << size_lines
-        << "VIEWPOINT " << viewpoint << "\n" << data;
+        << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        << size_lines << "VIEWPOINT " << viewpoint << "\n"
+        << data;
     try {
       cloud = perception::readFrame(perception::openDataset(file), 0);
       return "";
@@ -237,12 +247,16 @@ class BadPcdFile : public ::testing::Test {
 TEST_F(BadPcdFile, HeaderChecksBeforePclReads) {
   const std::string two = "WIDTH 2\nHEIGHT 1\nPOINTS 2\n";
   EXPECT_EQ(read(two, "DATA ascii\n0 0 1\n0.1 0 1\n"), "");
-  EXPECT_NE(read("WIDTH 2\nHEIGHT 1\nPOINTS 3\n", "DATA ascii\n0 0 1\n0.1 0 1\n").find("POINTS 3 is not WIDTH x HEIGHT = 2"),
+  EXPECT_NE(
+      read("WIDTH 2\nHEIGHT 1\nPOINTS 3\n", "DATA ascii\n0 0 1\n0.1 0 1\n").find("POINTS 3 is not WIDTH x HEIGHT = 2"),
+      std::string::npos);
+  EXPECT_NE(read("WIDTH 100000\nHEIGHT 100000\nPOINTS 10000000000\n", "DATA binary\n")
+                .find("WIDTH x HEIGHT = 10000000000 points"),
             std::string::npos);
-  EXPECT_NE(read("WIDTH 100000\nHEIGHT 100000\nPOINTS 10000000000\n", "DATA binary\n").find("WIDTH x HEIGHT = 10000000000 points"),
+  EXPECT_NE(read("WIDTH 4000000000\nHEIGHT 1\nPOINTS 4000000000\n", "DATA binary\n").find("WIDTH: '4000000000'"),
             std::string::npos);
-  EXPECT_NE(read("WIDTH 4000000000\nHEIGHT 1\nPOINTS 4000000000\n", "DATA binary\n").find("WIDTH: '4000000000'"), std::string::npos);
-  EXPECT_NE(read("WIDTH 10000\nHEIGHT 10000\nPOINTS 100000000\n", "DATA binary\n").find("more than 50000000"), std::string::npos);
+  EXPECT_NE(read("WIDTH 10000\nHEIGHT 10000\nPOINTS 100000000\n", "DATA binary\n").find("more than 50000000"),
+            std::string::npos);
   EXPECT_NE(read(two, "DATA ascii\n0 0 1\n").find("1 points of data, the header says 2"), std::string::npos);
   EXPECT_NE(read(two, "DATA ascii\n0 0 1\n0 1\n").find("point 1 has 2 values"), std::string::npos);
   EXPECT_NE(read(two, "DATA binary\n12345678").find("8 bytes of binary data, the header says 24"), std::string::npos);
@@ -255,7 +269,8 @@ TEST_F(BadPcdFile, HeaderChecksBeforePclReads) {
 TEST_F(BadPcdFile, ViewpointMustBeAFinitePoseWithAUnitQuaternion) {
   const std::string two = "WIDTH 2\nHEIGHT 1\nPOINTS 2\n", data = "DATA ascii\n0 0 1\n0.1 0 1\n";
   // The same file read five times gives the same answer (a NaN viewpoint gave three scenes).
-  for (int i = 0; i < 5; ++i) EXPECT_NE(read(two, data, "nan 0 0 1 0 0 0").find("VIEWPOINT: 'nan' is not a finite number"), std::string::npos);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_NE(read(two, data, "nan 0 0 1 0 0 0").find("VIEWPOINT: 'nan' is not a finite number"), std::string::npos);
   EXPECT_NE(read(two, data, "0 0 0 1 0 0 0.5").find("VIEWPOINT: the quaternion's norm is 1.1"), std::string::npos);
   EXPECT_NE(read(two, data, "0 0 0 1 0 0").find("VIEWPOINT needs 7 numbers"), std::string::npos);
   EXPECT_EQ(read(two, data, "0 0 1 0 0 0 1"), "");  // turned half round z, lifted 1 m
@@ -269,13 +284,15 @@ TEST_F(BadPcdFile, NanPointsStayInfinitePointsAreMissingAbsurdOnesRefused) {
   EXPECT_EQ(cloud.validCount(), 2u);
   EXPECT_EQ(read(three, "DATA ascii\n0 0 1\ninf 0 1\n0.1 0 1\n"), "");
   EXPECT_EQ(cloud.validCount(), 2u);
-  EXPECT_NE(read(three, "DATA ascii\n0 0 1\n1e30 0 1\n0.1 0 1\n").find("point 1 is at (1e+30, 0, 1), more than 100 m away"),
-            std::string::npos);
+  EXPECT_NE(
+      read(three, "DATA ascii\n0 0 1\n1e30 0 1\n0.1 0 1\n").find("point 1 is at (1e+30, 0, 1), more than 100 m away"),
+      std::string::npos);
 }
 
 TEST(BadPcd, CorruptFileIsNamed) {
   const fs::path file = fs::temp_directory_path() / "cellplan_corrupt.pcd";
-  std::ofstream(file) << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\nshort";
+  std::ofstream(file) << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH "
+                         "10\nHEIGHT 1\nPOINTS 10\nDATA binary\nshort";
   try {
     perception::readFrame(perception::openDataset(file), 0);
     FAIL() << "a truncated PCD was read";

@@ -25,8 +25,8 @@ const std::vector<std::string> kJoints{"J0", "J1"};
 class BagTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cellplan_bag_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("cellplan_bag_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -40,7 +40,9 @@ class BagTest : public ::testing::Test {
     FixtureBag bag(f);
     Eigen::Isometry3d optical = Eigen::Isometry3d::Identity();
     bag.transform("camera_link", "camera_depth_optical_frame", 1.0, optical, true);
-    for (double t : posed) bag.transform("WAIST", "camera_link", t, Eigen::Translation3d(0.1 * t, 0, 1.0) * Eigen::Isometry3d::Identity(), false);
+    for (double t : posed)
+      bag.transform("WAIST", "camera_link", t, Eigen::Translation3d(0.1 * t, 0, 1.0) * Eigen::Isometry3d::Identity(),
+                    false);
     for (double t : {1.0, 2.0, 3.0, 4.0}) {
       bag.cameraInfo("/camera/depth/camera_info", t);
       bag.image("/camera/depth/image_raw", encoding, t, "camera_depth_optical_frame", 1.234);
@@ -104,7 +106,9 @@ TEST_F(BagTest, RefusesABagWhoseImagesHaveNoPose) {
   bag.cameraInfo("/camera/depth/camera_info", 1.0);
   bag.image("/camera/depth/image_raw", "16UC1", 1.0, "cam", 1.0);
   bag.close();
-  EXPECT_NE(refusal(f).find("none of the 1 images on /camera/depth/image_raw has a camera pose in WAIST"), std::string::npos) << refusal(f);
+  EXPECT_NE(refusal(f).find("none of the 1 images on /camera/depth/image_raw has a camera pose in WAIST"),
+            std::string::npos)
+      << refusal(f);
 }
 
 TEST_F(BagTest, RefusesATruncatedBagAndRandomBytes) {
@@ -119,7 +123,8 @@ TEST_F(BagTest, RefusesATruncatedBagAndRandomBytes) {
   std::string bytes(100000, '\0');
   for (char& c : bytes) c = static_cast<char>(rng());
   std::ofstream(noise, std::ios::binary) << bytes;
-  EXPECT_NE(refusal(noise).find("not a ROS bag (it does not begin with #ROSBAG V2.0)"), std::string::npos) << refusal(noise);
+  EXPECT_NE(refusal(noise).find("not a ROS bag (it does not begin with #ROSBAG V2.0)"), std::string::npos)
+      << refusal(noise);
   // A bag's first line with noise after it.
   std::ofstream(noise, std::ios::binary) << "#ROSBAG V2.0\n" << bytes;
   EXPECT_NE(refusal(noise).find("a truncated or corrupt ROS bag"), std::string::npos) << refusal(noise);
@@ -131,7 +136,9 @@ TEST_F(BagTest, RefusesABagWithoutADepthTopic) {
   bag.cameraInfo("/camera/depth/camera_info", 1.0);
   bag.jointState(1.0, kJoints, {0, 0});
   bag.close();
-  EXPECT_NE(refusal(f).find("no depth image topic (sensor_msgs/Image) in the bag; its topics: /camera/depth/camera_info"), std::string::npos)
+  EXPECT_NE(
+      refusal(f).find("no depth image topic (sensor_msgs/Image) in the bag; its topics: /camera/depth/camera_info"),
+      std::string::npos)
       << refusal(f);
 }
 
@@ -141,10 +148,12 @@ TEST_F(BagTest, RefusesAnUnknownEncodingByName) {
   bag.cameraInfo("/camera/rgb/camera_info", 1.0);
   bag.image("/camera/rgb/image_raw", "rgb8", 1.0, "cam", 1.0);
   bag.close();
-  EXPECT_NE(refusal(f).find("the image topics /camera/rgb/image_raw (rgb8) have no depth encoding"), std::string::npos) << refusal(f);
+  EXPECT_NE(refusal(f).find("the image topics /camera/rgb/image_raw (rgb8) have no depth encoding"), std::string::npos)
+      << refusal(f);
   perception::DatasetOptions chosen;
   chosen.depth_topic = "/camera/rgb/image_raw";
-  EXPECT_NE(refusal(f, chosen).find("encoding 'rgb8' is not a depth encoding"), std::string::npos) << refusal(f, chosen);
+  EXPECT_NE(refusal(f, chosen).find("encoding 'rgb8' is not a depth encoding"), std::string::npos)
+      << refusal(f, chosen);
 }
 
 TEST_F(BagTest, ListsSeveralDepthTopicsAndTakesTheOneChosen) {
@@ -156,8 +165,9 @@ TEST_F(BagTest, ListsSeveralDepthTopicsAndTakesTheOneChosen) {
   bag.image("/a/depth", "16UC1", 1.0, "cam", 1.0);
   bag.image("/b/depth", "32FC1", 1.0, "cam", 2.0);
   bag.close();
-  EXPECT_NE(refusal(f).find("several depth image topics: /a/depth (16UC1), /b/depth (32FC1); choose one with --depth-topic"),
-            std::string::npos)
+  EXPECT_NE(
+      refusal(f).find("several depth image topics: /a/depth (16UC1), /b/depth (32FC1); choose one with --depth-topic"),
+      std::string::npos)
       << refusal(f);
   perception::DatasetOptions chosen;
   chosen.depth_topic = "/b/depth";
@@ -165,10 +175,12 @@ TEST_F(BagTest, ListsSeveralDepthTopicsAndTakesTheOneChosen) {
   ASSERT_EQ(d.frames.size(), 1u);
   EXPECT_NEAR(perception::readFrame(d, 0).points[0].z(), 2.0, 1e-4);
   chosen.depth_topic = "/c/depth";
-  EXPECT_NE(refusal(f, chosen).find("--depth-topic /c/depth: not a sensor_msgs/Image topic"), std::string::npos) << refusal(f, chosen);
+  EXPECT_NE(refusal(f, chosen).find("--depth-topic /c/depth: not a sensor_msgs/Image topic"), std::string::npos)
+      << refusal(f, chosen);
   chosen.depth_topic = "/b/depth";
   chosen.info_topic = "/a/depth";
-  EXPECT_NE(refusal(f, chosen).find("--info-topic /a/depth: not a sensor_msgs/CameraInfo topic"), std::string::npos) << refusal(f, chosen);
+  EXPECT_NE(refusal(f, chosen).find("--info-topic /a/depth: not a sensor_msgs/CameraInfo topic"), std::string::npos)
+      << refusal(f, chosen);
 }
 
 TEST_F(BagTest, RefusesSeveralCameraInfosWithoutOneBesideTheDepth) {
@@ -178,7 +190,8 @@ TEST_F(BagTest, RefusesSeveralCameraInfosWithoutOneBesideTheDepth) {
   bag.cameraInfo("/b/camera_info", 1.0);
   bag.image("/c/depth", "16UC1", 1.0, "cam", 1.0);
   bag.close();
-  EXPECT_NE(refusal(f).find("several camera_info topics: /a/camera_info, /b/camera_info, none beside /c/depth; choose one with --info-topic"),
+  EXPECT_NE(refusal(f).find("several camera_info topics: /a/camera_info, /b/camera_info, none beside /c/depth; choose "
+                            "one with --info-topic"),
             std::string::npos)
       << refusal(f);
 }
@@ -211,7 +224,8 @@ class RecordingAsBag : public ::testing::TestWithParam<std::string> {
  protected:
   fs::path recording() const { return test::datasetsDir() / "recordings" / GetParam(); }
   fs::path bagFile(const std::string& units) const {
-    return fs::temp_directory_path() / ("cellplan_recording_" + std::to_string(::getpid()) + "_" + GetParam() + "_" + units + ".bag");
+    return fs::temp_directory_path() /
+           ("cellplan_recording_" + std::to_string(::getpid()) + "_" + GetParam() + "_" + units + ".bag");
   }
 };
 
@@ -262,7 +276,8 @@ TEST_P(RecordingAsBag, InMetresPerceivesToTheSceneOfItsTumFolder) {
     EXPECT_NEAR(t.offset, s.offset, 1e-3) << s.id;
     EXPECT_NEAR(t.area_m2, s.area_m2, 1e-3 * s.area_m2) << s.id;
     ASSERT_EQ(t.polygon.size(), s.polygon.size()) << s.id;
-    for (std::size_t c = 0; c < s.polygon.size(); ++c) EXPECT_LE((t.polygon[c] - s.polygon[c]).norm(), 1e-3) << s.id << " corner " << c;
+    for (std::size_t c = 0; c < s.polygon.size(); ++c)
+      EXPECT_LE((t.polygon[c] - s.polygon[c]).norm(), 1e-3) << s.id << " corner " << c;
   }
   EXPECT_EQ(b.scene.obstacles.size(), a.scene.obstacles.size());
 }

@@ -73,7 +73,8 @@ Truth truthOf(const fs::path& dataset) {
   const auto objects = nlohmann::json::parse(geometry::readTextFile(dataset / "ground_truth/objects.json"));
   for (const auto& o : objects.at("objects")) {
     TriangleMesh m = geometry::loadMesh(dataset / "ground_truth" / o.at("mesh").get<std::string>());
-    const auto xyz = o.at("pose").at("xyz").get<std::vector<double>>(), rpy = o.at("pose").at("rpy").get<std::vector<double>>();
+    const auto xyz = o.at("pose").at("xyz").get<std::vector<double>>(),
+               rpy = o.at("pose").at("rpy").get<std::vector<double>>();
     const geometry::Pose T = geometry::poseFromXyzRpy({xyz[0], xyz[1], xyz[2]}, {rpy[0], rpy[1], rpy[2]});
     for (auto& v : m.vertices) v = T * v;
     t.solids.emplace_back("object " + o.at("mesh").get<std::string>(), std::move(m));
@@ -91,7 +92,8 @@ std::vector<Eigen::Vector3d> seen(const perception::Dataset& d, const std::vecto
     for (std::size_t f = 0; f < frames.size(); ++f) {
       const Eigen::Vector3d q = d.frames[f].camera_pose->inverse() * p;
       if (q.z() <= 0) continue;
-      const int c = static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx)), r = static_cast<int>(std::lround(k.fy * q.y() / q.z() + k.cy));
+      const int c = static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx)),
+                r = static_cast<int>(std::lround(k.fy * q.y() / q.z() + k.cy));
       if (c < 0 || r < 0 || c >= k.width || r >= k.height) continue;
       const Eigen::Vector3f& reading = frames[f].points[static_cast<std::size_t>(r) * k.width + c];
       if (reading.allFinite() && std::abs(reading.z() - q.z()) < 0.01) {
@@ -113,7 +115,9 @@ double iou(const std::vector<geometry::Polygon2d>& a, const geometry::Polygon2d&
   std::size_t both = 0, either = 0;
   for (double x = box.min().x(); x <= box.max().x(); x += 0.002)
     for (double y = box.min().y(); y <= box.max().y(); y += 0.002) {
-      const bool in_a = std::any_of(a.begin(), a.end(), [&](const auto& polygon) { return geometry::contains(polygon, {x, y}); });
+      const bool in_a = std::any_of(a.begin(), a.end(), [&](const auto& polygon) {
+        return geometry::contains(polygon, {x, y});
+      });
       const bool in_b = geometry::contains(b, {x, y});
       both += in_a && in_b;
       either += in_a || in_b;
@@ -166,8 +170,8 @@ TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
       tilt = std::max(tilt, angleDeg(s->normal, t.normal));
       ids += (ids.empty() ? "" : "+") + s->id;
     }
-    std::printf("[ %-10s ] %-10s -> %-24s height error %.1f mm, IoU %.4f, area %.4f vs %.4f m2, tilt %.2f deg\n", GetParam(),
-                t.id.c_str(), ids.c_str(), height_error * 1000, v, area, t.area_m2, tilt);
+    std::printf("[ %-10s ] %-10s -> %-24s height error %.1f mm, IoU %.4f, area %.4f vs %.4f m2, tilt %.2f deg\n",
+                GetParam(), t.id.c_str(), ids.c_str(), height_error * 1000, v, area, t.area_m2, tilt);
     EXPECT_LT(height_error, 0.005) << t.id;
     EXPECT_GE(v, kMinIou) << t.id;
     // Placements trust the polygon: no corner of it may lie more than two of its 1 cm cells past
@@ -175,7 +179,8 @@ TEST_P(DefaultDataset, SupportSurfacesMatchTheTruePolygons) {
     for (const auto& polygon : polygons)
       for (const auto& corner : polygon) {
         if (!geometry::contains(truth_polygon, corner)) {
-          EXPECT_LE(geometry::distanceToBoundary(truth_polygon, corner), 0.02) << t.id << ": a corner past the true edge";
+          EXPECT_LE(geometry::distanceToBoundary(truth_polygon, corner), 0.02)
+              << t.id << ": a corner past the true edge";
         }
       }
   }
@@ -201,7 +206,7 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
   std::size_t all_points = 0, all_held = 0;
   for (std::size_t s = 0; s < truth.solids.size(); ++s) {
     const auto points = seen(d, frames, sampleSurface(truth.solids[s].second, 2e5, rng));  // about one every 2 mm
-    if (points.size() < 20) continue;  // hidden from every frame
+    if (points.size() < 20) continue;                                                      // hidden from every frame
     std::size_t held = 0;
     for (const auto& p : points)
       held += std::any_of(built.begin(), built.end(), [&](const ConvexSolid& b) { return b.depth(p) > -kTolerance; });
@@ -224,12 +229,14 @@ TEST_P(DefaultDataset, ObstaclePolyhedraHoldTheTrueSurfacesWithoutSwallowingSpac
       const Eigen::Vector3d p = box.min() + box.sizes().cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
       if (built[b].depth(p) < 0) continue;
       ++inside;
-      true_inside += std::any_of(solids.begin(), solids.end(), [&](const ConvexSolid& t) { return t.depth(p) > -kTolerance; });
+      true_inside +=
+          std::any_of(solids.begin(), solids.end(), [&](const ConvexSolid& t) { return t.depth(p) > -kTolerance; });
     }
     if (inside < 100) continue;  // thinner than the sampling resolves
     const double ratio = static_cast<double>(inside) / std::max<std::size_t>(true_inside, 1);
     if (ratio > 1.3)
-      std::printf("[ %-10s ] %-24s volume %.2f times what it holds of the truth\n", GetParam(), perceived[b]->id.c_str(), ratio);
+      std::printf("[ %-10s ] %-24s volume %.2f times what it holds of the truth\n", GetParam(),
+                  perceived[b]->id.c_str(), ratio);
     EXPECT_LE(ratio, 1.3) << perceived[b]->id << " (" << perceived[b]->kind << ")";
   }
 }
@@ -280,13 +287,16 @@ TEST_P(DefaultDataset, UnknownSpaceIsWhereNoViewReached) {
     }
   d.frames.resize(1);
   const perception::PerceivedCell one = perception::perceive(d, options);
-  std::printf("[ %-10s ] unknown obstacle: %zu cells; %zu of %zu ray midpoints in it, %zu of %zu points inside the table; "
-              "unknown voxels: %zu with 1 frame, %zu with %zu\n",
-              GetParam(), cells.size(), through_unknown, rays, inside_unknown, inside, one.stats.occupancy.unknown,
-              cell.stats.occupancy.unknown, cell.stats.frames);
+  std::printf(
+      "[ %-10s ] unknown obstacle: %zu cells; %zu of %zu ray midpoints in it, %zu of %zu points inside the table; "
+      "unknown voxels: %zu with 1 frame, %zu with %zu\n",
+      GetParam(), cells.size(), through_unknown, rays, inside_unknown, inside, one.stats.occupancy.unknown,
+      cell.stats.occupancy.unknown, cell.stats.frames);
   EXPECT_GT(rays, 1000u);
-  EXPECT_LE(static_cast<double>(through_unknown), 0.005 * static_cast<double>(rays)) << "unknown space where a view reached";
-  EXPECT_GE(static_cast<double>(inside_unknown), 0.99 * static_cast<double>(inside)) << "the table's inside not unknown";
+  EXPECT_LE(static_cast<double>(through_unknown), 0.005 * static_cast<double>(rays))
+      << "unknown space where a view reached";
+  EXPECT_GE(static_cast<double>(inside_unknown), 0.99 * static_cast<double>(inside))
+      << "the table's inside not unknown";
   EXPECT_GT(one.stats.occupancy.unknown, cell.stats.occupancy.unknown) << "more views must leave less unknown";
 }
 

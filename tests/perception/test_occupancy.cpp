@@ -105,7 +105,7 @@ TEST(OccupancyMap, WrittenAsAnOctoMapTheVoxelsKeepTheirState) {
   std::filesystem::remove(file);
   EXPECT_DOUBLE_EQ(tree.getResolution(), 0.02);
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(1.01, 0, 0), Eigen::Vector3d(1.2, 0, 0),
-                                  Eigen::Vector3d(0.9, 0.15, -0.15)}) {
+                                   Eigen::Vector3d(0.9, 0.15, -0.15)}) {
     const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
     const Space s = !node ? Space::Unknown : tree.isNodeOccupied(node) ? Space::Occupied : Space::Free;
     EXPECT_EQ(s, map.at(p)) << p.transpose();

@@ -44,8 +44,8 @@ void expectKeepsWhatPclKeeps(const perception::PointCloud& frame, const std::str
   std::size_t disagree = 0;
   for (std::size_t i = 0; i < fused.size(); ++i) disagree += our_kept.count(i) != pcl_kept.count(i);
   const double share = static_cast<double>(disagree) / static_cast<double>(fused.size());
-  std::printf("[ %s ] %zu points: PCL removes %zu, ours %zu, decisions differ on %zu (%.2f %%)\n", name.c_str(), fused.size(),
-              fused.size() - pcl_kept.size(), fused.size() - our_kept.size(), disagree, 100.0 * share);
+  std::printf("[ %s ] %zu points: PCL removes %zu, ours %zu, decisions differ on %zu (%.2f %%)\n", name.c_str(),
+              fused.size(), fused.size() - pcl_kept.size(), fused.size() - our_kept.size(), disagree, 100.0 * share);
   // Both remove what lies above the same statistic's threshold; the neighbours beyond two voxels
   // are only bounded, so decisions may differ near the threshold (0.06-0.96 % of the points on
   // these frames), never on many points.

@@ -257,9 +257,11 @@ TEST_F(PcdFiles, WhatPclWouldHaveMisread) {
   // A line of blanks is no point (PCL made it one at the origin and shifted the rest).
   EXPECT_EQ(read("DATA ascii\n0 0 1\n  \t\n0.5 0 1\n0 0.5 1\n").cloud.points[1], Eigen::Vector3f(0.5f, 0, 1));
   // PCL read 8 here, and 0 as a file's first value.
-  EXPECT_NE(refusal("DATA ascii\n0 0 1\n0x1p3 0 1\n0 0.5 1\n").find("point 1: '0x1p3' is not a number"), std::string::npos);
+  EXPECT_NE(refusal("DATA ascii\n0 0 1\n0x1p3 0 1\n0 0.5 1\n").find("point 1: '0x1p3' is not a number"),
+            std::string::npos);
   // PCL split at spaces, tabs and carriage returns only, and made a zero point of this line.
-  EXPECT_NE(refusal("DATA ascii\n0 0 1\n0.5 0\v1\n0 0.5 1\n").find("point 1: '0\\x0b1' is not a number"), std::string::npos)
+  EXPECT_NE(refusal("DATA ascii\n0 0 1\n0.5 0\v1\n0 0.5 1\n").find("point 1: '0\\x0b1' is not a number"),
+            std::string::npos)
       << refusal("DATA ascii\n0 0 1\n0.5 0\v1\n0 0.5 1\n");
   // A header written twice: PCL parsed on and took the second one's word for the data.
   EXPECT_NE(refusal("DATA binary\n" + header + "DATA binary\n" + std::string(36, '\0'))

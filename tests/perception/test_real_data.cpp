@@ -15,7 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 using perception::PointCloud;
 
-const char* kFrames[] = {"learn0", "learn5", "learn10", "learn17", "learn21", "learn25", "learn30", "learn33", "learn40"};
+const char* kFrames[] = {"learn0",  "learn5",  "learn10", "learn17", "learn21",
+                         "learn25", "learn30", "learn33", "learn40"};
 
 fs::path mosd(const std::string& name) { return sharedDir() / "data/kinect/mosd-learn" / (name + ".pcd"); }
 
@@ -41,7 +42,8 @@ Labelled labelled(const fs::path& file) {
 class MosdFrame : public ::testing::TestWithParam<const char*> {
  protected:
   void SetUp() override {
-    if (!fs::exists(mosd(GetParam()))) GTEST_SKIP() << mosd(GetParam()) << " absent: the shared real data is not on this machine";
+    if (!fs::exists(mosd(GetParam())))
+      GTEST_SKIP() << mosd(GetParam()) << " absent: the shared real data is not on this machine";
   }
 };
 
@@ -50,7 +52,8 @@ class MosdFrame : public ::testing::TestWithParam<const char*> {
 std::vector<const geometry::SupportSurface*> tableSurfaces(const geometry::Scene& scene, const Plane& table) {
   std::vector<const geometry::SupportSurface*> out;
   for (const auto& s : scene.support_surfaces)
-    if (angleDeg(s.normal, table.normal) < 3.0 && std::abs(s.normal.dot(table.centroid) + s.offset) < 0.01) out.push_back(&s);
+    if (angleDeg(s.normal, table.normal) < 3.0 && std::abs(s.normal.dot(table.centroid) + s.offset) < 0.01)
+      out.push_back(&s);
   return out;
 }
 
@@ -136,11 +139,12 @@ TEST_P(MosdFrame, TableClaimsTheObservedTableAndNoShadows) {
   const double unobserved_share = samples ? static_cast<double>(unobserved) / static_cast<double>(samples) : 0.0;
   const double truth_area = coveredArea(onSurface(frame, standing), 0.01);
   const double area_ratio = claimed / truth_area;
-  std::printf("[ %-7s ] table: %zu surface(s), angle %.2f deg, offset %.1f mm, %.1f%% of %zu labelled points inside, "
-              "%.1f%% of the claimed area over 3 cm from an observed point, area %.3f m2 vs %.3f m2 table + footprints "
-              "(ratio %.3f)\n",
-              GetParam(), table.size(), angle, offset_error * 1000, 100 * inside_fraction, truth.table.size(),
-              100 * unobserved_share, claimed, truth_area, area_ratio);
+  std::printf(
+      "[ %-7s ] table: %zu surface(s), angle %.2f deg, offset %.1f mm, %.1f%% of %zu labelled points inside, "
+      "%.1f%% of the claimed area over 3 cm from an observed point, area %.3f m2 vs %.3f m2 table + footprints "
+      "(ratio %.3f)\n",
+      GetParam(), table.size(), angle, offset_error * 1000, 100 * inside_fraction, truth.table.size(),
+      100 * unobserved_share, claimed, truth_area, area_ratio);
   EXPECT_LT(angle, 2.0);
   EXPECT_LT(offset_error, 0.01);
   EXPECT_GE(inside_fraction, 0.90);
@@ -186,8 +190,9 @@ TEST_P(MosdFrame, BoxTopsOfFiveCentimetresAreSupportSurfaces) {
       if (inside > best) best = inside, match = &s;
     }
     const double share = static_cast<double>(best) / static_cast<double>(patch.size());
-    std::printf("[ %-7s ] object %u: level top %.0f cm2 at %.0f mm above the table -> %s (%.0f%% of its points inside)\n",
-                GetParam(), label, covered * 1e4, height * 1000, match ? match->id.c_str() : "NOT FOUND", 100 * share);
+    std::printf(
+        "[ %-7s ] object %u: level top %.0f cm2 at %.0f mm above the table -> %s (%.0f%% of its points inside)\n",
+        GetParam(), label, covered * 1e4, height * 1000, match ? match->id.c_str() : "NOT FOUND", 100 * share);
     if (match && share >= 0.5) ++found;
   }
   EXPECT_EQ(found, expected) << "level box tops of at least 5 x 5 cm not found as support surfaces";

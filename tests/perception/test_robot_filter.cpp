@@ -18,9 +18,9 @@
 #include "geometry/file_io.h"
 #include "perception/cloud_ops.h"
 #include "perception/perceive.h"
+#include "perception_test_support.h"
 #include "recorder/ray_caster.h"
 #include "recorder/recording.h"
-#include "perception_test_support.h"
 #include "test_support.h"
 
 namespace cellplan::test {

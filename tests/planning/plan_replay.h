@@ -58,8 +58,12 @@ struct Replay {
           if (!holder) {
             objects.push_back({s.object->name, geometry, std::nullopt, T_world_object, {}, false});
           } else {
-            geometry::MovableObject m{s.object->name, geometry, robot.arms()[*holder].tcp, T_tcp_object,
-                                      handModel(robot, robot.arms()[*holder]).links, true};
+            geometry::MovableObject m{s.object->name,
+                                      geometry,
+                                      robot.arms()[*holder].tcp,
+                                      T_tcp_object,
+                                      handModel(robot, robot.arms()[*holder]).links,
+                                      true};
             if (second) {
               const auto& more = handModel(robot, robot.arms()[*second]).links;
               m.touching_links.insert(m.touching_links.end(), more.begin(), more.end());
@@ -71,7 +75,9 @@ struct Replay {
             objects.push_back(m);
           }
           const auto r = geometry::checkCollision(*s.world, data, q, objects);
-          if (r.collision) return fail(k, step, r.pairs.empty() ? "collision" : r.pairs.front().body_a + " <-> " + r.pairs.front().body_b);
+          if (r.collision)
+            return fail(k, step,
+                        r.pairs.empty() ? "collision" : r.pairs.front().body_a + " <-> " + r.pairs.front().body_b);
         }
       }
       // The object's state after the step.
@@ -113,8 +119,8 @@ struct Replay {
   }
 
   // The object's height where the hand holding it next lets go (the start of its release step).
-  double putDownHeight(const Plan& plan, std::size_t k, const std::string& releasing, const geometry::Pose& T_tcp_object,
-                       std::size_t holder) const {
+  double putDownHeight(const Plan& plan, std::size_t k, const std::string& releasing,
+                       const geometry::Pose& T_tcp_object, std::size_t holder) const {
     for (std::size_t j = k + 1; j < plan.steps.size(); ++j) {
       if (plan.steps[j].kind != StepKind::kRelease || plan.steps[j].arm != releasing) continue;
       geometry::KinematicsData kin(*s.robot);

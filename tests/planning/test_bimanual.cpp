@@ -3,11 +3,10 @@
 // path (measured by FK at every configuration and between them, as the robot executes them).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
-
-#include <unistd.h>
 
 #include "geometry/collision_world.h"
 #include "geometry/errors.h"
@@ -24,9 +23,9 @@ namespace {
 std::filesystem::path taskFile(const std::string& name) { return test::datasetsDir() / "tasks" / (name + ".json"); }
 
 // The worst strain of the closed chain over a plan's steps while both hands hold the object (from
-// a grasp of both hands, or the second hand closing on it, to a release): at every configuration of every path and every
-// 0.002 rad of the straight joint-space segments between them, against the hands' relative pose
-// where both closed on it. `moving` counts the steps that move it so.
+// a grasp of both hands, or the second hand closing on it, to a release): at every configuration of every path and
+// every 0.002 rad of the straight joint-space segments between them, against the hands' relative pose where both closed
+// on it. `moving` counts the steps that move it so.
 ChainError chainAlong(const geometry::RobotModel& robot, const Plan& plan, int& moving) {
   geometry::KinematicsData kin(robot);
   const geometry::Arm& a = robot.arms().front();
@@ -80,7 +79,7 @@ TEST(GraspPairs, HeavyBoxPairsLieAcrossItsCentreOfMassAndShareItsWeightWithinEac
 TEST(HandsRule, TheRobotFilesPayloadDecidesHowManyHandsCarry) {
   const auto& payload = test::hironx()->description().payload;
   ASSERT_TRUE(payload.has_value());
-  EXPECT_DOUBLE_EQ(payload->arm_kg, 1.5);  // reference/hironx/README.md: 1.5 kg per arm
+  EXPECT_DOUBLE_EQ(payload->arm_kg, 1.5);   // reference/hironx/README.md: 1.5 kg per arm
   EXPECT_DOUBLE_EQ(payload->both_kg, 3.0);  // and 3.0 kg with both
   EXPECT_EQ(handsFor(Hands::kAny, 0.2, payload).hands, Hands::kAny);
   const HandsRule heavy = handsFor(Hands::kAny, 2.0, payload);
@@ -118,10 +117,11 @@ TEST_P(BimanualTask, BothHandsCarryItOnAClosedChainThatHoldsAlongEveryPath) {
   EXPECT_TRUE(replay.run(p.result.plan)) << replay.failure;
   int moving = 0;
   const ChainError worst = chainAlong(*p.setup.robot, p.result.plan, moving);
-  std::printf("[ %s ] style %s, %zu steps, %d moved by both hands; the hands' relative pose strays at most %.4f mm, "
-              "%.4f deg\n",
-              GetParam().c_str(), p.result.plan.style.c_str(), p.result.plan.steps.size(), moving, worst.position * 1e3,
-              worst.angle * 180 / M_PI);
+  std::printf(
+      "[ %s ] style %s, %zu steps, %d moved by both hands; the hands' relative pose strays at most %.4f mm, "
+      "%.4f deg\n",
+      GetParam().c_str(), p.result.plan.style.c_str(), p.result.plan.steps.size(), moving, worst.position * 1e3,
+      worst.angle * 180 / M_PI);
   EXPECT_GE(moving, 3);  // lifted, carried, lowered
   EXPECT_TRUE(worst.within()) << worst.position << " m, " << worst.angle << " rad";
   EXPECT_TRUE(p.result.plan.steps.front().path.front().isApprox(p.setup.problem.home));
@@ -157,9 +157,9 @@ TEST(Bimanual, AnObjectOneHandCarriesGetsTheOneHandPlanWhenItIsTheCheaper) {
   const ManipulationResult forced = planManipulation(both.problem, manipulationOptions(task));
   ASSERT_TRUE(forced.found) << forced.reason;
   EXPECT_EQ(forced.plan.style.rfind("bimanual", 0), 0u) << forced.plan.style;
-  std::printf("one hand: %s, %d re-grasps, %.2f s of motion; both hands: %s, %d re-grasps, %.2f s\n", free.plan.style.c_str(),
-              free.stats.regrasps, planSeconds(free.plan), forced.plan.style.c_str(), forced.stats.regrasps,
-              planSeconds(forced.plan));
+  std::printf("one hand: %s, %d re-grasps, %.2f s of motion; both hands: %s, %d re-grasps, %.2f s\n",
+              free.plan.style.c_str(), free.stats.regrasps, planSeconds(free.plan), forced.plan.style.c_str(),
+              forced.stats.regrasps, planSeconds(forced.plan));
   EXPECT_TRUE(free.stats.regrasps < forced.stats.regrasps ||
               (free.stats.regrasps == forced.stats.regrasps && planSeconds(free.plan) <= planSeconds(forced.plan)));
 }

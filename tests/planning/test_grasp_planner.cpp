@@ -1,8 +1,7 @@
-#include "planning/grasp_planner.h"
-
 #include <gtest/gtest.h>
 
 #include "geometry/collision_world.h"
+#include "planning/grasp_planner.h"
 #include "test_meshes.h"
 #include "test_support.h"
 
@@ -36,7 +35,9 @@ TEST(GraspPlanner, TallBoxGetsManyDistinctGraspsAllWithinTheStroke) {
     EXPECT_GE(g.score, 0.0);
     EXPECT_LE(g.score, 1.0);
     // The closing axis is a box axis, the approach perpendicular to it.
-    EXPECT_NEAR(std::abs(g.T_object_tcp.linear().col(1).maxCoeff()) + std::abs(g.T_object_tcp.linear().col(1).minCoeff()), 1.0, 1e-9);
+    EXPECT_NEAR(
+        std::abs(g.T_object_tcp.linear().col(1).maxCoeff()) + std::abs(g.T_object_tcp.linear().col(1).minCoeff()), 1.0,
+        1e-9);
     EXPECT_NEAR(g.approach().dot(g.T_object_tcp.linear().col(1)), 0.0, 1e-12);
     // The hand at the grasp, fingers at the faces, does not cut into the box.
     EXPECT_FALSE(geometry::collide(geometry::CollisionGeometry(hand.shapes(g.width)), g.T_object_tcp, object,

@@ -3,19 +3,18 @@
 // exhaustive search, and the tasks with no plan.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 
-#include <unistd.h>
-
 #include "geometry/errors.h"
 #include "geometry/kinematics.h"
 #include "planning/grasp_reachability.h"
-#include "planning/task_planner.h"
 #include "planning/plan_replay.h"
+#include "planning/task_planner.h"
 #include "test_meshes.h"
 #include "test_support.h"
 
@@ -54,7 +53,8 @@ TEST_P(PaperTask, PlanIsFoundAndSurvivesAnIndependentFinerReplay) {
   EXPECT_TRUE(p.result.plan.steps.front().path.front().isApprox(p.setup.problem.home));
   EXPECT_TRUE(p.result.plan.steps.back().path.back().isApprox(p.setup.problem.home));
   for (std::size_t k = 1; k < p.result.plan.steps.size(); ++k)
-    EXPECT_TRUE(p.result.plan.steps[k].path.front().isApprox(p.result.plan.steps[k - 1].path.back(), 1e-9)) << "step " << k;
+    EXPECT_TRUE(p.result.plan.steps[k].path.front().isApprox(p.result.plan.steps[k - 1].path.back(), 1e-9))
+        << "step " << k;
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, PaperTask,
@@ -105,7 +105,8 @@ TEST(ManipulationGraph, BothHandsComponentsAreLive) {
   EXPECT_EQ(p.result.plan.style, "handover");
   ASSERT_NE(std::find(p.result.path.begin(), p.result.path.end(), componentName(9)), p.result.path.end());
   bool named_both = false;
-  for (const auto& step : p.result.plan.steps) named_both |= step.kind == StepKind::kHandover && step.grasp && step.other_grasp;
+  for (const auto& step : p.result.plan.steps)
+    named_both |= step.kind == StepKind::kHandover && step.grasp && step.other_grasp;
   EXPECT_TRUE(named_both);
   Replay replay{p.setup, {}, 0};
   EXPECT_TRUE(replay.run(p.result.plan)) << replay.failure;
@@ -119,7 +120,8 @@ TEST(ManipulationGraph, BothHandsComponentsAreLive) {
   Planned bar{setUpTask(task), {}};
   bar.result = planManipulation(bar.setup.problem, {});
   const auto& sizes = bar.result.stats.component_nodes;
-  for (int c = 0; c < kComponents; ++c) std::printf("  %3d holds in %s\n", sizes[static_cast<std::size_t>(c)], componentName(c).c_str());
+  for (int c = 0; c < kComponents; ++c)
+    std::printf("  %3d holds in %s\n", sizes[static_cast<std::size_t>(c)], componentName(c).c_str());
   EXPECT_GT(sizes[2], 0) << "no hold with both hands on the bar where it lies";
   std::filesystem::remove_all(dir);
 }
@@ -138,8 +140,9 @@ TEST(ManipulationGraph, CylinderFromTheCageNeedsNoRegrasp) {
   p.result = planManipulation(p.setup.problem, {});
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(p.result.found) << p.result.reason;
-  std::printf("[ cylinder ] style %s, %d re-grasps, %d of %d target candidates evaluated\n", p.result.plan.style.c_str(),
-              p.result.stats.regrasps, p.result.stats.targets_evaluated, p.result.stats.targets_total);
+  std::printf("[ cylinder ] style %s, %d re-grasps, %d of %d target candidates evaluated\n",
+              p.result.plan.style.c_str(), p.result.stats.regrasps, p.result.stats.targets_evaluated,
+              p.result.stats.targets_total);
   EXPECT_EQ(p.result.stats.regrasps, 0);
   EXPECT_GT(p.result.stats.targets_total, 8);
   Replay replay{p.setup, {}, 0};
@@ -151,8 +154,10 @@ TEST(ManipulationGraph, StylesAreHonouredAndUnknownOnesRefused) {
   regrasp.turn_chest = false;
   regrasp.styles = {"place-regrasp"};
   const Planned p = planTask("task2_right_cage_to_left_box", regrasp);
-  if (p.result.found) EXPECT_EQ(p.result.plan.style, "place-regrasp");
-  else EXPECT_FALSE(p.result.reason.empty());
+  if (p.result.found)
+    EXPECT_EQ(p.result.plan.style, "place-regrasp");
+  else
+    EXPECT_FALSE(p.result.reason.empty());
   ManipulationOptions left_only;
   left_only.styles = {"left"};
   const Planned l = planTask("task1_right_cage_to_table", left_only);
@@ -183,7 +188,8 @@ TEST(ManipulationGraph, FewestRegraspsEqualsTheExhaustiveMinimum) {
     ASSERT_EQ(lazy.found, all.found) << task << ": " << lazy.reason << " / " << all.reason;
     if (!all.found) continue;
     std::printf("[ %s ] lazy %d re-grasps (%d edges planned), exhaustive %d (%d edges planned of %d)\n", task.c_str(),
-                lazy.stats.regrasps, lazy.stats.edges_planned, all.stats.regrasps, all.stats.edges_planned, all.stats.edges);
+                lazy.stats.regrasps, lazy.stats.edges_planned, all.stats.regrasps, all.stats.edges_planned,
+                all.stats.edges);
     EXPECT_EQ(lazy.stats.regrasps, all.stats.regrasps) << task;
   }
 }

@@ -1,8 +1,7 @@
-#include "planning/motion_planner.h"
-
 #include <gtest/gtest.h>
 
 #include "geometry/arm_ik.h"
+#include "planning/motion_planner.h"
 #include "planning/reachability.h"
 #include "test_support.h"
 
@@ -68,7 +67,8 @@ TEST_F(WallCell, PathOverTheWallIsPlannedAndFreeAtItsResolution) {
   for (const auto& q : r.path) {
     for (int v : robot().groupNamed("larm").variables) EXPECT_EQ(q[v], start[v]);
   }
-  std::cout << r.path.size() << " waypoints, " << r.collision_checks << " collision checks, " << r.seconds * 1000 << " ms\n";
+  std::cout << r.path.size() << " waypoints, " << r.collision_checks << " collision checks, " << r.seconds * 1000
+            << " ms\n";
 }
 
 TEST_F(WallCell, GoalInTheWallIsRefusedAtOnce) {

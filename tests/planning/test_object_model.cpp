@@ -1,8 +1,7 @@
-#include "planning/object_model.h"
-
 #include <gtest/gtest.h>
 
 #include "geometry/errors.h"
+#include "planning/object_model.h"
 #include "test_meshes.h"
 
 namespace cellplan::planning {

@@ -1,5 +1,3 @@
-#include "planning/placement_planner.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -7,6 +5,7 @@
 
 #include "geometry/errors.h"
 #include "planning/grasp_reachability.h"
+#include "planning/placement_planner.h"
 #include "test_meshes.h"
 #include "test_support.h"
 
@@ -98,8 +97,8 @@ TEST_F(PaperCell, TargetOffTheSurfaceOrInAWallHasNoCandidateAndSaysWhy) {
 }
 
 TEST(PlacementTarget, BadSpecsAreRefusedByField) {
-  for (const char* spec : {"table,x=1,y=2", "surface=table,x=1", "surface=table,x=a,y=2", "surface=table,x=1,y=2,down=up",
-                           "surface=table,x=1,y=2,colour=red"}) {
+  for (const char* spec : {"table,x=1,y=2", "surface=table,x=1", "surface=table,x=a,y=2",
+                           "surface=table,x=1,y=2,down=up", "surface=table,x=1,y=2,colour=red"}) {
     EXPECT_THROW(parsePlacementTarget(spec), geometry::InputError) << spec;
   }
 }
@@ -123,7 +122,8 @@ TEST(Scene, MissingMeshAndBadFormatAreInputErrors) {
 TEST_F(PaperCell, EveryReachableGraspIsCollisionFreeWithTheObjectInTheHand) {
   const GraspSet grasps = planGrasps(box_, handModel(*test::hironx(), test::hironx()->armNamed("right")));
   // The object lying in the middle of the cage, and standing in the open middle of the table.
-  std::vector<Placement> placements = planner_.forTarget(parsePlacementTarget("surface=table,x=0.28,y=-0.28,yaw=0,down=+x"));
+  std::vector<Placement> placements =
+      planner_.forTarget(parsePlacementTarget("surface=table,x=0.28,y=-0.28,yaw=0,down=+x"));
   const auto middle = planner_.forTarget(parsePlacementTarget("surface=table,x=0.30,y=-0.05,yaw=0,down=-z"));
   placements.insert(placements.end(), middle.begin(), middle.end());
   ASSERT_EQ(placements.size(), 2u);
@@ -143,7 +143,8 @@ TEST_F(PaperCell, EveryReachableGraspIsCollisionFreeWithTheObjectInTheHand) {
     EXPECT_LT((T.translation() - expected.translation()).norm(), 1e-6);
     if (r.arm == "right") {
       const HandModel right = handModel(*test::hironx(), arm);
-      EXPECT_FALSE(geometry::checkCollision(world_, data, r.q_grasp, {heldObject(box_, object, right, T_object_tcp)}).collision);
+      EXPECT_FALSE(
+          geometry::checkCollision(world_, data, r.q_grasp, {heldObject(box_, object, right, T_object_tcp)}).collision);
       right_in_cage += r.placement == 0;
     }
   }

@@ -1,7 +1,6 @@
-#include "planning/reachability.h"
-
 #include <gtest/gtest.h>
 
+#include "planning/reachability.h"
 #include "test_support.h"
 
 namespace cellplan::planning {

@@ -1,7 +1,6 @@
-#include "planning/stable_poses.h"
-
 #include <gtest/gtest.h>
 
+#include "planning/stable_poses.h"
 #include "test_meshes.h"
 
 namespace cellplan::planning {

@@ -124,10 +124,13 @@ TEST(Tasks, BadTaskFilesNameTheField) {
 TEST(Tasks, NumbersOutOfRangeAreRefusedByName) {
   const auto dir = std::filesystem::temp_directory_path() / ("cellplan_task_numbers_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const auto error = [&](const std::string& object, const std::string& pose, const std::string& options) -> std::string {
-    std::ofstream(dir / "t.json", std::ios::trunc) << R"({"format": "cellplan.task", "version": 1, "scene": "s.json", "robot": "r.json",
-      "object": )" << object << R"(, "initial_pose": )" << pose << R"(, "target": {"surface": "table", "point": [0, 0]}, "options": )"
-                                                     << options << "}";
+  const auto error = [&](const std::string& object, const std::string& pose,
+                         const std::string& options) -> std::string {
+    std::ofstream(dir / "t.json", std::ios::trunc)
+        << R"({"format": "cellplan.task", "version": 1, "scene": "s.json", "robot": "r.json",
+      "object": )"
+        << object << R"(, "initial_pose": )" << pose
+        << R"(, "target": {"surface": "table", "point": [0, 0]}, "options": )" << options << "}";
     try {
       readTask(dir / "t.json");
       return "";
@@ -137,9 +140,11 @@ TEST(Tasks, NumbersOutOfRangeAreRefusedByName) {
   };
   const std::string object = R"({"mesh": "o.obj"})", pose = R"({"xyz": [0, 0, 0], "rpy": [0, 0, 0]})", options = "{}";
   EXPECT_EQ(error(object, pose, options), "");
-  EXPECT_NE(error(R"({"mesh": "o.obj", "mass": -1})", pose, options).find("mass (kg): -1 is not a finite number"), std::string::npos);
+  EXPECT_NE(error(R"({"mesh": "o.obj", "mass": -1})", pose, options).find("mass (kg): -1 is not a finite number"),
+            std::string::npos);
   EXPECT_NE(error(R"({"mesh": "o.obj", "scale": 0})", pose, options).find("scale: 0 is not"), std::string::npos);
-  EXPECT_NE(error(object, R"({"xyz": [1e300, 0, 0], "rpy": [0, 0, 0]})", options).find("initial_pose.xyz"), std::string::npos);
+  EXPECT_NE(error(object, R"({"xyz": [1e300, 0, 0], "rpy": [0, 0, 0]})", options).find("initial_pose.xyz"),
+            std::string::npos);
   EXPECT_NE(error(object, pose, R"({"time_limit": -5})").find("time_limit (s): -5 is not"), std::string::npos);
   EXPECT_NE(error(object, pose, R"({"seed": -1})").find("seed must be a whole number"), std::string::npos);
   std::filesystem::remove_all(dir);

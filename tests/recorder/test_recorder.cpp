@@ -487,11 +487,14 @@ TEST(RayCaster, TheRobotsLinksAreClosedSurfacesWhereForwardKinematicsPutsThem) {
   }
   // The right wrist's box (5 x 10 x 7 cm about a point 1 cm behind its link's origin): its eight
   // corners half its diagonal from where FK puts that point.
-  const auto wrist = std::find_if(links.begin(), links.end(), [](const Surface& s) { return s.id == "RARM_JOINT5_Link"; });
+  const auto wrist =
+      std::find_if(links.begin(), links.end(), [](const Surface& s) { return s.id == "RARM_JOINT5_Link"; });
   ASSERT_NE(wrist, links.end());
   ASSERT_EQ(wrist->mesh.vertices.size(), 8u);
-  const Eigen::Vector3d centre = geometry::linkPose(*robot, robot->linkNamed("RARM_JOINT5_Link"), q) * Eigen::Vector3d(-0.01, 0, 0);
-  for (const auto& v : wrist->mesh.vertices) EXPECT_NEAR((v - centre).norm(), Eigen::Vector3d(0.05, 0.1, 0.07).norm() / 2, 1e-9);
+  const Eigen::Vector3d centre =
+      geometry::linkPose(*robot, robot->linkNamed("RARM_JOINT5_Link"), q) * Eigen::Vector3d(-0.01, 0, 0);
+  for (const auto& v : wrist->mesh.vertices)
+    EXPECT_NEAR((v - centre).norm(), Eigen::Vector3d(0.05, 0.1, 0.07).norm() / 2, 1e-9);
 }
 
 TEST(Recording, TheRobotIsInTheFramesAndItsJointAnglesBeside) {

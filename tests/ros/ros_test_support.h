@@ -33,7 +33,8 @@ inline int freeLoopbackPort() {
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t length = sizeof a;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length) != 0)
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length) != 0)
     throw std::runtime_error("no free port");
   ::close(fd);
   return ntohs(a.sin_port);
@@ -103,7 +104,8 @@ class Child {
 };
 
 // Runs a program to its end: its exit code and output.
-inline std::pair<int, std::string> run(const std::vector<std::string>& argv, const std::filesystem::path& output, double timeout_s) {
+inline std::pair<int, std::string> run(const std::vector<std::string>& argv, const std::filesystem::path& output,
+                                       double timeout_s) {
   Child c(argv, output);
   const int code = c.wait(timeout_s);
   return {code, c.output()};
@@ -124,7 +126,8 @@ class RosMaster {
     ::setenv("ROS_IP", "127.0.0.1", 1);
     ::setenv("ROS_HOSTNAME", "127.0.0.1", 1);
     ::setenv("ROS_LOG_DIR", log.parent_path().c_str(), 1);
-    process_ = std::make_unique<Child>(std::vector<std::string>{"rosmaster", "--core", "-p", std::to_string(port_)}, log);
+    process_ =
+        std::make_unique<Child>(std::vector<std::string>{"rosmaster", "--core", "-p", std::to_string(port_)}, log);
     for (int i = 0; i < 500 && !accepts(port_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (!accepts(port_)) why_ = "rosmaster did not answer on port " + std::to_string(port_);
   }

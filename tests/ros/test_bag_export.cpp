@@ -4,13 +4,13 @@
 // as markers. A plan that fails the motion check writes nothing.
 
 #include <gtest/gtest.h>
-
-#include <algorithm>
 #include <moveit_msgs/DisplayTrajectory.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <trajectory_msgs/JointTrajectory.h>
 #include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
 
 #include "execution/bag_export.h"
 #include "execution/controller.h"
@@ -36,7 +36,9 @@ std::vector<Message> read(const fs::path& file, const std::string& topic) {
   return messages;
 }
 
-Eigen::VectorXd vector(const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())); }
+Eigen::VectorXd vector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
 
 class BagExport : public ::testing::Test {
  protected:
@@ -52,7 +54,8 @@ TEST_F(BagExport, ReadBackItIsThePlanAsTheControllerIsSentIt) {
   const auto& robot = *hironx();
   const planning::Plan plan = rightPickAndPlace(robot);
   const execution::TimingLimits limits = execution::timingLimits(robot);
-  const std::vector<Eigen::Vector3d> object_path{{0.30, -0.25, -0.15}, {0.30, -0.25, -0.07}, {0.30, -0.10, -0.07}, {0.30, -0.10, -0.15}};
+  const std::vector<Eigen::Vector3d> object_path{
+      {0.30, -0.25, -0.15}, {0.30, -0.25, -0.07}, {0.30, -0.10, -0.07}, {0.30, -0.10, -0.15}};
   const fs::path file = folder_ / "plan.bag";
   const double total = execution::writePlanBag(file, MotionChecker(hironx(), nullptr), plan, limits, object_path, 0.05);
 
@@ -91,7 +94,8 @@ TEST_F(BagExport, ReadBackItIsThePlanAsTheControllerIsSentIt) {
   Eigen::VectorXd q_half;
   step0.evaluate(0.5 * step0.duration(), q_half);
   const auto half = std::min_element(whole.points.begin(), whole.points.end(), [&](const auto& a, const auto& b) {
-    return std::abs(a.time_from_start.toSec() - 0.5 * step0.duration()) < std::abs(b.time_from_start.toSec() - 0.5 * step0.duration());
+    return std::abs(a.time_from_start.toSec() - 0.5 * step0.duration()) <
+           std::abs(b.time_from_start.toSec() - 0.5 * step0.duration());
   });
   // Sampled every 50 ms: the nearest point is within 25 ms, at most 1 rad/s x 25 ms away.
   EXPECT_LT((vector(half->positions) - q_half).cwiseAbs().maxCoeff(), 0.025 + 1e-9);
@@ -108,10 +112,14 @@ TEST_F(BagExport, ReadBackItIsThePlanAsTheControllerIsSentIt) {
   for (std::size_t k = 0; k < plan.steps.size(); ++k) {
     const auto& points = display.trajectory[k].joint_trajectory.points;
     ASSERT_GE(points.size(), 2u) << "step " << k;
-    EXPECT_LT((vector(points.front().positions) - plan.steps[k].path.front()).cwiseAbs().maxCoeff(), 1e-12) << "step " << k;
-    EXPECT_LT((vector(points.back().positions) - plan.steps[k].path.back()).cwiseAbs().maxCoeff(), 1e-12) << "step " << k;
+    EXPECT_LT((vector(points.front().positions) - plan.steps[k].path.front()).cwiseAbs().maxCoeff(), 1e-12)
+        << "step " << k;
+    EXPECT_LT((vector(points.back().positions) - plan.steps[k].path.back()).cwiseAbs().maxCoeff(), 1e-12)
+        << "step " << k;
   }
-  EXPECT_LT((vector(display.trajectory_start.joint_state.position) - plan.steps.front().path.front()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(
+      (vector(display.trajectory_start.joint_state.position) - plan.steps.front().path.front()).cwiseAbs().maxCoeff(),
+      1e-12);
 
   // The object's path, in WAIST, and where it starts and ends.
   const auto markers = read<visualization_msgs::MarkerArray>(file, execution::kBagObjectTopic);

@@ -18,8 +18,8 @@
 
 #include <iomanip>
 #include <iostream>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <mutex>
 
 #include "execution/ros_controller.h"
@@ -38,10 +38,10 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kTimeScale = 2.0;       // hironx-sim's speed-up: the plan's 15.6 s of motion in about 8 s
-constexpr double kStepEndTolerance = 0.01;   // rad, what the issue asks
-constexpr double kFingerTolerance = 0.001;   // m: a finger's 0.01 would be a fifth of its travel
-constexpr double kStillTolerance = 1e-9;     // rad: "constant"; the simulator holds a stopped joint exactly
+constexpr double kTimeScale = 2.0;          // hironx-sim's speed-up: the plan's 15.6 s of motion in about 8 s
+constexpr double kStepEndTolerance = 0.01;  // rad, what the issue asks
+constexpr double kFingerTolerance = 0.001;  // m: a finger's 0.01 would be a fifth of its travel
+constexpr double kStillTolerance = 1e-9;    // rad: "constant"; the simulator holds a stopped joint exactly
 
 struct Sample {
   Clock::time_point received;
@@ -61,10 +61,12 @@ class JointStateRecorder {
 
  private:
   void on(const sensor_msgs::JointState& m) {
-    Sample s{Clock::now(), Eigen::VectorXd::Zero(robot_.variableCount()), Eigen::VectorXd::Zero(robot_.variableCount())};
+    Sample s{Clock::now(), Eigen::VectorXd::Zero(robot_.variableCount()),
+             Eigen::VectorXd::Zero(robot_.variableCount())};
     for (std::size_t j = 0; j < m.name.size(); ++j)
       for (int v = 0; v < robot_.variableCount(); ++v)
-        if (robot_.variableName(v) == m.name[j]) s.q[v] = m.position[j], s.velocity[v] = j < m.velocity.size() ? m.velocity[j] : 0.0;
+        if (robot_.variableName(v) == m.name[j])
+          s.q[v] = m.position[j], s.velocity[v] = j < m.velocity.size() ? m.velocity[j] : 0.0;
     std::lock_guard lock(mutex_);
     samples_.push_back(std::move(s));
   }
@@ -108,9 +110,10 @@ class RosExecution : public ::testing::Test {
     spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
     spinner_->start();
     // The plan of task 1 (the right arm takes the box out of the cage onto the table).
-    const auto [code, out] = run({CELLPLAN_BINARY, "plan", (datasetsDir() / "tasks/task1_right_cage_to_table.json").string(), "-o",
-                                  (folder_ / "plan.json").string()},
-                                 folder_ / "plan.log", 300);
+    const auto [code, out] =
+        run({CELLPLAN_BINARY, "plan", (datasetsDir() / "tasks/task1_right_cage_to_table.json").string(), "-o",
+             (folder_ / "plan.json").string()},
+            folder_ / "plan.log", 300);
     ASSERT_EQ(code, 0) << out;
   }
   static void TearDownTestSuite() {
@@ -130,7 +133,8 @@ class RosExecution : public ::testing::Test {
     auto sim = std::make_unique<Child>(argv, folder_ / (name + ".log"));
     for (int i = 0; i < 500 && sim->output().find("serving ROS") == std::string::npos; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (sim->output().find("serving ROS") == std::string::npos) throw std::runtime_error("hironx-sim --ros: " + sim->output());
+    if (sim->output().find("serving ROS") == std::string::npos)
+      throw std::runtime_error("hironx-sim --ros: " + sim->output());
     return sim;
   }
 
@@ -150,7 +154,8 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
   std::vector<ros::Publisher> cancels;
   for (const auto& [group, action] : execution::RosControllerOptions().actions) {
     cancels.push_back(node_->advertise<actionlib_msgs::GoalID>(action + "/cancel", 1));
-    for (int i = 0; i < 300 && cancels.back().getNumSubscribers() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 300 && cancels.back().getNumSubscribers() == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     ASSERT_GT(cancels.back().getNumSubscribers(), 0u) << action;
   }
 
@@ -184,12 +189,13 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
   const double moved_after = still > 0 ? (samples[still].q - samples[still - 1].q).cwiseAbs().maxCoeff() : 0.0;
   std::cout << std::fixed << std::setprecision(1) << "stop: every joint constant " << halt_ms
             << " ms after the cancel (the /joint_states message of that moment; messages every 10 ms), held for "
-            << std::chrono::duration<double, std::milli>(samples.back().received - samples[still].received).count() << " ms; last step "
-            << std::setprecision(5) << moved_after << " rad\n";
+            << std::chrono::duration<double, std::milli>(samples.back().received - samples[still].received).count()
+            << " ms; last step " << std::setprecision(5) << moved_after << " rad\n";
   EXPECT_LT(halt_ms, 100.0);
 
-  const auto [code, resumed] = run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros", "--resume-from", "auto"},
-                                   folder_ / "execute_resume.log", 120);
+  const auto [code, resumed] =
+      run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros", "--resume-from", "auto"},
+          folder_ / "execute_resume.log", 120);
   EXPECT_EQ(code, 0) << resumed;
   EXPECT_NE(resumed.find("plan done"), std::string::npos) << resumed;
 
@@ -205,8 +211,8 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
       if (best <= kStepEndTolerance && d > best) break;
       if (d < best) best = d, at = i;
     }
-    std::cout << "step " << k << " (" << planning::toString(plan.steps[k].kind) << "): end reached within " << std::setprecision(6) << best
-              << " rad\n";
+    std::cout << "step " << k << " (" << planning::toString(plan.steps[k].kind) << "): end reached within "
+              << std::setprecision(6) << best << " rad\n";
     ASSERT_LE(best, kStepEndTolerance) << "step " << k;
     from = at;
   }
@@ -217,17 +223,21 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
 TEST_F(RosExecution, AMotionIntoACollisionOnlyTheControllerSeesIsAFaultWithTheReason) {
   const auto& robot = *hironx();
   const planning::Plan plan = planning::readPlan(folder_ / "plan.json", robot);
-  const Eigen::Vector3d hand = geometry::linkPose(robot, robot.armNamed("right").tcp, plan.steps[0].path.back()).translation();
+  const Eigen::Vector3d hand =
+      geometry::linkPose(robot, robot.armNamed("right").tcp, plan.steps[0].path.back()).translation();
   geometry::TriangleMesh box;
-  geometry::appendBox(box, Eigen::AlignedBox3d(hand - Eigen::Vector3d::Constant(0.03), hand + Eigen::Vector3d::Constant(0.03)));
+  geometry::appendBox(
+      box, Eigen::AlignedBox3d(hand - Eigen::Vector3d::Constant(0.03), hand + Eigen::Vector3d::Constant(0.03)));
   geometry::Scene crate;
   crate.obstacles.push_back({"crate", "convex", "crate.obj", std::make_shared<const geometry::TriangleMesh>(box)});
   geometry::saveMesh(folder_ / "crate.obj", box);
   geometry::writeFileAtomically(folder_ / "crate_scene.json", geometry::sceneJson(crate));
   const auto sim = startSimulator("sim_crate", {"--scene", (folder_ / "crate_scene.json").string()});
 
-  const auto [code, out] = run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros"}, folder_ / "execute_crate.log", 120);
-  std::cout << "fault: exit " << code << "\n" << out.substr(out.find("execution stopped") == std::string::npos ? 0 : out.find("execution stopped"));
+  const auto [code, out] =
+      run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros"}, folder_ / "execute_crate.log", 120);
+  std::cout << "fault: exit " << code << "\n"
+            << out.substr(out.find("execution stopped") == std::string::npos ? 0 : out.find("execution stopped"));
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("execution stopped at step 0"), std::string::npos) << out;
   EXPECT_NE(out.find("collides"), std::string::npos) << out;
@@ -259,8 +269,9 @@ TEST_F(RosExecution, AControllerLostMidMotionIsAConnectionFaultAndNoStopIsClaime
 // `cellplan run --controller ros`: the whole job (perceive, plan, execute) onto the ROS interface.
 TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
   const auto sim = startSimulator("sim_run", {});
-  const auto [code, out] = run({CELLPLAN_BINARY, "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
-                               folder_ / "run.log", 600);
+  const auto [code, out] =
+      run({CELLPLAN_BINARY, "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
+          folder_ / "run.log", 600);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("'s plan on the cell's ROS interface"), std::string::npos) << out;
   EXPECT_NE(out.find("object placed"), std::string::npos) << out;
@@ -271,7 +282,8 @@ TEST_F(RosExecution, NoMasterIsAConnectionError) {
   const std::string saved = std::getenv("ROS_MASTER_URI");
   const std::string nowhere = "http://127.0.0.1:" + std::to_string(freeLoopbackPort());
   ::setenv("ROS_MASTER_URI", nowhere.c_str(), 1);
-  const auto [code, out] = run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros"}, folder_ / "execute_nomaster.log", 60);
+  const auto [code, out] = run({CELLPLAN_BINARY, "execute", (folder_ / "plan.json").string(), "--ros"},
+                               folder_ / "execute_nomaster.log", 60);
   ::setenv("ROS_MASTER_URI", saved.c_str(), 1);
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("no ROS master answers at " + nowhere), std::string::npos) << out;

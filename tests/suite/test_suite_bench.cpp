@@ -61,8 +61,8 @@ class SmallSuite : public ::testing::Test {
 
 TEST_F(SmallSuite, BenchWritesTheFigures) {
   const fs::path out = work_ / "bench.json";
-  const int code = run(std::string(CELLPLAN_BINARY) + " bench --suite '" + suite_.string() + "' --out '" + out.string() +
-                           "' --jobs 2 --time-limit 120",
+  const int code = run(std::string(CELLPLAN_BINARY) + " bench --suite '" + suite_.string() + "' --out '" +
+                           out.string() + "' --jobs 2 --time-limit 120",
                        work_ / "bench.log");
   std::ifstream log(work_ / "bench.log");
   const std::string said((std::istreambuf_iterator<char>(log)), {});

@@ -27,12 +27,13 @@ struct RosNames {
 execution::RosControllerOptions rosControllerOptions(const RosNames& names, const geometry::RobotModel& robot);
 
 struct ControllerChoice {
-  std::string address;   // HOST:PORT of a running controller; "ros": the cell's ROS interface; empty: a hironx-sim of its own
-  RosNames ros;          // with "ros"
-  std::string simulator;  // with a hironx-sim of its own: the binary,
+  std::string
+      address;   // HOST:PORT of a running controller; "ros": the cell's ROS interface; empty: a hironx-sim of its own
+  RosNames ros;  // with "ros"
+  std::string simulator;     // with a hironx-sim of its own: the binary,
   double time_scale = 20.0;  // its speed-up,
-  std::string scene;     // the scene.json it checks motion against (empty: none)
-  std::string robot;     // and the robot's description file (empty: hironx-sim's default)
+  std::string scene;         // the scene.json it checks motion against (empty: none)
+  std::string robot;         // and the robot's description file (empty: hironx-sim's default)
 
   bool ros_interface() const { return address == "ros"; }
 };

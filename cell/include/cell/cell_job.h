@@ -30,8 +30,8 @@ const char* toString(CellStage stage);  // "perception", "planning", "execution"
 struct CellJobRequest {
   std::filesystem::path dataset;  // the recording; empty: the task is planned in its own scene file
   perception::DatasetOptions dataset_options;
-  planning::Task task;            // read and checked by the caller, before the long perception
-  std::string robot_at;           // "auto": a recording without a camera pose gets a virtual robot (cell_stages.h)
+  planning::Task task;   // read and checked by the caller, before the long perception
+  std::string robot_at;  // "auto": a recording without a camera pose gets a virtual robot (cell_stages.h)
   perception::PerceptionOptions perception;
   std::optional<std::uint64_t> seed;  // the planner's; default the task's
   std::optional<double> time_limit;   // planner seconds; default the task's
@@ -48,13 +48,13 @@ struct CellJobEvents {
 };
 
 struct CellJobResult {
-  int exit = 0;                  // 0 done; 1 the task cannot be done (no plan, execution stopped); 2 bad input
-  std::string reason;            // why not, in words
+  int exit = 0;        // 0 done; 1 the task cannot be done (no plan, execution stopped); 2 bad input
+  std::string reason;  // why not, in words
   std::optional<CellStage> failed_stage;
   std::optional<PerceivedTask> perceived;  // with a recording
   std::optional<PlannedTask> planned;
   std::optional<execution::ExecutionResult> executed;
-  std::string controller;        // what it executed on, in words
+  std::string controller;                                                  // what it executed on, in words
   double perception_s = 0, planning_s = 0, timing_s = 0, execution_s = 0;  // timing: trajectory.json
   // The object where the plan puts it down against the planned placement, once executed.
   std::optional<double> placement_error_mm, placement_error_deg;
@@ -66,6 +66,7 @@ struct CellJobResult {
 // (and .svg), plan.json, trajectory.json and execution.log. A bad input (InputError) ends it
 // with exit 2, a task that cannot be done or a controller that fails with exit 1, the reason
 // given; anything else is thrown.
-CellJobResult runCellJob(const CellJobRequest& request, const std::filesystem::path& work, const CellJobEvents& events = {});
+CellJobResult runCellJob(const CellJobRequest& request, const std::filesystem::path& work,
+                         const CellJobEvents& events = {});
 
 }  // namespace cellplan::cell

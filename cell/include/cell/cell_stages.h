@@ -18,10 +18,10 @@ namespace cellplan::cell {
 
 struct PerceivedTask {
   std::shared_ptr<const geometry::RobotModel> robot;  // the task's, loaded once: perception filtered it out
-  perception::PerceivedCell cell;  // scene and cloud in WAIST
-  planning::Task task;             // its target surface named as the perceived scene names it
-  int object_pieces = 0;           // perceived pieces taken as the object itself, dropped
-  bool robot_placed = false;       // robot_at "auto": a virtual robot at the table, a demonstration task
+  perception::PerceivedCell cell;                     // scene and cloud in WAIST
+  planning::Task task;                                // its target surface named as the perceived scene names it
+  int object_pieces = 0;                              // perceived pieces taken as the object itself, dropped
+  bool robot_placed = false;  // robot_at "auto": a virtual robot at the table, a demonstration task
 };
 
 // The task's robot is removed from the recording's frames (perception's robot filter, at the
@@ -30,7 +30,8 @@ struct PerceivedTask {
 // table, and the task's object is moved between two free spots of it; otherwise such a recording
 // is refused (InputError). Throws InputError for a bad dataset or a target on no perceived surface.
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
-                              const perception::PerceptionOptions& options = {}, const perception::Progress& progress = {});
+                              const perception::PerceptionOptions& options = {},
+                              const perception::Progress& progress = {});
 
 // A target's surface as the perceived scene names it: the one given if it is there under the
 // target point, else the highest surface under the point (what an operator clicking it means).

@@ -35,8 +35,9 @@ std::vector<double> linkPoses(const geometry::RobotModel& robot, const Eigen::Ve
 // The plan's timeline: `steps` ({kind, arm, start, duration, frame: its first frame}),
 // `duration`, and `frames` ({step: s between frames, links: linkPoses, object: its pose}), the
 // robot every frame_step of each step (TimedPath::sample), the object where the plan carries it.
-nlohmann::json timelineView(const geometry::RobotModel& robot, const planning::Plan& plan, const execution::TimedPlan& timed,
-                            const geometry::Pose& T_world_object_initial, double frame_step);
+nlohmann::json timelineView(const geometry::RobotModel& robot, const planning::Plan& plan,
+                            const execution::TimedPlan& timed, const geometry::Pose& T_world_object_initial,
+                            double frame_step);
 
 std::vector<double> poseArray(const geometry::Pose& T);
 

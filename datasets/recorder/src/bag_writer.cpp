@@ -52,8 +52,8 @@ sensor_msgs::CameraInfo cameraInfo(const BagCamera& c, const ros::Time& stamp) {
 
 }  // namespace
 
-geometry_msgs::TransformStamped transformMessage(const std::string& parent, const std::string& child, const ros::Time& stamp,
-                                                 const Eigen::Isometry3d& T_parent_child) {
+geometry_msgs::TransformStamped transformMessage(const std::string& parent, const std::string& child,
+                                                 const ros::Time& stamp, const Eigen::Isometry3d& T_parent_child) {
   geometry_msgs::TransformStamped t;
   t.header.stamp = stamp;
   t.header.frame_id = parent;
@@ -76,8 +76,10 @@ struct BagWriter::Bag {
 BagWriter::BagWriter(fs::path destination, BagCamera camera, std::vector<std::string> joint_names, BagDepth depth)
     : destination_(std::move(destination)), camera_(camera), joint_names_(std::move(joint_names)), depth_(depth) {
   std::error_code ec;
-  if (destination_.extension() != ".bag") throw geometry::InputError(destination_.string() + ": a bag's name ends in .bag");
-  if (fs::is_directory(destination_, ec)) throw geometry::InputError(destination_.string() + ": is a folder, not a bag file");
+  if (destination_.extension() != ".bag")
+    throw geometry::InputError(destination_.string() + ": a bag's name ends in .bag");
+  if (fs::is_directory(destination_, ec))
+    throw geometry::InputError(destination_.string() + ": is a folder, not a bag file");
   staging_ = destination_.parent_path() / (destination_.filename().string() + ".tmp");
   bag_ = std::make_unique<Bag>();
   try {
@@ -96,13 +98,16 @@ BagWriter::~BagWriter() {
 
 void BagWriter::addFrame(const BagFrame& frame) {
   if (frame.depth.size() != std::size_t(camera_.width) * camera_.height)
-    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) + " s: " + std::to_string(frame.depth.size()) +
-                               " pixels for a " + std::to_string(camera_.width) + "x" + std::to_string(camera_.height) + " camera");
+    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) +
+                               " s: " + std::to_string(frame.depth.size()) + " pixels for a " +
+                               std::to_string(camera_.width) + "x" + std::to_string(camera_.height) + " camera");
   if (frame.joint_positions.size() != joint_names_.size())
-    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) + " s: " + std::to_string(frame.joint_positions.size()) +
-                               " joint positions for " + std::to_string(joint_names_.size()) + " joints");
+    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) +
+                               " s: " + std::to_string(frame.joint_positions.size()) + " joint positions for " +
+                               std::to_string(joint_names_.size()) + " joints");
   if (!(frame.timestamp > last_timestamp_) || !(frame.timestamp > 0))
-    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) + " s: not positive and later than the last");
+    throw geometry::InputError("bag frame at " + std::to_string(frame.timestamp) +
+                               " s: not positive and later than the last");
   const ros::Time stamp(frame.timestamp);
   if (last_timestamp_ < 0) {
     tf2_msgs::TFMessage fixed;
@@ -112,7 +117,8 @@ void BagWriter::addFrame(const BagFrame& frame) {
   last_timestamp_ = frame.timestamp;
 
   tf2_msgs::TFMessage moving;
-  moving.transforms.push_back(transformMessage(kBaseFrame, kCameraLink, stamp, frame.T_waist_camera * linkToOptical().inverse()));
+  moving.transforms.push_back(
+      transformMessage(kBaseFrame, kCameraLink, stamp, frame.T_waist_camera * linkToOptical().inverse()));
   bag_->bag.write("/tf", stamp, moving);
   if (!joint_names_.empty()) {
     sensor_msgs::JointState joints;

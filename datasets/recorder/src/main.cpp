@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
                  "Also write the recording as a ROS 1 bag (depth 16UC1 mm, camera_info, /tf_static and /tf to WAIST, "
                  "/joint_states; replaced as a whole)");
   std::string bag_depth = "mm";
-  app.add_option("--bag-depth", bag_depth, "The bag's depth: mm (16UC1, as a Kinect's driver records) or m (32FC1, as measured)")
+  app.add_option("--bag-depth", bag_depth,
+                 "The bag's depth: mm (16UC1, as a Kinect's driver records) or m (32FC1, as measured)")
       ->capture_default_str()
       ->check(CLI::IsMember({"mm", "m"}));
   app.add_option("--from", from, "Write the --bag of this recorded dataset folder instead of rendering one");
@@ -89,7 +90,9 @@ int main(int argc, char** argv) {
                  "joint_states.txt (without it: the cell alone)");
   app.add_option("--robot-pose", robot_pose, "Named pose of the --robot its links are rendered at")
       ->capture_default_str();
-  app.add_option("--floor", request.floor, "Height of the room's floor in WAIST (m), rendered under the cell; none: rays that miss the cell have no reading");
+  app.add_option("--floor", request.floor,
+                 "Height of the room's floor in WAIST (m), rendered under the cell; none: rays that miss the cell have "
+                 "no reading");
   app.add_option("--frames", request.sweep.frames, "Frames along the sweep")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
@@ -104,21 +107,26 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 180.0));
   try {
     app.parse(argc, argv);
-    const auto depth = bag_depth == "m" ? cellplan::recorder::BagDepth::Metres : cellplan::recorder::BagDepth::Millimetres;
+    const auto depth =
+        bag_depth == "m" ? cellplan::recorder::BagDepth::Metres : cellplan::recorder::BagDepth::Millimetres;
     if (!from.empty()) {
       if (bag.empty()) throw InputError("--from needs a --bag to write");
-      if (!request.scene.empty() || !request.output.empty()) throw InputError("--from takes no scene and no --output: it renders nothing");
+      if (!request.scene.empty() || !request.output.empty())
+        throw InputError("--from takes no scene and no --output: it renders nothing");
       cellplan::recorder::writeRecordingBag(from, bag, depth);
       std::cerr << "wrote " << bag << " from " << from << "\n";
       return 0;
     }
-    if (request.scene.empty() || request.output.empty()) throw InputError("a scene and --output are needed (or --from and --bag)");
+    if (request.scene.empty() || request.output.empty())
+      throw InputError("a scene and --output are needed (or --from and --bag)");
     request.sweep.eye = point(eye, "--eye");
     request.sweep.target = point(look_at, "--look-at");
     request.sweep.arc = arc_deg * std::numbers::pi / 180.0;
     request.objects = placements(object_meshes, object_poses);
-    if (!robot.empty()) request.robot = cellplan::recorder::RobotInCell{robot, robot_pose};
-    else if (app.count("--robot-pose")) throw InputError("--robot-pose needs a --robot to pose");
+    if (!robot.empty())
+      request.robot = cellplan::recorder::RobotInCell{robot, robot_pose};
+    else if (app.count("--robot-pose"))
+      throw InputError("--robot-pose needs a --robot to pose");
     cellplan::recorder::record(request, std::cerr);
     if (!bag.empty()) {
       cellplan::recorder::writeRecordingBag(request.output, bag, depth);

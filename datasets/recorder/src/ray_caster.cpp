@@ -52,7 +52,8 @@ std::vector<Surface> robotSurfaces(const geometry::RobotModel& robot, const Eige
           transformed(geometry::triangulated(shape.geometry), kinematics.linkPoses()[l] * shape.pose);
       const int base = static_cast<int>(surface.mesh.vertices.size());
       surface.mesh.vertices.insert(surface.mesh.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
-      for (const Eigen::Vector3i& t : mesh.triangles) surface.mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+      for (const Eigen::Vector3i& t : mesh.triangles)
+        surface.mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
     }
     surfaces.push_back(std::move(surface));
   }

@@ -59,7 +59,8 @@ Cell cellOf(const RecordingRequest& request) {
   if (request.robot) addRobot(*request.robot, cell);
   if (request.floor) {
     geometry::TriangleMesh floor;
-    geometry::appendBox(floor, Eigen::AlignedBox3d(Eigen::Vector3d(-3, -3, *request.floor - 0.05), Eigen::Vector3d(3, 3, *request.floor)));
+    geometry::appendBox(floor, Eigen::AlignedBox3d(Eigen::Vector3d(-3, -3, *request.floor - 0.05),
+                                                   Eigen::Vector3d(3, 3, *request.floor)));
     cell.surfaces.push_back({"floor", floor});
     cell.colours.push_back(kFloorColour);
   }

@@ -10,9 +10,11 @@ namespace cellplan::recorder {
 
 void writeRecordingBag(const std::filesystem::path& recording, const std::filesystem::path& bag, BagDepth depth) {
   const perception::Dataset d = perception::openDataset(recording);
-  if (!d.posed() || !d.camera) throw geometry::InputError(recording.string() + ": a bag needs a camera pose in WAIST for every frame");
+  if (!d.posed() || !d.camera)
+    throw geometry::InputError(recording.string() + ": a bag needs a camera pose in WAIST for every frame");
   const perception::CameraIntrinsics& k = d.camera->intrinsics;
-  BagWriter writer(bag, {k.width, k.height, k.fx, k.fy, k.cx, k.cy}, d.joint_states ? d.joint_states->names : std::vector<std::string>{}, depth);
+  BagWriter writer(bag, {k.width, k.height, k.fx, k.fy, k.cx, k.cy},
+                   d.joint_states ? d.joint_states->names : std::vector<std::string>{}, depth);
   for (const perception::DepthFrame& f : d.frames) {
     const geometry::Image<std::uint16_t> image = perception::readDepthImage(f.file);
     if (image.width != k.width || image.height != k.height)

@@ -8,7 +8,7 @@
 
 namespace cellplan::recorder {
 
-geometry_msgs::TransformStamped transformMessage(const std::string& parent, const std::string& child, const ros::Time& stamp,
-                                                 const Eigen::Isometry3d& T_parent_child);
+geometry_msgs::TransformStamped transformMessage(const std::string& parent, const std::string& child,
+                                                 const ros::Time& stamp, const Eigen::Isometry3d& T_parent_child);
 
 }  // namespace cellplan::recorder

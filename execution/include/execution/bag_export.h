@@ -29,6 +29,7 @@ inline constexpr const char* kBagObjectTopic = "/cellplan/object_path";
 // object_path: the object's positions in WAIST along the plan (may be empty: no marker topic).
 // Returns the plan's motion time (s).
 double writePlanBag(const std::filesystem::path& file, const MotionChecker& checker, const planning::Plan& plan,
-                    const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path, double sample_period = 0.05);
+                    const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path,
+                    double sample_period = 0.05);
 
 }  // namespace cellplan::execution

@@ -18,7 +18,7 @@ class ControllerError : public std::runtime_error {
   ControllerError(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
   int code() const { return code_; }
 
-  static constexpr int kLimit = -32001;       // a position or velocity limit would be broken
+  static constexpr int kLimit = -32001;  // a position or velocity limit would be broken
   static constexpr int kServoOff = -32002;
   static constexpr int kServoAlarm = -32003;
   static constexpr int kBusy = -32004;        // another client holds control
@@ -53,7 +53,7 @@ class Controller {
     for (std::size_t g = 0; g < groups.size(); ++g) setJointAnglesSequenceOfGroup(groups[g], angles[g], tms);
   }
   virtual void waitInterpolationOfGroup(const std::string& group) = 0;
-  virtual void clearOfGroup(const std::string& group, double tm) = 0;  // stop the group's motion
+  virtual void clearOfGroup(const std::string& group, double tm) = 0;               // stop the group's motion
   virtual void setHandWidth(const std::string& hand, double width, double tm) = 0;  // hand: rhand, lhand; m
   virtual void servoOn() = 0;
   virtual void servoOff() = 0;

@@ -14,8 +14,8 @@ namespace cellplan::execution {
 
 // The plan (from its first step to run) passed the motion check; nothing sent yet.
 struct PlanChecked {
-  std::size_t steps = 0;             // the steps to run
-  bool cell = false;                 // checked against the cell, not only limits and self-collision
+  std::size_t steps = 0;  // the steps to run
+  bool cell = false;      // checked against the cell, not only limits and self-collision
   std::size_t collision_checks = 0;
   double seconds = 0.0;
 };
@@ -40,9 +40,9 @@ struct StepFault {
   std::optional<std::string> kind, arm;  // none when the step is past the plan's end
   int code = 0;                          // ControllerError's code
   std::string reason;
-  bool motion_sent = false;      // whether any motion of the step had been sent
-  bool stop_confirmed = false;   // the stop answered and the arms seen still
-  std::string stop;              // how the stop went, in words
+  bool motion_sent = false;     // whether any motion of the step had been sent
+  bool stop_confirmed = false;  // the stop answered and the arms seen still
+  std::string stop;             // how the stop went, in words
 };
 
 using ExecutionEvent = std::variant<PlanChecked, ServosOn, StepDone, StepFault>;

@@ -23,10 +23,10 @@ namespace cellplan::execution {
 
 struct ExecutionOptions {
   TimingOptions timing;
-  double sample_period = 0.05;  // s between the points sent to the controller
-  double tolerance = 1e-3;      // rad (m for fingers) between commanded and reached
-  std::size_t resume_from = 0;  // first step to run
-  bool resume = false;          // resuming after a fault: servos back on (an alarm reset) if off
+  double sample_period = 0.05;    // s between the points sent to the controller
+  double tolerance = 1e-3;        // rad (m for fingers) between commanded and reached
+  std::size_t resume_from = 0;    // first step to run
+  bool resume = false;            // resuming after a fault: servos back on (an alarm reset) if off
   double resume_distance = 0.05;  // rad: farther than this from the step's path, a resume is refused
 };
 
@@ -53,16 +53,16 @@ bool armsStill(Controller& controller, double interval_s = 0.1);
 // The step a robot at q lies on: the first whose timed path passes within `distance` of q (a
 // robot at the end of a step is on the next one). None when it lies on no step's path;
 // `nearest` then names the step it is closest to and `off` how far (rad).
-std::optional<std::size_t> stepAt(const geometry::RobotModel& robot, const planning::Plan& plan, const Eigen::VectorXd& q, const TimingLimits& limits,
-                                  double sample_period, double distance, std::size_t* nearest = nullptr,
-                                  double* off = nullptr);
+std::optional<std::size_t> stepAt(const geometry::RobotModel& robot, const planning::Plan& plan,
+                                  const Eigen::VectorXd& q, const TimingLimits& limits, double sample_period,
+                                  double distance, std::size_t* nearest = nullptr, double* off = nullptr);
 
 // The waypoints still to go on a step from configuration q: q itself, then the step's waypoints
 // after the point of the timed step nearest to q. What a resumed step follows. distance: the
 // largest joint difference between q and that nearest point (rad; a finger's opening counts 25
 // times its metres, so that 2 mm weigh as 0.05 rad: whether a hand is closed on the object tells
 // steps that pass the same arm pose apart).
-std::vector<Eigen::VectorXd> remainingPath(const geometry::RobotModel& robot, const TimedPath& step, const Eigen::VectorXd& q, double sample_period,
-                                           double& distance);
+std::vector<Eigen::VectorXd> remainingPath(const geometry::RobotModel& robot, const TimedPath& step,
+                                           const Eigen::VectorXd& q, double sample_period, double& distance);
 
 }  // namespace cellplan::execution

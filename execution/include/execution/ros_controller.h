@@ -51,7 +51,8 @@ inline constexpr int kStopped = -32012;
 
 // The ROS controller, made by the ROS module (loaded on this first call; execution/src/ros/ros_module.h):
 // what the front ends call, so that a command that never speaks ROS does not load ROS 1.
-std::unique_ptr<Controller> connectRosController(const geometry::RobotModel& robot, const RosControllerOptions& options = {});
+std::unique_ptr<Controller> connectRosController(const geometry::RobotModel& robot,
+                                                 const RosControllerOptions& options = {});
 
 class RosController : public Controller {
  public:

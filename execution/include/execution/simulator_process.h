@@ -37,7 +37,8 @@ class SimulatorProcess : public ServerProcess {
   // Running time_scale times faster than real time, checking commanded motion against a scene
   // (scene.json; empty: none) for a robot (its description file; empty: hironx-sim's default):
   // what a cell's execution runs on.
-  SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene, const std::string& robot = "");
+  SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene,
+                   const std::string& robot = "");
 };
 
 }  // namespace cellplan::execution

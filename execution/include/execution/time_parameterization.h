@@ -20,13 +20,13 @@ struct TimingOptions {
   // On every cap below and on the robot's real velocity limits: velocities x f, accelerations
   // x f^2, so a plan takes 1/f times as long (the same motion, slower).
   double safety_factor = 1.0;
-  double max_velocity = 1.0;        // rad/s cap for revolute joints: what these robots are run with
-  double max_acceleration = 1.5;    // rad/s^2 for revolute joints
+  double max_velocity = 1.0;            // rad/s cap for revolute joints: what these robots are run with
+  double max_acceleration = 1.5;        // rad/s^2 for revolute joints
   double prismatic_acceleration = 0.5;  // m/s^2 for the fingers
 };
 
 struct TimingLimits {
-  Eigen::VectorXd velocity;      // per configuration variable
+  Eigen::VectorXd velocity;  // per configuration variable
   Eigen::VectorXd acceleration;
 };
 TimingLimits timingLimits(const geometry::RobotModel& robot, const TimingOptions& options = {});

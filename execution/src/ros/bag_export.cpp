@@ -61,8 +61,9 @@ visualization_msgs::MarkerArray objectMarkers(const std::vector<Eigen::Vector3d>
 
 }  // namespace
 
-double writePlanBagInModule(const fs::path& file, const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
-                    const std::vector<Eigen::Vector3d>& object_path, double sample_period) {
+double writePlanBagInModule(const fs::path& file, const MotionChecker& checker, const planning::Plan& plan,
+                            const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path,
+                            double sample_period) {
   checkPlan(checker, plan, limits, sample_period);
   const geometry::RobotModel& robot = checker.robot();
   // Stamped with the time of writing, as a recording would be; the points' times are the plan's.

@@ -28,7 +28,7 @@ using Action = control_msgs::FollowJointTrajectoryAction;
 using Client = actionlib::ActionClient<Action>;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kWaitMargin = 10.0;    // s a goal may take beyond its trajectory's duration
+constexpr double kWaitMargin = 10.0;     // s a goal may take beyond its trajectory's duration
 constexpr double kHandTolerance = 1e-4;  // m a finger may be from its commanded opening, reached
 
 [[noreturn]] void lost(const std::string& what) { throw ControllerError(ControllerError::kConnection, what); }
@@ -83,20 +83,24 @@ struct RosController::Impl {
   Eigen::VectorXd observed() {
     std::lock_guard lock(state_mutex);
     if (!state_error.empty()) lost("the last " + options.joint_states + " message was malformed: " + state_error);
-    if (!last_state) lost("no " + options.joint_states + " message received yet: the robot's joint angles are not known");
+    if (!last_state)
+      lost("no " + options.joint_states + " message received yet: the robot's joint angles are not known");
     const double age = std::chrono::duration<double>(Clock::now() - *last_state).count();
     if (age > options.stale_after_s)
-      lost("no " + options.joint_states + " message for " + std::to_string(age) + " s: the robot's joint angles are not known");
+      lost("no " + options.joint_states + " message for " + std::to_string(age) +
+           " s: the robot's joint angles are not known");
     std::string missing;
     for (int v = 0; v < robot.variableCount(); ++v)
       if (!seen[static_cast<std::size_t>(v)]) missing += (missing.empty() ? "" : ", ") + robot.variableName(v);
-    if (!missing.empty()) lost(options.joint_states + " never gave " + missing + ": the robot's state is not fully known");
+    if (!missing.empty())
+      lost(options.joint_states + " never gave " + missing + ": the robot's state is not fully known");
     return q;
   }
 
   Group& groupOf(const std::string& name) {
     const auto it = groups.find(name);
-    if (it == groups.end()) throw ControllerError(kInvalidParams, "no action server for the joint group '" + name + "'");
+    if (it == groups.end())
+      throw ControllerError(kInvalidParams, "no action server for the joint group '" + name + "'");
     return it->second;
   }
 
@@ -114,11 +118,13 @@ struct RosController::Impl {
   // Until the group's goal is done: its result, or ControllerError with the reason.
   void wait(Group& g) {
     if (!g.goal) return;
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(g.duration + kWaitMargin));
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(g.duration + kWaitMargin));
     auto next_check = Clock::now();
     while (g.goal->getCommState() != actionlib::CommState::DONE) {
       const auto now = Clock::now();
-      if (now > deadline) lost(g.action + ": no result " + std::to_string(kWaitMargin) + " s after the trajectory's end");
+      if (now > deadline)
+        lost(g.action + ": no result " + std::to_string(kWaitMargin) + " s after the trajectory's end");
       if (now >= next_check) {  // a lost server or master never answers: look every half second
         if (!g.client->isServerConnected()) lost("the action server " + g.action + " went away");
         if (!ros::master::check()) lost("the ROS master " + ros::master::getURI() + " went away");
@@ -160,10 +166,12 @@ RosController::RosController(const geometry::RobotModel& robot, const RosControl
   m.stop_node = std::make_unique<ros::NodeHandle>();  // the stop's: publishes only, spins nothing
   m.spinner = std::make_unique<ros::AsyncSpinner>(2, &m.queue);
   m.spinner->start();
-  m.joint_states = m.node->subscribe(options.joint_states, 100, &Impl::onJointState, impl_.get(), ros::TransportHints().tcpNoDelay());
+  m.joint_states = m.node->subscribe(options.joint_states, 100, &Impl::onJointState, impl_.get(),
+                                     ros::TransportHints().tcpNoDelay());
   for (const auto& [name, action] : options.actions) {
     const geometry::JointGroup* g = robot.findGroup(name);
-    if (!g) throw ControllerError(kInvalidParams, "the robot has no joint group '" + name + "' (ros actions in cell.yaml)");
+    if (!g)
+      throw ControllerError(kInvalidParams, "the robot has no joint group '" + name + "' (ros actions in cell.yaml)");
     Impl::Group& group = m.groups[name];
     group.group = g, group.action = action;
     group.client = std::make_unique<Client>(*m.node, action, &m.queue);
@@ -218,7 +226,8 @@ void RosController::clearOfGroup(const std::string& group, double) {
   Impl::Group& g = impl_->groupOf(group);
   actionlib_msgs::GoalID all;  // stamp 0 and no id: every goal on the server (actionlib's convention)
   g.cancel.publish(all);
-  if (g.cancel.getNumSubscribers() == 0) lost("the stop of " + group + " reached no action server (" + g.action + "/cancel)");
+  if (g.cancel.getNumSubscribers() == 0)
+    lost("the stop of " + group + " reached no action server (" + g.action + "/cancel)");
 }
 
 void RosController::setHandWidth(const std::string& hand, double width, double tm) {
@@ -232,16 +241,20 @@ void RosController::setHandWidth(const std::string& hand, double width, double t
   call.request.tm = tm;
   if (!client.call(call)) lost("the hand service " + h.service + " did not answer");
   if (!call.response.ok)
-    throw ros1::decodeError(control_msgs::FollowJointTrajectoryResult::INVALID_GOAL, call.response.message, hand + " refused by " + h.service);
+    throw ros1::decodeError(control_msgs::FollowJointTrajectoryResult::INVALID_GOAL, call.response.message,
+                            hand + " refused by " + h.service);
   h.target = width;
-  h.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tm + kWaitMargin));
+  h.deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(tm + kWaitMargin));
 }
 
 void RosController::servoOn() {
-  throw ControllerError(ControllerError::kServoOff, "hrpsys_ros_bridge offers no servo service on ROS: switch the servos on at the robot");
+  throw ControllerError(ControllerError::kServoOff,
+                        "hrpsys_ros_bridge offers no servo service on ROS: switch the servos on at the robot");
 }
 void RosController::servoOff() {
-  throw ControllerError(ControllerError::kServoOff, "hrpsys_ros_bridge offers no servo service on ROS: switch the servos off at the robot");
+  throw ControllerError(ControllerError::kServoOff,
+                        "hrpsys_ros_bridge offers no servo service on ROS: switch the servos off at the robot");
 }
 
 void RosController::goInitial(double tm) {

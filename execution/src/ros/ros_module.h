@@ -20,14 +20,16 @@ namespace cellplan::execution {
 
 // The module's own versions of the public functions (bag_export.h, ros_simulator.h).
 double writePlanBagInModule(const std::filesystem::path& file, const MotionChecker& checker, const planning::Plan& plan,
-                            const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path, double sample_period);
+                            const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path,
+                            double sample_period);
 int runRosSimulatorInModule(const SimulatorOptions& options);
 
 struct RosModule {
   int version;
   std::unique_ptr<Controller> (*connect)(const geometry::RobotModel& robot, const RosControllerOptions& options);
   double (*writePlanBag)(const std::filesystem::path& file, const MotionChecker& checker, const planning::Plan& plan,
-                         const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path, double sample_period);
+                         const TimingLimits& limits, const std::vector<Eigen::Vector3d>& object_path,
+                         double sample_period);
   int (*runSimulator)(const SimulatorOptions& options);
 };
 // Raised when RosModule or a type it passes changes, so that a stale module is refused.

@@ -45,8 +45,8 @@ using Action = control_msgs::FollowJointTrajectoryAction;
 using Server = actionlib::ActionServer<Action>;
 using Result = control_msgs::FollowJointTrajectoryResult;
 
-constexpr int kRosClient = 1;        // the motion model's client id of every ROS command
-constexpr double kMaxTm = 3600.0;    // s: the longest segment, as the JSON server
+constexpr int kRosClient = 1;          // the motion model's client id of every ROS command
+constexpr double kMaxTm = 3600.0;      // s: the longest segment, as the JSON server
 constexpr double kStatePeriod = 0.01;  // s between /joint_states messages
 
 std::atomic<bool> stop_requested{false};
@@ -68,12 +68,19 @@ Result failure(int error_code, const ControllerError& e) {
 class GroupServer {
  public:
   // hand: the arm's hand, stopped with it (a step moves both); may be null.
-  GroupServer(ros::NodeHandle& node, ros::NodeHandle& stop_node, const std::string& action, const geometry::JointGroup& group,
-              const geometry::JointGroup* hand, sim::MotionModel& model, sim::CommandQueue& commands)
-      : group_(group), hand_(hand), model_(model), commands_(commands),
-        server_(node, action, [this](Server::GoalHandle g) { onGoal(g); }, [this](Server::GoalHandle g) { onCancel(g); }, false) {
-    stop_ = stop_node.subscribe<actionlib_msgs::GoalID>(action + "/cancel", 10, [this](const actionlib_msgs::GoalID::ConstPtr&) { stop(); },
-                                                        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  GroupServer(ros::NodeHandle& node, ros::NodeHandle& stop_node, const std::string& action,
+              const geometry::JointGroup& group, const geometry::JointGroup* hand, sim::MotionModel& model,
+              sim::CommandQueue& commands)
+      : group_(group),
+        hand_(hand),
+        model_(model),
+        commands_(commands),
+        server_(
+            node, action, [this](Server::GoalHandle g) { onGoal(g); }, [this](Server::GoalHandle g) { onCancel(g); },
+            false) {
+    stop_ = stop_node.subscribe<actionlib_msgs::GoalID>(
+        action + "/cancel", 10, [this](const actionlib_msgs::GoalID::ConstPtr&) { stop(); }, ros::VoidConstPtr(),
+        ros::TransportHints().tcpNoDelay());
     server_.start();
   }
 
@@ -110,7 +117,8 @@ class GroupServer {
     g.setAccepted();
     goal_ = g, queued_ = false;
     const std::string id = g.getGoalID().id;
-    commands_.submit(kRosClient, std::move(motion), [this, id](std::optional<ControllerError> error) { checked(id, error); });
+    commands_.submit(kRosClient, std::move(motion),
+                     [this, id](std::optional<ControllerError> error) { checked(id, error); });
   }
 
   // The checker's verdict on the goal `id`: queued, or aborted with the reason.
@@ -158,15 +166,19 @@ class GroupServer {
 ros::ServiceServer handService(ros::NodeHandle& node, const std::string& name, const geometry::JointGroup& hand,
                                sim::MotionModel& model, sim::CommandQueue& commands) {
   using Srv = cellplan_msgs::SetHandWidth;
-  const std::function<bool(Srv::Request&, Srv::Response&)> serve = [&hand, &model, &commands](Srv::Request& req, Srv::Response& res) {
+  const std::function<bool(Srv::Request&, Srv::Response&)> serve = [&hand, &model, &commands](Srv::Request& req,
+                                                                                              Srv::Response& res) {
     const geometry::RobotModel& robot = model.robot();
     const int finger = hand.variables.front();
     std::promise<std::optional<ControllerError>> verdict;
-    if (!std::isfinite(req.width) || req.width < 2 * robot.lowerLimits()[finger] || req.width > 2 * robot.upperLimits()[finger] ||
-        !(req.tm > 0.0) || req.tm > kMaxTm) {
-      verdict.set_value(ControllerError(kInvalidParams, hand.name + ": width within twice the finger's limits and tm in (0, 3600] s"));
+    if (!std::isfinite(req.width) || req.width < 2 * robot.lowerLimits()[finger] ||
+        req.width > 2 * robot.upperLimits()[finger] || !(req.tm > 0.0) || req.tm > kMaxTm) {
+      verdict.set_value(ControllerError(kInvalidParams,
+                                        hand.name + ": width within twice the finger's limits and tm in (0, 3600] s"));
     } else {
-      sim::GroupMotion m{&hand, {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(hand.variables.size()), 0.5 * req.width)}, {req.tm}};
+      sim::GroupMotion m{&hand,
+                         {Eigen::VectorXd::Constant(static_cast<Eigen::Index>(hand.variables.size()), 0.5 * req.width)},
+                         {req.tm}};
       commands.submit(kRosClient, {m}, [&verdict](std::optional<ControllerError> e) { verdict.set_value(e); });
     }
     const auto error = verdict.get_future().get();
@@ -177,7 +189,8 @@ ros::ServiceServer handService(ros::NodeHandle& node, const std::string& name, c
   return node.advertiseService<Srv::Request, Srv::Response>(name, serve);
 }
 
-sensor_msgs::JointState jointStateMessage(const geometry::RobotModel& robot, const sim::JointState& now, const sim::JointState& before) {
+sensor_msgs::JointState jointStateMessage(const geometry::RobotModel& robot, const sim::JointState& now,
+                                          const sim::JointState& before) {
   sensor_msgs::JointState m;
   m.header.stamp = ros::Time::now();
   const double dt = now.time - before.time;

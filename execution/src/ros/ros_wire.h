@@ -24,17 +24,20 @@ void joinRos(const std::string& node, double timeout_s);
 // angles[i] reached tms[i] seconds after angles[i-1] (the first after the start): the points'
 // time_from_start are the running sums. Joint names are the robot's variable names.
 trajectory_msgs::JointTrajectory groupTrajectory(const geometry::RobotModel& robot, const geometry::JointGroup& group,
-                                                 const std::vector<Eigen::VectorXd>& angles, const std::vector<double>& tms);
+                                                 const std::vector<Eigen::VectorXd>& angles,
+                                                 const std::vector<double>& tms);
 
 // The inverse, in the group's own joint order whatever the message's: throws ControllerError
 // (kInvalidParams) for joints that are not the group's, a point of the wrong size, times that do
 // not increase, or values that are not finite.
-void groupPoints(const geometry::RobotModel& robot, const geometry::JointGroup& group, const trajectory_msgs::JointTrajectory& t,
-                 std::vector<Eigen::VectorXd>& angles, std::vector<double>& tms);
+void groupPoints(const geometry::RobotModel& robot, const geometry::JointGroup& group,
+                 const trajectory_msgs::JointTrajectory& t, std::vector<Eigen::VectorXd>& angles,
+                 std::vector<double>& tms);
 
 // The message's angles written into q for the joints it names; seen[v] marks the ones it had.
 // Throws ControllerError (-32603) for a malformed message (sizes differ, values not finite).
-void readJointState(const geometry::RobotModel& robot, const sensor_msgs::JointState& m, Eigen::VectorXd& q, std::vector<bool>& seen);
+void readJointState(const geometry::RobotModel& robot, const sensor_msgs::JointState& m, Eigen::VectorXd& q,
+                    std::vector<bool>& seen);
 
 // error_string = "[code] reason": the controller's error code kept across ROS.
 std::string encodeError(const ControllerError& e);

@@ -74,10 +74,10 @@ class ArmIkSolver {
 
   const RobotModel& model_;
   const Arm& arm_;
-  std::size_t j0_index_;          // position of J0 on arm_.chain
+  std::size_t j0_index_;  // position of J0 on arm_.chain
   std::vector<int> arm_variables_;
-  Pose T_j0parent_j0_;            // J0's joint origin
-  Eigen::Vector3d d2_, e_, d5_;   // J2 origin in J1; J4 origin in J2 (J3 at zero); J5 origin in J4
+  Pose T_j0parent_j0_;           // J0's joint origin
+  Eigen::Vector3d d2_, e_, d5_;  // J2 origin in J1; J4 origin in J2 (J3 at zero); J5 origin in J4
   Pose T_5_tcp_;
   double r_ = 0.0, cphi_ = 0.0, sphi_ = 0.0, k0_ = 0.0;  // |W|^2 / 2 = k0 + r cos(q2 - phi)
   double reach_min_ = 0.0, reach_max_ = 0.0;             // |W| range over J2's motion

@@ -43,8 +43,10 @@ inline std::string printable(std::string_view text, std::size_t limit = 200) {
   std::string out;
   for (const char c : text.substr(0, limit)) {
     const auto b = static_cast<unsigned char>(c);
-    if (b >= 0x20 && b < 0x7f) out += c;
-    else out += std::string("\\x") + kHex[b >> 4] + kHex[b & 15];
+    if (b >= 0x20 && b < 0x7f)
+      out += c;
+    else
+      out += std::string("\\x") + kHex[b >> 4] + kHex[b & 15];
   }
   if (text.size() > limit) out += "...";
   return out;

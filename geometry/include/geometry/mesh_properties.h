@@ -9,10 +9,10 @@
 namespace cellplan::geometry {
 
 struct MeshCheck {
-  std::size_t boundary_edges = 0;       // edges used by one triangle: holes
-  std::size_t non_manifold_edges = 0;   // edges used by three or more
-  std::size_t misoriented_edges = 0;    // edges both neighbours traverse the same way
-  std::size_t degenerate_triangles = 0; // zero area
+  std::size_t boundary_edges = 0;        // edges used by one triangle: holes
+  std::size_t non_manifold_edges = 0;    // edges used by three or more
+  std::size_t misoriented_edges = 0;     // edges both neighbours traverse the same way
+  std::size_t degenerate_triangles = 0;  // zero area
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0 && misoriented_edges == 0; }
 };
 MeshCheck checkMesh(const TriangleMesh& mesh);

@@ -9,7 +9,7 @@ namespace cellplan::geometry {
 
 using Polygon2d = std::vector<Eigen::Vector2d>;
 
-double signedArea(const Polygon2d& polygon);  // > 0 counter-clockwise
+double signedArea(const Polygon2d& polygon);                        // > 0 counter-clockwise
 bool contains(const Polygon2d& polygon, const Eigen::Vector2d& p);  // even-odd rule, any simple polygon
 double distanceToBoundary(const Polygon2d& polygon, const Eigen::Vector2d& p);
 // The part of `subject` inside the convex, counter-clockwise `clip` (Sutherland-Hodgman).

@@ -96,7 +96,7 @@ struct RobotDescription {
     double both_kg = 0.0;
   };
   std::optional<Payload> payload;  // none: not said; then no mass decides how many hands carry
-  std::string urdf_fingerprint;  // of the URDF text, to tell a stale self-collision matrix
+  std::string urdf_fingerprint;    // of the URDF text, to tell a stale self-collision matrix
 };
 
 struct Link {
@@ -132,11 +132,11 @@ struct JointGroup {
 
 struct Arm {
   std::string name;
-  std::size_t group;                 // index into RobotModel::groups()
-  std::optional<std::size_t> hand;   // index into RobotModel::groups()
+  std::size_t group;                // index into RobotModel::groups()
+  std::optional<std::size_t> hand;  // index into RobotModel::groups()
   LinkId tcp;
-  std::vector<JointId> chain;        // every joint from the root to the TCP link, root first
-  std::vector<int> base_variables;   // moving joints on the chain before the arm's own (the chest)
+  std::vector<JointId> chain;       // every joint from the root to the TCP link, root first
+  std::vector<int> base_variables;  // moving joints on the chain before the arm's own (the chest)
 };
 
 // A group's values out of a full configuration, and back into one.

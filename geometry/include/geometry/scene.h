@@ -17,11 +17,11 @@ namespace cellplan::geometry {
 
 struct SupportSurface {
   std::string id;
-  Eigen::Vector3d normal;                // unit, up out of the surface; the plane is normal . p + offset = 0
+  Eigen::Vector3d normal;  // unit, up out of the surface; the plane is normal . p + offset = 0
   double offset = 0.0;
   std::vector<Eigen::Vector3d> polygon;  // on the plane, counter-clockwise seen from above
   double area_m2 = 0.0;
-  double height = 0.0;                   // z of the plane at the polygon's centroid
+  double height = 0.0;  // z of the plane at the polygon's centroid
 
   // A frame on the surface: origin at `point` projected onto the plane, z along the normal,
   // x along the world x projected onto the plane (or y when x is the normal), turned by yaw.
@@ -81,7 +81,7 @@ struct Scene {
   std::filesystem::path environment_mesh;  // every obstacle in one file (for viewers), relative; may be empty
 
   const SupportSurface& surface(const std::string& id) const;  // throws InputError naming the ids there are
-  const SupportSurface* largestSurface() const;                 // by area (the table); nullptr when there is none
+  const SupportSurface* largestSurface() const;                // by area (the table); nullptr when there is none
 };
 
 // Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field

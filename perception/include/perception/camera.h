@@ -1,13 +1,12 @@
 #pragma once
 // The depth camera: pinhole intrinsics with the depth image's units, and where it stands in the
 // robot's WAIST frame (its calibration). Read from a dataset's camera.yaml.
+#include <Eigen/Core>
 #include <filesystem>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/pose.h"
 
@@ -60,7 +59,8 @@ CameraIntrinsics parseIntrinsics(const std::string& text, const std::string& fla
 std::vector<double> parseNumbers(const std::string& text, const std::string& flag, std::size_t count = 0);
 
 // A pose from a translation and a quaternion (x, y, z, w); throws InputError (naming `what`) on
-// NaN, a position more than 100 m away, or a quaternion whose norm is not 1 within 1e-3 (a sign of a corrupt or mis-ordered file).
+// NaN, a position more than 100 m away, or a quaternion whose norm is not 1 within 1e-3 (a sign of a corrupt or
+// mis-ordered file).
 geometry::Pose poseFromQuaternion(const double xyz[3], const double xyzw[4], const std::string& what);
 
 }  // namespace cellplan::perception

@@ -45,9 +45,9 @@ struct Dataset {
   std::optional<JointStates> joint_states = std::nullopt;  // TUM: joint_states.txt; bag: /joint_states
   // Frames the recording holds but the dataset leaves out (a bag's images without a camera pose).
   std::size_t frames_skipped = 0;
-  std::vector<std::string> notes = {};  // what the reader left out and why, for the user
+  std::vector<std::string> notes = {};    // what the reader left out and why, for the user
   const DatasetReader* reader = nullptr;  // the layout's reader, which reads its frames
-  bool posed() const;  // every frame has a pose in WAIST
+  bool posed() const;                     // every frame has a pose in WAIST
 };
 
 struct DatasetOptions {

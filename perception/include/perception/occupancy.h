@@ -71,7 +71,9 @@ class OccupancyMap {
     double edge;
     Eigen::Vector3i n;
     std::size_t index(int x, int y, int z) const { return (static_cast<std::size_t>(z) * n.y() + y) * n.x() + x; }
-    Eigen::Vector3d centre(int x, int y, int z) const { return origin + edge * (Eigen::Vector3d(x, y, z).array() + 0.5).matrix(); }
+    Eigen::Vector3d centre(int x, int y, int z) const {
+      return origin + edge * (Eigen::Vector3d(x, y, z).array() + 0.5).matrix();
+    }
   };
   Grid gridOf(const Eigen::AlignedBox3d& region) const;
   // f(index in g, state, x, y, z) for every voxel of g, which lies on the map's lattice.
@@ -86,7 +88,9 @@ class OccupancyMap {
           f(g.index(x, y, z), inside ? stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]) : Space::Unknown, x, y, z);
         }
   }
-  static Space stateOf(float log_odds) { return log_odds != log_odds ? Space::Unknown : log_odds > 0 ? Space::Occupied : Space::Free; }
+  static Space stateOf(float log_odds) {
+    return log_odds != log_odds ? Space::Unknown : log_odds > 0 ? Space::Occupied : Space::Free;
+  }
   static std::vector<Eigen::AlignedBox3d> mergeIntoBoxes(const Grid& grid, std::vector<char>& cells);
   // Marks the voxels the segment a -> b crosses (clipped to the grid) in scratch_ with `bit`; the
   // voxel b lies in is left out when `to_end` (the reading's own voxel).

@@ -18,13 +18,13 @@
 namespace cellplan::perception {
 
 struct PerceptionOptions {
-  float voxel = 0.005f;                      // fusion grid edge
+  float voxel = 0.005f;  // fusion grid edge
   // Every pixel_step-th pixel of a depth frame is used. 2 is a quarter of the work, but measured
   // on the default recordings and mOSD it loses 2-8 % of the surfaces' area and box floors'
   // edges (normals over fewer, noisier points), so every pixel is used by default.
   int pixel_step = 1;
-  std::optional<Eigen::Vector3d> up;         // absent: WAIST z when posed, else inferred
-  std::optional<Eigen::AlignedBox3f> crop;   // in the output frame
+  std::optional<Eigen::Vector3d> up;        // absent: WAIST z when posed, else inferred
+  std::optional<Eigen::AlignedBox3f> crop;  // in the output frame
   bool remove_outliers = true;
   // The occupancy map's voxel edge (perception/occupancy.h says why 2 cm).
   double occupancy_resolution = 0.02;
@@ -40,29 +40,28 @@ struct PerceptionOptions {
 
 struct PerceptionStats {
   std::size_t frames = 0;
-  std::size_t points_in = 0;     // valid readings over all frames
-  std::size_t points_robot = 0;  // of those, removed as the robot's (robot_filter.h)
-  std::size_t points_fused = 0;  // after the voxel filter
-  std::size_t points_kept = 0;   // after outlier removal and the crop
-  OccupancyCounts occupancy;     // voxels of the workspace by state
+  std::size_t points_in = 0;      // valid readings over all frames
+  std::size_t points_robot = 0;   // of those, removed as the robot's (robot_filter.h)
+  std::size_t points_fused = 0;   // after the voxel filter
+  std::size_t points_kept = 0;    // after outlier removal and the crop
+  OccupancyCounts occupancy;      // voxels of the workspace by state
   std::size_t unknown_boxes = 0;  // cells of the unknown obstacle
   double seconds_read = 0, seconds_occupancy = 0, seconds_fuse = 0, seconds_surfaces = 0, seconds_obstacles = 0;
   double seconds_robot_filter = 0;  // of seconds_read
 };
 
 struct PerceivedCell {
-  geometry::Scene scene;          // frame "WAIST" when posed, "camera" otherwise
-  PointCloud cloud;               // the filtered cloud segmentation ran on
+  geometry::Scene scene;  // frame "WAIST" when posed, "camera" otherwise
+  PointCloud cloud;       // the filtered cloud segmentation ran on
   std::vector<FoundSurface> surfaces;
   PerceptionStats stats;
   std::shared_ptr<const OccupancyMap> occupancy;  // the fused map (always, from perceive()), written as occupancy.bt
-  std::vector<std::string> notes;  // what the user should know ("up inferred from ...")
+  std::vector<std::string> notes;                 // what the user should know ("up inferred from ...")
 };
 
 using Progress = std::function<void(const std::string& stage, std::size_t done, std::size_t total)>;
 
-PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options = {},
-                       const Progress& progress = {});
+PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options = {}, const Progress& progress = {});
 
 // Writes scene.json, the obstacle meshes (meshes/*.obj), environment.obj and cloud.ply into `dir`,
 // all or nothing: they are written to a sibling temporary folder that is renamed into place.

@@ -29,14 +29,14 @@ struct GraspPair {
 };
 
 struct GraspPairRequest {
-  double max_distance = 1.0;     // m between the grasp centres: what both arms reach together
-  double clearance = 0.01;       // m the open fingers keep from the object (the grasp planner's)
+  double max_distance = 1.0;  // m between the grasp centres: what both arms reach together
+  double clearance = 0.01;    // m the open fingers keep from the object (the grasp planner's)
   // The object's weight and what one arm carries: a pair that puts more on one hand is dropped
   // (no payload: not checked).
   double mass = 0.0;
   std::optional<double> arm_payload;
-  std::size_t max_pairs = 200;   // best-scored kept
-  int pairs_per_grasp = 2;       // pairs a grasp may be in
+  std::size_t max_pairs = 200;  // best-scored kept
+  int pairs_per_grasp = 2;      // pairs a grasp may be in
 };
 
 // The pairs for a problem whose one-hand grasps are `grasps` (planGrasps with `one_hand`): the
@@ -52,8 +52,8 @@ double bothArmsReach(const geometry::RobotModel& robot);
 // The request for this robot and object: both arms' reach, the object's mass, one arm's payload.
 GraspPairRequest graspPairRequest(const geometry::RobotModel& robot, const ObjectModel& object);
 
-std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel& hand, const std::vector<Grasp>& grasps,
-                                      const GraspPairRequest& request);
+std::vector<GraspPair> planGraspPairs(const ObjectModel& object, const HandModel& hand,
+                                      const std::vector<Grasp>& grasps, const GraspPairRequest& request);
 
 // How many hands may carry the object: a task's own choice ("one", "both", "any"), or both when
 // its mass is over one arm's payload (none when it is over both arms'). An object no one hand

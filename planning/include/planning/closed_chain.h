@@ -14,7 +14,7 @@
 namespace cellplan::planning {
 
 // What a carry with both hands may strain the object by: 1 mm and 0.5 degree between the hands.
-inline constexpr double kChainPositionLimit = 1e-3;                          // m
+inline constexpr double kChainPositionLimit = 1e-3;                         // m
 inline constexpr double kChainAngleLimit = 0.5 * std::numbers::pi / 180.0;  // rad
 
 struct ChainError {
@@ -27,8 +27,8 @@ struct ChainError {
 };
 
 // T_tcpA_tcpB: arm b's TCP in arm a's TCP frame, with the robot at q.
-geometry::Pose handsRelativePose(const geometry::RobotModel& robot, geometry::KinematicsData& data, const Eigen::VectorXd& q,
-                                 const geometry::Arm& a, const geometry::Arm& b);
+geometry::Pose handsRelativePose(const geometry::RobotModel& robot, geometry::KinematicsData& data,
+                                 const Eigen::VectorXd& q, const geometry::Arm& a, const geometry::Arm& b);
 // The two grasps' own relative pose: what the hands keep while both hold the object.
 inline geometry::Pose graspsRelativePose(const geometry::Pose& T_object_tcp_a, const geometry::Pose& T_object_tcp_b) {
   return T_object_tcp_a.inverse() * T_object_tcp_b;

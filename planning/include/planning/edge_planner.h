@@ -19,8 +19,8 @@ namespace cellplan::planning {
 
 // The search's estimate of a motion's time: its largest joint travel at a speed every HiroNX joint
 // keeps (the slowest arm joint, with margin). Estimates and planned paths are timed the same way.
-inline constexpr double kEstimateSpeed = 0.5;  // rad/s
-inline constexpr double kHandAction = 0.5;     // s to open or close a hand
+inline constexpr double kEstimateSpeed = 0.5;     // rad/s
+inline constexpr double kHandAction = 0.5;        // s to open or close a hand
 inline constexpr double kCarryClearance = 0.002;  // m a carried object keeps from the cell
 double motionSeconds(const std::vector<Eigen::VectorXd>& path);
 // An edge's estimated time from its legs' ends (straight lines), hand actions included.

@@ -20,27 +20,27 @@ namespace cellplan::planning {
 
 struct Grasp {
   int id = 0;
-  geometry::Pose T_object_tcp;   // the hand's TCP in the object frame: z approach, y closing axis
-  double width = 0.0;            // m between the contact faces
-  double pre_grasp_offset = 0.0; // m back along the approach where the open hand starts
-  double retreat_offset = 0.0;   // m along -approach after release
-  double contact_area = 0.0;     // m^2 of each pad on the object (the smaller of the two)
-  double com_distance = 0.0;     // m from the grasp centre to the centre of mass
-  double score = 0.0;            // 0..1, higher is better
+  geometry::Pose T_object_tcp;    // the hand's TCP in the object frame: z approach, y closing axis
+  double width = 0.0;             // m between the contact faces
+  double pre_grasp_offset = 0.0;  // m back along the approach where the open hand starts
+  double retreat_offset = 0.0;    // m along -approach after release
+  double contact_area = 0.0;      // m^2 of each pad on the object (the smaller of the two)
+  double com_distance = 0.0;      // m from the grasp centre to the centre of mass
+  double score = 0.0;             // 0..1, higher is better
   Eigen::Vector3d approach() const { return T_object_tcp.linear().col(2); }
   // The same grasp with the fingers swapped.
   geometry::Pose flippedTcp() const;
 };
 
 struct GraspRequest {
-  double friction = 0.5;            // Coulomb coefficient: the cone's half-angle is atan(friction)
-  int approach_samples = 12;        // directions around the closing axis
-  double center_spacing = 0.01;     // m between grasp centres on a patch overlap
-  double min_contact_area = 1e-4;   // m^2 per pad (1 cm^2)
-  double clearance = 0.01;          // m the open fingers keep from the object on each side
-  double pre_grasp_offset = 0.05;   // m
-  double patch_angle = 0.15;        // rad: triangles this close in normal form one patch (tessellated curves)
-  std::size_t max_grasps = 500;     // best-scored kept
+  double friction = 0.5;           // Coulomb coefficient: the cone's half-angle is atan(friction)
+  int approach_samples = 12;       // directions around the closing axis
+  double center_spacing = 0.01;    // m between grasp centres on a patch overlap
+  double min_contact_area = 1e-4;  // m^2 per pad (1 cm^2)
+  double clearance = 0.01;         // m the open fingers keep from the object on each side
+  double pre_grasp_offset = 0.05;  // m
+  double patch_angle = 0.15;       // rad: triangles this close in normal form one patch (tessellated curves)
+  std::size_t max_grasps = 500;    // best-scored kept
 };
 
 struct GraspSet {

@@ -79,12 +79,12 @@ struct Leg {
   int arm = -1;  // the arm that moves or acts; -1: both
   Eigen::VectorXd from, to;
   LegObject object = LegObject::kResting;
-  int holder = -1;                          // the arm holding it (kHeld, kHeldLoose)
+  int holder = -1;                                           // the arm holding it (kHeld, kHeldLoose)
   geometry::Pose T_object_tcp = geometry::Pose::Identity();  // the holder's grasp
-  int touching = -1;                        // the other arm, whose hand is on it or comes to it
-  PlaceId place{0};                         // where it rests, is taken or put down
-  bool straight = false;                    // must be the straight line (approach, retreat, lift)
-  std::optional<int> grasp, other_grasp;    // for the plan step: the acting hand's grasp, the other's
+  int touching = -1;                                         // the other arm, whose hand is on it or comes to it
+  PlaceId place{0};                                          // where it rests, is taken or put down
+  bool straight = false;                                     // must be the straight line (approach, retreat, lift)
+  std::optional<int> grasp, other_grasp;                     // for the plan step: the acting hand's grasp, the other's
   // Both hands hold it (holder and touching): the other hand's grasp, whose pose relative to the
   // holder's the motion keeps (a closed chain: the legs of a bimanual carry).
   std::optional<geometry::Pose> T_object_other_tcp;
@@ -92,8 +92,17 @@ struct Leg {
 };
 
 enum class EdgeKind {
-  kPick, kPlace, kTransfer, kRegrasp, kJoin, kLeave, kHandoverIn, kHandoverOut,
-  kBimanualPick, kBimanualCarry, kBimanualPlace,  // both hands at once, as a pair of grasps
+  kPick,
+  kPlace,
+  kTransfer,
+  kRegrasp,
+  kJoin,
+  kLeave,
+  kHandoverIn,
+  kHandoverOut,
+  kBimanualPick,
+  kBimanualCarry,
+  kBimanualPlace,  // both hands at once, as a pair of grasps
 };
 // Edges that hold the object up with one hand alone (a transfer, the carries of a hand-over).
 bool carriesWithOneHand(EdgeKind kind);
@@ -106,8 +115,8 @@ struct Edge {
   HoldId from{0}, to{0};
   EdgeKind kind = EdgeKind::kTransfer;
   std::vector<Leg> legs;
-  int regrasps = 0;       // 1 where a hand takes a new grasp on the object (re-grasp, a second hand)
-  double seconds = 0.0;   // motion time: estimated, then from the planned paths
+  int regrasps = 0;      // 1 where a hand takes a new grasp on the object (re-grasp, a second hand)
+  double seconds = 0.0;  // motion time: estimated, then from the planned paths
   EdgeStatus status = EdgeStatus::kUnknown;
   std::vector<std::vector<Eigen::VectorXd>> paths;  // one per leg, once planned
 };

@@ -15,12 +15,12 @@
 namespace cellplan::planning {
 
 struct MotionRequest {
-  std::vector<int> variables;                  // the configuration variables that move
+  std::vector<int> variables;                    // the configuration variables that move
   std::vector<geometry::MovableObject> objects;  // held by a hand, or resting where they are
-  double resolution = 0.01;   // rad: largest joint step between two collision checks
-  int iterations = 1500;      // the sampling planner's budget, counted (the same seed, the same path)
-  double time_limit = 1.0;    // s: a cap on it
-  std::uint64_t seed = 1;     // every random draw of the planner and the shortcutter comes from it
+  double resolution = 0.01;                      // rad: largest joint step between two collision checks
+  int iterations = 1500;    // the sampling planner's budget, counted (the same seed, the same path)
+  double time_limit = 1.0;  // s: a cap on it
+  std::uint64_t seed = 1;   // every random draw of the planner and the shortcutter comes from it
 };
 
 enum class MotionStatus { kStraightLine, kPlanned, kStartInCollision, kGoalInCollision, kOutsideLimits, kTimeout };
@@ -38,7 +38,8 @@ struct MotionResult {
 class MotionPlanner {
  public:
   virtual ~MotionPlanner() = default;
-  virtual MotionResult plan(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const MotionRequest& request) = 0;
+  virtual MotionResult plan(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                            const MotionRequest& request) = 0;
 };
 
 // Straight line, then SBL and shortcutting. Not thread-safe: one per thread (each keeps its own

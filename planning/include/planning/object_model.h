@@ -14,21 +14,21 @@
 namespace cellplan::planning {
 
 struct ObjectOptions {
-  double scale = 1.0;                 // mesh units to metres (0.001 for a file in millimetres)
-  double density = 700.0;             // kg/m^3 when no mass is given (hard wood, filled plastic)
-  std::optional<double> mass;         // kg; scales the inertia computed from the mesh
-  double max_extent = 1.5;            // m: larger is taken for a unit mistake, not an object
-  double min_extent = 0.005;          // m: smaller cannot be grasped by this hand
+  double scale = 1.0;          // mesh units to metres (0.001 for a file in millimetres)
+  double density = 700.0;      // kg/m^3 when no mass is given (hard wood, filled plastic)
+  std::optional<double> mass;  // kg; scales the inertia computed from the mesh
+  double max_extent = 1.5;     // m: larger is taken for a unit mistake, not an object
+  double min_extent = 0.005;   // m: smaller cannot be grasped by this hand
 };
 
 struct ObjectModel {
   std::string name;
   std::shared_ptr<const geometry::TriangleMesh> mesh;  // in the object frame, metres
-  geometry::TriangleMesh hull;                          // its convex hull
+  geometry::TriangleMesh hull;                         // its convex hull
   geometry::MassProperties mass;
-  bool mass_from_hull = false;       // the mesh was open, so mass and collision use the hull
-  Eigen::Vector3d extent;            // bounding box size
-  std::vector<std::string> warnings; // stated fallbacks, for the user to read
+  bool mass_from_hull = false;        // the mesh was open, so mass and collision use the hull
+  Eigen::Vector3d extent;             // bounding box size
+  std::vector<std::string> warnings;  // stated fallbacks, for the user to read
   // The mesh the planners collide with: the object's own when closed, else its hull.
   const geometry::TriangleMesh& collisionMesh() const { return mass_from_hull ? hull : *mesh; }
 };

@@ -23,19 +23,19 @@ struct Placement {
 };
 
 struct PlacementRequest {
-  double spacing = 0.05;      // m between positions on a surface
-  int yaw_samples = 8;        // over a full turn
-  double edge_margin = 0.005; // m the footprint keeps from the polygon's edges
-  double clearance = 0.002;   // m the object keeps from obstacles (walls, other objects)
+  double spacing = 0.05;       // m between positions on a surface
+  int yaw_samples = 8;         // over a full turn
+  double edge_margin = 0.005;  // m the footprint keeps from the polygon's edges
+  double clearance = 0.002;    // m the object keeps from obstacles (walls, other objects)
 };
 
 // What an operator gives: a point on a surface, optionally the heading and which face is down.
 struct PlacementTarget {
   std::string surface;
-  Eigen::Vector2d point;                  // world x, y; z follows from the surface
-  std::optional<double> yaw;              // rad; every sampled yaw when absent
+  Eigen::Vector2d point;                     // world x, y; z follows from the surface
+  std::optional<double> yaw;                 // rad; every sampled yaw when absent
   std::optional<Eigen::Vector3d> face_down;  // object-frame direction that points down (e.g. +z: upside down)
-  double face_tolerance = 0.35;           // rad between face_down and a stable pose's face normal
+  double face_tolerance = 0.35;              // rad between face_down and a stable pose's face normal
 
   // Whether the object resting in `pose` has this target's face down (any pose when none is asked for).
   bool wantsFaceOf(const StablePose& pose) const;
@@ -68,8 +68,8 @@ class PlacementPlanner {
 
  private:
   enum class Fit { kFits, kOffSurface, kCollides };
-  Fit tryPlacement(const geometry::SupportSurface& surface, const geometry::Polygon2d& polygon,
-                   const StablePose& pose, const Eigen::Vector3d& point, double yaw, const PlacementRequest& request,
+  Fit tryPlacement(const geometry::SupportSurface& surface, const geometry::Polygon2d& polygon, const StablePose& pose,
+                   const Eigen::Vector3d& point, double yaw, const PlacementRequest& request,
                    geometry::Pose& T_world_object) const;
   std::vector<const StablePose*> posesWithFaceDown(const PlacementTarget& target) const;
 

@@ -24,9 +24,9 @@ inline bool isHandAction(StepKind kind) {
 
 struct PlanStep {
   StepKind kind = StepKind::kTransit;
-  std::string arm;                 // the arm that moves or acts ("right", "left"; "both" for a hand-over)
-  std::optional<int> grasp;        // grasp id held or taken
-  std::optional<int> placement;    // placement id left or reached
+  std::string arm;                    // the arm that moves or acts ("right", "left"; "both" for a hand-over)
+  std::optional<int> grasp;           // grasp id held or taken
+  std::optional<int> placement;       // placement id left or reached
   std::vector<Eigen::VectorXd> path;  // full configurations in the robot's variable order, at least one
   std::optional<int> other_grasp{};   // the other hand's grasp id, while both hands are on the object
 };

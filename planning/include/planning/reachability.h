@@ -12,9 +12,9 @@
 namespace cellplan::planning {
 
 struct TableTop {
-  double height = -0.22;                     // z of the top in the WAIST frame
-  Eigen::Vector2d x_range{0.15, 0.75};       // m, forward
-  Eigen::Vector2d y_range{-0.6, 0.6};        // m, left positive
+  double height = -0.22;                // z of the top in the WAIST frame
+  Eigen::Vector2d x_range{0.15, 0.75};  // m, forward
+  Eigen::Vector2d y_range{-0.6, 0.6};   // m, left positive
   double thickness = 0.04;
 };
 
@@ -25,14 +25,14 @@ geometry::Pose topDownGrasp(const Eigen::Vector3d& p, double yaw);
 geometry::EnvironmentObject tableObject(const TableTop& table);
 
 struct ReachabilityRequest {
-  double step = 0.05;          // m between grid cells
-  double grasp_height = 0.05;  // m of the TCP above the table top
-  int yaw_samples = 8;         // grasp yaws tried over [0, pi)
+  double step = 0.05;             // m between grid cells
+  double grasp_height = 0.05;     // m of the TCP above the table top
+  int yaw_samples = 8;            // grasp yaws tried over [0, pi)
   std::vector<std::string> arms;  // empty: every arm of the robot
 };
 
 struct ReachabilityMap {
-  std::vector<double> xs, ys;           // cell centres
+  std::vector<double> xs, ys;  // cell centres
   std::vector<std::string> arms;
   // reachable[arm][ix * ys.size() + iy]
   std::vector<std::vector<bool>> reachable;

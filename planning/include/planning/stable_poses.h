@@ -24,9 +24,9 @@ struct StablePose {
 };
 
 struct StablePoseRequest {
-  double min_margin = 0.003;                // m
-  double min_tip_angle = 0.175;             // rad (10 deg): a tessellated cylinder's side rolls
-  double less_stable_below = 0.524;         // rad (30 deg)
+  double min_margin = 0.003;         // m
+  double min_tip_angle = 0.175;      // rad (10 deg): a tessellated cylinder's side rolls
+  double less_stable_below = 0.524;  // rad (30 deg)
 };
 
 // Most stable first.

@@ -22,9 +22,9 @@ inline constexpr geometry::NumberRange kPlannerTimeLimit{0.01, 3600};
 
 struct PlannerOptions {
   std::uint64_t seed = 1;
-  double time_limit = 10.0;             // s for the whole plan
-  std::vector<std::string> styles;      // allowed styles (right, left, handover, place-regrasp, bimanual); empty: all
-  Hands hands = Hands::kAny;            // "hands": one, both or any (a long or fragile part: both)
+  double time_limit = 10.0;         // s for the whole plan
+  std::vector<std::string> styles;  // allowed styles (right, left, handover, place-regrasp, bimanual); empty: all
+  Hands hands = Hands::kAny;        // "hands": one, both or any (a long or fragile part: both)
 };
 
 struct Task {
@@ -34,9 +34,9 @@ struct Task {
   std::filesystem::path robot;
   std::filesystem::path object_mesh;
   ObjectOptions object;
-  geometry::Pose initial_pose;                  // T_world_object
-  std::optional<geometry::Pose> target_pose;    // an exact target...
-  std::optional<PlacementTarget> target;        // ...or an operator's
+  geometry::Pose initial_pose;                // T_world_object
+  std::optional<geometry::Pose> target_pose;  // an exact target...
+  std::optional<PlacementTarget> target;      // ...or an operator's
   PlannerOptions options;
 };
 

@@ -29,9 +29,9 @@ struct BagCamera {
 enum class BagDepth { Millimetres, Metres };
 
 struct BagFrame {
-  double timestamp = 0.0;             // s, increasing
-  Eigen::Isometry3d T_waist_camera;   // the optical frame's pose in WAIST
-  std::vector<float> depth;           // m, row-major, the camera's size; 0 = no reading
+  double timestamp = 0.0;               // s, increasing
+  Eigen::Isometry3d T_waist_camera;     // the optical frame's pose in WAIST
+  std::vector<float> depth;             // m, row-major, the camera's size; 0 = no reading
   std::vector<double> joint_positions;  // in the writer's joint_names order (none: no /joint_states)
 };
 

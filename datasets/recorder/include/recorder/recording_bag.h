@@ -10,6 +10,7 @@ namespace cellplan::recorder {
 
 // Throws InputError for a dataset that is not posed or whose frames fail to read, and for a bag
 // destination that BagWriter refuses; the destination is then as it was.
-void writeRecordingBag(const std::filesystem::path& recording, const std::filesystem::path& bag, BagDepth depth = BagDepth::Millimetres);
+void writeRecordingBag(const std::filesystem::path& recording, const std::filesystem::path& bag,
+                       BagDepth depth = BagDepth::Millimetres);
 
 }  // namespace cellplan::recorder
