@@ -31,7 +31,7 @@ target_link_libraries(cellplan_perception
 
 # The bag reader's ROS part (bag/bag_module.h): C++17 (ROS 1's headers), a module perception loads
 # with dlopen on the first bag, so that no command loads rosbag and tf2 at start-up.
-add_library(cellplan_bag_module MODULE bag/bag_module.cpp)
+add_library(cellplan_bag_module MODULE bag/bag_module.cpp bag/message_layout.cpp)
 target_include_directories(cellplan_bag_module PRIVATE ${PROJECT_SOURCE_DIR}/geometry/include)
 target_link_libraries(cellplan_bag_module PRIVATE cellplan_warnings)
 cellplan_ros_target(cellplan_bag_module cellplan_rosbag)

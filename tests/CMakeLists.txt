@@ -477,6 +477,9 @@ target_include_directories(bag_fixtures PRIVATE ${PROJECT_SOURCE_DIR}/datasets/r
 target_link_libraries(bag_fixtures PUBLIC Eigen3::Eigen PRIVATE cellplan_recorder_bag)
 cellplan_ros_target(bag_fixtures cellplan_rosbag)
 target_link_libraries(bag_fixtures PRIVATE cellplan_ros1)
+cellplan_test(test_message_layout perception/test_message_layout.cpp ${PROJECT_SOURCE_DIR}/perception/bag/message_layout.cpp)
+target_include_directories(test_message_layout PRIVATE ${PROJECT_SOURCE_DIR}/perception)
+cellplan_ros_target(test_message_layout cellplan_ros1)
 cellplan_test(test_bag_dataset perception/test_bag_dataset.cpp)
 target_link_libraries(test_bag_dataset PRIVATE cellplan::perception cellplan_recorder bag_fixtures)
 # `cellplan perceive REC.bag`: the default recording as a bag, and bags that are not (exit 2).

@@ -19,6 +19,7 @@
 #include <map>
 
 #include "geometry/errors.h"
+#include "message_layout.h"
 
 namespace cellplan::perception::bag {
 namespace {
@@ -79,11 +80,20 @@ std::string listing(const Topics& topics) {
   return joined(items);
 }
 
+// The message, once its lengths are checked (message_layout.h says why roscpp's deserialiser
+// must not see a corrupt count).
 template <typename Message>
 boost::shared_ptr<Message> instantiate(const rosbag::MessageInstance& m, const std::string& where) {
-  boost::shared_ptr<Message> message = m.instantiate<Message>();
-  if (!message) throw InputError(where + ": a message of type " + m.getDataType() + " where another was expected");
-  return message;
+  if (!m.isType<Message>())
+    throw InputError(where + ": a message of type " + m.getDataType() + " where another was expected");
+  static const MessageLayout layout(ros::message_traits::datatype<Message>(),
+                                    ros::message_traits::definition<Message>());
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(out);
+  if (const std::string why = layout.check(bytes.data(), bytes.size()); !why.empty())
+    throw InputError(where + ": a corrupt " + m.getDataType() + " message (" + why + ")");
+  return m.instantiate<Message>();
 }
 
 bool isDepthEncoding(const std::string& encoding) { return encoding == "16UC1" || encoding == "32FC1"; }
