@@ -31,11 +31,14 @@ target_link_libraries(cellplan_perception
 
 # The bag reader's ROS part (bag/bag_module.h): C++17 (ROS 1's headers), a module perception loads
 # with dlopen on the first bag, so that no command loads rosbag and tf2 at start-up.
-add_library(cellplan_bag_module MODULE bag/bag_module.cpp bag/message_layout.cpp)
+add_library(cellplan_bag_module MODULE bag/bag_module.cpp bag/bag_structure.cpp bag/message_layout.cpp)
 target_include_directories(cellplan_bag_module PRIVATE ${PROJECT_SOURCE_DIR}/geometry/include)
 target_link_libraries(cellplan_bag_module PRIVATE cellplan_warnings)
 cellplan_ros_target(cellplan_bag_module cellplan_rosbag)
 target_link_libraries(cellplan_bag_module PRIVATE cellplan_ros1)
+# bz2 chunks decompressed by the bag's structure check (bag/bag_structure.h); lz4 by roslz4.
+find_package(BZip2 REQUIRED)
+target_link_libraries(cellplan_bag_module PRIVATE BZip2::BZip2)
 add_dependencies(cellplan_perception cellplan_bag_module)
 target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_BAG_MODULE="$<TARGET_FILE:cellplan_bag_module>")
 

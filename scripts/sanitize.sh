@@ -33,6 +33,9 @@ case "$mode" in
     ;;
 esac
 scripts/setup.sh
+# ccache's hits from any clone of the project (paths relative to its root; the debug info's folder
+# not hashed, so a second clone's -g objects are the first's).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR=1
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=ON -DCELLPLAN_WERROR=ON \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" >/dev/null

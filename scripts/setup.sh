@@ -22,7 +22,7 @@ packages=(
   # roscpp/actionlib/tf2 for topics and actions, rosbag for recordings, the message packages, and
   # genmsg/gencpp to generate the messages Debian does not ship (control_msgs).
   ros-core libroscpp-dev libactionlib-dev libactionlib-msgs-dev libtf2-ros-dev libtf2-msgs-dev
-  librosbag-dev librosbag-storage-dev libroslz4-dev libsensor-msgs-dev libtrajectory-msgs-dev
+  librosbag-dev librosbag-storage-dev libroslz4-dev libbz2-dev libsensor-msgs-dev libtrajectory-msgs-dev
   libgeometry-msgs-dev libstd-msgs-dev libvisualization-msgs-dev python3-genmsg python3-gencpp
   pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
   # The message definitions genmsg reads to generate the carried ones (execution/ros_msgs), and

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 
+#include "bag_structure.h"
 #include "geometry/errors.h"
 #include "message_layout.h"
 
@@ -44,6 +45,7 @@ void openBag(rosbag::Bag& bag, const std::string& file) {
   std::ifstream(file, std::ios::binary).read(head, sizeof head);
   if (std::string(head, sizeof head) != kBagMagic)
     throw InputError(file + ": not a ROS bag (it does not begin with #ROSBAG V2.0)");
+  checkBagStructure(file);  // before rosbag_storage trusts its offsets (bag_structure.h)
   try {
     bag.open(file, rosbag::bagmode::Read);
   } catch (const rosbag::BagUnindexedException&) {

@@ -9,10 +9,10 @@ namespace {
 
 // Sizes of ROS 1's fixed-size builtin types on the wire; string is the one of variable size.
 std::optional<std::size_t> builtinSize(const std::string& type) {
-  static const std::map<std::string, std::size_t> sizes{
-      {"bool", 1},    {"int8", 1},    {"uint8", 1},   {"byte", 1},    {"char", 1},
-      {"int16", 2},   {"uint16", 2},  {"int32", 4},   {"uint32", 4},  {"float32", 4},
-      {"int64", 8},   {"uint64", 8},  {"float64", 8}, {"time", 8},    {"duration", 8}};
+  static const std::map<std::string, std::size_t> sizes{{"bool", 1},    {"int8", 1},    {"uint8", 1},   {"byte", 1},
+                                                        {"char", 1},    {"int16", 2},   {"uint16", 2},  {"int32", 4},
+                                                        {"uint32", 4},  {"float32", 4}, {"int64", 8},   {"uint64", 8},
+                                                        {"float64", 8}, {"time", 8},    {"duration", 8}};
   const auto it = sizes.find(type);
   if (it == sizes.end()) return std::nullopt;
   return it->second;

@@ -17,8 +17,11 @@ struct FixtureBag::Bag {
   rosbag::Bag bag;
 };
 
-FixtureBag::FixtureBag(const std::filesystem::path& file) : bag_(std::make_unique<Bag>()) {
+FixtureBag::FixtureBag(const std::filesystem::path& file, const std::string& compression)
+    : bag_(std::make_unique<Bag>()) {
   bag_->bag.open(file.string(), rosbag::bagmode::Write);
+  if (compression == "bz2") bag_->bag.setCompression(rosbag::compression::BZ2);
+  if (compression == "lz4") bag_->bag.setCompression(rosbag::compression::LZ4);
 }
 
 FixtureBag::~FixtureBag() = default;

@@ -12,7 +12,8 @@ namespace cellplan::test {
 
 class FixtureBag {
  public:
-  explicit FixtureBag(const std::filesystem::path& file);
+  // compression: the chunks' ("none", "bz2" or "lz4", as `rosbag record` writes them).
+  explicit FixtureBag(const std::filesystem::path& file, const std::string& compression = "none");
   ~FixtureBag();
   // An image of a flat wall `metres` in front of the camera, every pixel ("16UC1": mm, "32FC1": m,
   // anything else: bytes of 3 channels).

@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <random>
 
 #include "bag_fixtures.h"
 #include "geometry/errors.h"
+#include "geometry/file_io.h"
 #include "perception/dataset_reader.h"
 #include "perception/perceive.h"
 #include "recorder/recording_bag.h"
@@ -35,9 +37,10 @@ class BagTest : public ::testing::Test {
 
   // A camera 1 m above WAIST looking down: WAIST -> camera_link (/tf, at each stamp in `posed`),
   // camera_link -> optical (/tf_static); images on /camera/depth/image_raw at stamps 1, 2, 3, 4.
-  fs::path goodBag(const std::string& encoding = "16UC1", std::vector<double> posed = {1, 2, 3, 4}) const {
-    const fs::path f = file("good.bag");
-    FixtureBag bag(f);
+  fs::path goodBag(const std::string& encoding = "16UC1", std::vector<double> posed = {1, 2, 3, 4},
+                   const std::string& compression = "none") const {
+    const fs::path f = file("good_" + compression + ".bag");
+    FixtureBag bag(f, compression);
     Eigen::Isometry3d optical = Eigen::Isometry3d::Identity();
     bag.transform("camera_link", "camera_depth_optical_frame", 1.0, optical, true);
     for (double t : posed)
@@ -80,6 +83,61 @@ TEST_F(BagTest, ReadsDepthPosesAndJointStatesOfAGoodBag) {
   const perception::PointCloud cloud = perception::readFrame(d, 1);
   ASSERT_EQ(cloud.validCount(), 64u * 48u);
   EXPECT_NEAR(cloud.points[0].z(), 1.234, 1e-6);  // 1234 mm
+}
+
+TEST_F(BagTest, ReadsBz2AndLz4ChunksAsTheUncompressedBag) {
+  const perception::Dataset plain = perception::openDataset(goodBag());
+  for (const std::string compression : {"bz2", "lz4"}) {
+    const fs::path f = goodBag("16UC1", {1, 2, 3, 4}, compression);
+    const perception::Dataset d = perception::openDataset(f);
+    ASSERT_EQ(d.frames.size(), plain.frames.size()) << compression;
+    EXPECT_TRUE(d.joint_states) << compression;
+    EXPECT_EQ(perception::readFrame(d, 3).points, perception::readFrame(plain, 3).points) << compression;
+    EXPECT_NE(fs::file_size(f), fs::file_size(file("good_none.bag"))) << compression << " chunks were not compressed";
+  }
+}
+
+// The first entry of the first index record (rosbag writes its header fields in name order:
+// conn, count, op=0x04, ver=1; then the data's length, then entries of time and offset).
+std::size_t firstIndexOffsetAt(const std::string& bytes) {
+  const std::string op("\x04\x00\x00\x00op=\x04", 8), ver("\x08\x00\x00\x00ver=\x01\x00\x00\x00", 12);
+  const std::size_t at = bytes.find(op);
+  if (at == std::string::npos || bytes.compare(at + op.size(), ver.size(), ver) != 0) return std::string::npos;
+  return at + op.size() + ver.size() + 4 + 8;
+}
+
+TEST_F(BagTest, RefusesABagWhoseIndexPointsInsideAMessage) {
+  const fs::path good = goodBag();
+  std::string bytes = geometry::readTextFile(good);
+  const std::size_t at = firstIndexOffsetAt(bytes);
+  ASSERT_NE(at, std::string::npos) << "no index record found where rosbag writes one";
+  std::uint32_t offset;
+  std::memcpy(&offset, &bytes[at], 4);
+  offset += 3;  // inside the message's record: rosbag_storage would read its length from there
+  std::memcpy(&bytes[at], &offset, 4);
+  const fs::path bad = file("bad_index.bag");
+  std::ofstream(bad, std::ios::binary) << bytes;
+  EXPECT_NE(refusal(bad).find("a truncated or corrupt ROS bag (at byte "), std::string::npos) << refusal(bad);
+  EXPECT_NE(refusal(bad).find("an index entry at offset " + std::to_string(offset)), std::string::npos) << refusal(bad);
+}
+
+TEST_F(BagTest, RefusesAMessageWhoseArrayCountIsLargerThanItsBytes) {
+  const fs::path good = goodBag();
+  std::string bytes = geometry::readTextFile(good);
+  // The first joint state's positions: a count of 2, then 0.1 (stamp 1: {0.1, -0.1}).
+  const double first = 0.1;
+  std::string pattern("\x02\x00\x00\x00", 4);
+  pattern.append(reinterpret_cast<const char*>(&first), 8);
+  const std::size_t at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  const std::uint32_t huge = 0x40000000;  // 8 GB of doubles, as roscpp would allocate and clear
+  std::memcpy(&bytes[at], &huge, 4);
+  const fs::path bad = file("bad_count.bag");
+  std::ofstream(bad, std::ios::binary) << bytes;
+  EXPECT_NE(refusal(bad).find("/joint_states message 1: a corrupt sensor_msgs/JointState message (position: "
+                              "1073741824 elements of 8 bytes"),
+            std::string::npos)
+      << refusal(bad);
 }
 
 TEST_F(BagTest, ReadsFloatMetresAsTheMillimetresOfTheSameWall) {

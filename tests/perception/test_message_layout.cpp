@@ -76,8 +76,7 @@ TEST(MessageLayout, RefusesACountTheBytesLeftCannotHold) {
 
   // A count whose 32-bit byte size wraps to 8 (roscpp's own product): the 64-bit check sees it.
   setCount(bytes, kPositionsAt, (1u << 29) + 1);
-  EXPECT_NE(layout.check(bytes.data(), bytes.size()).find("position: 536870913 elements of 8 bytes"),
-            std::string::npos)
+  EXPECT_NE(layout.check(bytes.data(), bytes.size()).find("position: 536870913 elements of 8 bytes"), std::string::npos)
       << layout.check(bytes.data(), bytes.size());
 
   bytes = serialised(jointState());
