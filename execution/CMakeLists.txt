@@ -9,6 +9,7 @@ add_library(cellplan_execution
   src/ros_module_client.cpp
   src/simulator.cpp
   src/simulator_motion.cpp
+  src/simulator_object.cpp
   src/simulator_client.cpp
   src/simulator_process.cpp
   src/time_parameterization.cpp

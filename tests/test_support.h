@@ -2,9 +2,11 @@
 // Paths and shared fixtures of the tests.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "geometry/robot_loader.h"
 
@@ -20,5 +22,23 @@ inline std::shared_ptr<const geometry::RobotModel> hironx() {
   static const auto model = geometry::loadRobot(hironxDescription());
   return model;
 }
+
+// A folder of the test's own in the system's temporary folder (named with the process id, so
+// that tests run in parallel do not share it), removed with it.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() / ("cellplan_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 }  // namespace cellplan::test

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   // Ranges are checked by runSimulator, in one place for every caller (NaN passes CLI11's checks).
   app.add_option("--time-scale", options.time_scale, "Simulated seconds per real second")->capture_default_str();
   app.add_option("--scene", options.scene, "scene.json: refuse motion that collides with the cell");
+  app.add_option("--plan", options.plan,
+                 "plan.json: follow the object it handles in the hands; a motion that strains it while both "
+                 "hands hold it is refused or stops the robot");
   app.add_option("--record", options.record, "Append every stop to this file as JSON lines");
   app.add_option("--max-clients", options.max_clients, "Connections served in full")->capture_default_str();
   app.add_option("--idle-timeout", options.idle_timeout_s, "Drop a client idle this long (s)")->capture_default_str();

@@ -124,7 +124,7 @@ int run(const RunInput& in, const CellSettings& settings) {
     // Executed on hironx-sim (our own, with the perceived cell for its collision checks), on a
     // running controller, or on the cell's ROS interface.
     request.controller =
-        cell::ControllerChoice{in.controller, settings.ros, siblingProgram("hironx-sim"), in.time_scale, "", ""};
+        cell::ControllerChoice{in.controller, settings.ros, siblingProgram("hironx-sim"), in.time_scale, "", "", ""};
     request.execution.timing = in.timing;
     cell::CellJobEvents events;
     events.stage = [](cell::CellStage stage, const std::string& what) {

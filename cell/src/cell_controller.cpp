@@ -25,7 +25,8 @@ execution::RosControllerOptions rosControllerOptions(const RosNames& names, cons
 }
 
 CellController::CellController(const ControllerChoice& choice) : choice_(choice) {
-  if (choice_.address.empty()) simulator_.emplace(choice_.simulator, choice_.time_scale, choice_.scene, choice_.robot);
+  if (choice_.address.empty())
+    simulator_.emplace(choice_.simulator, choice_.time_scale, choice_.scene, choice_.robot, choice_.plan);
 }
 
 std::unique_ptr<execution::Controller> CellController::connect(const geometry::RobotModel& robot,

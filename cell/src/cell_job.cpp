@@ -120,6 +120,7 @@ class CellJob {
     ControllerChoice choice = *in_.controller;
     if (choice.scene.empty()) choice.scene = cell_scene_.string();
     if (choice.robot.empty()) choice.robot = planned.setup.task.robot.string();
+    if (choice.plan.empty() && plan.object) choice.plan = (work_ / "plan.json").string();
     const CellController controller(choice);
     out_.controller = controller.description();
     begin(CellStage::kExecution, "executing " + planned.setup.robot->name() + "'s plan on " + out_.controller);

@@ -275,7 +275,8 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
                                                    options_.simulator,
                                                    options_.time_scale,
                                                    (options_.out / "cell/scene.json").string(),
-                                                   view->planned.setup.task.robot.string()});
+                                                   view->planned.setup.task.robot.string(),
+                                                   plan.object ? (options_.out / "plan.json").string() : ""});
       if (options_.controller.empty()) first = 0;
     }
     const std::string address = ex.controller->address();

@@ -42,6 +42,7 @@
 #include "geometry/errors.h"
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
+#include "planning/plan.h"
 #include "simulator_motion.h"
 
 namespace cellplan::execution {
@@ -149,7 +150,9 @@ class StopLog {
     if (!file_) throw geometry::InputError("--record " + path + ": cannot open for writing: " + std::strerror(errno));
   }
 
+  // From the event loop and the interpolation thread (a strained object).
   void write(const std::string& cause, const std::string& detail, int client, const sim::StopResult& r) {
+    std::lock_guard lock(mutex_);
     const auto& q = r.state.q;
     json line{{"cause", cause},
               {"detail", detail},
@@ -164,6 +167,7 @@ class StopLog {
   }
 
  private:
+  std::mutex mutex_;
   std::ofstream file_;
 };
 
@@ -690,17 +694,31 @@ std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& op
   } catch (const std::exception& e) {  // a scene that cannot be used is the user's to fix, whatever failed
     throw geometry::InputError("--scene " + options.scene + ": " + e.what());
   }
+  std::optional<planning::Plan::Object> object;
+  if (!options.plan.empty()) {
+    try {
+      const planning::Plan plan = planning::readPlan(options.plan, *robot);
+      if (!plan.object) throw geometry::InputError("the plan names no object");
+      object = plan.object;
+      return std::make_unique<sim::MotionModel>(robot, std::move(environment), &*object);
+    } catch (const std::exception& e) {
+      throw geometry::InputError("--plan " + options.plan + ": " + e.what());
+    }
+  }
   return std::make_unique<sim::MotionModel>(robot, std::move(environment));
 }
 
-void sim::interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop) {
+void sim::interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop,
+                      const std::function<void(const MotionEvents&)>& on_events) {
   // Real time drives the motion: each step advances by the time that really passed, so a late
   // wake-up does not slow the robot down.
   auto last = Clock::now();
   while (!stop) {
     std::this_thread::sleep_for(std::chrono::duration<double>(kTickSeconds));
     const auto now = Clock::now();
-    model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * time_scale);
+    const MotionEvents events =
+        model.tick(std::min(std::chrono::duration<double>(now - last).count(), 0.1) * time_scale);
+    if (!events.holds.empty() || events.fault) on_events(events);
     last = now;
   }
 }
@@ -734,7 +752,12 @@ int runSimulator(const SimulatorOptions& options) {
   ::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
   std::cout << "hironx-sim listening on " << options.host << ":" << ntohs(address.sin_port) << std::endl;
 
-  std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
+  std::thread interpolator([&] {
+    sim::interpolate(model, options.time_scale, stop_requested, [&](const sim::MotionEvents& e) {
+      for (const std::string& hold : e.holds) std::cerr << "hironx-sim: " << hold << "\n";
+      if (e.fault) log.write("object strained", *e.fault, 0, e.stop);
+    });
+  });
   {
     Checker checker(model);
     Server server(options, model, log, checker, listener, wake[0]);

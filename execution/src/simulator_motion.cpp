@@ -17,15 +17,16 @@ constexpr double kCollisionStep = 0.02;  // rad: the largest joint change betwee
 }  // namespace
 
 MotionModel::MotionModel(std::shared_ptr<const geometry::RobotModel> robot,
-                         std::vector<geometry::EnvironmentObject> environment)
+                         std::vector<geometry::EnvironmentObject> environment, const planning::Plan::Object* object)
     : robot_(std::move(robot)),
       world_(robot_, std::move(environment)),
       collision_data_(world_),
       q_(robot_->defaultConfiguration()) {
   for (const auto& g : robot_->groups()) groups_[g.name];
+  if (object) object_.emplace(*robot_, *object, q_);
 }
 
-void MotionModel::tick(double dt) {
+MotionEvents MotionModel::tick(double dt) {
   std::lock_guard lock(mutex_);
   for (auto& [name, state] : groups_) {
     const auto& g = robot_->groupNamed(name);
@@ -42,6 +43,21 @@ void MotionModel::tick(double dt) {
     }
   }
   sim_time_ += dt;
+  MotionEvents events;
+  if (!object_) return events;
+  HeldObject::Followed followed = object_->follow(q_);
+  events.holds = std::move(followed.changes);
+  if (!followed.strained) return events;
+  alarm_ = true;
+  events.fault = std::move(followed.strained);
+  events.stop = clear(nullptr);
+  return events;
+}
+
+bool MotionModel::handsIdle() const {
+  for (const auto& arm : robot_->arms())
+    if (arm.hand && !groups_.at(robot_->groups()[*arm.hand].name).queue.empty()) return false;
+  return true;
 }
 
 JointState MotionModel::state() const {
@@ -125,6 +141,9 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
   std::vector<Eigen::VectorXd> from;
   Eigen::VectorXd q_rest;
   std::uint64_t epoch = 0;
+  // The object as both hands hold it, when they will all through this motion: no hand has
+  // motion queued or in this command (otherwise tick()'s check is the one that holds).
+  std::optional<HeldObject> chain;
   {
     std::lock_guard lock(mutex_);
     requireReady(client);
@@ -134,6 +153,11 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
     }
     for (const auto& m : motion) from.push_back(geometry::groupValues(*m.group, q_rest));
     epoch = epoch_;
+    const bool moves_a_hand = std::any_of(motion.begin(), motion.end(), [&](const GroupMotion& m) {
+      return std::any_of(robot_->arms().begin(), robot_->arms().end(),
+                         [&](const geometry::Arm& a) { return a.hand && &robot_->groups()[*a.hand] == m.group; });
+    });
+    if (object_ && object_->heldByBoth() && handsIdle() && !moves_a_hand) chain.emplace(*object_);
   }
   // 2. Every part checked, nothing queued yet, without the lock: the motion goes on meanwhile.
   for (std::size_t i = 0; i < motion.size(); ++i) {
@@ -147,7 +171,7 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
       a = m.angles[k];
     }
   }
-  checkCollisionFree(q_rest, motion, from, cancel);
+  checkCollisionFree(q_rest, motion, from, chain ? &*chain : nullptr, cancel);
   // 3. Queued only if nothing changed the queues meanwhile (a stop, a clear, another command).
   std::lock_guard lock(mutex_);
   requireReady(client);
@@ -166,7 +190,8 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
 // motion ends. The parts of a multi-group command (goInitial) have as many points each and move
 // together, so their segments are checked together.
 void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
-                                     const std::vector<Eigen::VectorXd>& from, const std::atomic<bool>& cancel) {
+                                     const std::vector<Eigen::VectorXd>& from, HeldObject* chain,
+                                     const std::atomic<bool>& cancel) {
   const std::size_t points = motion.front().angles.size();
   std::vector<Eigen::VectorXd> a = from;
   Eigen::VectorXd q = q_rest;
@@ -181,12 +206,15 @@ void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::v
         geometry::setGroupValues(*motion[i].group, a[i] + (motion[i].angles[k] - a[i]) * (double(s) / samples), q);
       }
       const auto r = geometry::checkCollision(world_, collision_data_, q);
-      if (r.collision) {
+      const std::optional<std::string> strained = chain ? chain->strain(q) : std::nullopt;
+      if (r.collision || strained) {
         std::string groups;
         for (const auto& m : motion) groups += (groups.empty() ? "" : ", ") + m.group->name;
-        throw ControllerError(ControllerError::kCollision, "the motion of " + groups + " collides at point " +
-                                                               std::to_string(k) + ": " + r.pairs.front().body_a +
-                                                               " <-> " + r.pairs.front().body_b);
+        throw ControllerError(
+            ControllerError::kCollision,
+            "the motion of " + groups + (r.collision ? " collides" : " strains the object") + " at point " +
+                std::to_string(k) + ": " +
+                (r.collision ? r.pairs.front().body_a + " <-> " + r.pairs.front().body_b : *strained));
       }
     }
     for (std::size_t i = 0; i < motion.size(); ++i) a[i] = motion[i].angles[k];

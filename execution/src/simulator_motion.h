@@ -21,6 +21,8 @@
 #include "execution/simulator.h"
 #include "geometry/collision_world.h"
 #include "geometry/robot_model.h"
+#include "planning/plan.h"
+#include "simulator_object.h"
 
 namespace cellplan::execution::sim {
 
@@ -44,15 +46,26 @@ struct StopResult {
   JointState state;
 };
 
+// What a step of the motion did to the object (simulator_object.h): hands that took hold of it
+// or let go, in words, and the stop it caused when it strained it (why, and the stop).
+struct MotionEvents {
+  std::vector<std::string> holds;
+  std::optional<std::string> fault;
+  StopResult stop;
+};
+
 class MotionModel {
  public:
-  // environment: the cell's objects (may be empty); self-collision is always checked.
-  MotionModel(std::shared_ptr<const geometry::RobotModel> robot, std::vector<geometry::EnvironmentObject> environment);
+  // environment: the cell's objects (may be empty); self-collision is always checked. object: the
+  // one a plan handles, followed as the hands hold it (simulator_object.h); null: none.
+  MotionModel(std::shared_ptr<const geometry::RobotModel> robot, std::vector<geometry::EnvironmentObject> environment,
+              const planning::Plan::Object* object = nullptr);
 
   const geometry::RobotModel& robot() const { return *robot_; }
 
-  // Advances every group's motion by dt simulated seconds.
-  void tick(double dt);
+  // Advances every group's motion by dt simulated seconds. When the motion strains the object
+  // both hands hold, every group stops and the alarm is raised (until servoOn): the fault.
+  MotionEvents tick(double dt);
   JointState state() const;
   bool idle(const geometry::JointGroup* group) const;  // nullptr: every group
 
@@ -85,8 +98,10 @@ class MotionModel {
   };
   void requireReady(int client) const;                  // under the lock
   StopResult clear(const geometry::JointGroup* group);  // under the lock
+  // chain: the object as both hands hold it through the whole motion, or null.
   void checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
-                          const std::vector<Eigen::VectorXd>& from, const std::atomic<bool>& cancel);
+                          const std::vector<Eigen::VectorXd>& from, HeldObject* chain, const std::atomic<bool>& cancel);
+  bool handsIdle() const;  // under the lock
 
   std::shared_ptr<const geometry::RobotModel> robot_;
   geometry::CollisionWorld world_;
@@ -98,6 +113,7 @@ class MotionModel {
   int controller_ = 0;       // client id in control; 0: none
   std::uint64_t epoch_ = 0;  // counts changes of the queues other than ticks: a checked command is stale when it moved
   double sim_time_ = 0.0;
+  std::optional<HeldObject> object_;
 };
 
 // Motion commands checked and queued one at a time on a thread of their own, off the servers'
@@ -131,6 +147,8 @@ class CommandQueue {
 // robot or scene), and the interpolation loop, in real time times time_scale, until stop.
 void checkOptions(const SimulatorOptions& options);
 std::unique_ptr<MotionModel> motionModelFor(const SimulatorOptions& options);
-void interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop);
+// on_events: what each tick() did to the object, when it did anything, on the interpolation thread.
+void interpolate(MotionModel& model, double time_scale, const std::atomic<bool>& stop,
+                 const std::function<void(const MotionEvents&)>& on_events);
 
 }  // namespace cellplan::execution::sim

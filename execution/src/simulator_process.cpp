@@ -82,13 +82,14 @@ SimulatorProcess::SimulatorProcess(const std::string& binary, std::vector<std::s
       }()) {}
 
 SimulatorProcess::SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene,
-                                   const std::string& robot)
+                                   const std::string& robot, const std::string& plan)
     : SimulatorProcess(binary, [&] {
         std::ostringstream scale;
         scale << time_scale;
         std::vector<std::string> args{"--time-scale", scale.str()};
         if (!scene.empty()) args.insert(args.end(), {"--scene", scene});
         if (!robot.empty()) args.insert(args.end(), {"--robot", robot});
+        if (!plan.empty()) args.insert(args.end(), {"--plan", plan});
         return args;
       }()) {}
 

@@ -1,18 +1,24 @@
 // The two-hand tasks of datasets/tasks planned over 20 seeds each and executed on hironx-sim
-// (with their cell): every plan found, checked and run to its end, and the hands' relative pose
-// measured from the joint angles hironx-sim streams as it moves (every 10 ms of simulated time),
-// by forward kinematics, while both hands hold the object.
+// (with their cell, and following the plan's object in its hands: --plan): every plan found,
+// checked and run to its end, and the hands' relative pose measured from the joint angles
+// hironx-sim streams as it moves (every 10 ms of simulated time), by forward kinematics, while
+// both hands hold the object. And hironx-sim's own check of that pose: a motion that strains
+// the object is refused, or stops the robot.
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "execution/executor.h"
 #include "execution/simulator_client.h"
+#include "geometry/file_io.h"
+#include "geometry/kinematics.h"
 #include "planning/closed_chain.h"
+#include "planning/plan.h"
 #include "planning/task_planner.h"
 #include "sim_process.h"
 #include "sim_socket.h"
@@ -88,9 +94,7 @@ class TwoHandTaskOnTheSimulator : public ::testing::TestWithParam<std::string> {
 TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept) {
   const planning::Task task = planning::readTask(test::datasetsDir() / "tasks" / (GetParam() + ".json"));
   const planning::TaskSetup setup = planning::setUpTask(task);
-  test::SimProcess sim({"--time-scale", "10", "--scene", setup.scene.source.string(), "--robot", task.robot.string()});
-  SimulatorClient client(*setup.robot, sim.address());
-  JointStream stream(sim.port());
+  const test::TempDir dir("two_hand_" + GetParam());
   ChainError worst;
   int executed = 0, measured = 0, bimanual = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
@@ -99,7 +103,13 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
     planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
     ASSERT_TRUE(result.found) << "seed " << seed << ": " << result.reason;
     planning::describeCell(setup, result.plan);
-    stream.take();
+    // A fresh hironx-sim for each plan: the object where the plan takes it from.
+    const std::filesystem::path plan_file = dir.path() / "plan.json";
+    planning::writePlan(plan_file, *setup.robot, result.plan);
+    test::SimProcess sim({"--time-scale", "10", "--scene", setup.scene.source.string(), "--robot", task.robot.string(),
+                          "--plan", plan_file.string()});
+    SimulatorClient client(*setup.robot, sim.address());
+    JointStream stream(sim.port());
     const ExecutionResult r =
         executePlan(MotionChecker::forPlan(setup.robot, result.plan), result.plan, client, {}, {});
     ASSERT_TRUE(r.ok) << "seed " << seed << ": " << r.reason;
@@ -149,6 +159,98 @@ TEST(TwoHandCarry, AStepThatStrainsTheChainIsRefusedBeforeAnythingMoves) {
               std::string::npos)
         << e.what();
   }
+}
+
+// hironx-sim with task4's plan, run up to the two-hand carry (both hands closed on the tray).
+class StrainedObject : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const planning::Task task = planning::readTask(test::datasetsDir() / "tasks/task4_tray_to_shelf.json");
+    setup_.emplace(planning::setUpTask(task));
+    planning::ManipulationResult result =
+        planning::planManipulation(setup_->problem, planning::manipulationOptions(task));
+    ASSERT_TRUE(result.found) << result.reason;
+    planning::describeCell(*setup_, result.plan);
+    planning::writePlan(dir_.path() / "plan.json", *setup_->robot, result.plan);
+    std::size_t carry = 0;
+    while (carry < result.plan.steps.size() &&
+           !(result.plan.steps[carry].kind == planning::StepKind::kTransfer && result.plan.steps[carry].arm == "both"))
+      ++carry;
+    ASSERT_LT(carry, result.plan.steps.size()) << "task4's plan has no two-hand carry";
+    result.plan.steps.resize(carry);
+    sim_.emplace(std::vector<std::string>{"--time-scale", "10", "--robot", task.robot.string(), "--plan",
+                                          (dir_.path() / "plan.json").string(), "--record", record().string()});
+    client_.emplace(*setup_->robot, sim_->address());
+    const ExecutionResult r =
+        executePlan(MotionChecker::forPlan(setup_->robot, result.plan), result.plan, *client_, {}, {});
+    ASSERT_TRUE(r.ok) << r.reason;
+    q_ = client_->jointAngles();
+  }
+  std::filesystem::path record() const { return dir_.path() / "stops.jsonl"; }
+  // The left wrist turned: the left hand moves against the right one, about 10 mm.
+  Eigen::VectorXd leftWristTurned() const {
+    const geometry::JointGroup& larm = setup_->robot->groupNamed("larm");
+    Eigen::VectorXd values = geometry::groupValues(larm, q_);
+    values[4] += 0.1;
+    return values;
+  }
+
+  test::TempDir dir_{"strained_object"};
+  std::optional<planning::TaskSetup> setup_;
+  std::optional<test::SimProcess> sim_;
+  std::optional<SimulatorClient> client_;
+  Eigen::VectorXd q_;
+};
+
+TEST_F(StrainedObject, AMotionOfOneArmIsRefusedAndTheChestTurningBothIsNot) {
+  try {
+    client_->setJointAnglesOfGroup("larm", leftWristTurned(), 1.0);
+    FAIL() << "hironx-sim took a motion of one arm while both hands hold the tray";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kCollision);
+    EXPECT_NE(std::string(e.what()).find("strains the object"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("both hands hold tray_40x16 but their relative pose strays"),
+              std::string::npos)
+        << e.what();
+  }
+  // The chest carries both arms: the hands keep their relative pose.
+  const geometry::JointGroup& torso = setup_->robot->groupNamed("torso");
+  client_->setJointAnglesOfGroup("torso", geometry::groupValues(torso, q_).array() + 0.05, 1.0);
+  client_->waitInterpolationOfGroup("torso");
+  EXPECT_FALSE(client_->status().alarm);
+  EXPECT_NEAR(geometry::groupValues(torso, client_->jointAngles())[0], geometry::groupValues(torso, q_)[0] + 0.05,
+              1e-6);
+}
+
+TEST_F(StrainedObject, AMotionThatStrainsItUncheckedStopsTheRobotWithTheAlarm) {
+  // A hand's motion queued (its fingers kept where they are): the hands' state through the next
+  // command is not known when it is checked, so it is taken, and the motion itself is watched.
+  const geometry::JointGroup& lhand = setup_->robot->groupNamed("lhand");
+  client_->setHandWidth("lhand", 2.0 * q_[lhand.variables.front()], 3.0);
+  client_->setJointAnglesOfGroup("larm", leftWristTurned(), 1.0);
+  bool alarm = false;
+  for (int i = 0; i < 300 && !alarm; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    alarm = client_->status().alarm;
+  }
+  ASSERT_TRUE(alarm) << "the strained tray did not stop the robot";
+  // Stopped within a tick of the limit: the left hand moved little more than 1 mm against the right.
+  geometry::KinematicsData kin(*setup_->robot);
+  const geometry::Arm& a = setup_->robot->arms().front();
+  const geometry::Arm& b = setup_->robot->arms().back();
+  const ChainError e =
+      planning::chainError(planning::handsRelativePose(*setup_->robot, kin, q_, a, b),
+                           planning::handsRelativePose(*setup_->robot, kin, client_->jointAngles(), a, b));
+  std::printf("[ hironx-sim ] stopped with the hands %.3f mm, %.3f deg out of their hold\n", e.position * 1e3,
+              e.angle * 180 / M_PI);
+  EXPECT_GT(e.position, planning::kChainPositionLimit);
+  EXPECT_LT(e.position, 5 * planning::kChainPositionLimit);
+  const std::string stops = geometry::readTextFile(record());
+  EXPECT_NE(stops.find("\"cause\":\"object strained\""), std::string::npos) << stops;
+  EXPECT_NE(stops.find("relative pose strays"), std::string::npos) << stops;
+  EXPECT_THROW(
+      client_->setJointAnglesOfGroup("larm", geometry::groupValues(setup_->robot->groupNamed("larm"), q_), 1.0),
+      ControllerError);  // the alarm holds until servoOn
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandTaskOnTheSimulator,

@@ -33,7 +33,8 @@ struct ControllerChoice {
   std::string simulator;     // with a hironx-sim of its own: the binary,
   double time_scale = 20.0;  // its speed-up,
   std::string scene;         // the scene.json it checks motion against (empty: none)
-  std::string robot;         // and the robot's description file (empty: hironx-sim's default)
+  std::string robot;         // and the robot's description file (empty: hironx-sim's default),
+  std::string plan;          // the plan.json whose object it follows in the hands (empty: none)
 
   bool ros_interface() const { return address == "ros"; }
 };

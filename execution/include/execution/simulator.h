@@ -38,7 +38,15 @@
 // accepted for one second each and served emergencyStop and getJointAngles only (other methods:
 // -32004), so that a stop always gets through; further ones get a -32004 line and are closed.
 //
-// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm) is
+// With --plan, the object the plan handles (its mesh, scale and start pose) is followed from the
+// executed joint angles: a hand whose fingers close with its TCP at the object holds it, opening
+// lets go. While both hands hold it, their relative pose must stay the one they took it with,
+// within 1 mm and 0.5 deg: a motion command that would strain it is refused (-32006) when the
+// hands' state through it is known, and a motion that does strain it stops every group and
+// raises the servo alarm (cause "object strained"), as the real arms would fault on the load.
+//
+// Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm, a
+// strained object) is
 // a line on stderr and, with --record FILE, a JSON line appended to FILE and flushed at once:
 //   {"cause", "detail" (the group, the reason), "client", "wall_ms" (system clock, ms since the
 //    epoch), "sim_time", "moving" (whether any group had motion queued), "angles" (where the
@@ -56,6 +64,7 @@ namespace cellplan::execution {
 struct SimulatorOptions {
   std::string robot;   // robot description file
   std::string scene;   // scene.json for collision checks of commanded motion; empty: none
+  std::string plan;    // plan.json: the object it handles is followed in the hands (below); empty: none
   std::string record;  // JSON lines of every stop, appended; empty: none
   std::string host = "127.0.0.1";
   int port = 0;             // 0: any free port (printed on start)

@@ -35,10 +35,11 @@ class SimulatorProcess : public ServerProcess {
  public:
   SimulatorProcess(const std::string& binary, std::vector<std::string> args);
   // Running time_scale times faster than real time, checking commanded motion against a scene
-  // (scene.json; empty: none) for a robot (its description file; empty: hironx-sim's default):
-  // what a cell's execution runs on.
+  // (scene.json; empty: none) for a robot (its description file; empty: hironx-sim's default),
+  // following the object of a plan (plan.json; empty: none) in the hands: what a cell's
+  // execution runs on.
   SimulatorProcess(const std::string& binary, double time_scale, const std::string& scene,
-                   const std::string& robot = "");
+                   const std::string& robot = "", const std::string& plan = "");
 };
 
 }  // namespace cellplan::execution

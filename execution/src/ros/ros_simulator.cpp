@@ -231,7 +231,12 @@ int runRosSimulatorInModule(const SimulatorOptions& options) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
 
-  std::thread interpolator([&] { sim::interpolate(model, options.time_scale, stop_requested); });
+  std::thread interpolator([&] {
+    sim::interpolate(model, options.time_scale, stop_requested, [](const sim::MotionEvents& e) {
+      for (const std::string& hold : e.holds) std::cerr << "hironx-sim: " << hold << std::endl;
+      if (e.fault) logStop("object strained: " + *e.fault, e.stop);
+    });
+  });
   {
     ros::CallbackQueue queue, stop_queue;
     ros::NodeHandle node, stop_node;

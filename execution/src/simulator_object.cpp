@@ -1,0 +1,83 @@
+#include "simulator_object.h"
+
+#include <sstream>
+
+#include "planning/closed_chain.h"
+#include "planning/object_model.h"
+
+namespace cellplan::execution::sim {
+namespace {
+
+// Finger motion smaller than this is no closing or opening (rad, or m for prismatic fingers).
+constexpr double kFingerStill = 1e-6;
+
+}  // namespace
+
+HeldObject::HeldObject(const geometry::RobotModel& robot, const planning::Plan::Object& object,
+                       const Eigen::VectorXd& q)
+    : robot_(robot), kinematics_(robot), T_world_object_(object.initial) {
+  planning::ObjectOptions options;
+  options.scale = object.scale;
+  const planning::ObjectModel model = planning::loadObject(object.mesh, options);
+  name_ = model.name;
+  box_min_ = box_max_ = model.hull.vertices.front();
+  for (const Eigen::Vector3d& v : model.hull.vertices) box_min_ = box_min_.cwiseMin(v), box_max_ = box_max_.cwiseMax(v);
+  for (std::size_t i = 0; i < hands_.size() && i < robot.arms().size(); ++i) {
+    const geometry::Arm& arm = robot.arms()[i];
+    if (!arm.hand) continue;
+    hands_[i].arm = &arm;
+    hands_[i].finger = robot.groups()[*arm.hand].variables.front();
+    hands_[i].last_finger = q[hands_[i].finger];
+  }
+}
+
+HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
+  Followed out;
+  geometry::forwardKinematics(robot_, q, kinematics_);
+  // Where the object is now: with the hand that held it before this step (the first, if both).
+  for (const Hand& h : hands_) {
+    if (!h.holding) continue;
+    T_world_object_ = tcp(h) * h.T_tcp_object;
+    break;
+  }
+  const bool both_before = heldByBoth();
+  for (Hand& h : hands_) {
+    if (!h.arm) continue;
+    const double finger = q[h.finger];
+    const double moved = finger - h.last_finger;
+    h.last_finger = finger;
+    if (h.holding && moved > kFingerStill) {
+      h.holding = false;  // opening: it lets go, the object stays where it is (or in the other hand)
+      out.changes.push_back("the " + h.arm->name + " hand lets go of " + name_);
+    } else if (!h.holding && moved < -kFingerStill) {
+      const Eigen::Vector3d at = T_world_object_.inverse() * tcp(h).translation();
+      const Eigen::Vector3d reach = Eigen::Vector3d::Constant(kGraspReach);
+      if ((at.array() >= (box_min_ - reach).array()).all() && (at.array() <= (box_max_ + reach).array()).all()) {
+        h.holding = true;  // closing on it
+        h.T_tcp_object = tcp(h).inverse() * T_world_object_;
+        out.changes.push_back("the " + h.arm->name + " hand takes hold of " + name_);
+      }
+    }
+  }
+  if (heldByBoth() && !both_before) T_first_second_ = tcp(hands_[0]).inverse() * tcp(hands_[1]);
+  // A strain is told once: the robot stops on it, and stays strained until a motion relieves it.
+  const std::optional<std::string> strained = heldByBoth() && both_before ? strain(q) : std::nullopt;
+  if (strained && !strain_told_) out.strained = strained;
+  strain_told_ = strained.has_value();
+  return out;
+}
+
+std::optional<std::string> HeldObject::strain(const Eigen::VectorXd& q) {
+  if (!heldByBoth()) return std::nullopt;
+  const planning::ChainError e = planning::chainError(
+      T_first_second_, planning::handsRelativePose(robot_, kinematics_, q, *hands_[0].arm, *hands_[1].arm));
+  if (e.within()) return std::nullopt;
+  std::ostringstream why;
+  why.precision(3);
+  why << "both hands hold " << name_ << " but their relative pose strays " << e.position * 1e3 << " mm, "
+      << e.angle * 180 / M_PI << " deg (at most " << planning::kChainPositionLimit * 1e3 << " mm, "
+      << planning::kChainAngleLimit * 180 / M_PI << " deg)";
+  return why.str();
+}
+
+}  // namespace cellplan::execution::sim
