@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "execution/pos_file.h"
+#include "planning/object_carry.h"
 
 namespace cellplan::execution {
 namespace {
@@ -22,6 +23,33 @@ bool groupMoves(const geometry::JointGroup& g, const std::vector<Eigen::VectorXd
     if ((groupValues(g, q) - groupValues(g, path.front())).cwiseAbs().maxCoeff() > 1e-9) return true;
   }
   return false;
+}
+
+// A step during which both hands hold the object and an arm moves is a closed chain: the arms
+// must start together, or the one that starts first pulls against the other (hironx-sim --plan
+// refuses each arm's part alone). Refused, before anything moves, on a controller that starts
+// each group on its own, with what to use instead.
+void requireGroupsTogether(const geometry::RobotModel& robot, const planning::Plan& plan, std::size_t first,
+                           const Controller& controller, std::size_t& failed) {
+  if (controller.startsGroupsTogether()) return;
+  planning::ObjectCarry carry(robot, geometry::Pose::Identity());
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const planning::PlanStep& step = plan.steps[i];
+    bool arm_moves = false;
+    for (const geometry::Arm& arm : robot.arms())
+      arm_moves = arm_moves || groupMoves(robot.groups()[arm.group], step.path);
+    if (i >= first && carry.holder() && carry.secondHand() && arm_moves) {
+      failed = i;
+      throw ControllerError(ControllerError::kUnsupported,
+                            "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) +
+                                ") moves the arms while both hands hold the object, and this controller starts each "
+                                "group's motion on its own (the ROS interface: one FollowJointTrajectory goal per "
+                                "group, each started as it arrives): the arms would strain it. Run two-hand plans "
+                                "on hironx-sim, or on the real robot as a .pos pattern (cellplan execute "
+                                "--export-pos), which plays every joint on one time line");
+    }
+    carry.finish(step);
+  }
 }
 
 // Stops every group; says whether the stop is confirmed: every group's stop answered and the
@@ -227,6 +255,7 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
   // where the robot actually is.
   try {
     const auto t = std::chrono::steady_clock::now();
+    requireGroupsTogether(robot, plan, options.resume_from, controller, i);
     const std::size_t checks = checkPlan(checker, plan, limits, options.sample_period, options.resume_from, &i);
     emit(PlanChecked{plan.steps.size() - options.resume_from, checker.checksCell(), checks,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()});

@@ -61,7 +61,7 @@ class HeldObject {
   geometry::Pose T_world_object_;
   std::array<Hand, 2> hands_;
   geometry::Pose T_first_second_ = geometry::Pose::Identity();  // while both hold it
-  bool strain_told_ = false;                                     // the strain of now is told
+  bool strain_told_ = false;                                    // the strain of now is told
 };
 
 }  // namespace cellplan::execution::sim

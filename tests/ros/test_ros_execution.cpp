@@ -278,6 +278,31 @@ TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
 }
 
 // No master: the controller says so (kConnection), and execute exits 1 naming it.
+// One FollowJointTrajectory goal per group, each started as it arrives: a two-hand carry cannot
+// keep its closed chain there, and is refused before anything moves (hironx-sim --ros --plan
+// would refuse each arm's goal alone; the executor says why first, and what to use instead).
+TEST_F(RosExecution, ATwoHandPlanIsRefusedBeforeAnythingMoves) {
+  const fs::path plan = folder_ / "two_hand.plan.json";
+  const auto [planned, plan_out] =
+      run({CELLPLAN_BINARY, "plan", (datasetsDir() / "tasks/task4_tray_to_shelf.json").string(), "-o", plan.string()},
+          folder_ / "two_hand_plan.log", 300);
+  ASSERT_EQ(planned, 0) << plan_out;
+  const auto sim = startSimulator("sim_two_hand", {"--plan", plan.string()});
+  JointStateRecorder recorder(*node_, *hironx());
+  const auto [code, out] = run({CELLPLAN_BINARY, "execute", plan.string(), "--ros"}, folder_ / "two_hand.log", 120);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("moves the arms while both hands hold the object, and this controller starts each group's "
+                     "motion on its own"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("--export-pos"), std::string::npos) << out;
+  EXPECT_NE(out.find("nothing was sent to the robot"), std::string::npos) << out;
+  const auto samples = recorder.samples();
+  ASSERT_FALSE(samples.empty());
+  EXPECT_LT((samples.back().q - samples.front().q).cwiseAbs().maxCoeff(), 1e-9) << "the robot moved";
+  EXPECT_EQ(sim->output().find("takes hold"), std::string::npos) << sim->output();
+}
+
 TEST_F(RosExecution, NoMasterIsAConnectionError) {
   const std::string saved = std::getenv("ROS_MASTER_URI");
   const std::string nowhere = "http://127.0.0.1:" + std::to_string(freeLoopbackPort());

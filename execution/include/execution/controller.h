@@ -24,6 +24,7 @@ class ControllerError : public std::runtime_error {
   static constexpr int kBusy = -32004;        // another client holds control
   static constexpr int kConnection = -32005;  // the controller went away
   static constexpr int kCollision = -32006;
+  static constexpr int kUnsupported = -32007;  // the controller cannot run the motion as planned
 
  private:
   int code_;
@@ -52,6 +53,9 @@ class Controller {
                                               const std::vector<double>& tms) {
     for (std::size_t g = 0; g < groups.size(); ++g) setJointAnglesSequenceOfGroup(groups[g], angles[g], tms);
   }
+  // Whether setJointAnglesSequenceOfGroups starts its groups at one instant (a controller that
+  // overrides it with one command of its own); the executor runs no closed chain on one that does not.
+  virtual bool startsGroupsTogether() const { return false; }
   virtual void waitInterpolationOfGroup(const std::string& group) = 0;
   virtual void clearOfGroup(const std::string& group, double tm) = 0;               // stop the group's motion
   virtual void setHandWidth(const std::string& hand, double width, double tm) = 0;  // hand: rhand, lhand; m

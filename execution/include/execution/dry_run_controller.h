@@ -20,6 +20,8 @@ class DryRunController : public Controller {
   void setJointAnglesOfGroup(const std::string& group, const Eigen::VectorXd& angles, double tm) override;
   void setJointAnglesSequenceOfGroup(const std::string& group, const std::vector<Eigen::VectorXd>& angles,
                                      const std::vector<double>& tms) override;
+  // Nothing moves: each group runs its commands at once, as if all had started together.
+  bool startsGroupsTogether() const override { return true; }
   void waitInterpolationOfGroup(const std::string& group) override;
   void clearOfGroup(const std::string& group, double tm) override;
   void setHandWidth(const std::string& hand, double width, double tm) override;

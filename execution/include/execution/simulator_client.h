@@ -21,6 +21,7 @@ class SimulatorClient : public Controller {
   void setJointAnglesSequenceOfGroups(const std::vector<std::string>& groups,
                                       const std::vector<std::vector<Eigen::VectorXd>>& angles,
                                       const std::vector<double>& tms) override;
+  bool startsGroupsTogether() const override { return true; }
   void waitInterpolationOfGroup(const std::string& group) override;
   void clearOfGroup(const std::string& group, double tm) override;
   void setHandWidth(const std::string& hand, double width, double tm) override;
