@@ -50,8 +50,11 @@ cellplan_test(test_planning
 cellplan_test(test_execution
   execution/test_executor.cpp
   execution/test_pos_file.cpp
+  execution/test_simulator_object.cpp
   execution/test_time_parameterization.cpp
 )
+# hironx-sim's object tracking is a private part of the execution library.
+target_include_directories(test_execution PRIVATE ${PROJECT_SOURCE_DIR}/execution/src)
 
 # The cell job (cell/): a task planned and executed on a hironx-sim of its own, its events and summary.
 cellplan_test(test_cell cell/test_cell_job.cpp)

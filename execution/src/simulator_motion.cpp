@@ -13,6 +13,7 @@ namespace {
 double minimumJerk(double s) { return s * s * s * (10 - 15 * s + 6 * s * s); }
 
 constexpr double kCollisionStep = 0.02;  // rad: the largest joint change between two collision checks
+constexpr double kObjectStep = 0.01;     // s of simulated time between two looks at the object
 
 }  // namespace
 
@@ -28,6 +29,26 @@ MotionModel::MotionModel(std::shared_ptr<const geometry::RobotModel> robot,
 
 MotionEvents MotionModel::tick(double dt) {
   std::lock_guard lock(mutex_);
+  // With an object to follow, in steps of at most kObjectStep of simulated time, however fast
+  // the time runs: a grasp (the fingers closing, the arm still) is seen apart from the lift
+  // that follows it, and the closed chain is checked along the motion, not only at its ticks.
+  const int steps = object_ ? std::max(1, static_cast<int>(std::ceil(dt / kObjectStep))) : 1;
+  MotionEvents events;
+  for (int k = 0; k < steps; ++k) {
+    advance(dt / steps);
+    if (!object_) continue;
+    HeldObject::Followed followed = object_->follow(q_);
+    events.holds.insert(events.holds.end(), followed.changes.begin(), followed.changes.end());
+    if (!followed.strained) continue;
+    alarm_ = true;
+    events.fault = std::move(followed.strained);
+    events.stop = clear(nullptr);
+    break;
+  }
+  return events;
+}
+
+void MotionModel::advance(double dt) {
   for (auto& [name, state] : groups_) {
     const auto& g = robot_->groupNamed(name);
     double left = dt;
@@ -43,15 +64,6 @@ MotionEvents MotionModel::tick(double dt) {
     }
   }
   sim_time_ += dt;
-  MotionEvents events;
-  if (!object_) return events;
-  HeldObject::Followed followed = object_->follow(q_);
-  events.holds = std::move(followed.changes);
-  if (!followed.strained) return events;
-  alarm_ = true;
-  events.fault = std::move(followed.strained);
-  events.stop = clear(nullptr);
-  return events;
 }
 
 bool MotionModel::handsIdle() const {

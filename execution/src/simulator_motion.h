@@ -97,6 +97,7 @@ class MotionModel {
     Eigen::VectorXd from;
   };
   void requireReady(int client) const;                  // under the lock
+  void advance(double dt);                              // every group's motion, under the lock
   StopResult clear(const geometry::JointGroup* group);  // under the lock
   // chain: the object as both hands hold it through the whole motion, or null.
   void checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,

@@ -10,6 +10,8 @@ namespace {
 
 // Finger motion smaller than this is no closing or opening (rad, or m for prismatic fingers).
 constexpr double kFingerStill = 1e-6;
+// A TCP that moved less than this while its fingers closed was still (m): a grasp closes a still hand.
+constexpr double kTcpStill = 1e-3;
 
 }  // namespace
 
@@ -29,6 +31,9 @@ HeldObject::HeldObject(const geometry::RobotModel& robot, const planning::Plan::
     hands_[i].finger = robot.groups()[*arm.hand].variables.front();
     hands_[i].last_finger = q[hands_[i].finger];
   }
+  geometry::forwardKinematics(robot_, q, kinematics_);
+  for (Hand& h : hands_)
+    if (h.arm) h.last_tcp = tcp(h).translation();
 }
 
 HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
@@ -45,19 +50,27 @@ HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
     if (!h.arm) continue;
     const double finger = q[h.finger];
     const double moved = finger - h.last_finger;
-    h.last_finger = finger;
-    if (h.holding && moved > kFingerStill) {
-      h.holding = false;  // opening: it lets go, the object stays where it is (or in the other hand)
-      out.changes.push_back("the " + h.arm->name + " hand lets go of " + name_);
-    } else if (!h.holding && moved < -kFingerStill) {
-      const Eigen::Vector3d at = T_world_object_.inverse() * tcp(h).translation();
+    const Eigen::Vector3d tcp_at = tcp(h).translation();
+    if (moved < -kFingerStill) {
+      if (!h.closing_from) h.closing_from = h.last_tcp;  // the fingers begin to close
+    } else if (h.closing_from) {
+      // The fingers have closed: a grasp if the arm stayed still meanwhile, at the object.
+      const Eigen::Vector3d at = T_world_object_.inverse() * tcp_at;
       const Eigen::Vector3d reach = Eigen::Vector3d::Constant(kGraspReach);
-      if ((at.array() >= (box_min_ - reach).array()).all() && (at.array() <= (box_max_ + reach).array()).all()) {
-        h.holding = true;  // closing on it
+      const bool still = (tcp_at - *h.closing_from).norm() < kTcpStill;
+      h.closing_from.reset();
+      if (!h.holding && still && (at.array() >= (box_min_ - reach).array()).all() &&
+          (at.array() <= (box_max_ + reach).array()).all()) {
+        h.holding = true;
         h.T_tcp_object = tcp(h).inverse() * T_world_object_;
         out.changes.push_back("the " + h.arm->name + " hand takes hold of " + name_);
       }
     }
+    if (h.holding && moved > kFingerStill) {
+      h.holding = false;  // opening: it lets go, the object stays where it is (or in the other hand)
+      out.changes.push_back("the " + h.arm->name + " hand lets go of " + name_);
+    }
+    h.last_finger = finger, h.last_tcp = tcp_at;
   }
   if (heldByBoth() && !both_before) T_first_second_ = tcp(hands_[0]).inverse() * tcp(hands_[1]);
   // A strain is told once: the robot stops on it, and stays strained until a motion relieves it.

@@ -3,9 +3,10 @@
 // it, carry it and let it go, from the executed joint angles alone (not from the plan's steps,
 // so that it checks what the robot did, whoever commanded it).
 //
-// A hand takes hold when its fingers close with its TCP inside the object's bounding box (grown
-// by kGraspReach: the TCP lies between the fingertips, on or in the part held); it lets go when
-// its fingers open. Held by one hand, the object moves with it. Held by both (a two-hand carry,
+// A hand takes hold when its fingers have closed, its TCP still meanwhile (within 1 mm) and
+// inside the object's bounding box (grown by kGraspReach: the TCP lies between the fingertips,
+// on or in the part held); it lets go when its fingers open. A hand that closes as its arm moves
+// off, after a release, holds nothing. Held by one hand, the object moves with it. Held by both (a two-hand carry,
 // or the moment of a hand-over), the hands' relative pose is the one they had when the second
 // took hold, and it must stay so within planning::kChainPositionLimit and kChainAngleLimit
 // (1 mm, 0.5 deg): beyond, the two arms would pull the object apart or drop it.
@@ -49,6 +50,8 @@ class HeldObject {
     const geometry::Arm* arm = nullptr;
     int finger = -1;  // the finger joint's variable
     double last_finger = 0.0;
+    Eigen::Vector3d last_tcp = Eigen::Vector3d::Zero();
+    std::optional<Eigen::Vector3d> closing_from;  // where the TCP was when the fingers began to close
     bool holding = false;
     geometry::Pose T_tcp_object = geometry::Pose::Identity();
   };
