@@ -12,6 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-}"
+targets=(all)
 case "$mode" in
   address)
     dir=build-asan
@@ -26,6 +27,10 @@ case "$mode" in
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
     select=(-R "Console|console|Operator|Simulator|simulator|sim_|Stress|Executor")
     select+=(-E "browser")
+    # Only what those tests run: their programs and hironx-sim and cellplan (tests of programs not
+    # built are not defined, so the selection needs no list of its own).
+    targets=(test_console test_console_api test_execution test_simulator test_simulator_stress
+      test_bimanual_execution cellplan hironx-sim)
     ;;
   *)
     echo "usage: scripts/sanitize.sh address|thread" >&2
@@ -39,6 +44,8 @@ export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR=1
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=ON -DCELLPLAN_WERROR=ON \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" >/dev/null
-cmake --build "$dir" -j"${JOBS:-2}"
+cmake --build "$dir" -j"${JOBS:-2}" --target "${targets[@]}"
 cd "$dir"
+# The two-hand tasks on two seeds each, not twenty: the same code, a tenth of the time.
+export CELLPLAN_TEST_SEEDS="${CELLPLAN_TEST_SEEDS:-2}"
 ctest --output-on-failure -j"${JOBS:-2}" "${select[@]}"

@@ -116,11 +116,21 @@ std::string whyNoPlan(const ManipulationGraph& graph, const GraphBuilder& builde
   return why.str();
 }
 
+// A sanitizer build (scripts/sanitize.sh) runs the planner several times slower: its wall-clock
+// caps are scaled by as much, so that it makes the plans the release build makes (iteration
+// counts decide those; the caps only bound them) and its tests check the same plans.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kWallClockScale = 10.0;
+#else
+constexpr double kWallClockScale = 1.0;
+#endif
+
 }  // namespace
 
 ManipulationResult planManipulation(const ManipulationProblem& problem, const ManipulationOptions& options) {
-  MotionEdgePlanner motions(*problem.world, *problem.object, options.resolution, options.edge_time_limit);
-  ClosedChainEdgePlanner edges(*problem.world, *problem.object, options.resolution, options.edge_time_limit, motions);
+  const double edge_time_limit = options.edge_time_limit * kWallClockScale;
+  MotionEdgePlanner motions(*problem.world, *problem.object, options.resolution, edge_time_limit);
+  ClosedChainEdgePlanner edges(*problem.world, *problem.object, options.resolution, edge_time_limit, motions);
   return planManipulation(problem, options, edges);
 }
 
@@ -134,8 +144,8 @@ ManipulationResult planManipulation(const ManipulationProblem& problem, const Ma
   ManipulationGraph graph(arms);
   const auto usable = allowedBy(options.styles, problem.hands.hands, graph);
   GraphBuilder builder(problem, options, graph, st);
-  const Deadline deadline{
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit))};
+  const Deadline deadline{start + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(options.time_limit * kWallClockScale))};
   SearchContext context{graph, edge_planner, usable, deadline, options.seed, st};
   st.targets_total = static_cast<int>(problem.targets.size());
 

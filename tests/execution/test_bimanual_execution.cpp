@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -97,7 +98,11 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
   const test::TempDir dir("two_hand_" + GetParam());
   ChainError worst;
   int executed = 0, measured = 0, bimanual = 0;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  // 20 seeds; CELLPLAN_TEST_SEEDS sets fewer for the sanitizer runs (scripts/sanitize.sh), whose
+  // code is as much checked by two and which run each several times slower.
+  const int seeds = std::getenv("CELLPLAN_TEST_SEEDS") ? std::atoi(std::getenv("CELLPLAN_TEST_SEEDS")) : 20;
+  ASSERT_GT(seeds, 0) << "CELLPLAN_TEST_SEEDS must be a count";
+  for (std::uint64_t seed = 1; seed <= std::uint64_t(seeds); ++seed) {
     planning::ManipulationOptions options = planning::manipulationOptions(task);
     options.seed = seed;
     planning::ManipulationResult result = planning::planManipulation(setup.problem, options);
@@ -121,12 +126,12 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
     bimanual += result.plan.style.rfind("bimanual", 0) == 0;
   }
   std::printf(
-      "[ %s ] %d of 20 seeds executed, %d two-hand plans; %d streamed states with both hands on it: the hands' "
+      "[ %s ] %d of %d seeds executed, %d two-hand plans; %d streamed states with both hands on it: the hands' "
       "relative pose strays at most %.4f mm, %.4f deg\n",
-      GetParam().c_str(), executed, bimanual, measured, worst.position * 1e3, worst.angle * 180 / M_PI);
-  EXPECT_EQ(executed, 20);
+      GetParam().c_str(), executed, seeds, bimanual, measured, worst.position * 1e3, worst.angle * 180 / M_PI);
+  EXPECT_EQ(executed, seeds);
   if (task.options.hands == planning::Hands::kBoth || setup.problem.hands.hands == planning::Hands::kBoth) {
-    EXPECT_EQ(bimanual, 20);
+    EXPECT_EQ(bimanual, seeds);
     EXPECT_GT(measured, 0);
   }
   EXPECT_TRUE(worst.within()) << worst.position << " m, " << worst.angle << " rad";

@@ -271,7 +271,13 @@ TEST(SimulatorFuzz, ProtocolCampaignNeverBringsItDownNorGrowsIt) {
   std::cout << "fuzz: " << requests << " requests in " << bursts << " bursts over " << seconds << " s; RSS "
             << rss_start << " kB at start, " << rss_end << " kB at the end\n";
   // Bounded memory: what a campaign leaves behind is its last connections' buffers at most.
+#ifdef __SANITIZE_ADDRESS__
+  // Not under AddressSanitizer (hironx-sim built with it too): its quarantine keeps freed memory
+  // and resident memory tells nothing there; that run is for its overflow and use-after-free checks.
+  std::cout << "fuzz: resident memory not bounded under AddressSanitizer\n";
+#else
   EXPECT_LT(rss_end, rss_start + 64 * 1024);
+#endif
 }
 
 }  // namespace

@@ -218,7 +218,13 @@ void campaign(const std::string& name, const fs::path& seed_file, const fs::path
   std::cout << name << ": " << tried << " inputs, " << refused << " refused, " << tried - refused
             << " read, 0 crashes, resident memory " << rss_start / 1024 << " MB at the start, " << rss_end / 1024
             << " MB at the end\n";
+#ifdef __SANITIZE_ADDRESS__
+  // AddressSanitizer keeps freed memory in its quarantine (256 MB) and adds its shadow: resident
+  // memory tells nothing of the readers there; that run is for its overflow and use-after-free checks.
+  std::cout << name << ": resident memory not bounded under AddressSanitizer\n";
+#else
   EXPECT_LT(rss_end - rss_start, kMaxRssGrowthKb) << name << ": memory grew with the inputs";
+#endif
 }
 
 // A folder of seeds and inputs for one test, removed after it.
