@@ -24,7 +24,7 @@ case "$mode" in
   thread)
     dir=build-tsan
     flags="-fsanitize=thread"
-    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
     select=(-R "Console|console|Operator|Simulator|simulator|sim_|Stress|Executor")
     select+=(-E "browser")
     # Only what those tests run: their programs and hironx-sim and cellplan (tests of programs not

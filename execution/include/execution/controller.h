@@ -5,17 +5,21 @@
 // simulated controller hironx-sim.
 
 #include <Eigen/Core>
-#include <stdexcept>
+#include <exception>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cellplan::execution {
 
 // A command the controller refused or could not carry out. The code follows the simulator's
-// JSON-RPC error codes.
-class ControllerError : public std::runtime_error {
+// JSON-RPC error codes. Its message is a string of its own, not std::runtime_error's reference-
+// counted one: errors are handed between hironx-sim's threads, and copies that share a count
+// updated inside libstdc++ are races to ThreadSanitizer, which cannot see that synchronisation.
+class ControllerError : public std::exception {
  public:
-  ControllerError(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  ControllerError(int code, std::string what) : what_(std::move(what)), code_(code) {}
+  const char* what() const noexcept override { return what_.c_str(); }
   int code() const { return code_; }
 
   static constexpr int kLimit = -32001;  // a position or velocity limit would be broken
@@ -27,6 +31,7 @@ class ControllerError : public std::runtime_error {
   static constexpr int kUnsupported = -32007;  // the controller cannot run the motion as planned
 
  private:
+  std::string what_;
   int code_;
 };
 
