@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The sanitizer runs, each in a build folder of its own (Debug-level checks, optimised code):
-#   scripts/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer over the unit and
-#                                 command-line tests (build-asan/)
+#   scripts/sanitize.sh address   AddressSanitizer + UndefinedBehaviorSanitizer over the unit,
+#                                 command-line and ROS tests (build-asan/)
 #   scripts/sanitize.sh thread    ThreadSanitizer over the console's and the simulator's tests
 #                                 (build-tsan/): the code with threads of its own
 # Any report fails the test it happens in (halt_on_error; UBSan does not recover). Leak checking
@@ -19,7 +19,9 @@ case "$mode" in
     flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
     export ASAN_OPTIONS="halt_on_error=1:detect_leaks=0:abort_on_error=0"
     export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-    select=(-E "^(suite_|bench_|browser_|console_browser)")
+    # The unit and command-line tests (and the ROS ones: the module's message handling). The
+    # console's and simulator's tests, integration runs of threads, get ThreadSanitizer instead.
+    select=(-E "^(suite_|bench_|browser_)|browser|Console|console|Operator|Simulator|simulator|sim_|Stress|StrainedObject")
     ;;
   thread)
     dir=build-tsan
