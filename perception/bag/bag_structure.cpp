@@ -200,7 +200,7 @@ class BagWalk {
         fail(next, "an index record without conn, or its count not its data's");
       const std::vector<std::uint8_t> entries = readBytes(index.data_at, index.data_len);
       for (std::uint32_t k = 0; k < count; ++k) {
-        const std::uint32_t offset = u32At(entries.data() + 12 * k + 8);
+        const std::uint32_t offset = u32At(entries.data() + std::size_t{12} * k + 8);
         const auto m = messages.find(offset);
         if (m == messages.end() || m->second != connection)
           fail(next, "an index entry at offset " + std::to_string(offset) +
