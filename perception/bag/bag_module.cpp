@@ -13,6 +13,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
+#include <boost/make_shared.hpp>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -82,8 +83,8 @@ std::string listing(const Topics& topics) {
   return joined(items);
 }
 
-// The message, once its lengths are checked (message_layout.h says why roscpp's deserialiser
-// must not see a corrupt count).
+// The message, deserialised from its bytes once their lengths are checked (message_layout.h
+// says why roscpp's deserialiser must not see a corrupt count): the bytes checked are the bytes read.
 template <typename Message>
 boost::shared_ptr<Message> instantiate(const rosbag::MessageInstance& m, const std::string& where) {
   if (!m.isType<Message>())
@@ -95,7 +96,10 @@ boost::shared_ptr<Message> instantiate(const rosbag::MessageInstance& m, const s
   m.write(out);
   if (const std::string why = layout.check(bytes.data(), bytes.size()); !why.empty())
     throw InputError(where + ": a corrupt " + m.getDataType() + " message (" + why + ")");
-  return m.instantiate<Message>();
+  auto message = boost::make_shared<Message>();
+  ros::serialization::IStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  ros::serialization::deserialize(in, *message);
+  return message;
 }
 
 bool isDepthEncoding(const std::string& encoding) { return encoding == "16UC1" || encoding == "32FC1"; }
