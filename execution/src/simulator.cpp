@@ -694,13 +694,11 @@ std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& op
   } catch (const std::exception& e) {  // a scene that cannot be used is the user's to fix, whatever failed
     throw geometry::InputError("--scene " + options.scene + ": " + e.what());
   }
-  std::optional<planning::Plan::Object> object;
   if (!options.plan.empty()) {
     try {
       const planning::Plan plan = planning::readPlan(options.plan, *robot);
       if (!plan.object) throw geometry::InputError("the plan names no object");
-      object = plan.object;
-      return std::make_unique<sim::MotionModel>(robot, std::move(environment), &*object);
+      return std::make_unique<sim::MotionModel>(robot, std::move(environment), &*plan.object);
     } catch (const std::exception& e) {
       throw geometry::InputError("--plan " + options.plan + ": " + e.what());
     }
