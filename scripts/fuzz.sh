@@ -28,5 +28,6 @@ for name in "${names[@]}"; do
   cmake --build build --target "$(basename "$binary")" -j"${JOBS:-2}" >/dev/null
   echo "fuzz: campaign $name for $seconds s"
   # shellcheck disable=SC2086  # the table's commands are split into their words on purpose
-  CELLPLAN_FUZZ_SECONDS=$seconds nice ${campaigns[$name]}
+  # A new seed each call (CTest's runs repeat a fixed one); the test prints it to repeat a find.
+  CELLPLAN_FUZZ_SEED=${CELLPLAN_FUZZ_SEED:-random} CELLPLAN_FUZZ_SECONDS=$seconds nice ${campaigns[$name]}
 done

@@ -17,7 +17,9 @@ case "$mode" in
   address)
     dir=build-asan
     flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-    export ASAN_OPTIONS="halt_on_error=1:detect_leaks=0:abort_on_error=0"
+    # allocator_may_return_null: an allocation too large for the machine throws std::bad_alloc as
+    # it does without the sanitizer (assimp catches it), rather than aborting the run.
+    export ASAN_OPTIONS="halt_on_error=1:detect_leaks=0:abort_on_error=0:allocator_may_return_null=1"
     export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
     # The unit and command-line tests (and the ROS ones: the module's message handling). The
     # console's and simulator's tests, integration runs of threads, get ThreadSanitizer instead.

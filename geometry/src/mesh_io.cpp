@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cctype>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
 #include <cstring>
@@ -70,6 +71,15 @@ std::optional<PlyProperty> plyType(const std::string& type) {
   return it == kTypes.end() ? std::nullopt : std::optional<PlyProperty>(it->second);
 }
 
+// A name of an element or a property: a word that starts with a letter or '_'. assimp's reader
+// takes a name made of digits for the count, and a 500-byte file then asks it for 48 GB (found by
+// the fuzz campaign).
+bool plyName(const std::string& word) {
+  const auto identifier = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  return !word.empty() && (std::isalpha(static_cast<unsigned char>(word[0])) || word[0] == '_') &&
+         std::all_of(word.begin(), word.end(), identifier);
+}
+
 // Reads the PLY header; `in` is left at the body.
 std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where, std::string& format) {
   std::vector<PlyElement> elements;
@@ -100,7 +110,8 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
     } else if (w[0] == "comment" || w[0] == "obj_info") {
       continue;
     } else if (w[0] == "element") {
-      if (w.size() != 3 || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 9)
+      if (w.size() != 3 || !plyName(w[1]) || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos ||
+          w[2].size() > 9)
         throw bad();
       elements.push_back({w[1], std::stoull(w[2]), {}});
     } else if (w[0] == "property" && !elements.empty()) {
@@ -113,7 +124,7 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
         if (!count || count->is_float) throw bad();
         if (p) p->count_size = count->size;
       }
-      if (!p) throw bad();
+      if (!p || !plyName(w.back())) throw bad();
       p->name = w.back();
       elements.back().properties.push_back(*p);
     } else {

@@ -244,7 +244,12 @@ TEST(SimulatorFuzz, ProtocolCampaignNeverBringsItDownNorGrowsIt) {
   const char* env = std::getenv("CELLPLAN_FUZZ_SECONDS");
   const double seconds = env ? std::atof(env) : 20.0;
   const char* seed_env = std::getenv("CELLPLAN_FUZZ_SEED");
-  RequestMaker maker(seed_env ? std::strtoull(seed_env, nullptr, 10) : 17);
+  // A fixed seed unless one is asked for ("random": from the clock, scripts/fuzz.sh), printed.
+  const std::uint64_t seed = seed_env == nullptr                  ? 17
+                             : std::string(seed_env) == "random" ? std::random_device{}()
+                                                                 : std::strtoull(seed_env, nullptr, 10);
+  std::cout << "protocol: seed " << seed << ", " << seconds << " s" << std::endl;
+  RequestMaker maker(seed);
   SimProcess sim({"--time-scale", "50", "--idle-timeout", "1"});
   RawSocket probe(sim.port());
   ASSERT_FALSE(probe.call("getJointAngles").is_discarded());

@@ -8,7 +8,8 @@
 // project's reader takes, PCL's must read as the same cloud.
 //
 // CELLPLAN_FUZZ_SECONDS sets each campaign's duration (default 3 s; scripts/fuzz.sh runs longer
-// ones), CELLPLAN_FUZZ_SEED the generator's seed (default: from the clock, printed).
+// ones), CELLPLAN_FUZZ_SEED the generator's seed: default a fixed one per campaign, so that CTest (and CI) repeats
+// the same inputs; "random" for one from the clock (scripts/fuzz.sh), printed to repeat a find.
 #include <gtest/gtest.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
@@ -54,6 +55,17 @@ constexpr long kMaxRssGrowthKb = 200 * 1024;
 double envNumber(const char* name, double fallback) {
   const char* v = std::getenv(name);
   return v ? std::stod(v) : fallback;
+}
+
+// The campaign's seed: CELLPLAN_FUZZ_SEED's number, one from the clock for "random", else a fixed
+// one made from the campaign's name (FNV-1a), the same on every machine.
+std::uint64_t campaignSeed(const std::string& name) {
+  const char* v = std::getenv("CELLPLAN_FUZZ_SEED");
+  if (v != nullptr && std::string(v) == "random") return std::random_device{}();
+  if (v != nullptr) return std::stoull(v);
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : name) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h % 1000000007;
 }
 
 long residentKb() {
@@ -189,10 +201,10 @@ class Watchdog {
 void campaign(const std::string& name, const fs::path& seed_file, const fs::path& input,
               const std::function<void(const fs::path&)>& read) {
   const double seconds = envNumber("CELLPLAN_FUZZ_SECONDS", 3.0);
-  const auto seed =
-      static_cast<std::uint64_t>(envNumber("CELLPLAN_FUZZ_SEED", static_cast<double>(std::random_device{}())));
+  const std::uint64_t seed = campaignSeed(name);
   const std::string original = geometry::readTextFile(seed_file);
-  std::cout << name << ": seed " << seed << ", " << seconds << " s, input in " << input << "\n";
+  // Flushed: a sanitizer's abort would lose it, and with it the way to repeat the find.
+  std::cout << name << ": seed " << seed << ", " << seconds << " s, input in " << input << std::endl;
   // The unspoiled input is read: a campaign whose seed fails tells nothing.
   fs::copy_file(seed_file, input, fs::copy_options::overwrite_existing);
   ASSERT_NO_THROW(read(input)) << name << ": the seed input itself is refused";

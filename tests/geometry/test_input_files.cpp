@@ -155,6 +155,10 @@ TEST_F(InputFiles, TruncatedOrBrokenPlyIsRefusedBeforeAssimp) {
   std::string blank = text;
   blank.insert(blank.find("property float y"), "\n\n");  // assimp crashed on it
   EXPECT_NE(inputError([&] { readMeshFile(write("blank.ply", blank)); }).find("PLY: header line"), std::string::npos);
+  std::string numbered = text;
+  numbered.replace(numbered.find("element face"), 12, "element 2147483647");  // assimp asked for 48 GB
+  EXPECT_NE(inputError([&] { readMeshFile(write("numbered.ply", numbered)); }).find("PLY: header line"),
+            std::string::npos);
   EXPECT_NE(inputError([&] { readMeshFile(write("m.3ds", "x")); }).find("not a mesh file this reads"),
             std::string::npos);
 }
