@@ -1,7 +1,10 @@
 # What the command-line programs share: default paths, configurations as typed.
 add_library(cellplan_cli STATIC src/configuration_input.cpp)
 target_include_directories(cellplan_cli PUBLIC src)
-target_compile_definitions(cellplan_cli PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+# The one source that holds a path of the clone (an absolute path in the other sources' compile
+# lines would make ccache miss them in every other clone).
+set_source_files_properties(src/configuration_input.cpp PROPERTIES
+  COMPILE_DEFINITIONS CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_link_libraries(cellplan_cli PUBLIC cellplan::geometry CLI11::CLI11 PRIVATE cellplan_warnings)
 
 # cell.yaml, the cell's settings as the command line's front ends (run, execute, ui) read them.
@@ -42,7 +45,6 @@ add_executable(cellplan
   src/task_check_command.cpp
   src/ui_command.cpp
 )
-target_compile_definitions(cellplan PRIVATE CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_link_libraries(cellplan PRIVATE cellplan_cli cellplan_settings cellplan::cell cellplan_report cellplan_suite cellplan::console cellplan::perception cellplan::execution cellplan::planning cellplan::geometry CLI11::CLI11
   nlohmann_json::nlohmann_json cellplan_warnings)
 # Only the libraries the program's own code calls are loaded at start-up (--as-needed); perceiving

@@ -58,4 +58,6 @@ target_include_directories(cellplan_ros_module PRIVATE src)
 target_link_libraries(cellplan_ros_module PRIVATE cellplan_execution_ros cellplan_warnings)
 cellplan_ros_target(cellplan_ros_module cellplan_ros1)
 target_link_options(cellplan_ros_module PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
-target_compile_definitions(cellplan_execution PRIVATE CELLPLAN_ROS_MODULE="$<TARGET_FILE:cellplan_ros_module>")
+# The module's path only in the source that loads it: ccache then serves the others to any clone.
+set_source_files_properties(src/ros_module_client.cpp PROPERTIES
+  COMPILE_DEFINITIONS CELLPLAN_ROS_MODULE="$<TARGET_FILE:cellplan_ros_module>")

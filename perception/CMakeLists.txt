@@ -40,7 +40,9 @@ target_link_libraries(cellplan_bag_module PRIVATE cellplan_ros1)
 find_package(BZip2 REQUIRED)
 target_link_libraries(cellplan_bag_module PRIVATE BZip2::BZip2)
 add_dependencies(cellplan_perception cellplan_bag_module)
-target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_BAG_MODULE="$<TARGET_FILE:cellplan_bag_module>")
+# Each module's path only in the source that loads it: ccache then serves the others to any clone.
+set_source_files_properties(src/bag_dataset.cpp PROPERTIES
+  COMPILE_DEFINITIONS CELLPLAN_BAG_MODULE="$<TARGET_FILE:cellplan_bag_module>")
 
 # Perceiving itself (perceive.cpp and what it calls: PCL, OpenCV, OctoMap, CGAL) as a module that
 # perceive() loads on first use (module/perception_module.h): a command that never perceives does
@@ -50,4 +52,5 @@ set_target_properties(cellplan_perception PROPERTIES POSITION_INDEPENDENT_CODE O
 add_library(cellplan_perception_module MODULE module/perception_module.cpp)
 target_link_libraries(cellplan_perception_module PRIVATE cellplan_perception cellplan_warnings)
 target_link_options(cellplan_perception_module PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
-target_compile_definitions(cellplan_perception PRIVATE CELLPLAN_PERCEPTION_MODULE="$<TARGET_FILE:cellplan_perception_module>")
+set_source_files_properties(src/perceive_client.cpp PROPERTIES
+  COMPILE_DEFINITIONS CELLPLAN_PERCEPTION_MODULE="$<TARGET_FILE:cellplan_perception_module>")

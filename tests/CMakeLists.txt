@@ -6,17 +6,20 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 include(GoogleTest)
 
-# Where tests find the project's datasets and the shared reference material (which CI lays
-# beside the clone as ../shared; tests that need it skip with a message when it is absent).
-set(CELLPLAN_TEST_DEFINITIONS
-  CELLPLAN_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
-  CELLPLAN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# Where tests find the project's datasets, the shared reference material (which CI lays beside
+# the clone as ../shared; tests that need it skip with a message when it is absent) and this
+# build's programs (test_paths.h): one generated source, so that no other test object holds a path
+# of this clone and ccache serves them to every clone.
+configure_file(test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.genex.cpp @ONLY)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp INPUT ${CMAKE_CURRENT_BINARY_DIR}/test_paths.genex.cpp)
+add_library(cellplan_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
+target_include_directories(cellplan_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+link_libraries(cellplan_test_paths)
 
 function(cellplan_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
-  target_link_libraries(${name} PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
+    target_link_libraries(${name} PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
     cellplan_warnings)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -59,7 +62,6 @@ target_include_directories(test_execution PRIVATE ${PROJECT_SOURCE_DIR}/executio
 # The cell job (cell/): a task planned and executed on a hironx-sim of its own, its events and summary.
 cellplan_test(test_cell cell/test_cell_job.cpp)
 target_link_libraries(test_cell PRIVATE cellplan::cell)
-target_compile_definitions(test_cell PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 add_dependencies(test_cell hironx-sim)
 
 # hironx-sim as a subprocess: the tests start it themselves. The stress tests (a soak with
@@ -69,20 +71,17 @@ cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulat
 # the machine's two cores.
 add_executable(test_simulator_stress execution/test_simulator_stress.cpp)
 target_include_directories(test_simulator_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(test_simulator_stress PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
 target_link_libraries(test_simulator_stress PRIVATE cellplan::execution cellplan::geometry GTest::gtest GTest::gtest_main
   cellplan_warnings)
 gtest_discover_tests(test_simulator_stress DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 # The two-hand tasks over 20 seeds each, planned and run on hironx-sim: minutes, on their own.
 add_executable(test_bimanual_execution execution/test_bimanual_execution.cpp)
 target_include_directories(test_bimanual_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(test_bimanual_execution PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
 target_link_libraries(test_bimanual_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
   GTest::gtest_main cellplan_warnings)
 gtest_discover_tests(test_bimanual_execution DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
 foreach(sim_test test_simulator test_simulator_stress test_bimanual_execution)
-  target_compile_definitions(${sim_test} PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
-  target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
+    target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${sim_test} hironx-sim)
 endforeach()
 # hironx-sim's options, each out of range: exit 2 with the reason.
@@ -131,7 +130,6 @@ target_link_libraries(test_pcd_file PRIVATE cellplan::perception pcl_common pcl_
 cellplan_test(test_report cli/test_report.cpp cli/test_shaded_view.cpp)
 target_link_libraries(test_report PRIVATE cellplan_report nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(test_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(test_report PRIVATE CELLPLAN_WEB_DIR="${CMAKE_BINARY_DIR}/app/web")
 if(TARGET console_web)
   add_dependencies(test_report console_web)
 endif()
@@ -139,28 +137,23 @@ endif()
 foreach(bench bench_geometry bench_planning bench_execution)
   add_executable(${bench} bench/${bench}.cpp)
   target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${bench} PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
-  target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
+    target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
     cellplan_warnings)
 endforeach()
 add_executable(bench_perception bench/bench_perception.cpp)
-target_compile_definitions(bench_perception PRIVATE ${CELLPLAN_TEST_DEFINITIONS})
 target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_filters pcl_segmentation
   pcl_sample_consensus cellplan_warnings)
 # cellplan's start-up (`cellplan --help`, median of 20): the dynamic loader's share of every command.
 # The run's report (issue 18: under 1 s), with the page's script bundled beside the cellplan program.
 add_executable(bench_report bench/bench_report.cpp)
-target_compile_definitions(bench_report PRIVATE ${CELLPLAN_TEST_DEFINITIONS} CELLPLAN_WEB_DIR="${CMAKE_BINARY_DIR}/app/web")
 target_link_libraries(bench_report PRIVATE cellplan_report benchmark::benchmark cellplan_warnings)
 if(TARGET console_web)
   add_dependencies(bench_report console_web)
 endif()
 add_executable(bench_startup bench/bench_startup.cpp)
-target_compile_definitions(bench_startup PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(bench_startup PRIVATE benchmark::benchmark cellplan_warnings)
 add_dependencies(bench_startup cellplan)
-target_compile_definitions(bench_execution PRIVATE CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 add_dependencies(bench_execution hironx-sim)
 
 # The command line as a user runs it: output and exit codes (0 done, 1 negative answer, 2 bad input).
@@ -312,15 +305,12 @@ cellplan_test(test_console console/test_dataset_folder.cpp console/test_operator
 target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
 target_link_libraries(test_console PRIVATE cellplan_console)
 cellplan_test(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
-target_compile_definitions(test_console_api PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>"
-  CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>")
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
 cellplan_cli_test(cli_ui_max_body_zero 2 "max-body.*not in range" ui --max-body 0)
 # The console's Stop latency under hostile connections, while a plan executes (scripts/bench.sh).
 add_executable(bench_console_stop bench/bench_console_stop.cpp)
 target_include_directories(bench_console_stop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(bench_console_stop PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(bench_console_stop PRIVATE cellplan::execution nlohmann_json::nlohmann_json PkgConfig::HTTPLIB
   cellplan_warnings)
 add_dependencies(bench_console_stop cellplan hironx-sim)
@@ -438,7 +428,6 @@ set_tests_properties(suite_reproduces PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
 add_test(NAME suite_tasks_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suite/suite_tasks_check.sh $<TARGET_FILE:cellplan> ${SUITE})
 set_tests_properties(suite_tasks_check PROPERTIES TIMEOUT 600)
 cellplan_test(test_suite_bench suite/test_suite_bench.cpp)
-target_compile_definitions(test_suite_bench PRIVATE CELLPLAN_BINARY="$<TARGET_FILE:cellplan>")
 target_link_libraries(test_suite_bench PRIVATE cellplan_suite nlohmann_json::nlohmann_json)
 add_dependencies(test_suite_bench cellplan)
 cellplan_cli_test(cli_task_check_reachable 0 "reachable: start and target \\(by different arms: a change of hands\\)" task check
@@ -465,8 +454,6 @@ cellplan_ros_target(test_bag_export cellplan_ros1)
 # within 100 ms, resume, a fault): alone, as the simulator's stress tests, for its timing.
 add_executable(test_ros_execution ros/test_ros_execution.cpp)
 target_include_directories(test_ros_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(test_ros_execution PRIVATE ${CELLPLAN_TEST_DEFINITIONS} CELLPLAN_BINARY="$<TARGET_FILE:cellplan>"
-  CELLPLAN_SIM_BINARY="$<TARGET_FILE:hironx-sim>" CELLPLAN_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_ros_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
   cellplan_ros_messages cellplan_warnings)
 cellplan_ros_target(test_ros_execution cellplan_ros1)

@@ -5,13 +5,15 @@
 #include <vector>
 
 #include "execution/simulator_process.h"
+#include "test_paths.h"
 
 namespace cellplan::test {
 
 // The test build's hironx-sim; killed when it goes out of scope.
 class SimProcess : public execution::SimulatorProcess {
  public:
-  explicit SimProcess(std::vector<std::string> args) : SimulatorProcess(CELLPLAN_SIM_BINARY, std::move(args)) {}
+  explicit SimProcess(std::vector<std::string> args)
+      : SimulatorProcess(cellplan::test::simulatorProgram(), std::move(args)) {}
 };
 
 }  // namespace cellplan::test

@@ -27,6 +27,7 @@ std::string siblingProgram(const std::string& name) {
 
 std::string defaultRecordingPath() { return std::string(CELLPLAN_DATASETS_DIR) + "/recordings/paper_cell"; }
 std::string defaultCellConfigPath() { return std::string(CELLPLAN_DATASETS_DIR) + "/cells/paper_cell/cell.yaml"; }
+std::string defaultCellScenePath() { return std::string(CELLPLAN_DATASETS_DIR) + "/cells/paper_cell/scene.json"; }
 std::string defaultTaskPath() { return std::string(CELLPLAN_DATASETS_DIR) + "/tasks/task1_right_cage_to_table.json"; }
 
 namespace {

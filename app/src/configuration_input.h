@@ -22,6 +22,7 @@ std::string robotPathNamed(const std::string& name);
 std::string defaultRecordingPath();
 std::string defaultTaskPath();
 std::string defaultCellConfigPath();  // the default cell's cell.yaml
+std::string defaultCellScenePath();   // the default cell's scene.json
 
 // Another of the project's programs (hironx-sim) beside the running one.
 std::string siblingProgram(const std::string& name);

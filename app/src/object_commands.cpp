@@ -123,7 +123,7 @@ int grasps(const ObjectInput& o) {
 }
 
 struct PlacementInput {
-  std::string scene = std::string(CELLPLAN_DATASETS_DIR) + "/cells/paper_cell/scene.json";
+  std::string scene = defaultCellScenePath();
   std::string target;
 };
 

@@ -4,9 +4,9 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
-#include <cctype>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -110,8 +110,8 @@ std::vector<PlyElement> readPlyHeader(std::istream& in, const std::string& where
     } else if (w[0] == "comment" || w[0] == "obj_info") {
       continue;
     } else if (w[0] == "element") {
-      if (w.size() != 3 || !plyName(w[1]) || w[2].empty() || w[2].find_first_not_of("0123456789") != std::string::npos ||
-          w[2].size() > 9)
+      if (w.size() != 3 || !plyName(w[1]) || w[2].empty() ||
+          w[2].find_first_not_of("0123456789") != std::string::npos || w[2].size() > 9)
         throw bad();
       elements.push_back({w[1], std::stoull(w[2]), {}});
     } else if (w[0] == "property" && !elements.empty()) {

@@ -21,6 +21,8 @@
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers included after it.
 #include <httplib.h>
 
+#include "test_paths.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -85,7 +87,8 @@ int main(int argc, char** argv) {
   const fs::path out = fs::temp_directory_path() / ("cellplan-bench-stop-" + std::to_string(::getpid()));
   try {
     cellplan::execution::ServerProcess server(
-        CELLPLAN_BINARY, {"ui", "--port", "0", "--config", "", "--out", out.string(), "--time-scale", "1"});
+        cellplan::test::cellplanProgram(),
+        {"ui", "--port", "0", "--config", "", "--out", out.string(), "--time-scale", "1"});
     Console console{server.port(), {}};
     console.session = {{"X-Cellplan-Session", console.call("POST", "/api/hello").at("session")}};
     console.call("POST", "/api/control");

@@ -15,6 +15,7 @@
 #include "geometry/robot_loader.h"
 #include "sim_process.h"
 #include "sim_socket.h"
+#include "test_paths.h"
 #include "test_plans.h"
 
 namespace {
@@ -23,7 +24,7 @@ using namespace cellplan;
 
 const std::shared_ptr<const geometry::RobotModel>& robot() {
   static const auto model =
-      geometry::loadRobot(std::string(CELLPLAN_DATASETS_DIR) + "/robots/hironx/hironx.robot.json");
+      geometry::loadRobot(cellplan::test::datasetsDir().string() + "/robots/hironx/hironx.robot.json");
   return model;
 }
 

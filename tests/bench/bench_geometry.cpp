@@ -13,13 +13,14 @@
 #include "geometry/kinematics.h"
 #include "geometry/robot_loader.h"
 #include "planning/reachability.h"
+#include "test_paths.h"
 
 namespace {
 
 using namespace cellplan::geometry;
 
 const std::shared_ptr<const RobotModel>& robot() {
-  static const auto model = loadRobot(std::string(CELLPLAN_DATASETS_DIR) + "/robots/hironx/hironx.robot.json");
+  static const auto model = loadRobot(cellplan::test::datasetsDir().string() + "/robots/hironx/hironx.robot.json");
   return model;
 }
 

@@ -24,14 +24,15 @@
 #include "geometry/robot_loader.h"
 #include "perception/cloud_ops.h"
 #include "perception/perceive.h"
+#include "test_paths.h"
 
 namespace {
 
 using namespace cellplan;
 namespace fs = std::filesystem;
 
-const fs::path kDatasets = CELLPLAN_DATASETS_DIR;
-const fs::path kShared = CELLPLAN_SHARED_DIR;
+const fs::path kDatasets = cellplan::test::datasetsDir().string();
+const fs::path kShared = cellplan::test::sharedDir();
 const char* kMosd[] = {"learn0", "learn10", "learn21", "learn33", "learn40"};
 
 // One frame of the default recording, read once; what is timed starts from the depth in memory.

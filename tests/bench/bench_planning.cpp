@@ -17,12 +17,13 @@
 #include "planning/reachability.h"
 #include "planning/task_planner.h"
 #include "test_meshes.h"
+#include "test_paths.h"
 
 namespace {
 
 using namespace cellplan;
 
-const std::string kDatasets = CELLPLAN_DATASETS_DIR;
+const std::string kDatasets = cellplan::test::datasetsDir().string();
 
 const std::shared_ptr<const geometry::RobotModel>& robot() {
   static const auto model = geometry::loadRobot(kDatasets + "/robots/hironx/hironx.robot.json");

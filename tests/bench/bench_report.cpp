@@ -10,6 +10,7 @@
 #include "joint_plots.h"
 #include "planning/task_planner.h"
 #include "report.h"
+#include "test_paths.h"
 
 namespace {
 
@@ -23,8 +24,8 @@ struct Planned {
 
 const Planned& planned() {
   static const Planned p = [] {
-    Planned out{planning::setUpTask(
-                    planning::readTask(std::string(CELLPLAN_DATASETS_DIR) + "/tasks/task1_right_cage_to_table.json")),
+    Planned out{planning::setUpTask(planning::readTask(cellplan::test::datasetsDir().string() +
+                                                       "/tasks/task1_right_cage_to_table.json")),
                 {},
                 {}};
     out.result = planning::planManipulation(out.setup.problem);
@@ -50,7 +51,7 @@ void BM_WriteReportOfTask1(benchmark::State& state) {
                             "",
                             p.limits,
                             nullptr,
-                            std::filesystem::path(CELLPLAN_WEB_DIR) / "report.js"};
+                            cellplan::test::webDir() / "report.js"};
   for (auto _ : state) app::writeReport(dir, in);
   state.counters["html_MB"] = static_cast<double>(std::filesystem::file_size(dir / "report.html")) / 1e6;
   std::filesystem::remove_all(dir);

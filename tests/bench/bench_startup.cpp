@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "test_paths.h"
+
 extern char** environ;
 
 namespace {
@@ -28,7 +30,7 @@ void runToEnd(const char* program, const char* argument) {
 }
 
 void CellplanHelp(benchmark::State& state) {
-  for (auto _ : state) runToEnd(CELLPLAN_BINARY, "--help");
+  for (auto _ : state) runToEnd(cellplan::test::cellplanProgram().c_str(), "--help");
 }
 BENCHMARK(CellplanHelp)
     ->Unit(benchmark::kMillisecond)

@@ -14,6 +14,7 @@
 #include "console/console_fixture.h"
 #include "console/hostile_load.h"
 #include "execution/simulator_client.h"
+#include "test_paths.h"
 
 namespace cellplan::test {
 namespace {
@@ -236,8 +237,8 @@ TEST_F(ConsoleApi, ABadRecordingFailsItsJobWithTheReason) {
   // these files, and no console can catch a crash). Until that is merged, this test skips;
   // after, it runs: exit 2 from `cellplan perceive` says the reader is guarded.
   const fs::path probe = root_ / "probe";
-  const int exit_status = std::system((std::string(CELLPLAN_BINARY) + " perceive " + (datasets / "empty.pcd").string() +
-                                       " -o " + probe.string() + " >/dev/null 2>&1")
+  const int exit_status = std::system((cellplan::test::cellplanProgram() + " perceive " +
+                                       (datasets / "empty.pcd").string() + " -o " + probe.string() + " >/dev/null 2>&1")
                                           .c_str());
   const bool crashed = WIFSIGNALED(exit_status) || (WIFEXITED(exit_status) && WEXITSTATUS(exit_status) >= 128);
   if (crashed) {
@@ -289,7 +290,7 @@ class ConsoleOnASeparateController : public ConsoleApi {
  protected:
   static bool simRecords() {
     static const bool records =
-        commandOutput(std::string(CELLPLAN_SIM_BINARY) + " --help 2>&1").find("--record") != std::string::npos;
+        commandOutput(cellplan::test::simulatorProgram() + " --help 2>&1").find("--record") != std::string::npos;
     return records;
   }
   static fs::path recordFile() { return fs::temp_directory_path() / ("cellplan-stops-" + std::to_string(::getpid())); }
@@ -298,7 +299,7 @@ class ConsoleOnASeparateController : public ConsoleApi {
     fs::remove(recordFile());
     std::vector<std::string> args{"--time-scale", "2"};
     if (simRecords()) args.insert(args.end(), {"--record", recordFile().string()});
-    controller_ = std::make_unique<execution::SimulatorProcess>(CELLPLAN_SIM_BINARY, args);
+    controller_ = std::make_unique<execution::SimulatorProcess>(cellplan::test::simulatorProgram(), args);
     startConsole({"--controller", controller_->address()});
   }
   void TearDown() override {

@@ -63,7 +63,7 @@ TEST(OutlierRemoval, KeepsWhatPclKeepsOnRealFrames) {
 }
 
 TEST(OutlierRemoval, KeepsWhatPclKeepsOnTheDefaultRecording) {
-  const perception::Dataset d = perception::openDataset(fs::path(CELLPLAN_DATASETS_DIR) / "recordings/paper_cell");
+  const perception::Dataset d = perception::openDataset(cellplan::test::datasetsDir() / "recordings/paper_cell");
   perception::PointCloud frame = perception::readFrame(d, 0);
   perception::transformCloud(frame, *d.frames[0].camera_pose);
   expectKeepsWhatPclKeeps(frame, "paper_cell frame 0");
