@@ -304,7 +304,14 @@ cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"
 cellplan_test(test_console console/test_dataset_folder.cpp console/test_operator_seat.cpp)
 target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
 target_link_libraries(test_console PRIVATE cellplan_console)
-cellplan_test(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
+# One CTest test for the whole program: each suite shares one `cellplan ui` (its fixture starts it
+# once, perceiving a recording), which a test per process would start again for every test.
+add_executable(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
+target_include_directories(test_console_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_console_api PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
+  GTest::gtest_main cellplan_warnings)
+add_test(NAME ConsoleApiSuites COMMAND test_console_api)
+set_tests_properties(ConsoleApiSuites PROPERTIES TIMEOUT 900)
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
 cellplan_cli_test(cli_ui_max_body_zero 2 "max-body.*not in range" ui --max-body 0)

@@ -28,6 +28,10 @@
 namespace cellplan::execution {
 namespace {
 
+// hironx-sim's speed-up: the plans' tens of seconds in a few. It follows the held object in steps
+// of at most 10 ms of simulated time whatever the speed-up, so its chain check is not coarser.
+const std::string kSimTimeScale = "30";
+
 using planning::ChainError;
 
 // The joint angles hironx-sim streams to a subscriber, collected on a thread of their own.
@@ -111,8 +115,8 @@ TEST_P(TwoHandTaskOnTheSimulator, TwentySeedsPlannedAndExecutedWithTheChainKept)
     // A fresh hironx-sim for each plan: the object where the plan takes it from.
     const std::filesystem::path plan_file = dir.path() / "plan.json";
     planning::writePlan(plan_file, *setup.robot, result.plan);
-    test::SimProcess sim({"--time-scale", "10", "--scene", setup.scene.source.string(), "--robot", task.robot.string(),
-                          "--plan", plan_file.string()});
+    test::SimProcess sim({"--time-scale", kSimTimeScale, "--scene", setup.scene.source.string(), "--robot",
+                          task.robot.string(), "--plan", plan_file.string()});
     SimulatorClient client(*setup.robot, sim.address());
     JointStream stream(sim.port());
     const ExecutionResult r =
@@ -183,7 +187,7 @@ class StrainedObject : public ::testing::Test {
       ++carry;
     ASSERT_LT(carry, result.plan.steps.size()) << "task4's plan has no two-hand carry";
     result.plan.steps.resize(carry);
-    sim_.emplace(std::vector<std::string>{"--time-scale", "10", "--robot", task.robot.string(), "--plan",
+    sim_.emplace(std::vector<std::string>{"--time-scale", kSimTimeScale, "--robot", task.robot.string(), "--plan",
                                           (dir_.path() / "plan.json").string(), "--record", record().string()});
     client_.emplace(*setup_->robot, sim_->address());
     const ExecutionResult r =
