@@ -23,7 +23,9 @@ case "$mode" in
     export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
     # The unit and command-line tests (and the ROS ones: the module's message handling). The
     # console's and simulator's tests, integration runs of threads, get ThreadSanitizer instead.
-    select=(-E "^(suite_|bench_|browser_)|browser|Console|console|Operator|Simulator|simulator|sim_|Stress|StrainedObject")
+    # Of the whole runs on the command line, one of each kind: task2 (a change of hands), a real
+    # mOSD frame, NEXTAGE and a cell.yaml; task1, task3 and two more mOSD frames run the same code.
+    select=(-E "^(suite_|bench_|browser_|cli_run_task[13]$|cli_run_mosd_learn(0|10)$)|browser|Console|console|Operator|Simulator|simulator|sim_|Stress|StrainedObject")
     ;;
   thread)
     dir=build-tsan
