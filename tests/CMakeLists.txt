@@ -74,12 +74,13 @@ target_include_directories(test_simulator_stress PRIVATE ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(test_simulator_stress PRIVATE cellplan::execution cellplan::geometry GTest::gtest GTest::gtest_main
   cellplan_warnings)
 gtest_discover_tests(test_simulator_stress DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
-# The two-hand tasks over 20 seeds each, planned and run on hironx-sim: minutes, on their own.
+# The two-hand tasks over 20 seeds each, planned and run on hironx-sim: minutes, mostly waiting for
+# the simulated motion, so beside other tests (hironx-sim keeps its own clock).
 add_executable(test_bimanual_execution execution/test_bimanual_execution.cpp)
 target_include_directories(test_bimanual_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_bimanual_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
   GTest::gtest_main cellplan_warnings)
-gtest_discover_tests(test_bimanual_execution DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
+gtest_discover_tests(test_bimanual_execution DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 foreach(sim_test test_simulator test_simulator_stress test_bimanual_execution)
     target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${sim_test} hironx-sim)
@@ -304,14 +305,16 @@ cellplan_cli_test(cli_execute_bad_plan 2 "expected \"format\": \"cellplan.plan\"
 cellplan_test(test_console console/test_dataset_folder.cpp console/test_operator_seat.cpp)
 target_include_directories(test_console PRIVATE ${PROJECT_SOURCE_DIR}/console/src)
 target_link_libraries(test_console PRIVATE cellplan_console)
-# One CTest test for the whole program: each suite shares one `cellplan ui` (its fixture starts it
-# once, perceiving a recording), which a test per process would start again for every test.
+# Each suite shares one `cellplan ui` (its fixture starts it once, perceiving a recording), which a
+# CTest test per gtest test would start again for every test: two CTest tests, the largest suite
+# and all the others (a negative filter, so that a new suite cannot be left out), run side by side.
 add_executable(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
 target_include_directories(test_console_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_console_api PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
   GTest::gtest_main cellplan_warnings)
-add_test(NAME ConsoleApiSuites COMMAND test_console_api)
-set_tests_properties(ConsoleApiSuites PROPERTIES TIMEOUT 900)
+add_test(NAME ConsoleApi COMMAND test_console_api --gtest_filter=ConsoleApi.*)
+add_test(NAME ConsoleApiOtherSuites COMMAND test_console_api --gtest_filter=-ConsoleApi.*)
+set_tests_properties(ConsoleApi ConsoleApiOtherSuites PROPERTIES TIMEOUT 900)
 target_link_libraries(test_console_api PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(test_console_api cellplan hironx-sim)
 cellplan_cli_test(cli_ui_max_body_zero 2 "max-body.*not in range" ui --max-body 0)
