@@ -16,11 +16,16 @@ add_library(cellplan_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cp
 target_include_directories(cellplan_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 link_libraries(cellplan_test_paths)
 
-function(cellplan_test name)
+# A test program on the project's libraries and GoogleTest; cellplan_test also registers each of its
+# tests with CTest, the others register theirs as their timing or their fixtures need.
+function(cellplan_test_program name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${name} PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
     cellplan_warnings)
+endfunction()
+function(cellplan_test name)
+  cellplan_test_program(${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -69,20 +74,14 @@ add_dependencies(test_cell hironx-sim)
 cellplan_test(test_simulator execution/test_simulator.cpp execution/test_simulator_safety.cpp)
 # The stress tests hold hironx-sim to 100 ms deadlines: each alone, not beside another test on
 # the machine's two cores.
-add_executable(test_simulator_stress execution/test_simulator_stress.cpp)
-target_include_directories(test_simulator_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_simulator_stress PRIVATE cellplan::execution cellplan::geometry GTest::gtest GTest::gtest_main
-  cellplan_warnings)
+cellplan_test_program(test_simulator_stress execution/test_simulator_stress.cpp)
 gtest_discover_tests(test_simulator_stress DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 # The two-hand tasks over 20 seeds each, planned and run on hironx-sim: minutes, mostly waiting for
 # the simulated motion, so beside other tests (hironx-sim keeps its own clock).
-add_executable(test_bimanual_execution execution/test_bimanual_execution.cpp)
-target_include_directories(test_bimanual_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_bimanual_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
-  GTest::gtest_main cellplan_warnings)
+cellplan_test_program(test_bimanual_execution execution/test_bimanual_execution.cpp)
 gtest_discover_tests(test_bimanual_execution DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 foreach(sim_test test_simulator test_simulator_stress test_bimanual_execution)
-    target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(${sim_test} PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(${sim_test} hironx-sim)
 endforeach()
 # hironx-sim's options, each out of range: exit 2 with the reason.
@@ -138,7 +137,7 @@ endif()
 foreach(bench bench_geometry bench_planning bench_execution)
   add_executable(${bench} bench/${bench}.cpp)
   target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
+  target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
     cellplan_warnings)
 endforeach()
 add_executable(bench_perception bench/bench_perception.cpp)
@@ -308,10 +307,7 @@ target_link_libraries(test_console PRIVATE cellplan_console)
 # Each suite shares one `cellplan ui` (its fixture starts it once, perceiving a recording), which a
 # CTest test per gtest test would start again for every test: two CTest tests, the largest suite
 # and all the others (a negative filter, so that a new suite cannot be left out), run side by side.
-add_executable(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
-target_include_directories(test_console_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_console_api PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest
-  GTest::gtest_main cellplan_warnings)
+cellplan_test_program(test_console_api console/test_console_api.cpp console/test_console_robustness.cpp)
 add_test(NAME ConsoleApi COMMAND test_console_api --gtest_filter=ConsoleApi.*)
 add_test(NAME ConsoleApiOtherSuites COMMAND test_console_api --gtest_filter=-ConsoleApi.*)
 set_tests_properties(ConsoleApi ConsoleApiOtherSuites PROPERTIES TIMEOUT 900)
@@ -462,10 +458,8 @@ target_link_libraries(test_bag_export PRIVATE cellplan::execution_ros cellplan_r
 cellplan_ros_target(test_bag_export cellplan_ros1)
 # End to end through ROS: its own master, hironx-sim --ros and `cellplan execute --ros` (stop
 # within 100 ms, resume, a fault): alone, as the simulator's stress tests, for its timing.
-add_executable(test_ros_execution ros/test_ros_execution.cpp)
-target_include_directories(test_ros_execution PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_ros_execution PRIVATE cellplan::execution cellplan::planning cellplan::geometry GTest::gtest GTest::gtest_main
-  cellplan_ros_messages cellplan_warnings)
+cellplan_test_program(test_ros_execution ros/test_ros_execution.cpp)
+target_link_libraries(test_ros_execution PRIVATE cellplan_ros_messages)
 cellplan_ros_target(test_ros_execution cellplan_ros1)
 add_dependencies(test_ros_execution cellplan hironx-sim)
 gtest_discover_tests(test_ros_execution DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
