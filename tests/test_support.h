@@ -4,14 +4,26 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <random>
 #include <string>
 
 #include "geometry/robot_loader.h"
 #include "test_paths.h"
 
 namespace cellplan::test {
+
+// A fuzz campaign's seed: CELLPLAN_FUZZ_SEED's number, one from the clock for "random"
+// (scripts/fuzz.sh), else `fixed`, so that CTest (and CI) repeats the same inputs.
+inline std::uint64_t fuzzSeed(std::uint64_t fixed) {
+  const char* v = std::getenv("CELLPLAN_FUZZ_SEED");
+  if (v == nullptr) return fixed;
+  if (std::string(v) == "random") return std::random_device{}();
+  return std::stoull(v);
+}
 
 inline std::filesystem::path hironxDescription() { return datasetsDir() / "robots/hironx/hironx.robot.json"; }
 inline std::filesystem::path referenceUrdf() { return sharedDir() / "reference/hironx/HiroNX.urdf"; }

@@ -243,11 +243,7 @@ class RequestMaker {
 TEST(SimulatorFuzz, ProtocolCampaignNeverBringsItDownNorGrowsIt) {
   const char* env = std::getenv("CELLPLAN_FUZZ_SECONDS");
   const double seconds = env ? std::atof(env) : 20.0;
-  const char* seed_env = std::getenv("CELLPLAN_FUZZ_SEED");
-  // A fixed seed unless one is asked for ("random": from the clock, scripts/fuzz.sh), printed.
-  const std::uint64_t seed = seed_env == nullptr                 ? 17
-                             : std::string(seed_env) == "random" ? std::random_device{}()
-                                                                 : std::strtoull(seed_env, nullptr, 10);
+  const std::uint64_t seed = test::fuzzSeed(17);
   std::cout << "protocol: seed " << seed << ", " << seconds << " s" << std::endl;
   RequestMaker maker(seed);
   SimProcess sim({"--time-scale", "50", "--idle-timeout", "1"});

@@ -57,12 +57,9 @@ double envNumber(const char* name, double fallback) {
   return v ? std::stod(v) : fallback;
 }
 
-// The campaign's seed: CELLPLAN_FUZZ_SEED's number, one from the clock for "random", else a fixed
-// one made from the campaign's name (FNV-1a), the same on every machine.
-std::uint64_t campaignSeed(const std::string& name) {
-  const char* v = std::getenv("CELLPLAN_FUZZ_SEED");
-  if (v != nullptr && std::string(v) == "random") return std::random_device{}();
-  if (v != nullptr) return std::stoull(v);
+// A campaign's fixed seed (test::fuzzSeed's default): made from its name (FNV-1a), the same on
+// every machine.
+std::uint64_t nameSeed(const std::string& name) {
   std::uint64_t h = 14695981039346656037ull;
   for (const char c : name) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
   return h % 1000000007;
@@ -201,7 +198,7 @@ class Watchdog {
 void campaign(const std::string& name, const fs::path& seed_file, const fs::path& input,
               const std::function<void(const fs::path&)>& read) {
   const double seconds = envNumber("CELLPLAN_FUZZ_SECONDS", 3.0);
-  const std::uint64_t seed = campaignSeed(name);
+  const std::uint64_t seed = fuzzSeed(nameSeed(name));
   const std::string original = geometry::readTextFile(seed_file);
   // Flushed: a sanitizer's abort would lose it, and with it the way to repeat the find.
   std::cout << name << ": seed " << seed << ", " << seconds << " s, input in " << input << std::endl;
