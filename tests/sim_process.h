@@ -12,8 +12,7 @@ namespace cellplan::test {
 // The test build's hironx-sim; killed when it goes out of scope.
 class SimProcess : public execution::SimulatorProcess {
  public:
-  explicit SimProcess(std::vector<std::string> args)
-      : SimulatorProcess(cellplan::test::simulatorProgram(), std::move(args)) {}
+  explicit SimProcess(std::vector<std::string> args) : SimulatorProcess(simulatorProgram(), std::move(args)) {}
 };
 
 }  // namespace cellplan::test

@@ -23,8 +23,7 @@ namespace {
 using namespace cellplan;
 
 const std::shared_ptr<const geometry::RobotModel>& robot() {
-  static const auto model =
-      geometry::loadRobot(cellplan::test::datasetsDir().string() + "/robots/hironx/hironx.robot.json");
+  static const auto model = geometry::loadRobot(test::datasetsDir() / "robots/hironx/hironx.robot.json");
   return model;
 }
 

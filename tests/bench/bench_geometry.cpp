@@ -20,7 +20,7 @@ namespace {
 using namespace cellplan::geometry;
 
 const std::shared_ptr<const RobotModel>& robot() {
-  static const auto model = loadRobot(cellplan::test::datasetsDir().string() + "/robots/hironx/hironx.robot.json");
+  static const auto model = loadRobot(cellplan::test::datasetsDir() / "robots/hironx/hironx.robot.json");
   return model;
 }
 

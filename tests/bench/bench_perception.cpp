@@ -31,8 +31,8 @@ namespace {
 using namespace cellplan;
 namespace fs = std::filesystem;
 
-const fs::path kDatasets = cellplan::test::datasetsDir().string();
-const fs::path kShared = cellplan::test::sharedDir();
+const fs::path kDatasets = test::datasetsDir();
+const fs::path kShared = test::sharedDir();
 const char* kMosd[] = {"learn0", "learn10", "learn21", "learn33", "learn40"};
 
 // One frame of the default recording, read once; what is timed starts from the depth in memory.

@@ -24,10 +24,8 @@ struct Planned {
 
 const Planned& planned() {
   static const Planned p = [] {
-    Planned out{planning::setUpTask(planning::readTask(cellplan::test::datasetsDir().string() +
-                                                       "/tasks/task1_right_cage_to_table.json")),
-                {},
-                {}};
+    Planned out{
+        planning::setUpTask(planning::readTask(test::datasetsDir() / "tasks/task1_right_cage_to_table.json")), {}, {}};
     out.result = planning::planManipulation(out.setup.problem);
     if (!out.result.found) throw std::runtime_error("task 1 has no plan: " + out.result.reason);
     out.limits = execution::timingLimits(*out.setup.robot);
@@ -51,7 +49,7 @@ void BM_WriteReportOfTask1(benchmark::State& state) {
                             "",
                             p.limits,
                             nullptr,
-                            cellplan::test::webDir() / "report.js"};
+                            test::webDir() / "report.js"};
   for (auto _ : state) app::writeReport(dir, in);
   state.counters["html_MB"] = static_cast<double>(std::filesystem::file_size(dir / "report.html")) / 1e6;
   std::filesystem::remove_all(dir);

@@ -49,7 +49,7 @@ TEST(CellJob, TaskPlannedAndExecutedReportsEveryStepToTheCallerAndTheLog) {
   CellJobRequest request;
   request.task = planning::readTask(taskFile("task1_right_cage_to_table"));
   request.controller = ControllerChoice{};
-  request.controller->simulator = cellplan::test::simulatorProgram();
+  request.controller->simulator = test::simulatorProgram();
   request.controller->time_scale = 100;
   std::vector<CellStage> stages;
   std::vector<execution::ExecutionEvent> events;
@@ -85,7 +85,7 @@ TEST(CellJob, NoPlanIsExitOneInThePlanningStageWithTheReason) {
   CellJobRequest request;
   request.task = planning::readTask(taskFile("task_unreachable_target"));
   request.controller = ControllerChoice{};
-  request.controller->simulator = cellplan::test::simulatorProgram();
+  request.controller->simulator = test::simulatorProgram();
   const fs::path work = workFolder("unreachable");
   const CellJobResult job = runCellJob(request, work);
   EXPECT_EQ(job.exit, 1);

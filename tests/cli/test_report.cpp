@@ -47,7 +47,7 @@ class Report : public ::testing::Test {
                    "",
                    execution::timingLimits(*setup_->robot),
                    nullptr,
-                   cellplan::test::webDir() / "report.js"};
+                   test::webDir() / "report.js"};
     writeReport(dir_, in);
   }
   static void TearDownTestSuite() {
@@ -56,7 +56,7 @@ class Report : public ::testing::Test {
     delete setup_;
   }
   static std::string html() { return geometry::readTextFile(dir_ / "report.html"); }
-  static bool hasScript() { return std::filesystem::is_regular_file(cellplan::test::webDir() / "report.js"); }
+  static bool hasScript() { return std::filesystem::is_regular_file(test::webDir() / "report.js"); }
 
   static inline planning::TaskSetup* setup_ = nullptr;
   static inline planning::ManipulationResult* result_ = nullptr;
@@ -110,8 +110,7 @@ TEST_F(Report, PageCarriesEverythingItShows) {
   EXPECT_EQ(document.find("href=\"http"), std::string::npos) << "no link to the network";
   EXPECT_EQ(pictures, 3) << "top, front and key frames";
   if (!hasScript())
-    GTEST_SKIP() << cellplan::test::webDir().string()
-                 << "/report.js is not built (the console's npm packages are missing)";
+    GTEST_SKIP() << test::webDir().string() << "/report.js is not built (the console's npm packages are missing)";
   const std::string open = "<script id=\"report-data\" type=\"application/json\">";
   const auto at = page.find(open);
   ASSERT_NE(at, std::string::npos);

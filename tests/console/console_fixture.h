@@ -50,7 +50,7 @@ class ConsoleApi : public ::testing::Test {
                                   "--time-scale",
                                   "4"};
     args.insert(args.end(), extra.begin(), extra.end());
-    server_ = std::make_unique<execution::ServerProcess>(cellplan::test::cellplanProgram(), args);
+    server_ = std::make_unique<execution::ServerProcess>(cellplanProgram(), args);
   }
   static void TearDownTestSuite() {
     server_.reset();

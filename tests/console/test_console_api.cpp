@@ -237,7 +237,7 @@ class ConsoleOnItsController : public ConsoleApi {
  protected:
   static void SetUpTestSuite() {
     controller_ = std::make_unique<execution::SimulatorProcess>(
-        cellplan::test::simulatorProgram(), std::vector<std::string>{"--alarm-after", "2", "--time-scale", "20"});
+        simulatorProgram(), std::vector<std::string>{"--alarm-after", "2", "--time-scale", "20"});
     startConsole({"--controller", controller_->address()});
   }
 };
@@ -258,8 +258,8 @@ TEST_F(ConsoleOnItsController, AFaultIsSaidInWords) {
 TEST(ConsoleWithoutItsController, SaysSoWhenExecuting) {
   // Port 1 on loopback: nothing listens there.
   const fs::path out = fs::temp_directory_path() / ("cellplan-console-none-" + std::to_string(::getpid()));
-  execution::ServerProcess server(cellplan::test::cellplanProgram(), {"ui", "--port", "0", "--config", "", "--out",
-                                                                      out.string(), "--controller", "127.0.0.1:1"});
+  execution::ServerProcess server(
+      cellplanProgram(), {"ui", "--port", "0", "--config", "", "--out", out.string(), "--controller", "127.0.0.1:1"});
   httplib::Client c("127.0.0.1", server.port());
   const std::string session = json::parse(c.Post("/api/hello", "", "application/json")->body).at("session");
   const httplib::Headers h{{"X-Cellplan-Session", session}};

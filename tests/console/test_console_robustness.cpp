@@ -237,8 +237,8 @@ TEST_F(ConsoleApi, ABadRecordingFailsItsJobWithTheReason) {
   // these files, and no console can catch a crash). Until that is merged, this test skips;
   // after, it runs: exit 2 from `cellplan perceive` says the reader is guarded.
   const fs::path probe = root_ / "probe";
-  const int exit_status = std::system((cellplan::test::cellplanProgram() + " perceive " +
-                                       (datasets / "empty.pcd").string() + " -o " + probe.string() + " >/dev/null 2>&1")
+  const int exit_status = std::system((cellplanProgram() + " perceive " + (datasets / "empty.pcd").string() + " -o " +
+                                       probe.string() + " >/dev/null 2>&1")
                                           .c_str());
   const bool crashed = WIFSIGNALED(exit_status) || (WIFEXITED(exit_status) && WEXITSTATUS(exit_status) >= 128);
   if (crashed) {
@@ -290,7 +290,7 @@ class ConsoleOnASeparateController : public ConsoleApi {
  protected:
   static bool simRecords() {
     static const bool records =
-        commandOutput(cellplan::test::simulatorProgram() + " --help 2>&1").find("--record") != std::string::npos;
+        commandOutput(simulatorProgram() + " --help 2>&1").find("--record") != std::string::npos;
     return records;
   }
   static fs::path recordFile() { return fs::temp_directory_path() / ("cellplan-stops-" + std::to_string(::getpid())); }
@@ -299,7 +299,7 @@ class ConsoleOnASeparateController : public ConsoleApi {
     fs::remove(recordFile());
     std::vector<std::string> args{"--time-scale", "2"};
     if (simRecords()) args.insert(args.end(), {"--record", recordFile().string()});
-    controller_ = std::make_unique<execution::SimulatorProcess>(cellplan::test::simulatorProgram(), args);
+    controller_ = std::make_unique<execution::SimulatorProcess>(simulatorProgram(), args);
     startConsole({"--controller", controller_->address()});
   }
   void TearDown() override {

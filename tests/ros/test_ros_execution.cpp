@@ -98,7 +98,7 @@ double armSpeed(const geometry::RobotModel& robot, const Sample& s) {
 class RosExecution : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    folder_ = cellplan::test::outputDir() / "ros_execution";
+    folder_ = outputDir() / "ros_execution";
     fs::remove_all(folder_);
     fs::create_directories(folder_);
     master_ = std::make_unique<RosMaster>(folder_ / "rosmaster.log");
@@ -111,8 +111,8 @@ class RosExecution : public ::testing::Test {
     spinner_->start();
     // The plan of task 1 (the right arm takes the box out of the cage onto the table).
     const auto [code, out] =
-        run({cellplan::test::cellplanProgram(), "plan",
-             (datasetsDir() / "tasks/task1_right_cage_to_table.json").string(), "-o", (folder_ / "plan.json").string()},
+        run({cellplanProgram(), "plan", (datasetsDir() / "tasks/task1_right_cage_to_table.json").string(), "-o",
+             (folder_ / "plan.json").string()},
             folder_ / "plan.log", 300);
     ASSERT_EQ(code, 0) << out;
   }
@@ -128,8 +128,7 @@ class RosExecution : public ::testing::Test {
 
   // hironx-sim --ros, ready once it says it serves.
   static std::unique_ptr<Child> startSimulator(const std::string& name, const std::vector<std::string>& extra) {
-    std::vector<std::string> argv{cellplan::test::simulatorProgram(), "--ros", "--time-scale",
-                                  std::to_string(kTimeScale)};
+    std::vector<std::string> argv{simulatorProgram(), "--ros", "--time-scale", std::to_string(kTimeScale)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     auto sim = std::make_unique<Child>(argv, folder_ / (name + ".log"));
     for (int i = 0; i < 500 && sim->output().find("serving ROS") == std::string::npos; ++i)
@@ -160,8 +159,7 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
     ASSERT_GT(cancels.back().getNumSubscribers(), 0u) << action;
   }
 
-  Child first({cellplan::test::cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
-              folder_ / "execute_first.log");
+  Child first({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"}, folder_ / "execute_first.log");
   // Stopped in the middle of an arm's motion: 2 s in, once an arm joint moves faster than 0.1 rad/s.
   const auto started = Clock::now();
   Clock::time_point cancelled;
@@ -195,9 +193,9 @@ TEST_F(RosExecution, ATasksPlanRunsStopsWithinAHundredMillisecondsAndResumes) {
             << " ms; last step " << std::setprecision(5) << moved_after << " rad\n";
   EXPECT_LT(halt_ms, 100.0);
 
-  const auto [code, resumed] = run({cellplan::test::cellplanProgram(), "execute", (folder_ / "plan.json").string(),
-                                    "--ros", "--resume-from", "auto"},
-                                   folder_ / "execute_resume.log", 120);
+  const auto [code, resumed] =
+      run({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros", "--resume-from", "auto"},
+          folder_ / "execute_resume.log", 120);
   EXPECT_EQ(code, 0) << resumed;
   EXPECT_NE(resumed.find("plan done"), std::string::npos) << resumed;
 
@@ -236,9 +234,8 @@ TEST_F(RosExecution, AMotionIntoACollisionOnlyTheControllerSeesIsAFaultWithTheRe
   geometry::writeFileAtomically(folder_ / "crate_scene.json", geometry::sceneJson(crate));
   const auto sim = startSimulator("sim_crate", {"--scene", (folder_ / "crate_scene.json").string()});
 
-  const auto [code, out] =
-      run({cellplan::test::cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
-          folder_ / "execute_crate.log", 120);
+  const auto [code, out] = run({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
+                               folder_ / "execute_crate.log", 120);
   std::cout << "fault: exit " << code << "\n"
             << out.substr(out.find("execution stopped") == std::string::npos ? 0 : out.find("execution stopped"));
   EXPECT_EQ(code, 1) << out;
@@ -252,7 +249,7 @@ TEST_F(RosExecution, AMotionIntoACollisionOnlyTheControllerSeesIsAFaultWithTheRe
 TEST_F(RosExecution, AControllerLostMidMotionIsAConnectionFaultAndNoStopIsClaimed) {
   auto sim = startSimulator("sim_lost", {});
   JointStateRecorder recorder(*node_, *hironx());
-  Child execute({cellplan::test::cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
+  Child execute({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
                 folder_ / "execute_lost.log");
   const auto started = Clock::now();
   while (recorder.samples().empty() || armSpeed(*hironx(), recorder.samples().back()) < 0.1) {
@@ -273,9 +270,9 @@ TEST_F(RosExecution, AControllerLostMidMotionIsAConnectionFaultAndNoStopIsClaime
 // `cellplan run --controller ros`: the whole job (perceive, plan, execute) onto the ROS interface.
 TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
   const auto sim = startSimulator("sim_run", {});
-  const auto [code, out] = run(
-      {cellplan::test::cellplanProgram(), "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
-      folder_ / "run.log", 600);
+  const auto [code, out] =
+      run({cellplanProgram(), "run", "--controller", "ros", "--out", (folder_ / "run").string(), "--force"},
+          folder_ / "run.log", 600);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("'s plan on the cell's ROS interface"), std::string::npos) << out;
   EXPECT_NE(out.find("object placed"), std::string::npos) << out;
@@ -288,14 +285,12 @@ TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
 TEST_F(RosExecution, ATwoHandPlanIsRefusedBeforeAnythingMoves) {
   const fs::path plan = folder_ / "two_hand.plan.json";
   const auto [planned, plan_out] =
-      run({cellplan::test::cellplanProgram(), "plan", (datasetsDir() / "tasks/task4_tray_to_shelf.json").string(), "-o",
-           plan.string()},
+      run({cellplanProgram(), "plan", (datasetsDir() / "tasks/task4_tray_to_shelf.json").string(), "-o", plan.string()},
           folder_ / "two_hand_plan.log", 300);
   ASSERT_EQ(planned, 0) << plan_out;
   const auto sim = startSimulator("sim_two_hand", {"--plan", plan.string()});
   JointStateRecorder recorder(*node_, *hironx());
-  const auto [code, out] =
-      run({cellplan::test::cellplanProgram(), "execute", plan.string(), "--ros"}, folder_ / "two_hand.log", 120);
+  const auto [code, out] = run({cellplanProgram(), "execute", plan.string(), "--ros"}, folder_ / "two_hand.log", 120);
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("moves the arms while both hands hold the object, and this controller starts each group's "
                      "motion on its own"),
@@ -313,9 +308,8 @@ TEST_F(RosExecution, NoMasterIsAConnectionError) {
   const std::string saved = std::getenv("ROS_MASTER_URI");
   const std::string nowhere = "http://127.0.0.1:" + std::to_string(freeLoopbackPort());
   ::setenv("ROS_MASTER_URI", nowhere.c_str(), 1);
-  const auto [code, out] =
-      run({cellplan::test::cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
-          folder_ / "execute_nomaster.log", 60);
+  const auto [code, out] = run({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
+                               folder_ / "execute_nomaster.log", 60);
   ::setenv("ROS_MASTER_URI", saved.c_str(), 1);
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("no ROS master answers at " + nowhere), std::string::npos) << out;

@@ -61,8 +61,8 @@ class SmallSuite : public ::testing::Test {
 
 TEST_F(SmallSuite, BenchWritesTheFigures) {
   const fs::path out = work_ / "bench.json";
-  const int code = run(cellplan::test::cellplanProgram() + " bench --suite '" + suite_.string() + "' --out '" +
-                           out.string() + "' --jobs 2 --time-limit 120",
+  const int code = run(cellplanProgram() + " bench --suite '" + suite_.string() + "' --out '" + out.string() +
+                           "' --jobs 2 --time-limit 120",
                        work_ / "bench.log");
   std::ifstream log(work_ / "bench.log");
   const std::string said((std::istreambuf_iterator<char>(log)), {});
@@ -107,7 +107,7 @@ TEST_F(SmallSuite, BenchWritesTheFigures) {
 
 TEST_F(SmallSuite, OutputInTheSuiteIsRefused) {
   const fs::path log = work_ / "bench.log";
-  EXPECT_EQ(run(cellplan::test::cellplanProgram() + " bench --suite '" + suite_.string() + "' --out '" +
+  EXPECT_EQ(run(cellplanProgram() + " bench --suite '" + suite_.string() + "' --out '" +
                     (suite_ / "bench.json").string() + "'",
                 log),
             2);
@@ -118,7 +118,7 @@ TEST(SuiteBench, FolderWithoutTasksIsBadInput) {
   const fs::path empty = fs::temp_directory_path() / ("cellplan_empty_suite_" + std::to_string(::getpid()));
   fs::create_directories(empty / "tasks");
   const fs::path log = empty.string() + ".log";
-  EXPECT_EQ(run(cellplan::test::cellplanProgram() + " bench --suite '" + empty.string() + "'", log), 2);
+  EXPECT_EQ(run(cellplanProgram() + " bench --suite '" + empty.string() + "'", log), 2);
   std::ifstream in(log);
   const std::string said((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(said.find("no tasks (tasks/*.json) in it"), std::string::npos) << said;
