@@ -107,6 +107,7 @@ target_link_libraries(test_recorder PRIVATE cellplan_recorder)
 # Perception: real recordings (../shared), the default datasets, bad input, the robot self-filter.
 cellplan_test(test_perception
   perception/test_bad_input.cpp
+  perception/test_clusters.cpp
   perception/test_default_dataset.cpp
   perception/test_occupancy.cpp
   perception/test_outliers.cpp
@@ -115,7 +116,7 @@ cellplan_test(test_perception
 )
 # The robot filter's tests render recordings of their own and the robot's ground truth (the recorder).
 target_link_libraries(test_perception PRIVATE cellplan::perception cellplan_recorder nlohmann_json::nlohmann_json opencv_core
-  opencv_imgcodecs ${OCTOMAP_LIBRARIES} pcl_common pcl_filters)
+  opencv_imgcodecs ${OCTOMAP_LIBRARIES} pcl_common pcl_filters pcl_search pcl_segmentation)
 target_include_directories(test_perception SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 
 # The PCD reader (perception/src/pcd_file.h) against PCL's, which only the tests link.

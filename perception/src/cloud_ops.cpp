@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
+#include <numeric>
 #include <utility>
 
 #include "voxel_hash.h"
+#include "voxel_rows.h"
 
 namespace cellplan::perception {
 namespace {
@@ -152,70 +153,41 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double stddev) {
   if (cloud.size() <= static_cast<std::size_t>(k)) return cloud;
   // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel (the grid is
-  // voxelFilter's), so its neighbours are the points of the 5 x 5 x 5 voxels around its own. With
-  // the points sorted by voxel (z, y, x), each row of voxels along x is a run; a run and its 25
-  // neighbouring runs are walked together, x ascending, so the search costs a window's
-  // comparisons per point, over memory read in order, rather than 124 table lookups or a tree's
-  // descent per point.
-  const VoxelKeys grid(leaf);
+  // voxelFilter's), so its neighbours within two voxels are among the points of the 5 x 5 x 5
+  // voxels around its own: the 25 rows around its row, walked in step (VoxelRows).
+  const VoxelRows rows(cloud.points, {}, leaf);
   const std::size_t n = cloud.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);  // (voxel key: z, y, x from the top bits), index
-  for (std::size_t i = 0; i < n; ++i) sorted[i] = {grid.keyOf(cloud.points[i]), static_cast<std::uint32_t>(i)};
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<Eigen::Vector3f> points(n);
-  std::vector<int> x(n);
-  for (std::size_t r = 0; r < n; ++r) {
-    points[r] = cloud.points[sorted[r].second];
-    x[r] = VoxelKeys::xOf(sorted[r].first);
-  }
-  struct Run {
-    std::size_t begin, end;  // in sorted order
-  };
-  std::vector<Run> runs;
-  std::unordered_map<std::uint64_t, std::size_t> run_of;  // a row's key (its voxel at x = 0) -> its run
-  for (std::size_t r = 0; r < n; ++r) {
-    const std::uint64_t row = VoxelKeys::rowOf(sorted[r].first);
-    if (r == 0 || row != VoxelKeys::rowOf(sorted[r - 1].first)) {
-      run_of.emplace(row, runs.size());
-      runs.push_back({r, r});
-    }
-    runs.back().end = r + 1;
-  }
-
-  // A neighbour not found within two voxels is at least that far: counted at 2.5 voxels.
-  const float beyond = 2.5f * leaf;
+  // A neighbour not found within two voxels is at least that far: counted at 2.5 voxels. So is
+  // one found farther than that, which therefore need not be kept.
+  const float beyond = 2.5f * leaf, beyond2 = beyond * beyond;
   std::vector<float> mean_distance(n);  // by index in `cloud`
-  // The k nearest so far, as squared distances in ascending order: most candidates are farther
-  // than the k-th and cost one comparison.
-  std::vector<float> nearest(static_cast<std::size_t>(k));
-  struct Window {
-    std::size_t first, end;  // the part of a neighbouring run not yet left behind
-  };
-  std::vector<Window> windows;
-  for (const Run& run : runs) {
-    const std::uint64_t row = VoxelKeys::rowOf(sorted[run.begin].first);
-    windows.clear();
-    for (int dz = -2; dz <= 2; ++dz)
-      for (int dy = -2; dy <= 2; ++dy)
-        if (const auto it = run_of.find(VoxelKeys::offset(row, 0, dy, dz)); it != run_of.end())
-          windows.push_back({runs[it->second].begin, runs[it->second].end});
-    for (std::size_t r = run.begin; r < run.end; ++r) {
+  // The squared distances of the candidates nearer than that: at most the 124 other voxels of
+  // the window, of which the k smallest are selected once all are in (cheaper than keeping them
+  // sorted as they come, which mispredicts a branch at nearly every candidate).
+  std::vector<float> near(125);
+  const std::size_t kk = static_cast<std::size_t>(k);
+  std::vector<VoxelRows::Run> windows;  // of each neighbouring run, the part not yet left behind
+  for (std::size_t run = 0; run < rows.runs().size(); ++run) {
+    rows.neighbourRuns(run, 2, windows);
+    for (std::size_t r = rows.runs()[run].begin; r < rows.runs()[run].end; ++r) {
+      const int x = rows.x(r);
+      const Eigen::Vector3f& p = rows.point(r);
       std::size_t found = 0;
-      for (Window& w : windows) {
-        while (w.first < w.end && x[w.first] < x[r] - 2) ++w.first;
-        for (std::size_t j = w.first; j < w.end && x[j] <= x[r] + 2; ++j) {
-          if (j == r) continue;
-          const float d2 = (points[j] - points[r]).squaredNorm();
-          if (found == nearest.size() && d2 >= nearest.back()) continue;
-          std::size_t at = found < nearest.size() ? found++ : nearest.size() - 1;
-          for (; at > 0 && nearest[at - 1] > d2; --at) nearest[at] = nearest[at - 1];
-          nearest[at] = d2;
+      for (VoxelRows::Run& w : windows) {
+        while (w.begin < w.end && rows.x(w.begin) < x - 2) ++w.begin;
+        for (std::size_t j = w.begin; j < w.end && rows.x(j) <= x + 2; ++j) {
+          const float d2 = (rows.point(j) - p).squaredNorm();
+          near[found] = d2;
+          found += j != r && d2 < beyond2;
         }
       }
+      if (found > kk) {
+        std::nth_element(near.begin(), near.begin() + (kk - 1), near.begin() + found);
+        found = kk;
+      }
       float sum = 0;
-      for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(nearest[j]), beyond);
-      mean_distance[sorted[r].second] =
-          (sum + static_cast<float>(static_cast<std::size_t>(k) - found) * beyond) / static_cast<float>(k);
+      for (std::size_t j = 0; j < found; ++j) sum += std::sqrt(near[j]);
+      mean_distance[rows.source(r)] = (sum + static_cast<float>(kk - found) * beyond) / static_cast<float>(k);
     }
   }
   double mean = 0, square = 0;
@@ -224,6 +196,53 @@ PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double std
   const double deviation = std::sqrt(std::max(0.0, square / static_cast<double>(n) - mean * mean));
   const double limit = mean + stddev * deviation;
   return selectPoints(cloud, [&](std::size_t i) { return mean_distance[i] <= limit; });
+}
+
+// Neighbours are sought on a grid of edge `tolerance` (VoxelRows, the rows around a point's) and
+// joined by union-find: PCL's tree search opens an OpenMP region per query, which cost more than
+// the search itself (two thirds of the obstacle stage on a frame).
+std::vector<std::vector<std::size_t>> euclideanClusters(const PointCloud& cloud, const std::vector<std::size_t>& idx,
+                                                        double tolerance, int min_points) {
+  if (idx.empty() || idx.size() < static_cast<std::size_t>(min_points)) return {};
+  const VoxelRows rows(cloud.points, idx, static_cast<float>(tolerance));
+  std::vector<std::uint32_t> parent(rows.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  const auto root = [&](std::uint32_t r) {
+    while (parent[r] != r) r = parent[r] = parent[parent[r]];
+    return r;
+  };
+  const float tolerance2 = static_cast<float>(tolerance * tolerance);
+  std::vector<VoxelRows::Run> windows;
+  for (std::size_t run = 0; run < rows.runs().size(); ++run) {
+    rows.neighbourRuns(run, 1, windows);
+    for (std::size_t r = rows.runs()[run].begin; r < rows.runs()[run].end; ++r) {
+      const int x = rows.x(r);
+      for (VoxelRows::Run& w : windows) {
+        while (w.begin < w.end && rows.x(w.begin) < x - 1) ++w.begin;
+        // Each pair once: the partner later in the sorted order.
+        for (std::size_t j = std::max(w.begin, r + 1); j < w.end && rows.x(j) <= x + 1; ++j)
+          if ((rows.point(j) - rows.point(r)).squaredNorm() < tolerance2) {
+            const std::uint32_t a = root(static_cast<std::uint32_t>(r)), b = root(static_cast<std::uint32_t>(j));
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+          }
+      }
+    }
+  }
+  // Members as places in `idx`, ascending, as PCL gives them.
+  std::vector<std::vector<std::size_t>> members(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) members[root(static_cast<std::uint32_t>(r))].push_back(rows.source(r));
+  std::vector<std::vector<std::size_t>> clusters;
+  for (std::vector<std::size_t>& m : members)
+    if (m.size() >= static_cast<std::size_t>(min_points)) {
+      std::sort(m.begin(), m.end());
+      clusters.push_back(std::move(m));
+    }
+  std::sort(clusters.begin(), clusters.end(), [](const std::vector<std::size_t>& a, const std::vector<std::size_t>& b) {
+    return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
+  });
+  for (std::vector<std::size_t>& c : clusters)
+    for (std::size_t& k : c) k = idx[k];
+  return clusters;
 }
 
 PointCloud cropCloud(const PointCloud& cloud, const Eigen::AlignedBox3f& box) {

@@ -7,8 +7,6 @@
 #include <pcl/filters/extract_indices.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -21,6 +19,7 @@
 #include "geometry/errors.h"
 #include "geometry/polygon2d.h"
 #include "pcl_conversions.h"
+#include "perception/cloud_ops.h"
 
 namespace cellplan::perception {
 namespace {
@@ -51,28 +50,6 @@ PointCloud subsetOf(const PointCloud& cloud, const Index& idx) {
   for (std::size_t i : idx) subset.points.push_back(cloud.points[i]);
   subset.width = static_cast<int>(idx.size());
   return subset;
-}
-
-std::vector<Index> euclideanClusters(const PointCloud& cloud, const Index& idx, double tolerance, int min_points) {
-  if (idx.size() < static_cast<std::size_t>(min_points)) return {};
-  auto pcl_cloud = toPcl(subsetOf(cloud, idx));
-  auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-  tree->setInputCloud(pcl_cloud);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(tolerance);
-  ec.setMinClusterSize(min_points);
-  ec.setMaxClusterSize(std::numeric_limits<int>::max());
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(pcl_cloud);
-  std::vector<pcl::PointIndices> found;
-  ec.extract(found);
-  std::vector<Index> clusters;
-  for (const pcl::PointIndices& c : found) {
-    Index members;
-    for (int k : c.indices) members.push_back(idx[static_cast<std::size_t>(k)]);
-    clusters.push_back(std::move(members));
-  }
-  return clusters;
 }
 
 // Half-spaces n.p + d <= 0 of a convex hull's faces.

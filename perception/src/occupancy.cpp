@@ -192,6 +192,42 @@ void OccupancyMap::writeOcTree(const std::filesystem::path& file) const {
   if (!tree.writeBinary(file.string())) throw geometry::InputError(file.string() + ": cannot write the occupancy map");
 }
 
+UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const std::vector<VoxelRule>& rules) const {
+  UnknownSpace out;
+  out.left_out.assign(rules.size(), 0);
+  const Grid g = gridOf(region);
+  const Eigen::Vector3i shift = ((g.origin - grid_.origin) / edge_).array().round().cast<int>();
+  std::vector<char> cells(static_cast<std::size_t>(g.n.prod()), 0);
+  constexpr int kBlock = 8;  // voxels along each side of a block the rules are asked of
+  std::vector<Holds> holds(rules.size());
+  for (int bz = 0; bz < g.n.z(); bz += kBlock)
+    for (int by = 0; by < g.n.y(); by += kBlock)
+      for (int bx = 0; bx < g.n.x(); bx += kBlock) {
+        const Eigen::Vector3i lo(bx, by, bz);
+        const Eigen::Vector3i hi = (lo.array() + kBlock).min(g.n.array());
+        const Eigen::AlignedBox3d centres(g.centre(lo.x(), lo.y(), lo.z()),
+                                          g.centre(hi.x() - 1, hi.y() - 1, hi.z() - 1));
+        for (std::size_t k = 0; k < rules.size(); ++k)
+          holds[k] = rules[k].block ? rules[k].block(centres) : Holds::Some;
+        for (int z = lo.z(); z < hi.z(); ++z)
+          for (int y = lo.y(); y < hi.y(); ++y)
+            for (int x = lo.x(); x < hi.x(); ++x) {
+              const Eigen::Vector3i v = shift + Eigen::Vector3i(x, y, z);
+              const bool inside = (v.array() >= 0).all() && (v.array() < grid_.n.array()).all();
+              if (inside && stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]) != Space::Unknown) continue;
+              std::size_t k = 0;
+              for (; k < rules.size(); ++k)
+                if (holds[k] == Holds::All || (holds[k] == Holds::Some && rules[k].voxel(g.centre(x, y, z)))) break;
+              if (k < rules.size())
+                ++out.left_out[k];
+              else
+                cells[g.index(x, y, z)] = 1;
+            }
+      }
+  out.boxes = mergeIntoBoxes(g, cells);
+  return out;
+}
+
 std::vector<Eigen::AlignedBox3d> OccupancyMap::mergeIntoBoxes(const Grid& g, std::vector<char>& cells) {
   std::vector<Eigen::AlignedBox3d> boxes;
   const auto set = [&](int x, int y, int z) { return cells[g.index(x, y, z)] != 0; };

@@ -56,6 +56,29 @@ std::optional<std::size_t> pixelOf(const FrameView& v, const Eigen::Vector3d& p)
   return static_cast<std::size_t>(r) * v.camera.width + c;
 }
 
+// How much of a box view v's image field holds (the points pixelOf finds a pixel for): all of it
+// when its eight corners are in the field, which is convex; none when they all lie beyond one of
+// the field's bounding planes (behind the camera, or past an edge of the image); else some.
+Holds fieldHolds(const FrameView& v, const Eigen::AlignedBox3d& box) {
+  const CameraIntrinsics& k = v.camera;
+  bool all_in = true;
+  int beyond[5] = {0, 0, 0, 0, 0};
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+    all_in = all_in && pixelOf(v, p).has_value();
+    // In the field: z > 0 and each pixel coordinate rounds into the image, -0.5 < u < width -
+    // 0.5 with u = cx + fx x / z (so fx x + (cx + 0.5) z > 0 for z > 0), and so for v.
+    const Eigen::Vector3d q = v.T_camera_out * p;
+    beyond[0] += q.z() <= 0;
+    beyond[1] += k.fx * q.x() + (k.cx + 0.5) * q.z() <= 0;
+    beyond[2] += (k.width - 0.5 - k.cx) * q.z() - k.fx * q.x() <= 0;
+    beyond[3] += k.fy * q.y() + (k.cy + 0.5) * q.z() <= 0;
+    beyond[4] += (k.height - 0.5 - k.cy) * q.z() - k.fy * q.y() <= 0;
+  }
+  if (all_in) return Holds::All;
+  return std::find(std::begin(beyond), std::end(beyond), 8) != std::end(beyond) ? Holds::None : Holds::Some;
+}
+
 // Where view v saw along the ray through p: (p's range, the reading's range), or nothing when p
 // is out of its image or it has no reading there.
 std::optional<std::pair<double, double>> rangesAlong(const FrameView& v, const Eigen::Vector3d& p) {
@@ -235,36 +258,54 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
     const double edge = occupancy->resolution();
     std::vector<geometry::SurfaceCover> covers;
     for (const geometry::SupportSurface& s : scene.support_surfaces) covers.emplace_back(s);
-    const auto underASurface = [&](const Eigen::Vector3d& p) {
+    const double band_low = -1.5 * edge, band_high = 0.5 * edge;  // of the height over a surface's plane
+    VoxelRule under_a_surface;
+    under_a_surface.block = [&](const Eigen::AlignedBox3d& centres) {
+      for (const geometry::SupportSurface& s : scene.support_surfaces) {
+        // The plane's height over the box's corners spans [centre - reach, centre + reach].
+        const double mid = s.normal.dot(centres.center()) + s.offset;
+        const double reach = 0.5 * s.normal.cwiseAbs().dot(centres.sizes());
+        if (mid - reach <= band_high && mid + reach >= band_low) return Holds::Some;
+      }
+      return Holds::None;
+    };
+    under_a_surface.voxel = [&](const Eigen::Vector3d& p) {
       for (std::size_t k = 0; k < covers.size(); ++k) {
         const geometry::SupportSurface& s = scene.support_surfaces[k];
         const double h = s.normal.dot(p) + s.offset;
-        if (h <= 0.5 * edge && h >= -1.5 * edge && covers[k].covers(p)) return true;
+        if (h <= band_high && h >= band_low && covers[k].covers(p)) return true;
       }
       return false;
     };
     // Nor is the space the robot filled while the cell was recorded unknown: nothing else was there.
-    const auto onRobot =
-        robot_filter.runs() ? robot_filter.robotVolume() : std::function<bool(const Eigen::Vector3d&)>{};
+    VoxelRule on_robot;
+    on_robot.block = [&](const Eigen::AlignedBox3d&) { return robot_filter.runs() ? Holds::Some : Holds::None; };
+    if (robot_filter.runs()) on_robot.voxel = robot_filter.robotVolume();
     // The obstacle is what the cameras watched and did not see: within some view's field, the
     // shadows behind things, the space behind what was seen, rays that came back with nothing.
     // Outside every field no camera was meant to watch (the robot's own side of the cell when the
     // camera faces it): reported, not an obstacle, since planning there cannot be helped by any
     // view of this recording; a cell whose robot moves there needs a camera that watches it.
-    std::size_t unwatched = 0;
-    const auto watched = [&](const Eigen::Vector3d& p) {
-      if (views.empty()) return true;
-      const bool in =
-          std::any_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
-      unwatched += !in;
-      return in;
+    VoxelRule unwatched;
+    unwatched.block = [&](const Eigen::AlignedBox3d& centres) {
+      if (views.empty()) return Holds::None;
+      bool in_none = true;
+      for (const FrameView& v : views) {
+        const Holds field = fieldHolds(v, centres);
+        if (field == Holds::All) return Holds::None;
+        in_none = in_none && field == Holds::None;
+      }
+      return in_none ? Holds::All : Holds::Some;
     };
-    const std::vector<Eigen::AlignedBox3d> unknown = occupancy->unknownBoxes(
-        region, [&](const Eigen::Vector3d& p) { return underASurface(p) || (onRobot && onRobot(p)) || !watched(p); });
-    if (unwatched > 0) {
+    unwatched.voxel = [&](const Eigen::Vector3d& p) {
+      return std::none_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
+    };
+    const UnknownSpace space = occupancy->unknownSpace(region, {under_a_surface, on_robot, unwatched});
+    const std::vector<Eigen::AlignedBox3d>& unknown = space.boxes;
+    if (const std::size_t outside = space.left_out[2]; outside > 0) {
       std::ostringstream note;
       note.precision(3);
-      note << std::fixed << "unknown space outside every view's field (" << unwatched * std::pow(edge, 3)
+      note << std::fixed << "unknown space outside every view's field (" << outside * std::pow(edge, 3)
            << " m3 of the workspace) is not an obstacle: no camera watched it";
       cell.notes.push_back(note.str());
     }

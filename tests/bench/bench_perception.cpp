@@ -67,6 +67,21 @@ BENCHMARK(BM_FrameToSupportSurfaces)
       return s[static_cast<std::size_t>(0.9 * (s.size() - 1))];
     });
 
+// The fused cloud's outlier removal alone (the fusion stage's largest part), on the frame as
+// perceive() fuses it.
+void BM_FrameOutlierRemoval(benchmark::State& state) {
+  const DefaultFrame& f = defaultFrame();
+  perception::PointCloud cloud = perception::subsampleOrganised(f.cloud, perception::PerceptionOptions{}.pixel_step);
+  perception::transformCloud(cloud, *f.dataset.frames[0].camera_pose);
+  cloud = perception::cropCloud(cloud, {Eigen::Vector3f(-0.6f, -1.2f, -0.6f), Eigen::Vector3f(1.5f, 1.2f, 1.0f)});
+  const perception::PointCloud fused = perception::voxelFilter({&cloud}, 0.005f);
+  std::size_t kept = 0;
+  for (auto _ : state) kept = perception::removeOutliers(fused, 0.005f).size();
+  state.counters["points"] = static_cast<double>(fused.size());
+  state.counters["kept"] = static_cast<double>(kept);
+}
+BENCHMARK(BM_FrameOutlierRemoval)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
 // A cloud's valid points as PCL's.
 pcl::PointCloud<pcl::PointXYZ>::Ptr pclCloudOf(const perception::PointCloud& cloud) {
   auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -119,8 +134,22 @@ void BM_OneFrameToCell(benchmark::State& state) {
   perception::Dataset one = perception::openDataset(kDatasets / "recordings/paper_cell");
   one.frames.resize(1);
   std::size_t obstacles = 0;
-  for (auto _ : state) obstacles = perception::perceive(one).scene.obstacles.size();
+  // Each stage's share, in milliseconds a frame (means over the iterations), to see where a
+  // change of the pipeline's time goes.
+  std::map<std::string, double> stage_ms;
+  for (auto _ : state) {
+    const perception::PerceivedCell cell = perception::perceive(one);
+    obstacles = cell.scene.obstacles.size();
+    const perception::PerceptionStats& s = cell.stats;
+    stage_ms["read_ms"] += 1e3 * (s.seconds_read - s.seconds_robot_filter);
+    stage_ms["crop_ms"] += 1e3 * s.seconds_robot_filter;
+    stage_ms["map_ms"] += 1e3 * s.seconds_occupancy;
+    stage_ms["fuse_ms"] += 1e3 * s.seconds_fuse;
+    stage_ms["surf_ms"] += 1e3 * s.seconds_surfaces;
+    stage_ms["obst_ms"] += 1e3 * s.seconds_obstacles;
+  }
   state.counters["obstacles"] = static_cast<double>(obstacles);
+  for (const auto& [name, ms] : stage_ms) state.counters[name] = ms / static_cast<double>(state.iterations());
 }
 
 std::shared_ptr<const geometry::RobotModel> hironx() {

@@ -89,7 +89,7 @@ TEST(OccupancyMap, LaterViewsThatSeeThroughAVoxelFreeIt) {
 
 TEST(OccupancyMap, UnknownBoxesCoverExactlyTheUnknownVoxels) {
   const OccupancyMap map = facingTheWall();
-  const auto boxes = map.unknownBoxes(kRegion, [](const Eigen::Vector3d&) { return false; });
+  const auto boxes = map.unknownSpace(kRegion).boxes;
   double volume = 0;
   for (const auto& b : boxes) volume += b.volume();
   EXPECT_NEAR(volume / std::pow(0.02, 3), static_cast<double>(map.count(kRegion).unknown), 0.5);

@@ -1,6 +1,6 @@
 #pragma once
 // The cloud steps before segmentation: depth image to points, normals, moving to the robot's
-// frame, fusing frames on a voxel grid, removing outliers, cropping to the cell.
+// frame, fusing frames on a voxel grid, removing outliers, cropping to the cell, clustering.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
@@ -49,5 +49,12 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 // of the points of real and rendered frames (test_perception: OutlierRemoval).
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k = 12, double stddev = 2.0);
 PointCloud cropCloud(const PointCloud& cloud, const Eigen::AlignedBox3f& box);
+
+// Euclidean clusters (PCL's EuclideanClusterExtraction, the same clusters): the finite points
+// cloud.points[index[k]] split where no chain of points nearer than `tolerance` joins them. The
+// clusters of at least `min_points`, largest first (equal ones by their first point), each as
+// cloud indices in the order of `index`.
+std::vector<std::vector<std::size_t>> euclideanClusters(const PointCloud& cloud, const std::vector<std::size_t>& index,
+                                                        double tolerance, int min_points);
 
 }  // namespace cellplan::perception

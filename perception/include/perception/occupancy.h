@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -23,6 +24,23 @@ enum class Space { Unknown, Free, Occupied };
 
 struct OccupancyCounts {
   std::size_t free = 0, occupied = 0, unknown = 0;  // voxels of a region
+};
+
+// What a rule says of a block of voxels, asked of the box their centres span: it holds for none
+// of them, for all of them, or for some (and is then asked of each voxel's centre).
+enum class Holds { None, All, Some };
+
+// A rule that leaves voxels out of the unknown space (under a surface, on the robot, in no view's
+// field). It is asked of blocks first: most blocks of a workspace lie wholly inside or outside
+// what a rule describes, and the block's answer spares the test of each of its voxels.
+struct VoxelRule {
+  std::function<Holds(const Eigen::AlignedBox3d& centres)> block;  // unset: Some
+  std::function<bool(const Eigen::Vector3d& centre)> voxel;
+};
+
+struct UnknownSpace {
+  std::vector<Eigen::AlignedBox3d> boxes;  // the unknown voxels the rules left, merged
+  std::vector<std::size_t> left_out;       // of each rule, the unknown voxels it left out (the first rule that holds)
 };
 
 class OccupancyMap {
@@ -51,16 +69,8 @@ class OccupancyMap {
 
   // The unknown voxels of `region` merged into disjoint axis-aligned boxes (greedily: runs along
   // x, then rows of equal runs along y, then stacks of equal rows along z), leaving out the
-  // voxels whose centre `excluded` returns true for. A box covers whole voxels.
-  template <class Excluded>
-  std::vector<Eigen::AlignedBox3d> unknownBoxes(const Eigen::AlignedBox3d& region, Excluded excluded) const {
-    const Grid g = gridOf(region);
-    std::vector<char> cells(static_cast<std::size_t>(g.n.prod()), 0);
-    forEachVoxel(g, [&](std::size_t i, Space s, int x, int y, int z) {
-      cells[i] = s == Space::Unknown && !excluded(g.centre(x, y, z));
-    });
-    return mergeIntoBoxes(g, cells);
-  }
+  // voxels a rule holds for (VoxelRule). A box covers whole voxels.
+  UnknownSpace unknownSpace(const Eigen::AlignedBox3d& region, const std::vector<VoxelRule>& rules = {}) const;
 
   // The map as an OctoMap octree file (.bt: free and occupied voxels, the unknown left out).
   void writeOcTree(const std::filesystem::path& file) const;

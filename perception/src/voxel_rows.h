@@ -1,0 +1,80 @@
+#pragma once
+// Points sorted by the voxel of a cubic grid they lie in, for neighbour searches within a few
+// voxels: with the points in (z, y, x) voxel order, each row of voxels along x is a run, and the
+// neighbours of a run's points within `reach` voxels lie in the (2 reach + 1)^2 runs of the rows
+// around it. Walking those runs in step, x ascending, costs a window's comparisons per point over
+// memory read in order, rather than a table lookup per neighbouring voxel or a tree's descent per
+// point (outlier removal and Euclidean clustering both search this way).
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <utility>
+#include <vector>
+
+#include "voxel_hash.h"
+
+namespace cellplan::perception {
+
+class VoxelRows {
+ public:
+  struct Run {
+    std::size_t begin, end;  // in sorted order
+  };
+
+  // The points points[index[k]] (every point when `index` is empty), which must be finite.
+  VoxelRows(const std::vector<Eigen::Vector3f>& points, const std::vector<std::size_t>& index, float leaf) {
+    const VoxelKeys grid(leaf);
+    const std::size_t n = index.empty() ? points.size() : index.size();
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);  // (voxel key: z, y, x from the top bits), k
+    for (std::size_t k = 0; k < n; ++k)
+      sorted[k] = {grid.keyOf(points[index.empty() ? k : index[k]]), static_cast<std::uint32_t>(k)};
+    std::sort(sorted.begin(), sorted.end());
+    points_.resize(n);
+    x_.resize(n);
+    source_.resize(n);
+    rows_ = VoxelHash(n / 4 + 1);
+    for (std::size_t r = 0; r < n; ++r) {
+      source_[r] = sorted[r].second;
+      points_[r] = points[index.empty() ? source_[r] : index[source_[r]]];
+      x_[r] = VoxelKeys::xOf(sorted[r].first);
+      const std::uint64_t row = VoxelKeys::rowOf(sorted[r].first);
+      if (r == 0 || row != VoxelKeys::rowOf(sorted[r - 1].first)) {
+        rows_.insert(row);
+        runs_.push_back({r, r});
+        row_keys_.push_back(row);
+      }
+      runs_.back().end = r + 1;
+    }
+  }
+
+  std::size_t size() const { return points_.size(); }
+  const Eigen::Vector3f& point(std::size_t r) const { return points_[r]; }
+  int x(std::size_t r) const { return x_[r]; }  // the voxel's x, along its row
+  // The point's place in the input: k for points[index[k]], or its index in `points`.
+  std::size_t source(std::size_t r) const { return source_[r]; }
+  const std::vector<Run>& runs() const { return runs_; }
+
+  // The runs of the rows within `reach` voxels of run `run`'s in y and z, its own included,
+  // nearest rows first (so that a k-nearest search fills with near points early).
+  void neighbourRuns(std::size_t run, int reach, std::vector<Run>& out) const {
+    out.clear();
+    for (int ring = 0; ring <= 2 * reach; ++ring)
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy) {
+          if (std::abs(dy) + std::abs(dz) != ring) continue;
+          const std::uint32_t slot = rows_.slot(VoxelKeys::offset(row_keys_[run], 0, dy, dz));
+          if (slot != VoxelHash::kAbsent) out.push_back(runs_[slot]);
+        }
+  }
+
+ private:
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<int> x_;
+  std::vector<std::size_t> source_;
+  std::vector<Run> runs_;
+  std::vector<std::uint64_t> row_keys_;  // of each run
+  VoxelHash rows_{1};                    // a row's key (its voxel at x = 0) -> its run (slots count up as runs do)
+};
+
+}  // namespace cellplan::perception
