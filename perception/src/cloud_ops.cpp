@@ -6,6 +6,7 @@
 #include <numeric>
 #include <utility>
 
+#include "geometry/errors.h"
 #include "voxel_hash.h"
 #include "voxel_rows.h"
 
@@ -151,6 +152,8 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 }
 
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double stddev) {
+  if (k < 1 || k > kMaxOutlierNeighbours)
+    throw geometry::InputError("outlier removal: k must be 1 to " + std::to_string(kMaxOutlierNeighbours));
   if (cloud.size() <= static_cast<std::size_t>(k)) return cloud;
   // Each point of a voxel-filtered cloud is its voxel's mean and lies in that voxel (the grid is
   // voxelFilter's), so its neighbours within two voxels are among the points of the 5 x 5 x 5
@@ -161,35 +164,31 @@ PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double std
   // one found farther than that, which therefore need not be kept.
   const float beyond = 2.5f * leaf, beyond2 = beyond * beyond;
   std::vector<float> mean_distance(n);  // by index in `cloud`
-  // The squared distances of the candidates nearer than that: at most the 124 other voxels of
-  // the window, of which the k smallest are selected once all are in (cheaper than keeping them
-  // sorted as they come, which mispredicts a branch at nearly every candidate).
-  std::vector<float> near(125);
-  const std::size_t kk = static_cast<std::size_t>(k);
-  std::vector<VoxelRows::Run> windows;  // of each neighbouring run, the part not yet left behind
-  for (std::size_t run = 0; run < rows.runs().size(); ++run) {
-    rows.neighbourRuns(run, 2, windows);
+  // The k nearest so far as squared distances, ascending, those not yet found at `beyond`: each
+  // candidate is merged in by a min and a max per place, with no branch (the k = 12 of 30-odd
+  // candidates a point has would mispredict one at nearly every candidate if kept sorted by
+  // shifting, or selected at the end). kMaxOutlierNeighbours places, held in registers, of which k are summed.
+  rows.forEachRun(2, [&](std::size_t run, std::vector<VoxelRows::Run>& windows) {
     for (std::size_t r = rows.runs()[run].begin; r < rows.runs()[run].end; ++r) {
       const int x = rows.x(r);
       const Eigen::Vector3f& p = rows.point(r);
-      std::size_t found = 0;
-      for (VoxelRows::Run& w : windows) {
+      float nearest[kMaxOutlierNeighbours];
+      std::fill(std::begin(nearest), std::end(nearest), beyond2);
+      for (VoxelRows::Run& w : windows) {  // each's part not yet left behind
         while (w.begin < w.end && rows.x(w.begin) < x - 2) ++w.begin;
         for (std::size_t j = w.begin; j < w.end && rows.x(j) <= x + 2; ++j) {
-          const float d2 = (rows.point(j) - p).squaredNorm();
-          near[found] = d2;
-          found += j != r && d2 < beyond2;
+          const float d2 = j == r ? beyond2 : (rows.point(j) - p).squaredNorm();
+          if (d2 >= nearest[k - 1]) continue;
+          for (int i = kMaxOutlierNeighbours - 1; i > 0; --i)
+            nearest[i] = std::min(nearest[i], std::max(d2, nearest[i - 1]));
+          nearest[0] = std::min(nearest[0], d2);
         }
       }
-      if (found > kk) {
-        std::nth_element(near.begin(), near.begin() + (kk - 1), near.begin() + found);
-        found = kk;
-      }
       float sum = 0;
-      for (std::size_t j = 0; j < found; ++j) sum += std::sqrt(near[j]);
-      mean_distance[rows.source(r)] = (sum + static_cast<float>(kk - found) * beyond) / static_cast<float>(k);
+      for (int j = 0; j < k; ++j) sum += std::sqrt(nearest[j]);
+      mean_distance[rows.source(r)] = sum / static_cast<float>(k);
     }
-  }
+  });
   double mean = 0, square = 0;
   for (const float m : mean_distance) mean += m, square += static_cast<double>(m) * m;
   mean /= static_cast<double>(n);
@@ -212,9 +211,7 @@ std::vector<std::vector<std::size_t>> euclideanClusters(const PointCloud& cloud,
     return r;
   };
   const float tolerance2 = static_cast<float>(tolerance * tolerance);
-  std::vector<VoxelRows::Run> windows;
-  for (std::size_t run = 0; run < rows.runs().size(); ++run) {
-    rows.neighbourRuns(run, 1, windows);
+  rows.forEachRun(1, [&](std::size_t run, std::vector<VoxelRows::Run>& windows) {
     for (std::size_t r = rows.runs()[run].begin; r < rows.runs()[run].end; ++r) {
       const int x = rows.x(r);
       for (VoxelRows::Run& w : windows) {
@@ -227,7 +224,7 @@ std::vector<std::vector<std::size_t>> euclideanClusters(const PointCloud& cloud,
           }
       }
     }
-  }
+  });
   // Members as places in `idx`, ascending, as PCL gives them.
   std::vector<std::vector<std::size_t>> members(rows.size());
   for (std::size_t r = 0; r < rows.size(); ++r) members[root(static_cast<std::uint32_t>(r))].push_back(rows.source(r));

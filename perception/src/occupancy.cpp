@@ -68,8 +68,11 @@ OccupancyMap::Grid OccupancyMap::gridOf(const Eigen::AlignedBox3d& region) const
 }
 
 std::optional<std::size_t> OccupancyMap::voxelOf(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3i v = ((p - grid_.origin) / edge_).array().floor().cast<int>();
-  if ((v.array() < 0).any() || (v.array() >= grid_.n.array()).any()) return std::nullopt;
+  // Inside the grid the voxel is the truncation of q, which is its floor there and cheaper (this
+  // runs for every reading, and then for every voxel a ray reaches). NaN is outside.
+  const Eigen::Vector3d q = (p - grid_.origin) / edge_;
+  if (!((q.array() >= 0).all() && (q.array() < grid_.n.cast<double>().array()).all())) return std::nullopt;
+  const Eigen::Vector3i v = q.cast<int>();
   return grid_.index(v.x(), v.y(), v.z());
 }
 
@@ -89,9 +92,10 @@ void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
   const Eigen::AlignedBox3d box(grid_.origin, grid_.origin + edge_ * grid_.n.cast<double>());
   const auto span = clipToBox(a, d, box);
   if (!span) return;
-  const auto voxelAt = [&](double t) {
-    const Eigen::Vector3d q = (a + t * d - grid_.origin) / edge_;
-    return Eigen::Vector3i(q.array().floor().cast<int>().max(0).min(grid_.n.array() - 1));
+  const Eigen::Vector3d last = (grid_.n.array() - 1).cast<double>();
+  const auto voxelAt = [&](double t) {  // floor(q) clamped to the grid, as a truncation (voxelOf)
+    const Eigen::Vector3d q = ((a + t * d - grid_.origin) / edge_).cwiseMax(0.0).cwiseMin(last);
+    return Eigen::Vector3i(q.cast<int>());
   };
   Eigen::Vector3i v = voxelAt(span->first);
   const Eigen::Vector3i end = voxelAt(span->second);

@@ -24,6 +24,9 @@ class VoxelKeys {
   // same y and z. Keys ordered as integers are ordered by (z, y, x).
   static int xOf(std::uint64_t key) { return static_cast<int>(key & kMask) - (1 << 20); }
   static std::uint64_t rowOf(std::uint64_t key) { return (key & ~kMask) | (std::uint64_t{1} << 20); }
+  // The key of the voxel at the grid's origin. Keys differ by the same amount for the same offset
+  // between voxels anywhere in reach of a cell (no coordinate nears its 21 bits' ends).
+  static std::uint64_t origin() { return pack(1 << 20, 1 << 20, 1 << 20); }
 
  private:
   static constexpr std::uint64_t kMask = 0x1FFFFF;

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "voxel_hash.h"
+#include "voxel_hash.h"  // VoxelKeys
 
 namespace cellplan::perception {
 
@@ -33,14 +33,12 @@ class VoxelRows {
     points_.resize(n);
     x_.resize(n);
     source_.resize(n);
-    rows_ = VoxelHash(n / 4 + 1);
     for (std::size_t r = 0; r < n; ++r) {
       source_[r] = sorted[r].second;
       points_[r] = points[index.empty() ? source_[r] : index[source_[r]]];
       x_[r] = VoxelKeys::xOf(sorted[r].first);
       const std::uint64_t row = VoxelKeys::rowOf(sorted[r].first);
       if (r == 0 || row != VoxelKeys::rowOf(sorted[r - 1].first)) {
-        rows_.insert(row);
         runs_.push_back({r, r});
         row_keys_.push_back(row);
       }
@@ -55,17 +53,33 @@ class VoxelRows {
   std::size_t source(std::size_t r) const { return source_[r]; }
   const std::vector<Run>& runs() const { return runs_; }
 
-  // The runs of the rows within `reach` voxels of run `run`'s in y and z, its own included,
-  // nearest rows first (so that a k-nearest search fills with near points early).
-  void neighbourRuns(std::size_t run, int reach, std::vector<Run>& out) const {
-    out.clear();
+  // f(run, windows) for every run in order, with `windows` the runs of the rows within `reach`
+  // voxels of the run's in y and z, its own included, nearest rows first (a k-nearest search
+  // then fills with near points early). Runs are in row order, so the row at each offset is
+  // found by a pointer that only moves forward, not by a lookup.
+  template <class F>
+  void forEachRun(int reach, F f) const {
+    struct Offset {
+      std::int64_t key;    // added to a row's key
+      std::size_t at = 0;  // the first run whose row is not below the offset row of the current run
+    };
+    std::vector<Offset> offsets;
     for (int ring = 0; ring <= 2 * reach; ++ring)
       for (int dz = -reach; dz <= reach; ++dz)
-        for (int dy = -reach; dy <= reach; ++dy) {
-          if (std::abs(dy) + std::abs(dz) != ring) continue;
-          const std::uint32_t slot = rows_.slot(VoxelKeys::offset(row_keys_[run], 0, dy, dz));
-          if (slot != VoxelHash::kAbsent) out.push_back(runs_[slot]);
-        }
+        for (int dy = -reach; dy <= reach; ++dy)
+          if (std::abs(dy) + std::abs(dz) == ring)
+            offsets.push_back({static_cast<std::int64_t>(VoxelKeys::offset(VoxelKeys::origin(), 0, dy, dz)) -
+                               static_cast<std::int64_t>(VoxelKeys::origin())});
+    std::vector<Run> windows;
+    for (std::size_t run = 0; run < runs_.size(); ++run) {
+      windows.clear();
+      for (Offset& o : offsets) {
+        const std::uint64_t row = row_keys_[run] + static_cast<std::uint64_t>(o.key);
+        while (o.at < runs_.size() && row_keys_[o.at] < row) ++o.at;
+        if (o.at < runs_.size() && row_keys_[o.at] == row) windows.push_back(runs_[o.at]);
+      }
+      f(run, windows);
+    }
   }
 
  private:
@@ -74,7 +88,6 @@ class VoxelRows {
   std::vector<std::size_t> source_;
   std::vector<Run> runs_;
   std::vector<std::uint64_t> row_keys_;  // of each run
-  VoxelHash rows_{1};                    // a row's key (its voxel at x = 0) -> its run (slots count up as runs do)
 };
 
 }  // namespace cellplan::perception

@@ -47,6 +47,8 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 // there counted at two and a half: a point so sparse is far above the mean either way. Several
 // times faster than PCL's tree search on a frame; the decisions differ from PCL's on 0.06-0.96 %
 // of the points of real and rendered frames (test_perception: OutlierRemoval).
+// k is at most kMaxOutlierNeighbours (InputError otherwise).
+constexpr int kMaxOutlierNeighbours = 16;
 PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k = 12, double stddev = 2.0);
 PointCloud cropCloud(const PointCloud& cloud, const Eigen::AlignedBox3f& box);
 
