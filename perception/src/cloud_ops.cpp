@@ -1,6 +1,9 @@
 #include "perception/cloud_ops.h"
 
 #include <algorithm>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -16,6 +19,59 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 bool finite(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+
+// The smallest squared distances of a stream, ascending, in kMaxOutlierNeighbours places that
+// start at a ceiling. Each value is merged in by a min and a max per place, place i becoming
+// min(place i, max(value, place i - 1)), with no branch: kept sorted by shifting, the 12 nearest
+// of a point's 30-odd candidates mispredict a branch at nearly every candidate. With SSE2 (every
+// x86-64) four places a step.
+class NearestSquares {
+ public:
+  explicit NearestSquares(float ceiling) {
+#ifdef __SSE2__
+    for (__m128& v : v_) v = _mm_set1_ps(ceiling);
+#else
+    std::fill(std::begin(p_), std::end(p_), ceiling);
+#endif
+  }
+  void add(float d2) {
+#ifdef __SSE2__
+    const __m128 d = _mm_set1_ps(d2);
+    __m128 previous = _mm_set1_ps(-std::numeric_limits<float>::infinity());  // place -1
+    for (__m128& v : v_) {
+      // (previous[3], v[0], v[1], v[2]): each place's predecessor.
+      const __m128 t = _mm_shuffle_ps(previous, v, _MM_SHUFFLE(0, 0, 3, 3));
+      const __m128 before = _mm_shuffle_ps(t, v, _MM_SHUFFLE(2, 1, 2, 0));
+      previous = v;
+      v = _mm_min_ps(v, _mm_max_ps(d, before));
+    }
+#else
+    for (int i = kMaxOutlierNeighbours - 1; i > 0; --i) p_[i] = std::min(p_[i], std::max(d2, p_[i - 1]));
+    p_[0] = std::min(p_[0], d2);
+#endif
+  }
+  float operator[](int i) const {
+#ifdef __SSE2__
+    alignas(16) float places[kMaxOutlierNeighbours];
+    for (int j = 0; j < kMaxOutlierNeighbours / 4; ++j) _mm_store_ps(places + 4 * j, v_[j]);
+    return places[i];
+#else
+    return p_[i];
+#endif
+  }
+  float sumOfRoots(int k) const {  // of the k smallest
+    float sum = 0;
+    for (int i = 0; i < k; ++i) sum += std::sqrt((*this)[i]);
+    return sum;
+  }
+
+ private:
+#ifdef __SSE2__
+  __m128 v_[kMaxOutlierNeighbours / 4];
+#else
+  float p_[kMaxOutlierNeighbours];
+#endif
+};
 
 }  // namespace
 
@@ -164,29 +220,18 @@ PointCloud removeOutliers(const PointCloud& cloud, float leaf, int k, double std
   // one found farther than that, which therefore need not be kept.
   const float beyond = 2.5f * leaf, beyond2 = beyond * beyond;
   std::vector<float> mean_distance(n);  // by index in `cloud`
-  // The k nearest so far as squared distances, ascending, those not yet found at `beyond`: each
-  // candidate is merged in by a min and a max per place, with no branch (the k = 12 of 30-odd
-  // candidates a point has would mispredict one at nearly every candidate if kept sorted by
-  // shifting, or selected at the end). kMaxOutlierNeighbours places, held in registers, of which k are summed.
+  // The k nearest so far, those not yet found at `beyond`.
   rows.forEachRun(2, [&](std::size_t run, std::vector<VoxelRows::Run>& windows) {
     for (std::size_t r = rows.runs()[run].begin; r < rows.runs()[run].end; ++r) {
       const int x = rows.x(r);
       const Eigen::Vector3f& p = rows.point(r);
-      float nearest[kMaxOutlierNeighbours];
-      std::fill(std::begin(nearest), std::end(nearest), beyond2);
+      NearestSquares nearest(beyond2);
       for (VoxelRows::Run& w : windows) {  // each's part not yet left behind
         while (w.begin < w.end && rows.x(w.begin) < x - 2) ++w.begin;
-        for (std::size_t j = w.begin; j < w.end && rows.x(j) <= x + 2; ++j) {
-          const float d2 = j == r ? beyond2 : (rows.point(j) - p).squaredNorm();
-          if (d2 >= nearest[k - 1]) continue;
-          for (int i = kMaxOutlierNeighbours - 1; i > 0; --i)
-            nearest[i] = std::min(nearest[i], std::max(d2, nearest[i - 1]));
-          nearest[0] = std::min(nearest[0], d2);
-        }
+        for (std::size_t j = w.begin; j < w.end && rows.x(j) <= x + 2; ++j)
+          if (j != r) nearest.add((rows.point(j) - p).squaredNorm());
       }
-      float sum = 0;
-      for (int j = 0; j < k; ++j) sum += std::sqrt(nearest[j]);
-      mean_distance[rows.source(r)] = sum / static_cast<float>(k);
+      mean_distance[rows.source(r)] = nearest.sumOfRoots(k) / static_cast<float>(k);
     }
   });
   double mean = 0, square = 0;
