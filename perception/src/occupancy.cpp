@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -81,11 +83,6 @@ Space OccupancyMap::at(const Eigen::Vector3d& p) const {
   return i ? stateOf(log_odds_[*i]) : Space::Unknown;
 }
 
-void OccupancyMap::mark(std::size_t i, unsigned char bit) {
-  if (scratch_[i] == 0) touched_.push_back(i);
-  scratch_[i] |= bit;
-}
-
 void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end) {
   // Amanatides and Woo's voxel walk along the segment, in its parameter t in [0, 1].
   const Eigen::Vector3d d = b - a;
@@ -111,9 +108,13 @@ void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
     t_max[k] = (boundary - a[k]) / d[k];
     t_delta[k] = edge_ / std::abs(d[k]);
   }
+  // The voxel's index in the grid follows v: a step along axis k moves it by stride[k].
+  std::size_t index = grid_.index(v.x(), v.y(), v.z());
+  const std::ptrdiff_t stride[3] = {step[0], step[1] * static_cast<std::ptrdiff_t>(grid_.n.x()),
+                                    step[2] * static_cast<std::ptrdiff_t>(grid_.n.x()) * grid_.n.y()};
   for (int guard = grid_.n.sum() + 3; guard > 0; --guard) {
     const bool last = v == end;
-    if (!(last && to_end)) mark(grid_.index(v.x(), v.y(), v.z()), kPassed);
+    if (!(last && to_end)) scratch_[index] |= kPassed;
     if (last) return;
     int k = 0;
     if (t_max[1] < t_max[k]) k = 1;
@@ -121,6 +122,7 @@ void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
     if (t_max[k] > span->second + 1e-9) return;
     v[k] += step[k];
     if (v[k] < 0 || v[k] >= grid_.n[k]) return;
+    index += stride[k];
     t_max[k] += t_delta[k];
   }
 }
@@ -133,7 +135,7 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
   };
   for (const Eigen::Vector3f& p : occupying.points)
     if (p.allFinite())
-      if (const auto i = voxelOf(p.cast<double>())) mark(*i, kHit);
+      if (const auto i = voxelOf(p.cast<double>())) scratch_[*i] |= kHit;
   // Many pixels end in one voxel: one ray per voxel a reading ended in, to its centre (OctoMap's
   // "discretized" insertion), and one per voxel a ray left the region through.
   const auto cast = [&](const Eigen::Vector3f& p) {
@@ -141,7 +143,7 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     const Eigen::Vector3d end = p.cast<double>();
     if (const auto i = voxelOf(end)) {
       if (scratch_[*i] & kCastEnd) return;
-      mark(*i, kCastEnd);
+      scratch_[*i] |= kCastEnd;
       castRay(origin, centreOf(*i), true);
       return;
     }
@@ -151,21 +153,28 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     const Eigen::Vector3d exit = origin + (span->second - 1e-9) * d;
     const auto i = voxelOf(exit);
     if (!i || (scratch_[*i] & kCastExit)) return;
-    mark(*i, kCastExit);
+    scratch_[*i] |= kCastExit;
     castRay(origin, centreOf(*i), false);
   };
   for (const Eigen::Vector3f& p : frame.points) cast(p);
   for (const Eigen::Vector3f& p : occupying.points) cast(p);
   // A voxel some reading ended in is occupied even where another ray passed through it (the
   // ray grazed the surface's voxel): OctoMap's own rule for one scan.
-  for (const std::size_t i : touched_) {
-    const unsigned char s = scratch_[i];
-    scratch_[i] = 0;
-    if (!(s & (kHit | kPassed))) continue;
-    float& l = log_odds_[i];
-    l = std::clamp((std::isnan(l) ? 0.0f : l) + ((s & kHit) ? kHitLogOdds : kMissLogOdds), kMinLogOdds, kMaxLogOdds);
+  // The marked voxels are found by scanning the marks eight at a time: most are clear, and a
+  // list of them kept while marking cost more (a branch and a write at each of a ray's steps).
+  const std::size_t n = scratch_.size();
+  for (std::size_t w = 0; w < n; w += 8) {
+    std::uint64_t word = 0;
+    if (w + 8 <= n) std::memcpy(&word, scratch_.data() + w, 8);
+    if (w + 8 <= n && word == 0) continue;
+    for (std::size_t i = w; i < std::min(w + 8, n); ++i) {
+      const unsigned char s = scratch_[i];
+      scratch_[i] = 0;
+      if (!(s & (kHit | kPassed))) continue;
+      float& l = log_odds_[i];
+      l = std::clamp((std::isnan(l) ? 0.0f : l) + ((s & kHit) ? kHitLogOdds : kMissLogOdds), kMinLogOdds, kMaxLogOdds);
+    }
   }
-  touched_.clear();
 }
 
 OccupancyCounts OccupancyMap::count(const Eigen::AlignedBox3d& region) const {

@@ -102,10 +102,9 @@ class OccupancyMap {
     return log_odds != log_odds ? Space::Unknown : log_odds > 0 ? Space::Occupied : Space::Free;
   }
   static std::vector<Eigen::AlignedBox3d> mergeIntoBoxes(const Grid& grid, std::vector<char>& cells);
-  // Marks the voxels the segment a -> b crosses (clipped to the grid) in scratch_ with `bit`; the
+  // Marks the voxels the segment a -> b crosses (clipped to the grid) kPassed in scratch_; the
   // voxel b lies in is left out when `to_end` (the reading's own voxel).
   void castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end);
-  void mark(std::size_t i, unsigned char bit);
   std::optional<std::size_t> voxelOf(const Eigen::Vector3d& p) const;  // its index in grid_, if inside
 
   double edge_;
@@ -113,7 +112,6 @@ class OccupancyMap {
   Grid grid_;
   std::vector<float> log_odds_;         // NaN: unknown
   std::vector<unsigned char> scratch_;  // one frame's marks (kPassed, kHit, kCast), cleared after it
-  std::vector<std::size_t> touched_;    // the voxels scratch_ marks
 };
 
 }  // namespace cellplan::perception
