@@ -69,18 +69,18 @@ OccupancyMap::Grid OccupancyMap::gridOf(const Eigen::AlignedBox3d& region) const
   return g;
 }
 
-std::optional<std::size_t> OccupancyMap::voxelOf(const Eigen::Vector3d& p) const {
+std::size_t OccupancyMap::voxelOf(const Eigen::Vector3d& p) const {
   // Inside the grid the voxel is the truncation of q, which is its floor there and cheaper (this
   // runs for every reading, and then for every voxel a ray reaches). NaN is outside.
   const Eigen::Vector3d q = (p - grid_.origin) / edge_;
-  if (!((q.array() >= 0).all() && (q.array() < grid_.n.cast<double>().array()).all())) return std::nullopt;
+  if (!((q.array() >= 0).all() && (q.array() < grid_.n.cast<double>().array()).all())) return kOutside;
   const Eigen::Vector3i v = q.cast<int>();
   return grid_.index(v.x(), v.y(), v.z());
 }
 
 Space OccupancyMap::at(const Eigen::Vector3d& p) const {
-  const std::optional<std::size_t> i = voxelOf(p);
-  return i ? stateOf(log_odds_[*i]) : Space::Unknown;
+  const std::size_t i = voxelOf(p);
+  return i != kOutside ? stateOf(log_odds_[i]) : Space::Unknown;
 }
 
 void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end) {
@@ -135,26 +135,26 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
   };
   for (const Eigen::Vector3f& p : occupying.points)
     if (p.allFinite())
-      if (const auto i = voxelOf(p.cast<double>())) scratch_[*i] |= kHit;
+      if (const std::size_t i = voxelOf(p.cast<double>()); i != kOutside) scratch_[i] |= kHit;
   // Many pixels end in one voxel: one ray per voxel a reading ended in, to its centre (OctoMap's
   // "discretized" insertion), and one per voxel a ray left the region through.
   const auto cast = [&](const Eigen::Vector3f& p) {
     if (!p.allFinite()) return;
     const Eigen::Vector3d end = p.cast<double>();
-    if (const auto i = voxelOf(end)) {
-      if (scratch_[*i] & kCastEnd) return;
-      scratch_[*i] |= kCastEnd;
-      castRay(origin, centreOf(*i), true);
+    if (const std::size_t i = voxelOf(end); i != kOutside) {
+      if (scratch_[i] & kCastEnd) return;
+      scratch_[i] |= kCastEnd;
+      castRay(origin, centreOf(i), true);
       return;
     }
     const Eigen::Vector3d d = end - origin;
     const auto span = clipToBox(origin, d, box);
     if (!span) return;
     const Eigen::Vector3d exit = origin + (span->second - 1e-9) * d;
-    const auto i = voxelOf(exit);
-    if (!i || (scratch_[*i] & kCastExit)) return;
-    scratch_[*i] |= kCastExit;
-    castRay(origin, centreOf(*i), false);
+    const std::size_t i = voxelOf(exit);
+    if (i == kOutside || (scratch_[i] & kCastExit)) return;
+    scratch_[i] |= kCastExit;
+    castRay(origin, centreOf(i), false);
   };
   for (const Eigen::Vector3f& p : frame.points) cast(p);
   for (const Eigen::Vector3f& p : occupying.points) cast(p);
@@ -177,16 +177,33 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
   }
 }
 
+void OccupancyMap::rowStates(const Eigen::Vector3i& shift, int y, int z, int x0, int x1, Space* states) const {
+  const int vy = shift.y() + y, vz = shift.z() + z;
+  if (vy < 0 || vy >= grid_.n.y() || vz < 0 || vz >= grid_.n.z()) {
+    std::fill(states, states + (x1 - x0), Space::Unknown);
+    return;
+  }
+  const float* row = log_odds_.data() + grid_.index(0, vy, vz);
+  for (int x = x0; x < x1; ++x) {
+    const int vx = shift.x() + x;
+    states[x - x0] = vx >= 0 && vx < grid_.n.x() ? stateOf(row[vx]) : Space::Unknown;
+  }
+}
+
 OccupancyCounts OccupancyMap::count(const Eigen::AlignedBox3d& region) const {
   OccupancyCounts counts;
-  forEachVoxel(gridOf(region), [&](std::size_t, Space s, int, int, int) {
-    if (s == Space::Unknown)
-      ++counts.unknown;
-    else if (s == Space::Free)
-      ++counts.free;
-    else
-      ++counts.occupied;
-  });
+  const Grid g = gridOf(region);
+  const Eigen::Vector3i shift = shiftOf(g);
+  std::vector<Space> states(static_cast<std::size_t>(g.n.x()));
+  for (int z = 0; z < g.n.z(); ++z)
+    for (int y = 0; y < g.n.y(); ++y) {
+      rowStates(shift, y, z, 0, g.n.x(), states.data());
+      for (const Space s : states) {
+        counts.unknown += s == Space::Unknown;
+        counts.free += s == Space::Free;
+        counts.occupied += s == Space::Occupied;
+      }
+    }
   return counts;
 }
 
@@ -209,10 +226,11 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
   UnknownSpace out;
   out.left_out.assign(rules.size(), 0);
   const Grid g = gridOf(region);
-  const Eigen::Vector3i shift = ((g.origin - grid_.origin) / edge_).array().round().cast<int>();
+  const Eigen::Vector3i shift = shiftOf(g);
   std::vector<char> cells(static_cast<std::size_t>(g.n.prod()), 0);
   constexpr int kBlock = 8;  // voxels along each side of a block the rules are asked of
   std::vector<Holds> holds(rules.size());
+  Space states[kBlock];
   for (int bz = 0; bz < g.n.z(); bz += kBlock)
     for (int by = 0; by < g.n.y(); by += kBlock)
       for (int bx = 0; bx < g.n.x(); bx += kBlock) {
@@ -220,15 +238,17 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
         const Eigen::Vector3i hi = (lo.array() + kBlock).min(g.n.array());
         const Eigen::AlignedBox3d centres(g.centre(lo.x(), lo.y(), lo.z()),
                                           g.centre(hi.x() - 1, hi.y() - 1, hi.z() - 1));
-        for (std::size_t k = 0; k < rules.size(); ++k)
+        bool none = true;  // of the rules holds for any of the block's voxels
+        for (std::size_t k = 0; k < rules.size(); ++k) {
           holds[k] = rules[k].block ? rules[k].block(centres) : Holds::Some;
+          none = none && holds[k] == Holds::None;
+        }
         for (int z = lo.z(); z < hi.z(); ++z)
-          for (int y = lo.y(); y < hi.y(); ++y)
+          for (int y = lo.y(); y < hi.y(); ++y) {
+            rowStates(shift, y, z, lo.x(), hi.x(), states);
             for (int x = lo.x(); x < hi.x(); ++x) {
-              const Eigen::Vector3i v = shift + Eigen::Vector3i(x, y, z);
-              const bool inside = (v.array() >= 0).all() && (v.array() < grid_.n.array()).all();
-              if (inside && stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]) != Space::Unknown) continue;
-              std::size_t k = 0;
+              if (states[x - lo.x()] != Space::Unknown) continue;
+              std::size_t k = none ? rules.size() : 0;  // the first rule that holds for the voxel
               for (; k < rules.size(); ++k)
                 if (holds[k] == Holds::All || (holds[k] == Holds::Some && rules[k].voxel(g.centre(x, y, z)))) break;
               if (k < rules.size())
@@ -236,6 +256,7 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
               else
                 cells[g.index(x, y, z)] = 1;
             }
+          }
       }
   out.boxes = mergeIntoBoxes(g, cells);
   return out;

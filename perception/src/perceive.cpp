@@ -45,14 +45,16 @@ struct FrameView {
   CameraIntrinsics camera;
 };
 
-// The pixel of view v that p falls in (its index in the organised frame), or nothing when p is
-// behind the camera or outside its image.
-std::optional<std::size_t> pixelOf(const FrameView& v, const Eigen::Vector3d& p) {
+// The pixel of view v that p falls in (its index in the organised frame), or kNoPixel when p is
+// behind the camera or outside its image (a plain index, not an optional: this runs for every
+// unknown voxel a block leaves undecided).
+constexpr std::size_t kNoPixel = ~std::size_t{0};
+std::size_t pixelOf(const FrameView& v, const Eigen::Vector3d& p) {
   const Eigen::Vector3d q = v.T_camera_out * p;
-  if (q.z() <= 0) return std::nullopt;
+  if (q.z() <= 0) return kNoPixel;
   const Eigen::Vector2d px = v.camera.project(q);
   const long c = std::lround(px.x()), r = std::lround(px.y());
-  if (c < 0 || r < 0 || c >= v.camera.width || r >= v.camera.height) return std::nullopt;
+  if (c < 0 || r < 0 || c >= v.camera.width || r >= v.camera.height) return kNoPixel;
   return static_cast<std::size_t>(r) * v.camera.width + c;
 }
 
@@ -65,7 +67,7 @@ Holds fieldHolds(const FrameView& v, const Eigen::AlignedBox3d& box) {
   int beyond[5] = {0, 0, 0, 0, 0};
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-    all_in = all_in && pixelOf(v, p).has_value();
+    all_in = all_in && pixelOf(v, p) != kNoPixel;
     // In the field: z > 0 and each pixel coordinate rounds into the image, -0.5 < u < width -
     // 0.5 with u = cx + fx x / z (so fx x + (cx + 0.5) z > 0 for z > 0), and so for v.
     const Eigen::Vector3d q = v.T_camera_out * p;
@@ -82,9 +84,9 @@ Holds fieldHolds(const FrameView& v, const Eigen::AlignedBox3d& box) {
 // Where view v saw along the ray through p: (p's range, the reading's range), or nothing when p
 // is out of its image or it has no reading there.
 std::optional<std::pair<double, double>> rangesAlong(const FrameView& v, const Eigen::Vector3d& p) {
-  const std::optional<std::size_t> pixel = pixelOf(v, p);
-  if (!pixel) return std::nullopt;
-  const Eigen::Vector3f& reading = v.cloud->points[*pixel];
+  const std::size_t pixel = pixelOf(v, p);
+  if (pixel == kNoPixel) return std::nullopt;
+  const Eigen::Vector3f& reading = v.cloud->points[pixel];
   if (!reading.allFinite()) return std::nullopt;
   return std::pair{(v.T_camera_out * p).norm(), (v.T_camera_out * reading.cast<double>()).norm()};
 }
@@ -259,13 +261,23 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
     std::vector<geometry::SurfaceCover> covers;
     for (const geometry::SupportSurface& s : scene.support_surfaces) covers.emplace_back(s);
     const double band_low = -1.5 * edge, band_high = 0.5 * edge;  // of the height over a surface's plane
+    // A point in the band covered by a surface is within the band's depth of the point of the
+    // polygon under it: inside the polygon's box grown by that much.
+    std::vector<Eigen::AlignedBox3d> reach_of_surface;
+    for (const geometry::SupportSurface& s : scene.support_surfaces) {
+      Eigen::AlignedBox3d box;
+      for (const Eigen::Vector3d& q : s.polygon) box.extend(q);
+      reach_of_surface.emplace_back(box.min().array() - 1.5 * edge, box.max().array() + 1.5 * edge);
+    }
     VoxelRule under_a_surface;
     under_a_surface.block = [&](const Eigen::AlignedBox3d& centres) {
-      for (const geometry::SupportSurface& s : scene.support_surfaces) {
+      for (std::size_t k = 0; k < covers.size(); ++k) {
+        const geometry::SupportSurface& s = scene.support_surfaces[k];
         // The plane's height over the box's corners spans [centre - reach, centre + reach].
         const double mid = s.normal.dot(centres.center()) + s.offset;
         const double reach = 0.5 * s.normal.cwiseAbs().dot(centres.sizes());
-        if (mid - reach <= band_high && mid + reach >= band_low) return Holds::Some;
+        if (mid - reach <= band_high && mid + reach >= band_low && reach_of_surface[k].intersects(centres))
+          return Holds::Some;
       }
       return Holds::None;
     };
@@ -298,7 +310,7 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       return in_none ? Holds::All : Holds::Some;
     };
     unwatched.voxel = [&](const Eigen::Vector3d& p) {
-      return std::none_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p).has_value(); });
+      return std::none_of(views.begin(), views.end(), [&](const FrameView& v) { return pixelOf(v, p) != kNoPixel; });
     };
     const UnknownSpace space = occupancy->unknownSpace(region, {under_a_surface, on_robot, unwatched});
     const std::vector<Eigen::AlignedBox3d>& unknown = space.boxes;

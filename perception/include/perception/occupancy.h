@@ -86,17 +86,11 @@ class OccupancyMap {
     }
   };
   Grid gridOf(const Eigen::AlignedBox3d& region) const;
-  // f(index in g, state, x, y, z) for every voxel of g, which lies on the map's lattice.
-  template <class F>
-  void forEachVoxel(const Grid& g, F f) const {
-    const Eigen::Vector3i shift = ((g.origin - grid_.origin) / edge_).array().round().cast<int>();
-    for (int z = 0; z < g.n.z(); ++z)
-      for (int y = 0; y < g.n.y(); ++y)
-        for (int x = 0; x < g.n.x(); ++x) {
-          const Eigen::Vector3i v = shift + Eigen::Vector3i(x, y, z);
-          const bool inside = (v.array() >= 0).all() && (v.array() < grid_.n.array()).all();
-          f(g.index(x, y, z), inside ? stateOf(log_odds_[grid_.index(v.x(), v.y(), v.z())]) : Space::Unknown, x, y, z);
-        }
+  // The states of voxels x0 .. x1 - 1 of row (y, z) of a grid on the map's lattice `shift` voxels
+  // from it, into states[0 ..]: the row's bounds checked once, not per voxel.
+  void rowStates(const Eigen::Vector3i& shift, int y, int z, int x0, int x1, Space* states) const;
+  Eigen::Vector3i shiftOf(const Grid& g) const {  // g's voxel (0, 0, 0) in grid_
+    return ((g.origin - grid_.origin) / edge_).array().round().cast<int>();
   }
   static Space stateOf(float log_odds) {
     return log_odds != log_odds ? Space::Unknown : log_odds > 0 ? Space::Occupied : Space::Free;
@@ -105,7 +99,9 @@ class OccupancyMap {
   // Marks the voxels the segment a -> b crosses (clipped to the grid) kPassed in scratch_; the
   // voxel b lies in is left out when `to_end` (the reading's own voxel).
   void castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool to_end);
-  std::optional<std::size_t> voxelOf(const Eigen::Vector3d& p) const;  // its index in grid_, if inside
+  // p's index in grid_, or kOutside (a plain index, not an optional: this runs for every reading).
+  static constexpr std::size_t kOutside = ~std::size_t{0};
+  std::size_t voxelOf(const Eigen::Vector3d& p) const;
 
   double edge_;
   Eigen::AlignedBox3d region_;
