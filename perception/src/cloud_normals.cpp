@@ -41,12 +41,19 @@ void organisedNormals(PointCloud& cloud, float smoothing, float max_depth_change
   cv::boxFilter(count, count, -1, cv::Size(k, k), cv::Point(-1, -1), false);
   const int step = std::max(1, k / 2);
   const float min_count = 0.5f * static_cast<float>(k * k);
+  // Each pixel's mean once (each is a neighbour of four pixels), NaN where too few are valid.
+  for (int r = 0; r < h; ++r) {
+    auto* ps = sum.ptr<cv::Vec3f>(r);
+    const auto* pc = count.ptr<float>(r);
+    for (int c = 0; c < w; ++c) {
+      const Eigen::Vector3f m = Eigen::Vector3f(ps[c][0], ps[c][1], ps[c][2]) / pc[c];
+      ps[c] = pc[c] < min_count ? cv::Vec3f(kNaN, kNaN, kNaN) : cv::Vec3f(m.x(), m.y(), m.z());
+    }
+  }
   const auto mean = [&](int r, int c, Eigen::Vector3f& out) {
-    const float n = count.at<float>(r, c);
-    if (n < min_count) return false;
-    const cv::Vec3f& s3 = sum.at<cv::Vec3f>(r, c);
-    out = Eigen::Vector3f(s3[0], s3[1], s3[2]) / n;
-    return true;
+    const cv::Vec3f& m = sum.at<cv::Vec3f>(r, c);
+    out = Eigen::Vector3f(m[0], m[1], m[2]);
+    return !std::isnan(m[0]);
   };
   cloud.normals.assign(cloud.size(), Eigen::Vector3f(kNaN, kNaN, kNaN));
   for (int r = step; r < h - step; ++r)
