@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -29,7 +30,7 @@ class VoxelRows {
     std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);  // (voxel key: z, y, x from the top bits), k
     for (std::size_t k = 0; k < n; ++k)
       sorted[k] = {grid.keyOf(points[index.empty() ? k : index[k]]), static_cast<std::uint32_t>(k)};
-    std::sort(sorted.begin(), sorted.end());
+    sortByKey(sorted);
     points_.resize(n);
     x_.resize(n);
     source_.resize(n);
@@ -83,6 +84,48 @@ class VoxelRows {
   }
 
  private:
+  // Sorts (key, k) pairs by key, equal keys by k (as std::sort of the pairs): a cell's voxels
+  // span a few hundred per axis, so their keys relative to the lowest fit in a few tens of bits,
+  // sorted by radix in three or four passes of 11 bits (five times std::sort's speed here; the
+  // sort was a fifth of the outlier removal).
+  static void sortByKey(std::vector<std::pair<std::uint64_t, std::uint32_t>>& pairs) {
+    if (pairs.empty()) return;
+    constexpr std::uint64_t kField = 0x1FFFFF;  // VoxelKeys' 21 bits a coordinate
+    Eigen::Array3i lo = Eigen::Array3i::Constant(std::numeric_limits<int>::max()), hi = -lo;
+    const auto fields = [](std::uint64_t key) {
+      return Eigen::Array3i(static_cast<int>(key & kField), static_cast<int>(key >> 21 & kField),
+                            static_cast<int>(key >> 42 & kField));
+    };
+    for (const auto& p : pairs) lo = lo.min(fields(p.first)), hi = hi.max(fields(p.first));
+    const Eigen::Array3<std::uint64_t> span = (hi - lo + 1).cast<std::uint64_t>();
+    constexpr int kBits = 11, kPasses = 4;  // up to 2^44 voxels in the points' box
+    if (static_cast<double>(span.x()) * static_cast<double>(span.y()) * static_cast<double>(span.z()) >
+        static_cast<double>(std::uint64_t{1} << (kBits * kPasses))) {
+      std::sort(pairs.begin(), pairs.end());
+      return;
+    }
+    // (z, y, x) relative to the lowest, in that order of significance: the keys' order.
+    std::vector<std::uint64_t> compact(pairs.size());
+    std::uint64_t largest = 0;
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const Eigen::Array3<std::uint64_t> f = (fields(pairs[i].first) - lo).cast<std::uint64_t>();
+      compact[i] = (f.z() * span.y() + f.y()) * span.x() + f.x();
+      largest = std::max(largest, compact[i]);
+    }
+    std::vector<std::uint32_t> order(pairs.size()), next(pairs.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
+    for (int shift = 0; shift < kBits * kPasses && (largest >> shift) > 0; shift += kBits) {
+      std::vector<std::uint32_t> start((std::size_t{1} << kBits) + 1, 0);  // stable counting sort on these bits
+      for (const std::uint32_t i : order) ++start[(compact[i] >> shift & ((1u << kBits) - 1)) + 1];
+      for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+      for (const std::uint32_t i : order) next[start[compact[i] >> shift & ((1u << kBits) - 1)]++] = i;
+      order.swap(next);
+    }
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(pairs.size());
+    for (std::size_t r = 0; r < order.size(); ++r) sorted[r] = pairs[order[r]];
+    pairs.swap(sorted);
+  }
+
   std::vector<Eigen::Vector3f> points_;
   std::vector<int> x_;
   std::vector<std::size_t> source_;

@@ -105,4 +105,19 @@ TEST(EuclideanClusters, TooFewPointsOrNoneGiveNoCluster) {
   EXPECT_EQ(perception::euclideanClusters(cloud, all, 0.1, 5).size(), 1u);
 }
 
+// Points kilometres apart span more voxels than the radix sort's keys hold: sorted the other way,
+// the same clusters.
+TEST(EuclideanClusters, PointsKilometresApartAreClusteredToo) {
+  perception::PointCloud cloud;
+  for (const float far : {0.0f, 3000.0f})
+    for (int i = 0; i < 30; ++i) cloud.points.emplace_back(far + 0.001f * i, -far, far);
+  cloud.width = static_cast<int>(cloud.points.size());
+  std::vector<std::size_t> all(cloud.points.size());
+  std::iota(all.begin(), all.end(), 0);
+  const Clusters two = perception::euclideanClusters(cloud, all, 0.005, 10);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0], std::vector<std::size_t>(all.begin(), all.begin() + 30));
+  EXPECT_EQ(two[1], std::vector<std::size_t>(all.begin() + 30, all.end()));
+}
+
 }  // namespace
