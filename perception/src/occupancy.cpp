@@ -94,37 +94,37 @@ void OccupancyMap::castRay(const Eigen::Vector3d& a, const Eigen::Vector3d& b, b
     const Eigen::Vector3d q = ((a + t * d - grid_.origin) / edge_).cwiseMax(0.0).cwiseMin(last);
     return Eigen::Vector3i(q.cast<int>());
   };
-  Eigen::Vector3i v = voxelAt(span->first);
-  const Eigen::Vector3i end = voxelAt(span->second);
-  Eigen::Vector3i step;
+  const Eigen::Vector3i v = voxelAt(span->first), end = voxelAt(span->second);
+  // Each axis has |end - v| steps to make. The walk takes, of the axes with steps left, the one
+  // whose next boundary the segment crosses first, so it ends in end's voxel after their sum of
+  // steps, and never leaves the grid (v and end are in it).
+  int steps = 0;
+  std::ptrdiff_t stride[3];  // a step along an axis moves the voxel's index by this
+  Eigen::Vector3i left;
   Eigen::Vector3d t_max, t_delta;
+  const std::ptrdiff_t axis_stride[3] = {1, grid_.n.x(), static_cast<std::ptrdiff_t>(grid_.n.x()) * grid_.n.y()};
   for (int k = 0; k < 3; ++k) {
-    step[k] = d[k] > 0 ? 1 : d[k] < 0 ? -1 : 0;
-    if (step[k] == 0) {
-      t_max[k] = t_delta[k] = std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const double boundary = grid_.origin[k] + (v[k] + (step[k] > 0 ? 1 : 0)) * edge_;
+    const int step = end[k] > v[k] ? 1 : end[k] < v[k] ? -1 : 0;
+    left[k] = std::abs(end[k] - v[k]);
+    steps += left[k];
+    stride[k] = step * axis_stride[k];
+    t_max[k] = t_delta[k] = std::numeric_limits<double>::infinity();
+    if (step == 0 || d[k] == 0) continue;  // (d = 0 with a step: a rounding at the region's face)
+    const double boundary = grid_.origin[k] + (v[k] + (step > 0 ? 1 : 0)) * edge_;
     t_max[k] = (boundary - a[k]) / d[k];
     t_delta[k] = edge_ / std::abs(d[k]);
   }
-  // The voxel's index in the grid follows v: a step along axis k moves it by stride[k].
   std::size_t index = grid_.index(v.x(), v.y(), v.z());
-  const std::ptrdiff_t stride[3] = {step[0], step[1] * static_cast<std::ptrdiff_t>(grid_.n.x()),
-                                    step[2] * static_cast<std::ptrdiff_t>(grid_.n.x()) * grid_.n.y()};
-  for (int guard = grid_.n.sum() + 3; guard > 0; --guard) {
-    const bool last = v == end;
-    if (!(last && to_end)) scratch_[index] |= kPassed;
-    if (last) return;
-    int k = 0;
-    if (t_max[1] < t_max[k]) k = 1;
-    if (t_max[2] < t_max[k]) k = 2;
-    if (t_max[k] > span->second + 1e-9) return;
-    v[k] += step[k];
-    if (v[k] < 0 || v[k] >= grid_.n[k]) return;
+  for (; steps > 0; --steps) {
+    scratch_[index] |= kPassed;
+    int k = left[0] > 0 ? 0 : left[1] > 0 ? 1 : 2;
+    for (int j = k + 1; j < 3; ++j)
+      if (left[j] > 0 && t_max[j] < t_max[k]) k = j;
     index += stride[k];
     t_max[k] += t_delta[k];
+    --left[k];
   }
+  if (!to_end) scratch_[index] |= kPassed;
 }
 
 void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupying, const Eigen::Vector3d& origin) {
@@ -238,19 +238,22 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
         const Eigen::Vector3i hi = (lo.array() + kBlock).min(g.n.array());
         const Eigen::AlignedBox3d centres(g.centre(lo.x(), lo.y(), lo.z()),
                                           g.centre(hi.x() - 1, hi.y() - 1, hi.z() - 1));
-        bool none = true;  // of the rules holds for any of the block's voxels
-        for (std::size_t k = 0; k < rules.size(); ++k) {
+        for (std::size_t k = 0; k < rules.size(); ++k)
           holds[k] = rules[k].block ? rules[k].block(centres) : Holds::Some;
-          none = none && holds[k] == Holds::None;
-        }
+        // The first rule that may hold for the block's voxels: when it holds for all of them (or
+        // there is none), no voxel need be asked.
+        std::size_t first = 0;
+        while (first < rules.size() && holds[first] == Holds::None) ++first;
+        const bool ask_each = first < rules.size() && holds[first] == Holds::Some;
         for (int z = lo.z(); z < hi.z(); ++z)
           for (int y = lo.y(); y < hi.y(); ++y) {
             rowStates(shift, y, z, lo.x(), hi.x(), states);
             for (int x = lo.x(); x < hi.x(); ++x) {
               if (states[x - lo.x()] != Space::Unknown) continue;
-              std::size_t k = none ? rules.size() : 0;  // the first rule that holds for the voxel
-              for (; k < rules.size(); ++k)
-                if (holds[k] == Holds::All || (holds[k] == Holds::Some && rules[k].voxel(g.centre(x, y, z)))) break;
+              std::size_t k = first;  // then the first rule that holds for the voxel
+              if (ask_each)
+                for (; k < rules.size(); ++k)
+                  if (holds[k] == Holds::All || (holds[k] == Holds::Some && rules[k].voxel(g.centre(x, y, z)))) break;
               if (k < rules.size())
                 ++out.left_out[k];
               else

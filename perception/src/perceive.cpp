@@ -53,9 +53,15 @@ std::size_t pixelOf(const FrameView& v, const Eigen::Vector3d& p) {
   const Eigen::Vector3d q = v.T_camera_out * p;
   if (q.z() <= 0) return kNoPixel;
   const Eigen::Vector2d px = v.camera.project(q);
-  const long c = std::lround(px.x()), r = std::lround(px.y());
-  if (c < 0 || r < 0 || c >= v.camera.width || r >= v.camera.height) return kNoPixel;
-  return static_cast<std::size_t>(r) * v.camera.width + c;
+  // Rounded half away from zero (as std::lround, a library call), pixel c > 0 takes [c - 0.5,
+  // c + 0.5) and pixel 0 (-0.5, 0.5), so the image takes (-0.5, width - 0.5). NaN is outside.
+  if (!(px.x() > -0.5 && px.y() > -0.5 && px.x() < v.camera.width - 0.5 && px.y() < v.camera.height - 0.5))
+    return kNoPixel;
+  const auto rounded = [](double a) {  // a > -0.5; a - its truncation is exact
+    const long t = static_cast<long>(a);
+    return t + (a - static_cast<double>(t) >= 0.5);
+  };
+  return static_cast<std::size_t>(rounded(px.y())) * v.camera.width + static_cast<std::size_t>(rounded(px.x()));
 }
 
 // How much of a box view v's image field holds (the points pixelOf finds a pixel for): all of it
