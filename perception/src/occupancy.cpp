@@ -133,15 +133,14 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     const int x = static_cast<int>(i % grid_.n.x()), y = static_cast<int>(i / grid_.n.x() % grid_.n.y());
     return grid_.centre(x, y, static_cast<int>(i / (static_cast<std::size_t>(grid_.n.x()) * grid_.n.y())));
   };
-  for (const Eigen::Vector3f& p : occupying.points)
-    if (p.allFinite())
-      if (const std::size_t i = voxelOf(p.cast<double>()); i != kOutside) scratch_[i] |= kHit;
   // Many pixels end in one voxel: one ray per voxel a reading ended in, to its centre (OctoMap's
-  // "discretized" insertion), and one per voxel a ray left the region through.
-  const auto cast = [&](const Eigen::Vector3f& p) {
+  // "discretized" insertion), and one per voxel a ray left the region through. `mark` is set on
+  // the reading's voxel (kHit for an occupying reading).
+  const auto cast = [&](const Eigen::Vector3f& p, unsigned char mark) {
     if (!p.allFinite()) return;
     const Eigen::Vector3d end = p.cast<double>();
     if (const std::size_t i = voxelOf(end); i != kOutside) {
+      scratch_[i] |= mark;
       if (scratch_[i] & kCastEnd) return;
       scratch_[i] |= kCastEnd;
       castRay(origin, centreOf(i), true);
@@ -156,8 +155,8 @@ void OccupancyMap::insertFrame(const PointCloud& frame, const PointCloud& occupy
     scratch_[i] |= kCastExit;
     castRay(origin, centreOf(i), false);
   };
-  for (const Eigen::Vector3f& p : frame.points) cast(p);
-  for (const Eigen::Vector3f& p : occupying.points) cast(p);
+  for (const Eigen::Vector3f& p : occupying.points) cast(p, kHit);
+  for (const Eigen::Vector3f& p : frame.points) cast(p, 0);
   // A voxel some reading ended in is occupied even where another ray passed through it (the
   // ray grazed the surface's voxel): OctoMap's own rule for one scan.
   // The marked voxels are found by scanning the marks eight at a time: most are clear, and a
@@ -249,7 +248,11 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
           for (int y = lo.y(); y < hi.y(); ++y) {
             rowStates(shift, y, z, lo.x(), hi.x(), states);
             for (int x = lo.x(); x < hi.x(); ++x) {
-              if (states[x - lo.x()] != Space::Unknown) continue;
+              const Space s = states[x - lo.x()];
+              out.counts.free += s == Space::Free;
+              out.counts.occupied += s == Space::Occupied;
+              if (s != Space::Unknown) continue;
+              ++out.counts.unknown;
               std::size_t k = first;  // then the first rule that holds for the voxel
               if (ask_each)
                 for (; k < rules.size(); ++k)

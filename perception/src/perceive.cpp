@@ -250,7 +250,6 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
   frames.clear();
   const Eigen::AlignedBox3d region = workspace ? *workspace : boundsOf(cloud);
-  stats.occupancy = occupancy->count(region);
   // The robot's workspace is the crop: a posed dataset's default one, or the user's. A lone cloud
   // with no pose and no crop has no workspace to bound the unknown by (where the robot stands in
   // it is not known; `--robot-at auto` puts a virtual one there): it is counted, not an obstacle.
@@ -328,7 +327,10 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       cell.notes.push_back(note.str());
     }
     stats.unknown_boxes = unknown.size();
+    stats.occupancy = space.counts;
     if (!unknown.empty()) scene.obstacles.push_back(geometry::unknownObstacle(unknown));
+  } else {
+    stats.occupancy = occupancy->count(region);
   }
   for (geometry::Obstacle& o : scene.obstacles) o.mesh_file = fs::path("meshes") / (o.id + ".obj");
   scene.environment_mesh = "environment.obj";

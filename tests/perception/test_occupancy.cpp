@@ -9,9 +9,11 @@
 
 namespace {
 
+using cellplan::perception::OccupancyCounts;
 using cellplan::perception::OccupancyMap;
 using cellplan::perception::PointCloud;
 using cellplan::perception::Space;
+using cellplan::perception::UnknownSpace;
 
 const Eigen::AlignedBox3d kRegion(Eigen::Vector3d(-0.1, -0.3, -0.3), Eigen::Vector3d(1.3, 0.3, 0.3));
 
@@ -89,7 +91,15 @@ TEST(OccupancyMap, LaterViewsThatSeeThroughAVoxelFreeIt) {
 
 TEST(OccupancyMap, UnknownBoxesCoverExactlyTheUnknownVoxels) {
   const OccupancyMap map = facingTheWall();
-  const auto boxes = map.unknownSpace(kRegion).boxes;
+  const UnknownSpace space = map.unknownSpace(kRegion);
+  const auto& boxes = space.boxes;
+  // Its counts are count()'s.
+  const OccupancyCounts counts = map.count(kRegion);
+  EXPECT_EQ(space.counts.free, counts.free);
+  EXPECT_EQ(space.counts.occupied, counts.occupied);
+  EXPECT_EQ(space.counts.unknown, counts.unknown);
+  EXPECT_GT(counts.free, 0u);
+  EXPECT_GT(counts.occupied, 0u);
   double volume = 0;
   for (const auto& b : boxes) volume += b.volume();
   EXPECT_NEAR(volume / std::pow(0.02, 3), static_cast<double>(map.count(kRegion).unknown), 0.5);

@@ -41,6 +41,7 @@ struct VoxelRule {
 struct UnknownSpace {
   std::vector<Eigen::AlignedBox3d> boxes;  // the unknown voxels the rules left, merged
   std::vector<std::size_t> left_out;       // of each rule, the unknown voxels it left out (the first rule that holds)
+  OccupancyCounts counts;                  // the region's voxels in each state (as count() gives them)
 };
 
 class OccupancyMap {
