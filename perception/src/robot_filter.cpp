@@ -214,8 +214,11 @@ DatasetRobotFilter::DatasetRobotFilter(const Dataset& dataset, const RobotFilter
           (initial ? "its named pose 'initial'" : "its neutral configuration (it has no named pose 'initial')") + grown;
 }
 
-PointCloud DatasetRobotFilter::cellPoints(const PointCloud& frame, std::size_t index, std::size_t& removed) const {
-  if (!filter_) return selectPoints(frame, [&](std::size_t i) { return frame.points[i].allFinite(); });
+PointCloud DatasetRobotFilter::cellPoints(PointCloud frame, std::size_t index, std::size_t& removed) const {
+  if (!filter_) {
+    if (frame.validCount() == frame.size()) return frame;  // a cropped frame: kept as it is, not copied
+    return selectPoints(frame, [&](std::size_t i) { return frame.points[i].allFinite(); });
+  }
   std::size_t on_robot = 0;
   PointCloud kept = filter_->withoutRobot(frame, configurations_.at(index), &on_robot);
   removed += on_robot;

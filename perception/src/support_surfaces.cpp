@@ -12,10 +12,10 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <optional>
-#include <unordered_map>
 
 #include "geometry/polygon2d.h"
 #include "pcl_conversions.h"
+#include "voxel_hash.h"
 
 namespace cellplan::perception {
 namespace {
@@ -80,9 +80,9 @@ PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earli
     int thing = -1;
   };
   std::vector<Voxel> voxels;
-  std::unordered_map<std::int64_t, std::size_t> index;  // voxel key -> into voxels
-  const auto key = [&](const cv::Point& c, int level) {
-    return (static_cast<std::int64_t>(level) * grid.rows + c.y) * grid.cols + c.x;
+  VoxelHash index(4096);  // voxel key -> into voxels (slots count up as voxels are added)
+  const auto key = [&](const cv::Point& c, int level) {  // of a cell of the grid, at a level >= 0
+    return (static_cast<std::uint64_t>(level) * grid.rows + c.y) * grid.cols + c.x;
   };
   for (const Eigen::Vector3f& point : cloud.points) {
     if (!point.allFinite()) continue;
@@ -96,7 +96,7 @@ PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earli
       continue;
     }
     const int level = static_cast<int>(h / grid.cell);
-    if (index.emplace(key(cell, level), voxels.size()).second) voxels.push_back({cell, level});
+    if (index.insert(key(cell, level)) == voxels.size()) voxels.push_back({cell, level});
   }
   // Things by flood fill; a thing stands on the plane when its lowest voxel is within the gap.
   std::vector<char> standing;
@@ -116,10 +116,10 @@ PlaneEvidence evidenceOf(const PointCloud& cloud, const std::vector<char>& earli
           for (int dx = -1; dx <= 1; ++dx) {
             const cv::Point c = v.cell + cv::Point(dx, dy);
             if (!grid.contains(c) || v.level + dz < 0) continue;
-            const auto n = index.find(key(c, v.level + dz));
-            if (n == index.end() || voxels[n->second].thing >= 0) continue;
-            voxels[n->second].thing = thing;
-            queue.push_back(n->second);
+            const std::uint32_t n = index.slot(key(c, v.level + dz));
+            if (n == VoxelHash::kAbsent || voxels[n].thing >= 0) continue;
+            voxels[n].thing = thing;
+            queue.push_back(n);
           }
     }
     standing.push_back(lowest * grid.cell <= standing_gap);

@@ -71,7 +71,7 @@ class DatasetRobotFilter {
   // cell from: its readings off the robot, or all its readings when the filter does not run;
   // `removed` grows by the robot's. The frame itself is left whole for what its view saw: a
   // reading on the robot still says the ray was stopped there, and what lies behind is hidden.
-  PointCloud cellPoints(const PointCloud& frame, std::size_t index, std::size_t& removed) const;
+  PointCloud cellPoints(PointCloud frame, std::size_t index, std::size_t& removed) const;
   // The configuration frame `index` is filtered at; only when runs().
   const Eigen::VectorXd& configuration(std::size_t index) const { return configurations_.at(index); }
   // Whether a point lies on the robot (within the padding of a link) at any frame's configuration:
