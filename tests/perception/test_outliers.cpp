@@ -47,7 +47,7 @@ void expectKeepsWhatPclKeeps(const perception::PointCloud& frame, const std::str
   std::printf("[ %s ] %zu points: PCL removes %zu, ours %zu, decisions differ on %zu (%.2f %%)\n", name.c_str(),
               fused.size(), fused.size() - pcl_kept.size(), fused.size() - our_kept.size(), disagree, 100.0 * share);
   // Both remove what lies above the same statistic's threshold; the neighbours beyond two voxels
-  // are only bounded, so decisions may differ near the threshold (0.06-0.96 % of the points on
+  // are only bounded, so decisions may differ near the threshold (0.07-0.96 % of the points on
   // these frames), never on many points.
   EXPECT_LT(share, 0.02) << name;
   EXPECT_GT(fused.size() - our_kept.size(), 0u) << name << ": a real frame has outliers";

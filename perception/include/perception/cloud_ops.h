@@ -45,7 +45,7 @@ PointCloud voxelFilter(const std::vector<const PointCloud*>& clouds, float leaf,
 // distance to their k nearest neighbours is more than `stddev` deviations above the cloud's mean
 // (PCL's StatisticalOutlierRemoval), the neighbours sought within two voxels and those not found
 // there counted at two and a half: a point so sparse is far above the mean either way. Several
-// times faster than PCL's tree search on a frame; the decisions differ from PCL's on 0.06-0.96 %
+// times faster than PCL's tree search on a frame; the decisions differ from PCL's on 0.07-0.96 %
 // of the points of real and rendered frames (test_perception: OutlierRemoval).
 // k is at most kMaxOutlierNeighbours (InputError otherwise).
 constexpr int kMaxOutlierNeighbours = 16;
