@@ -15,10 +15,14 @@ class VoxelKeys {
   explicit VoxelKeys(float leaf) : inv_(1.0f / leaf) {}
 
   std::uint64_t keyOf(const Eigen::Vector3f& p) const { return pack(cell(p.x()), cell(p.y()), cell(p.z())); }
+  // A key's coordinates as it holds them: x, y, z, each biased by 2^20 so that all are >= 0.
+  static Eigen::Array3i fieldsOf(std::uint64_t key) {
+    return {static_cast<int>(key & kMask), static_cast<int>(key >> 21 & kMask), static_cast<int>(key >> 42 & kMask)};
+  }
   // The key of the voxel `dx, dy, dz` voxels away from `key`'s.
   static std::uint64_t offset(std::uint64_t key, int dx, int dy, int dz) {
-    return pack(static_cast<std::int64_t>(key & kMask) + dx, static_cast<std::int64_t>(key >> 21 & kMask) + dy,
-                static_cast<std::int64_t>(key >> 42 & kMask) + dz);
+    const Eigen::Array3i f = fieldsOf(key);
+    return pack(std::int64_t{f.x()} + dx, std::int64_t{f.y()} + dy, std::int64_t{f.z()} + dz);
   }
   // A key's voxel x (from the grid's origin), and its row: the key of the voxel at x = 0 with the
   // same y and z. Keys ordered as integers are ordered by (z, y, x).

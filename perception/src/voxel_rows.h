@@ -90,13 +90,11 @@ class VoxelRows {
   // sort was a fifth of the outlier removal).
   static void sortByKey(std::vector<std::pair<std::uint64_t, std::uint32_t>>& pairs) {
     if (pairs.empty()) return;
-    constexpr std::uint64_t kField = 0x1FFFFF;  // VoxelKeys' 21 bits a coordinate
     Eigen::Array3i lo = Eigen::Array3i::Constant(std::numeric_limits<int>::max()), hi = -lo;
-    const auto fields = [](std::uint64_t key) {
-      return Eigen::Array3i(static_cast<int>(key & kField), static_cast<int>(key >> 21 & kField),
-                            static_cast<int>(key >> 42 & kField));
-    };
-    for (const auto& p : pairs) lo = lo.min(fields(p.first)), hi = hi.max(fields(p.first));
+    for (const auto& p : pairs) {
+      const Eigen::Array3i f = VoxelKeys::fieldsOf(p.first);
+      lo = lo.min(f), hi = hi.max(f);
+    }
     const Eigen::Array3<std::uint64_t> span = (hi - lo + 1).cast<std::uint64_t>();
     constexpr int kBits = 11, kPasses = 4;  // up to 2^44 voxels in the points' box
     if (static_cast<double>(span.x()) * static_cast<double>(span.y()) * static_cast<double>(span.z()) >
@@ -108,7 +106,7 @@ class VoxelRows {
     std::vector<std::uint64_t> compact(pairs.size());
     std::uint64_t largest = 0;
     for (std::size_t i = 0; i < pairs.size(); ++i) {
-      const Eigen::Array3<std::uint64_t> f = (fields(pairs[i].first) - lo).cast<std::uint64_t>();
+      const Eigen::Array3<std::uint64_t> f = (VoxelKeys::fieldsOf(pairs[i].first) - lo).cast<std::uint64_t>();
       compact[i] = (f.z() * span.y() + f.y()) * span.x() + f.x();
       largest = std::max(largest, compact[i]);
     }
