@@ -197,11 +197,7 @@ OccupancyCounts OccupancyMap::count(const Eigen::AlignedBox3d& region) const {
   for (int z = 0; z < g.n.z(); ++z)
     for (int y = 0; y < g.n.y(); ++y) {
       rowStates(shift, y, z, 0, g.n.x(), states.data());
-      for (const Space s : states) {
-        counts.unknown += s == Space::Unknown;
-        counts.free += s == Space::Free;
-        counts.occupied += s == Space::Occupied;
-      }
+      for (const Space s : states) counts.add(s);
     }
   return counts;
 }
@@ -249,10 +245,8 @@ UnknownSpace OccupancyMap::unknownSpace(const Eigen::AlignedBox3d& region, const
             rowStates(shift, y, z, lo.x(), hi.x(), states);
             for (int x = lo.x(); x < hi.x(); ++x) {
               const Space s = states[x - lo.x()];
-              out.counts.free += s == Space::Free;
-              out.counts.occupied += s == Space::Occupied;
+              out.counts.add(s);
               if (s != Space::Unknown) continue;
-              ++out.counts.unknown;
               std::size_t k = first;  // then the first rule that holds for the voxel
               if (ask_each)
                 for (; k < rules.size(); ++k)

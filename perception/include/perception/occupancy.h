@@ -24,6 +24,11 @@ enum class Space { Unknown, Free, Occupied };
 
 struct OccupancyCounts {
   std::size_t free = 0, occupied = 0, unknown = 0;  // voxels of a region
+  void add(Space s) {
+    unknown += s == Space::Unknown;
+    free += s == Space::Free;
+    occupied += s == Space::Occupied;
+  }
 };
 
 // What a rule says of a block of voxels, asked of the box their centres span: it holds for none
