@@ -7,6 +7,7 @@ add_library(cellplan_geometry
   src/kinematics.cpp
   src/mesh_io.cpp
   src/mesh_properties.cpp
+  src/motion_bound.cpp
   src/module_loader.cpp
   src/png_io.cpp
   src/polygon2d.cpp
@@ -14,6 +15,7 @@ add_library(cellplan_geometry
   src/robot_description_reader.cpp
   src/robot_model.cpp
   src/scene.cpp
+  src/segment_check.cpp
   src/self_collision.cpp
   src/shape.cpp
   src/urdf_reader.cpp

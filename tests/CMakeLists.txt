@@ -37,6 +37,7 @@ cellplan_test(test_geometry
   geometry/test_nextage_model.cpp
   geometry/test_png_io.cpp
   geometry/test_robot_loader.cpp
+  geometry/test_segment_check.cpp
   geometry/test_shape.cpp
 )
 # OpenCV's PNG codec is the independent one the PNG module is checked against.

@@ -6,20 +6,10 @@
 #include <limits>
 #include <unordered_map>
 
-#include "fcl_shapes.h"
+#include "collision_impl.h"
 
 namespace cellplan::geometry {
 namespace {
-
-using ObjectPtr = std::unique_ptr<fcl::CollisionObjectd>;
-
-// Environment objects carry their index in userData; robot and movable objects carry none.
-constexpr std::size_t kNoOwner = std::numeric_limits<std::size_t>::max();
-
-struct RobotShape {
-  LinkId link;
-  FclShape shape;
-};
 
 bool collide(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
   if (!a.getAABB().overlap(b.getAABB())) return false;
@@ -37,48 +27,26 @@ fcl::AABBd worldBox(const fcl::CollisionGeometryd& geometry, const fcl::Transfor
   return box;
 }
 
-void place(fcl::CollisionObjectd& object, const Pose& T) {
-  object.setTransform(toFcl(T));
-  object.computeAABB();
-}
-
 }  // namespace
-
-struct CollisionWorld::Impl {
-  std::vector<RobotShape> robot_shapes;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> self_pairs;  // indices into robot_shapes
-  std::vector<ObjectPtr> environment_shapes;
-  std::vector<std::size_t> environment_owner;  // environment shape -> EnvironmentObject index
-  fcl::AABBd environment_box;                  // around all of them
-  std::unique_ptr<fcl::BroadPhaseCollisionManagerd> environment_tree;
-};
-
-struct CollisionData::Impl {
-  explicit Impl(const RobotModel& model) : kinematics(model) {}
-  KinematicsData kinematics;
-  std::vector<ObjectPtr> robot_objects;  // one per CollisionWorld::Impl::robot_shapes entry
-  // FCL objects of movable objects' shapes, made once per shape: making one walks the whole mesh.
-  // A shape used twice in one query (the same object held and resting) gets one object per use.
-  std::unordered_map<const fcl::CollisionGeometryd*, std::vector<ObjectPtr>> movable_objects;
-  fcl::CollisionObjectd& movable(const std::shared_ptr<fcl::CollisionGeometryd>& geometry, std::size_t use) {
-    auto& objects = movable_objects[geometry.get()];
-    while (objects.size() <= use) objects.push_back(std::make_unique<fcl::CollisionObjectd>(geometry));
-    return *objects[use];
-  }
-};
 
 CollisionWorld::CollisionWorld(std::shared_ptr<const RobotModel> robot, std::vector<EnvironmentObject> environment)
     : robot_(std::move(robot)), environment_(std::move(environment)) {
-  auto impl = std::make_shared<Impl>();
   const RobotModel& model = *robot_;
+  auto impl = std::make_shared<Impl>(model);
   for (std::size_t l = 0; l < model.links().size(); ++l) {
     const LinkId link(static_cast<std::uint32_t>(l));
-    for (const auto& s : model.link(link).collision) impl->robot_shapes.push_back({link, {toFcl(s.geometry), s.pose}});
+    for (const auto& s : model.link(link).collision) {
+      impl->robot_shapes.push_back({link, toFclShape(s)});
+      impl->shape_weights.push_back(impl->bound.weights(link, reachFromOrigin(s)));
+    }
   }
+  const auto reach = [&](const RobotShape& s) { return s.shape.centre.norm() + s.shape.radius; };
   for (std::uint32_t i = 0; i < impl->robot_shapes.size(); ++i) {
     for (std::uint32_t j = i + 1; j < impl->robot_shapes.size(); ++j) {
-      const LinkId a = impl->robot_shapes[i].link, b = impl->robot_shapes[j].link;
-      if (a != b && !model.isSelfCollisionAllowed(a, b)) impl->self_pairs.emplace_back(i, j);
+      const RobotShape &a = impl->robot_shapes[i], &b = impl->robot_shapes[j];
+      if (a.link == b.link || model.isSelfCollisionAllowed(a.link, b.link)) continue;
+      impl->self_pairs.emplace_back(i, j);
+      impl->self_pair_weights.push_back(impl->bound.relativeWeights(a.link, reach(a), b.link, reach(b)));
     }
   }
   impl->environment_tree = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
@@ -108,6 +76,8 @@ std::size_t CollisionWorld::checkedSelfPairs() const {
   return static_cast<std::size_t>(std::unique(links.begin(), links.end()) - links.begin());
 }
 
+const MotionBound& CollisionWorld::motionBound() const { return impl_->bound; }
+
 CollisionData::CollisionData(const CollisionWorld& world) : impl_(std::make_unique<Impl>(world.robot())) {
   for (const auto& s : world.impl().robot_shapes) {
     impl_->robot_objects.push_back(std::make_unique<fcl::CollisionObjectd>(s.shape.geometry));
@@ -118,121 +88,81 @@ CollisionData::CollisionData(CollisionData&&) noexcept = default;
 CollisionData& CollisionData::operator=(CollisionData&&) noexcept = default;
 const KinematicsData& CollisionData::kinematics() const { return impl_->kinematics; }
 
-namespace {
-
-// One query's placed bodies: the robot's (in CollisionData) and the movable objects' (here).
-class Query {
- public:
-  Query(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& q,
-        const std::vector<MovableObject>& objects)
-      : world_(world), w_(world.impl()), d_(data.impl()), objects_(objects) {
-    forwardKinematics(world.robot(), q, d_.kinematics);
-    for (std::size_t i = 0; i < w_.robot_shapes.size(); ++i) {
-      const RobotShape& s = w_.robot_shapes[i];
-      place(*d_.robot_objects[i], d_.kinematics.linkPose(s.link) * s.shape.T_owner_shape);
-    }
-    std::unordered_map<const fcl::CollisionGeometryd*, std::size_t> uses;
-    for (std::size_t o = 0; o < objects.size(); ++o) {
-      const MovableObject& m = objects[o];
-      const Pose T_world_object = m.attached_to ? d_.kinematics.linkPose(*m.attached_to) * m.pose : m.pose;
-      for (const auto& s : m.geometry.impl().shapes) {
-        fcl::CollisionObjectd& placed = d_.movable(s.geometry, uses[s.geometry.get()]++);
-        place(placed, T_world_object * s.T_owner_shape);
-        movable_.push_back({o, &placed});
-      }
+Query::Query(const CollisionWorld& world, CollisionData& data, const std::vector<MovableObject>& objects)
+    : world_(world), w_(world.impl()), d_(data.impl()), objects_(objects) {
+  std::unordered_map<const fcl::CollisionGeometryd*, std::size_t> uses;
+  for (std::size_t o = 0; o < objects.size(); ++o) {
+    const MovableObject& m = objects[o];
+    const bool raised = m.check_environment && m.support_contact > 0.0;
+    for (const auto& s : m.geometry.impl().shapes) {
+      fcl::CollisionObjectd* placed = &d_.movable(s.geometry, uses[s.geometry.get()]++);
+      fcl::CollisionObjectd* against_cell = raised ? &d_.movable(s.geometry, uses[s.geometry.get()]++) : placed;
+      movable_.push_back({o, &s, placed, against_cell});
     }
   }
+}
 
-  // Calls visit(object_a, object_b, name_a, name_b) for every pair the request checks, in the
-  // order self, robot-environment, object-robot, object-environment; stops when visit returns true.
-  template <class Visit>
-  void forEachPair(const CollisionRequest& request, Visit&& visit) {
-    const RobotModel& model = world_.robot();
-    auto linkName = [&](std::size_t shape) -> const std::string& {
-      return model.link(w_.robot_shapes[shape].link).name;
-    };
-    auto envName = [&](std::size_t shape) -> const std::string& {
-      return world_.environment()[w_.environment_owner[shape]].name;
-    };
-    if (request.self) {
-      for (const auto& [i, j] : w_.self_pairs) {
-        if (visit(*d_.robot_objects[i], *d_.robot_objects[j], linkName(i), linkName(j))) return;
-      }
-    }
-    if (request.environment) {
-      for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
-        for (std::size_t e = 0; e < w_.environment_shapes.size(); ++e) {
-          if (visit(*d_.robot_objects[i], *w_.environment_shapes[e], linkName(i), envName(e))) return;
-        }
-      }
-    }
-    for (const auto& m : movable_) {
-      const MovableObject& object = objects_[m.owner];
-      for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
-        const LinkId link = w_.robot_shapes[i].link;
-        if (object.attached_to == link) continue;
-        if (std::find(object.touching_links.begin(), object.touching_links.end(), link) !=
-            object.touching_links.end()) {
-          continue;
-        }
-        if (visit(*m.object, *d_.robot_objects[i], object.name, linkName(i))) return;
-      }
-      if (request.environment && object.check_environment) {
-        for (std::size_t e = 0; e < w_.environment_shapes.size(); ++e) {
-          if (visit(*m.object, *w_.environment_shapes[e], object.name, envName(e))) return;
-        }
-      }
+void Query::place(const Eigen::VectorXd& q) {
+  forwardKinematics(world_.robot(), q, d_.kinematics);
+  for (std::size_t i = 0; i < w_.robot_shapes.size(); ++i) {
+    const RobotShape& s = w_.robot_shapes[i];
+    geometry::place(*d_.robot_objects[i], d_.kinematics.linkPose(s.link) * s.shape.T_owner_shape);
+  }
+  for (const Placed& p : movable_) {
+    const MovableObject& m = objects_[p.owner];
+    const Pose T_world_shape =
+        (m.attached_to ? d_.kinematics.linkPose(*m.attached_to) * m.pose : m.pose) * p.shape->T_owner_shape;
+    geometry::place(*p.object, T_world_shape);
+    if (p.against_cell != p.object) {
+      Pose raised = T_world_shape;
+      raised.translation().z() += m.support_contact;
+      geometry::place(*p.against_cell, raised);
     }
   }
+}
 
-  // Robot and object shapes against the environment through its bounding-volume tree.
-  bool environmentCollision(const CollisionRequest& request, CollisionResult& result) {
-    struct Hit {
-      const CollisionRequest* request;
-      std::size_t owner = kNoOwner;
-      bool any = false;
-      std::vector<std::size_t> owners;
-    };
-    auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
-      auto* hit = static_cast<Hit*>(data);
-      fcl::CollisionResultd r;
-      fcl::collide(a, b, fcl::CollisionRequestd(), r);
-      if (!r.isCollision()) return false;
-      const auto* owner = static_cast<const std::size_t*>(a->getUserData() ? a->getUserData() : b->getUserData());
-      hit->owners.push_back(*owner);
-      hit->any = true;
-      return !hit->request->all_pairs;
-    };
-    const RobotModel& model = world_.robot();
-    auto query = [&](fcl::CollisionObjectd& object, const std::string& name) {
-      Hit hit{&request, kNoOwner, false, {}};
-      w_.environment_tree->collide(&object, &hit, callback);
-      std::sort(hit.owners.begin(), hit.owners.end());
-      hit.owners.erase(std::unique(hit.owners.begin(), hit.owners.end()), hit.owners.end());
-      for (std::size_t o : hit.owners) result.pairs.push_back({name, world_.environment()[o].name});
-      result.collision = result.collision || hit.any;
-      return hit.any && !request.all_pairs;
-    };
-    for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
-      if (query(*d_.robot_objects[i], model.link(w_.robot_shapes[i].link).name)) return true;
-    }
-    for (const auto& m : movable_) {
-      if (objects_[m.owner].check_environment && query(*m.object, objects_[m.owner].name)) return true;
-    }
-    return false;
-  }
+bool Query::checksAgainstLink(const Placed& m, std::size_t robot_shape) const {
+  const MovableObject& object = objects_[m.owner];
+  const LinkId link = w_.robot_shapes[robot_shape].link;
+  if (object.attached_to == link) return false;
+  return std::find(object.touching_links.begin(), object.touching_links.end(), link) == object.touching_links.end();
+}
 
- private:
-  struct Placed {
-    std::size_t owner;
-    fcl::CollisionObjectd* object;  // owned by CollisionData
+bool Query::environmentCollision(const CollisionRequest& request, CollisionResult& result) {
+  struct Hit {
+    const CollisionRequest* request;
+    bool any = false;
+    std::vector<std::size_t> owners;
   };
-  const CollisionWorld& world_;
-  const CollisionWorld::Impl& w_;
-  CollisionData::Impl& d_;
-  const std::vector<MovableObject>& objects_;
-  std::vector<Placed> movable_;
-};
+  auto callback = [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+    auto* hit = static_cast<Hit*>(data);
+    fcl::CollisionResultd r;
+    fcl::collide(a, b, fcl::CollisionRequestd(), r);
+    if (!r.isCollision()) return false;
+    const auto* owner = static_cast<const std::size_t*>(a->getUserData() ? a->getUserData() : b->getUserData());
+    hit->owners.push_back(*owner);
+    hit->any = true;
+    return !hit->request->all_pairs;
+  };
+  auto query = [&](fcl::CollisionObjectd& object, const std::string& name) {
+    Hit hit{&request, false, {}};
+    w_.environment_tree->collide(&object, &hit, callback);
+    std::sort(hit.owners.begin(), hit.owners.end());
+    hit.owners.erase(std::unique(hit.owners.begin(), hit.owners.end()), hit.owners.end());
+    for (std::size_t o : hit.owners) result.pairs.push_back({name, world_.environment()[o].name});
+    result.collision = result.collision || hit.any;
+    return hit.any && !request.all_pairs;
+  };
+  for (std::size_t i = 0; i < d_.robot_objects.size(); ++i) {
+    if (query(*d_.robot_objects[i], linkName(i))) return true;
+  }
+  for (const auto& m : movable_) {
+    if (objects_[m.owner].check_environment && query(*m.against_cell, objects_[m.owner].name)) return true;
+  }
+  return false;
+}
+
+namespace {
 
 void addPair(CollisionResult& result, const std::string& a, const std::string& b) {
   for (const auto& p : result.pairs) {

@@ -45,10 +45,15 @@ std::shared_ptr<fcl::CollisionGeometryd> toFcl(const ShapeGeometry& shape) {
       shape);
 }
 
+FclShape toFclShape(const PlacedShape& shape) {
+  const auto [centre, radius] = boundingSphere(shape.geometry);
+  return FclShape{toFcl(shape.geometry), shape.pose, shape.pose * centre, radius};
+}
+
 CollisionGeometry::CollisionGeometry(const std::vector<PlacedShape>& shapes) {
   auto impl = std::make_shared<Impl>();
   for (const auto& s : shapes) {
-    impl->shapes.push_back(FclShape{toFcl(s.geometry), s.pose});
+    impl->shapes.push_back(toFclShape(s));
     impl->shapes.back().geometry->computeLocalAABB();  // once: collide() reads aabb_local
   }
   impl_ = std::move(impl);

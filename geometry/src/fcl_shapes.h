@@ -23,7 +23,12 @@ inline fcl::Transform3d toFcl(const Pose& T) {
 struct FclShape {
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
   Pose T_owner_shape;
+  // A sphere around it in the owner's frame: how far it reaches from the owner's origin.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0.0;
 };
+// The FCL shape of one of ours, with its bounding sphere.
+FclShape toFclShape(const PlacedShape& shape);
 
 struct CollisionGeometry::Impl {
   std::vector<FclShape> shapes;

@@ -125,4 +125,29 @@ std::string describe(const ShapeGeometry& shape) {
   return out.str();
 }
 
+std::pair<Eigen::Vector3d, double> boundingSphere(const ShapeGeometry& geometry) {
+  return std::visit(
+      [](const auto& s) -> std::pair<Eigen::Vector3d, double> {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, Box>) {
+          return {Eigen::Vector3d::Zero(), 0.5 * s.size.norm()};
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          return {Eigen::Vector3d::Zero(), s.radius};
+        } else if constexpr (std::is_same_v<T, Cylinder>) {
+          return {Eigen::Vector3d::Zero(), std::hypot(s.radius, 0.5 * s.length)};
+        } else if constexpr (std::is_same_v<T, Capsule>) {
+          return {Eigen::Vector3d::Zero(), 0.5 * s.length + s.radius};
+        } else {
+          if (!s.mesh || s.mesh->vertices.empty()) return {Eigen::Vector3d::Zero(), 0.0};
+          Eigen::AlignedBox3d box;
+          for (const auto& v : s.mesh->vertices) box.extend(v);
+          const Eigen::Vector3d centre = box.center();
+          double r = 0.0;
+          for (const auto& v : s.mesh->vertices) r = std::max(r, (v - centre).norm());
+          return {centre, r};
+        }
+      },
+      geometry);
+}
+
 }  // namespace cellplan::geometry

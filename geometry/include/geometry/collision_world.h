@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geometry/kinematics.h"
+#include "geometry/motion_bound.h"
 #include "geometry/robot_model.h"
 #include "geometry/shape.h"
 
@@ -32,6 +33,12 @@ struct EnvironmentObject {
   std::vector<PlacedShape> shapes;
 };
 
+// How deep an object may sink into the top of what is below it and still be in contact, not in
+// collision: resting on its support, lifted off it or lowered onto it. A modelled state, the
+// same wherever the object is: a stated tolerance on the scene's geometry, not a zone around
+// poses a plan names.
+inline constexpr double kContactTolerance = 1e-3;  // m
+
 // An object for one query: the object held in a hand, or resting at its placement.
 struct MovableObject {
   std::string name;
@@ -39,7 +46,10 @@ struct MovableObject {
   std::optional<LinkId> attached_to;   // moves with this link; none: fixed in the world
   Pose pose = Pose::Identity();        // T_link_object when attached, else T_world_object
   std::vector<LinkId> touching_links;  // links that may touch it (the holding fingers, palm)
-  bool check_environment = true;       // false while it rests on its support surface
+  bool check_environment = true;       // false: the cell is not its concern (a copy checks it)
+  // m it may sink into the top of what is below it (along the world's z, up): the cell is
+  // checked against the object raised by this much. 0: no contact at all.
+  double support_contact = 0.0;
 };
 
 struct CollisionRequest {
@@ -73,6 +83,8 @@ class CollisionWorld {
   const std::vector<EnvironmentObject>& environment() const { return environment_; }
   // Link pairs whose shapes are checked against each other (not allowed to touch).
   std::size_t checkedSelfPairs() const;
+  // How far the robot's shapes can move over a segment (motion_bound.h).
+  const MotionBound& motionBound() const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }

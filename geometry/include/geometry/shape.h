@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -53,6 +54,9 @@ struct PlacedShape {
 };
 
 std::string describe(const ShapeGeometry& shape);
+
+// A sphere around the shape: its centre in the shape's frame and its radius.
+std::pair<Eigen::Vector3d, double> boundingSphere(const ShapeGeometry& shape);
 
 // The shape's surface as triangles in its own frame, wound outward: a box exactly, spheres,
 // cylinders and capsules with `segments` vertices around (their vertices on the true surface: 32
