@@ -39,7 +39,10 @@ std::vector<geometry::MovableObject> LegObjects::of(const ManipulationGraph& gra
     return {{object_.name, geometry_, std::nullopt, graph.place(l.place).placement.T_world_object, {}, false}};
   geometry::MovableObject m =
       heldObject(object_, geometry_, hands_[static_cast<std::size_t>(l.holder)], l.T_object_tcp);
-  m.check_environment = l.object == LegObject::kHeld;
+  // Still on (or just off) its support, it may touch the top of what it stands on within the
+  // contact tolerance, and nothing deeper: the cell is checked against it raised by that much.
+  m.check_environment = true;
+  m.support_contact = geometry::kContactTolerance;
   if (l.touching >= 0) {
     const auto& other = hands_[static_cast<std::size_t>(l.touching)].links;
     m.touching_links.insert(m.touching_links.end(), other.begin(), other.end());

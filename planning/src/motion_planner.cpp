@@ -14,6 +14,7 @@
 #include <mutex>
 #include <random>
 
+#include "geometry/segment_check.h"
 #include "ompl_seeding.h"
 
 namespace cellplan::planning {
@@ -81,11 +82,9 @@ class SeededSbl : public og::SBL {
 
 bool straightLineFree(const geometry::CollisionWorld& world, geometry::CollisionData& data, const Eigen::VectorXd& a,
                       const Eigen::VectorXd& b, const MotionRequest& request, int& checks) {
-  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / request.resolution)));
-  for (int s = 1; s <= steps; ++s) {
-    if (!free(world, data, a + (b - a) * (double(s) / steps), request, checks)) return false;
-  }
-  return true;
+  const geometry::SegmentCheck r = geometry::checkSegment(world, data, a, b, request.objects);
+  checks += r.configurations;
+  return r.free;
 }
 
 SblMotionPlanner::SblMotionPlanner(const geometry::CollisionWorld& world) : world_(world), data_(world) {}
@@ -133,7 +132,8 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
     return free(world_, data_, withMoving(start, request.variables, rv->values), request, result.collision_checks);
   });
   // OMPL's resolution is a fraction of the space's extent (its diagonal for a box of joints):
-  // an upper bound on the joint step; the path is re-checked at our resolution below.
+  // an upper bound on the joint step of SBL's lazy checks; the path it returns is proved free
+  // segment by segment below (straightLineFree), as every edge is.
   si->setStateValidityCheckingResolution(request.resolution / space->getMaximumExtent());
   si->setup();
 
@@ -173,7 +173,7 @@ MotionResult SblMotionPlanner::plan(const Eigen::VectorXd& start, const Eigen::V
   }
   waypoints.front() = start;
   waypoints.back() = goal;
-  // The claim is ours to keep: every segment free at our resolution.
+  // The claim is ours to keep: every segment proved free.
   for (std::size_t k = 1; k < waypoints.size(); ++k) {
     if (!straightLineFree(world_, data_, waypoints[k - 1], waypoints[k], request, result.collision_checks)) {
       return finish(MotionStatus::kTimeout);

@@ -2,7 +2,8 @@
 // The object as the motion of one leg of the manipulation graph sees it, for the collision
 // checks of every edge planner: resting where it lies (an obstacle to every link), or in the
 // holder's hand (moving with it, the holder's hand and a second hand on it allowed to touch it),
-// checked against the cell with a clearance while it is carried.
+// checked against the cell with a clearance while it is carried, and in contact with its support
+// (geometry::kContactTolerance) while it is lifted off or lowered onto it.
 
 #include <vector>
 
@@ -23,8 +24,8 @@ class LegObjects {
   const ObjectModel& object_;
   geometry::CollisionGeometry geometry_;
   // The object grown by kCarryClearance on every side, checked against the cell alone while it
-  // is carried: a discrete check misses a graze between two checks up to half the distance a
-  // point moves in one step (0.005 rad at 0.6 m: 1.5 mm); the margin covers it.
+  // is carried: a margin the executed motion keeps, whose chords cut the corners of the planned
+  // path's (execution/motion_check.h).
   geometry::CollisionGeometry clearance_geometry_;
   std::vector<geometry::LinkId> robot_links_;
   std::vector<HandModel> hands_;

@@ -70,7 +70,7 @@ struct Hold {
 enum class LegObject {
   kResting,    // where it lies, an obstacle to the robot
   kHeld,       // in the holder's hand, checked against the robot and the cell
-  kHeldLoose,  // in the hand but still on (or just off) its support: the cell is not checked
+  kHeldLoose,  // in the hand but still on (or just off) its support: in contact with it (kContactTolerance)
 };
 
 // One motion of an edge, a step of the plan.

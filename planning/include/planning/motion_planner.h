@@ -1,9 +1,9 @@
 #pragma once
 // Collision-free joint-space paths between two configurations, as MPK did for the paper: the
-// straight line first, checked at a fine resolution; when it collides, a bi-directional lazy
-// planner (OMPL's SBL, with our own projection), then shortcutting. The joints that do not move,
-// the objects (held or resting) and the cell are all in the collision world. Every returned path
-// is collision-free and within the joint limits at the resolution it states.
+// straight line first; when it collides, a bi-directional lazy planner (OMPL's SBL, with our own
+// projection), then shortcutting. The joints that do not move, the objects (held or resting) and
+// the cell are all in the collision world. Every segment of a returned path is proved free of
+// collision (geometry/segment_check.h) and its waypoints within the joint limits.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -17,7 +17,7 @@ namespace cellplan::planning {
 struct MotionRequest {
   std::vector<int> variables;                    // the configuration variables that move
   std::vector<geometry::MovableObject> objects;  // held by a hand, or resting where they are
-  double resolution = 0.01;                      // rad: largest joint step between two collision checks
+  double resolution = 0.01;                      // rad: the largest joint step of SBL's lazy state checks
   int iterations = 1500;    // the sampling planner's budget, counted (the same seed, the same path)
   double time_limit = 1.0;  // s: a cap on it
   std::uint64_t seed = 1;   // every random draw of the planner and the shortcutter comes from it
@@ -55,7 +55,8 @@ class SblMotionPlanner : public MotionPlanner {
   geometry::CollisionData data_;
 };
 
-// True when the straight joint-space segment a -> b is free at the request's resolution.
+// True when the straight joint-space segment a -> b is proved free (geometry::checkSegment);
+// `checks` counts the configurations it placed.
 bool straightLineFree(const geometry::CollisionWorld& world, geometry::CollisionData& data, const Eigen::VectorXd& a,
                       const Eigen::VectorXd& b, const MotionRequest& request, int& checks);
 
