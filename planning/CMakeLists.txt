@@ -20,6 +20,7 @@ add_library(cellplan_planning
   src/planning_io.cpp
   src/reachability.cpp
   src/stable_poses.cpp
+  src/support_check.cpp
   src/task_io.cpp
   src/task_planner.cpp
 )

@@ -58,6 +58,7 @@ cellplan_test(test_planning
 
 cellplan_test(test_execution
   execution/test_executor.cpp
+  execution/test_plan_soundness.cpp
   execution/test_pos_file.cpp
   execution/test_simulator_object.cpp
   execution/test_time_parameterization.cpp

@@ -11,7 +11,8 @@ namespace cellplan::test {
 
 // The right hand picks an object at (0.30, -0.25) on a table 0.20 m below WAIST and puts it
 // down at (0.30, -0.10): transit, approach, grasp, retreat, transfer, approach, release, retreat.
-inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot) {
+// place_dz: how much higher (or, negative, lower) than it was picked the box is put down.
+inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot, double place_dz = 0.0) {
   const geometry::ArmIkSolver solver(robot, "right");
   const int hand = robot.groupNamed("rhand").variables.front();
   auto at = [&](const Eigen::Vector3d& p, const Eigen::VectorXd& seed) {
@@ -31,7 +32,7 @@ inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot) {
   picked[hand] = 0.025;  // closed on a 50 mm object
   const Eigen::VectorXd lifted = at({0.30, -0.25, z + 0.08}, picked);
   const Eigen::VectorXd above_place = at({0.30, -0.10, z + 0.08}, lifted);
-  const Eigen::VectorXd place = at({0.30, -0.10, z}, above_place);
+  const Eigen::VectorXd place = at({0.30, -0.10, z + place_dz}, above_place);
   Eigen::VectorXd released = place;
   released[hand] = 0.04;
   const Eigen::VectorXd away = at({0.30, -0.10, z + 0.08}, released);

@@ -210,6 +210,20 @@ void requireOnStep(const geometry::RobotModel& robot, const planning::Plan& plan
   throw ControllerError(-32011, why.str());
 }
 
+// A fresh run whose robot does not stand where the step starts: nothing is bridged unasked.
+void requireOnStart(const geometry::RobotModel& robot, const planning::Plan& plan, std::size_t i,
+                    const Eigen::VectorXd& here, const ExecutionOptions& options) {
+  const Eigen::VectorXd& start = plan.steps[i].path.front();
+  int worst = 0;
+  (here - start).cwiseAbs().maxCoeff(&worst);
+  std::ostringstream why;
+  why << std::fixed << std::setprecision(4) << "the robot is not where step " << i
+      << " starts: " << robot.variableName(worst) << " is " << here[worst] << ", the plan starts at " << start[worst]
+      << " (at most " << options.tolerance << " apart): bring the robot there, or resume (--resume-from) to "
+      << "run from where it is";
+  throw ControllerError(-32011, why.str());
+}
+
 // After an alarm that the operator has cleared, or servos switched off, a resume switches them on.
 void servosOnForResume(Controller& controller, const ExecutionOptions& options,
                        const std::function<void(const ExecutionEvent&)>& emit) {
@@ -282,11 +296,14 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
       const bool on_start = (here - step.path.front()).cwiseAbs().maxCoeff() <= options.tolerance;
       TimedPath to_run = timed;
       if (!on_start) {
+        // Only a resume starts away from the step's start; a fresh run starts where the plan does.
+        if (!options.resume && options.resume_from == 0) requireOnStart(robot, plan, i, here, options);
         double off_path = 0.0;
         const auto rest = remainingPath(robot, timed, here, options.sample_period, off_path);
         if (off_path > options.resume_distance) requireOnStep(robot, plan, i, here, off_path, limits, options);
         to_run = parameterize(rest, limits);
-        checker.check(to_run, options.sample_period);  // the way from where the robot is
+        // The way from where the robot is, with the object where it is during this step.
+        checker.checkInStep(plan, i, to_run, options.sample_period);
       }
       sent = true;
       const double duration = runStep(robot, to_run, controller, options);

@@ -2,16 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "execution/command_check.h"
 #include "execution/controller.h"
 #include "geometry/errors.h"
 #include "geometry/kinematics.h"
+#include "geometry/segment_check.h"
 #include "planning/closed_chain.h"
 #include "planning/hand_model.h"
 #include "planning/object_carry.h"
 #include "planning/object_model.h"
+#include "planning/support_check.h"
 
 namespace cellplan::execution {
 
@@ -45,22 +48,61 @@ Sampling executedSampling(double sample_period) {
 }
 
 struct MotionChecker::Object {
-  std::string name;
+  planning::ObjectModel model;
   geometry::CollisionGeometry geometry;
   geometry::Pose initial;
+  // Each arm's fingers (the links its hand joints move), grown by kGripReach: a hand that closes
+  // on the object comes that near it with each of them.
+  std::map<std::string, std::vector<std::pair<geometry::LinkId, geometry::CollisionGeometry>>> fingers;
 };
 
 // The object during one step: its collision object (resting in the world, or attached to the
-// holding hand's TCP), and where it rests over the plan (T_world_object), near which a held
-// object touches its support.
+// holding hand's TCP).
 struct MotionChecker::Holding {
   geometry::MovableObject object;
-  const std::vector<geometry::Pose>* rests = nullptr;
   // Both hands on it: the arms and the relative pose of their TCPs they keep (a closed chain).
   const geometry::Arm* first = nullptr;
   const geometry::Arm* second = nullptr;
   geometry::Pose T_first_second = geometry::Pose::Identity();
 };
+
+namespace {
+
+// A link's shapes grown by `by` on every side (a mesh as it is: no finger of ours is one).
+geometry::CollisionGeometry grown(const std::vector<geometry::PlacedShape>& shapes, double by) {
+  std::vector<geometry::PlacedShape> out;
+  for (geometry::PlacedShape s : shapes) {
+    std::visit(
+        [by](auto& g) {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, geometry::Box>) {
+            g.size += Eigen::Vector3d::Constant(2 * by);
+          } else if constexpr (std::is_same_v<T, geometry::Sphere>) {
+            g.radius += by;
+          } else if constexpr (std::is_same_v<T, geometry::Cylinder> || std::is_same_v<T, geometry::Capsule>) {
+            g.radius += by, g.length += 2 * by;
+          }
+        },
+        s.geometry);
+    out.push_back(std::move(s));
+  }
+  return geometry::CollisionGeometry(out);
+}
+
+// The links a hand's joints move: its fingers.
+std::vector<geometry::LinkId> fingerLinks(const geometry::RobotModel& robot, const geometry::Arm& arm) {
+  const auto& variables = robot.groups()[*arm.hand].variables;
+  std::vector<geometry::LinkId> links;
+  for (const auto& joint : robot.joints()) {
+    const std::optional<int> v = joint.variable ? joint.variable
+                                 : joint.mimic  ? robot.joint(joint.mimic->source).variable
+                                                : std::nullopt;
+    if (v && std::find(variables.begin(), variables.end(), *v) != variables.end()) links.push_back(joint.child);
+  }
+  return links;
+}
+
+}  // namespace
 
 MotionChecker::MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, const geometry::Scene* scene,
                              const planning::Plan::Object* object)
@@ -68,11 +110,18 @@ MotionChecker::MotionChecker(std::shared_ptr<const geometry::RobotModel> robot, 
       world_(std::make_shared<const geometry::CollisionWorld>(
           robot_, scene ? geometry::environmentOf(*scene) : std::vector<geometry::EnvironmentObject>{})),
       checks_cell_(scene != nullptr) {
+  if (scene) supports_ = scene->support_surfaces;
   if (object) {
     planning::ObjectOptions options;
     options.scale = object->scale;
-    const planning::ObjectModel model = planning::loadObject(object->mesh, options);
-    object_ = std::make_shared<const Object>(Object{model.name, planning::collisionGeometry(model), object->initial});
+    planning::ObjectModel model = planning::loadObject(object->mesh, options);
+    auto o = std::make_shared<Object>(Object{model, planning::collisionGeometry(model), object->initial, {}});
+    for (const auto& arm : robot_->arms()) {
+      if (!arm.hand) continue;
+      for (geometry::LinkId link : fingerLinks(*robot_, arm))
+        o->fingers[arm.name].emplace_back(link, grown(robot_->link(link).collision, kGripReach));
+    }
+    object_ = std::move(o);
   }
 }
 
@@ -91,16 +140,36 @@ std::string at(double t) {
   return s.str();
 }
 
+std::string fixed(double value, int precision = 1) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << std::fixed << value;
+  return s.str();
+}
+
 // A segment of tm seconds from a to b, as the controller checks each group's commanded point
 // (checkGroupPoint: sizes, limits, the mean speed), the time added to what it says.
-void checkSegment(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tm,
-                  std::size_t point, double t) {
+void checkSpeeds(const geometry::RobotModel& robot, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double tm,
+                 std::size_t point, double t) {
   try {
     for (const auto& g : robot.groups())
       checkGroupPoint(robot, g, geometry::groupValues(g, a), geometry::groupValues(g, b), tm, point);
   } catch (const ControllerError& e) {
     throw ControllerError(e.code(), std::string(e.what()) + ", " + at(t));
   }
+}
+
+// Both hands on the object keep the relative pose of their TCPs the step started with.
+void checkChain(const geometry::RobotModel& robot, geometry::KinematicsData& kinematics,
+                const MotionChecker::Holding& holding, const Eigen::VectorXd& q, double t) {
+  const planning::ChainError e = planning::chainError(
+      holding.T_first_second, planning::handsRelativePose(robot, kinematics, q, *holding.first, *holding.second));
+  if (e.within()) return;
+  throw ControllerError(ControllerError::kLimit,
+                        "both hands hold the object but their relative pose strays " + fixed(e.position * 1e3, 3) +
+                            " mm, " + fixed(e.angle * 180 / M_PI, 3) + " deg (at most " +
+                            fixed(planning::kChainPositionLimit * 1e3, 3) + " mm, " +
+                            fixed(planning::kChainAngleLimit * 180 / M_PI, 3) + " deg) " + at(t));
 }
 
 }  // namespace
@@ -119,36 +188,10 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
   geometry::KinematicsData kinematics(robot());
   std::vector<geometry::MovableObject> objects;
   if (holding) objects.push_back(holding->object);
+  const bool chain = holding && holding->second;
   std::size_t checks = 0;
-  const auto collisionFree = [&](const Eigen::VectorXd& q, double t) {
-    ++checks;
-    if (holding && holding->object.attached_to) {
-      // Held: against the cell too, but where it is lifted off or lowered onto its support.
-      geometry::forwardKinematics(robot(), q, kinematics);
-      const geometry::Pose T_world_object = kinematics.linkPose(*holding->object.attached_to) * holding->object.pose;
-      objects.front().check_environment = true;
-      for (const auto& rest : *holding->rests)
-        if ((rest.translation() - T_world_object.translation()).norm() <= support_contact)
-          objects.front().check_environment = false;
-    }
-    if (holding && holding->second) {
-      const planning::ChainError e =
-          planning::chainError(holding->T_first_second,
-                               planning::handsRelativePose(robot(), kinematics, q, *holding->first, *holding->second));
-      if (!e.within()) {
-        std::ostringstream what;
-        what.precision(3);
-        what << std::fixed << "both hands hold the object but their relative pose strays " << e.position * 1e3
-             << " mm, " << e.angle * 180 / M_PI << " deg (at most " << planning::kChainPositionLimit * 1e3 << " mm, "
-             << planning::kChainAngleLimit * 180 / M_PI << " deg) " << at(t);
-        throw ControllerError(ControllerError::kLimit, what.str());
-      }
-    }
-    const auto r = geometry::checkCollision(*world_, data, q, objects);
-    if (r.collision) {
-      throw ControllerError(ControllerError::kCollision,
-                            r.pairs.front().body_a + " collides with " + r.pairs.front().body_b + " " + at(t));
-    }
+  const auto collision = [&](const geometry::CollidingPair& pair, double t) {
+    return ControllerError(ControllerError::kCollision, pair.body_a + " collides with " + pair.body_b + " " + at(t));
   };
   double t = 0.0;
   for (std::size_t k = 0; k < points.size(); ++k) {
@@ -158,15 +201,23 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
     if (auto violation = robot().limitViolation(q, 1e-9))
       throw ControllerError(ControllerError::kLimit, *violation + " " + at(t));
     if (k == 0) {
-      collisionFree(q, t);
+      ++checks;
+      const auto r = geometry::checkCollision(*world_, data, q, objects);
+      if (r.collision) throw collision(r.pairs.front(), t);
+      if (chain) checkChain(robot(), kinematics, *holding, q, t);
       continue;
     }
     const Eigen::VectorXd& from = points[k - 1].second;
-    checkSegment(robot(), from, q, tm, k, t);
-    const int pieces = std::max(1, static_cast<int>(std::ceil((q - from).cwiseAbs().maxCoeff() / resolution)));
+    checkSpeeds(robot(), from, q, tm, k, t);
+    // Proved free along the whole chord, not sampled (geometry/segment_check.h).
+    const geometry::SegmentCheck segment = geometry::checkSegment(*world_, data, from, q, objects);
+    checks += static_cast<std::size_t>(segment.configurations);
+    if (!segment.free) throw collision(segment.pair, t - tm + segment.at * tm);
+    if (!chain) continue;
+    const int pieces = std::max(1, static_cast<int>(std::ceil(segment.fastest / kChainStep)));
     for (int s = 1; s <= pieces; ++s) {
       const double f = static_cast<double>(s) / pieces;
-      collisionFree(from + f * (q - from), t - tm + f * tm);
+      checkChain(robot(), kinematics, *holding, from + f * (q - from), t - tm + f * tm);
     }
   }
   return checks;
@@ -195,7 +246,128 @@ std::vector<geometry::LinkId> touchingLinks(const geometry::RobotModel& robot, c
   return links;
 }
 
+// The hand's opening, as the controller commands it (twice the first finger joint).
+double opening(const geometry::RobotModel& robot, const std::string& arm, const Eigen::VectorXd& q) {
+  return 2.0 * q[robot.groups()[*robot.armNamed(arm).hand].variables.front()];
+}
+
+std::vector<std::string> hands(const planning::ObjectCarry& carry) {
+  std::vector<std::string> out;
+  if (carry.holder()) out.push_back(*carry.holder());
+  if (carry.secondHand()) out.push_back(*carry.secondHand());
+  return out;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
 }  // namespace
+
+// Walks a plan step by step, following the object from the fingers: where it is during each step
+// (its Holding), and that each step does to it only what its kind says (see motion_check.h).
+class PlanWalk {
+ public:
+  PlanWalk(const MotionChecker& checker, const planning::Plan& plan) : checker_(checker), plan_(plan) {
+    if (checker.object_) carry_.emplace(checker.robot(), checker.object_->initial);
+  }
+
+  // The object during step i, for i = 0, 1, ... in turn (none without an object). Throws
+  // ControllerError (kDrop) when the step's hands let go of it, or take it, as they must not.
+  std::optional<MotionChecker::Holding> next(std::size_t i);
+
+ private:
+  MotionChecker::Holding holding(const planning::PlanStep& step);
+  void requireClosedOn(const std::string& arm, const Eigen::VectorXd& q);
+
+  const MotionChecker& checker_;
+  const planning::Plan& plan_;
+  std::optional<planning::ObjectCarry> carry_;
+  std::map<std::string, double> grip_;  // each holding hand's opening on the object
+};
+
+MotionChecker::Holding PlanWalk::holding(const planning::PlanStep& step) {
+  const geometry::RobotModel& robot = checker_.robot();
+  const MotionChecker::Object& object = *checker_.object_;
+  const geometry::Pose T_world_object = carry_->at(step.path.front());
+  MotionChecker::Holding h{{object.model.name, object.geometry, std::nullopt, T_world_object,
+                            touchingLinks(robot, step, carry_->holder(), carry_->secondHand()), true,
+                            geometry::kContactTolerance}};
+  if (!carry_->holder()) return h;
+  geometry::KinematicsData kinematics(robot);
+  geometry::forwardKinematics(robot, step.path.front(), kinematics);
+  h.object.attached_to = robot.armNamed(*carry_->holder()).tcp;
+  h.object.pose = kinematics.linkPose(*h.object.attached_to).inverse() * T_world_object;
+  if (carry_->secondHand()) {  // a closed chain: the hands keep the relative pose they take the step with
+    h.first = &robot.armNamed(*carry_->holder());
+    h.second = &robot.armNamed(*carry_->secondHand());
+    h.T_first_second = planning::handsRelativePose(robot, kinematics, step.path.front(), *h.first, *h.second);
+  }
+  return h;
+}
+
+void PlanWalk::requireClosedOn(const std::string& arm, const Eigen::VectorXd& q) {
+  const geometry::RobotModel& robot = checker_.robot();
+  const MotionChecker::Object& object = *checker_.object_;
+  geometry::KinematicsData kinematics(robot);
+  geometry::forwardKinematics(robot, q, kinematics);
+  for (const auto& [link, finger] : object.fingers.at(arm)) {
+    if (geometry::collide(finger, kinematics.linkPose(link), object.geometry, carry_->pose())) continue;
+    throw ControllerError(ControllerError::kDrop, "the " + arm + " hand closes, but " + robot.link(link).name +
+                                                      " stays more than " + fixed(kGripReach * 1e3) +
+                                                      " mm off the object: the hand does not hold it");
+  }
+}
+
+std::optional<MotionChecker::Holding> PlanWalk::next(std::size_t i) {
+  if (!carry_) return std::nullopt;
+  const geometry::RobotModel& robot = checker_.robot();
+  const planning::PlanStep& step = plan_.steps[i];
+  const bool release = step.kind == planning::StepKind::kRelease;
+  const std::vector<std::string> before = hands(*carry_);
+  if (release && step.arm != "both" && !contains(before, step.arm))
+    throw ControllerError(ControllerError::kDrop, "the " + step.arm + " hand lets go of an object it does not hold");
+  if (release && before.empty())
+    throw ControllerError(ControllerError::kDrop, "a release, but no hand holds the object");
+  MotionChecker::Holding h = holding(step);
+  // The hands on it stay closed, but those this step lets go: a hand that opens drops it.
+  for (const std::string& arm : before) {
+    if (release && (step.arm == arm || step.arm == "both")) continue;
+    for (const auto& q : step.path) {
+      const double wider = opening(robot, arm, q) - grip_[arm];
+      if (wider <= kGripTolerance) continue;
+      throw ControllerError(ControllerError::kDrop,
+                            "the " + arm + " hand opens " + fixed(wider * 1e3) +
+                                " mm wider than it closed on the object while it holds it: it would drop it (only a "
+                                "release step lets go)");
+    }
+  }
+  carry_->at(step.path.back());
+  carry_->finish(step);
+  for (const std::string& arm : hands(*carry_)) {
+    if (contains(before, arm)) continue;
+    requireClosedOn(arm, step.path.back());
+    grip_[arm] = opening(robot, arm, step.path.back());
+  }
+  if (release && !carry_->holder()) {
+    if (!checker_.checks_cell_)
+      throw ControllerError(ControllerError::kDrop,
+                            "the object is let go, and the plan names no scene to show what holds it up there");
+    const planning::SupportVerdict rest =
+        planning::supportAt(checker_.object_->model, carry_->pose(), checker_.supports_, geometry::kContactTolerance);
+    if (!rest.supported)
+      throw ControllerError(ControllerError::kDrop, "the object is let go " + rest.why + ": it would fall");
+  }
+  return h;
+}
+
+std::size_t MotionChecker::checkInStep(const planning::Plan& plan, std::size_t step, const TimedPath& path,
+                                       double sample_period) const {
+  PlanWalk walk(*this, plan);
+  std::optional<Holding> holding;
+  for (std::size_t i = 0; i <= step && i < plan.steps.size(); ++i) holding = walk.next(i);
+  return check(executedPoints(path, sample_period), holding ? &*holding : nullptr);
+}
 
 std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                       double sample_period, std::size_t first, std::size_t* failed) {
@@ -204,57 +376,28 @@ std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, 
 
 std::size_t checkPlan(const MotionChecker& checker, const planning::Plan& plan, const TimingLimits& limits,
                       const Sampling& sampling, std::size_t first, std::size_t* failed) {
-  const geometry::RobotModel& robot = checker.robot();
-  const MotionChecker::Object* object = checker.object_.get();
-  // Where the object rests over the plan: where it starts and wherever a hand leaves it.
-  std::vector<geometry::Pose> rests;
-  if (object) {
-    planning::ObjectCarry carry(robot, object->initial);
-    rests.push_back(object->initial);
-    for (const auto& step : plan.steps) {
-      carry.at(step.path.back());
-      const bool held = carry.holder().has_value();
-      carry.finish(step);
-      if (held && !carry.holder()) rests.push_back(carry.pose());
-    }
+  const auto refuse = [&](std::size_t i, const ControllerError& e) {
+    if (failed) *failed = i;
+    return ControllerError(e.code(), "step " + std::to_string(i) + " (" +
+                                         std::string(planning::toString(plan.steps[i].kind)) + "): " + e.what());
+  };
+  // The plan whole first: each step starts where the one before it ended.
+  for (std::size_t i = std::max<std::size_t>(first, 1); i < plan.steps.size(); ++i) {
+    const double gap = (plan.steps[i].path.front() - plan.steps[i - 1].path.back()).cwiseAbs().maxCoeff();
+    if (gap <= kContinuity) continue;
+    throw refuse(i, ControllerError(ControllerError::kGap, "starts " + fixed(gap, 4) + " rad from where step " +
+                                                               std::to_string(i - 1) + " ended (at most " +
+                                                               fixed(kContinuity, 4) + "): the plan has a gap"));
   }
-  std::optional<planning::ObjectCarry> carry;
-  if (object) carry.emplace(robot, object->initial);
+  PlanWalk walk(checker, plan);
   std::size_t checks = 0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-    const auto& step = plan.steps[i];
-    std::optional<MotionChecker::Holding> holding;
-    if (carry) {
-      const geometry::Pose T_world_object = carry->at(step.path.front());
-      geometry::MovableObject m{object->name,
-                                object->geometry,
-                                std::nullopt,
-                                T_world_object,
-                                touchingLinks(robot, step, carry->holder(), carry->secondHand()),
-                                false};
-      holding = MotionChecker::Holding{std::move(m), &rests};
-      if (carry->holder()) {
-        geometry::KinematicsData kinematics(robot);
-        geometry::forwardKinematics(robot, step.path.front(), kinematics);
-        holding->object.attached_to = robot.armNamed(*carry->holder()).tcp;
-        holding->object.pose = kinematics.linkPose(*holding->object.attached_to).inverse() * T_world_object;
-        if (carry->secondHand()) {  // a closed chain: the hands keep the relative pose they take the step with
-          holding->first = &robot.armNamed(*carry->holder());
-          holding->second = &robot.armNamed(*carry->secondHand());
-          holding->T_first_second =
-              planning::handsRelativePose(robot, kinematics, step.path.front(), *holding->first, *holding->second);
-        }
-      }
-      carry->at(step.path.back());
-      carry->finish(step);
-    }
-    if (i < first) continue;
     try {
-      checks += checker.check(sampling(parameterize(step.path, limits)), holding ? &*holding : nullptr);
+      const std::optional<MotionChecker::Holding> holding = walk.next(i);
+      if (i < first) continue;
+      checks += checker.check(sampling(parameterize(plan.steps[i].path, limits)), holding ? &*holding : nullptr);
     } catch (const ControllerError& e) {
-      if (failed) *failed = i;
-      throw ControllerError(
-          e.code(), "step " + std::to_string(i) + " (" + std::string(planning::toString(step.kind)) + "): " + e.what());
+      throw refuse(i, e);
     }
   }
   return checks;

@@ -51,7 +51,7 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-constexpr std::size_t kMaxLine = 1 << 20;             // bytes of one request line
+constexpr std::size_t kMaxLine = kMaxRequestBytes;    // bytes of one request line
 constexpr int kMaxDepth = 16;                         // nesting of a request (a sequence's angles need 4)
 constexpr double kTickSeconds = 0.005;                // real time between interpolation steps
 constexpr double kMaxTm = 3600.0;                     // s: the longest segment a command may ask for
@@ -689,8 +689,13 @@ void sim::checkOptions(const SimulatorOptions& o) {
 std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& options) {
   auto robot = geometry::loadRobot(options.robot);
   std::vector<geometry::EnvironmentObject> environment;
+  std::vector<geometry::SupportSurface> supports;
   try {
-    if (!options.scene.empty()) environment = geometry::environmentOf(geometry::readScene(options.scene));
+    if (!options.scene.empty()) {
+      const geometry::Scene scene = geometry::readScene(options.scene);
+      environment = geometry::environmentOf(scene);
+      supports = scene.support_surfaces;
+    }
   } catch (const std::exception& e) {  // a scene that cannot be used is the user's to fix, whatever failed
     throw geometry::InputError("--scene " + options.scene + ": " + e.what());
   }
@@ -698,7 +703,7 @@ std::unique_ptr<sim::MotionModel> sim::motionModelFor(const SimulatorOptions& op
     try {
       const planning::Plan plan = planning::readPlan(options.plan, *robot);
       if (!plan.object) throw geometry::InputError("the plan names no object");
-      return std::make_unique<sim::MotionModel>(robot, std::move(environment), &*plan.object);
+      return std::make_unique<sim::MotionModel>(robot, std::move(environment), &*plan.object, std::move(supports));
     } catch (const std::exception& e) {
       throw geometry::InputError("--plan " + options.plan + ": " + e.what());
     }

@@ -11,6 +11,8 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "execution/simulator.h"
+
 namespace cellplan::execution {
 
 using nlohmann::json;
@@ -63,6 +65,13 @@ struct SimulatorClient::Impl {
       const json response = json::parse(readLine(), nullptr, false);
       if (response.is_discarded()) lost("answer is not JSON");
       if (response.contains("method")) continue;  // a notification (joint states), not our answer
+      // An error with no id answers a request the controller could not read (too long, not
+      // JSON): ours, as no other is under way. Waiting on would hang until the connection drops.
+      if (response.contains("error") && response.value("id", json()).is_null()) {
+        throw ControllerError(
+            response["error"].value("code", -32600),
+            "the controller could not read the " + method + " request: " + response["error"].value("message", "error"));
+      }
       if (response.value("id", json()) != json(id)) continue;
       if (response.contains("error")) {
         throw ControllerError(response["error"].value("code", -32603), response["error"].value("message", "error"));
@@ -72,6 +81,41 @@ struct SimulatorClient::Impl {
   }
 
   json groupAngles(const Eigen::VectorXd& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
+
+  // A sequence of points (per group), sent as one request when it fits in one (kMaxRequestBytes),
+  // else as consecutive requests of fewer points each: the controller queues each after the last,
+  // so the motion is the same. A single point that does not fit is refused before it is sent.
+  void sequence(const std::string& method, json params, const std::vector<std::vector<Eigen::VectorXd>>& angles,
+                const std::vector<double>& tms, bool several_groups) {
+    json per_group = json::array();
+    for (const auto& group : angles) {
+      json points = json::array();
+      for (const auto& a : group) points.push_back(groupAngles(a));
+      per_group.push_back(points);
+    }
+    params["angles"] = several_groups ? per_group : per_group.front();
+    params["tms"] = tms;
+    const std::size_t bytes =
+        json{{"jsonrpc", "2.0"}, {"id", next_id}, {"method", method}, {"params", params}}.dump().size() + 1;
+    if (bytes <= kMaxRequestBytes) {
+      call(method, params);
+      return;
+    }
+    if (tms.size() < 2) {
+      throw ControllerError(ControllerError::kUnsupported, method + ": one point is " + std::to_string(bytes) +
+                                                               " bytes, more than a request may be (" +
+                                                               std::to_string(kMaxRequestBytes) + ")");
+    }
+    const std::size_t half = tms.size() / 2;
+    for (const auto& [from, to] : {std::pair<std::size_t, std::size_t>{0, half}, {half, tms.size()}}) {
+      std::vector<std::vector<Eigen::VectorXd>> part;
+      for (const auto& group : angles) part.emplace_back(group.begin() + from, group.begin() + to);
+      json rest = params;
+      rest.erase("angles");
+      rest.erase("tms");
+      sequence(method, rest, part, std::vector<double>(tms.begin() + from, tms.begin() + to), several_groups);
+    }
+  }
 };
 
 SimulatorClient::SimulatorClient(const geometry::RobotModel& robot, const std::string& address, double timeout_s)
@@ -114,21 +158,13 @@ void SimulatorClient::setJointAnglesOfGroup(const std::string& group, const Eige
 void SimulatorClient::setJointAnglesSequenceOfGroup(const std::string& group,
                                                     const std::vector<Eigen::VectorXd>& angles,
                                                     const std::vector<double>& tms) {
-  json points = json::array();
-  for (const auto& a : angles) points.push_back(impl_->groupAngles(a));
-  impl_->call("setJointAnglesSequenceOfGroup", {{"group", group}, {"angles", points}, {"tms", tms}});
+  impl_->sequence("setJointAnglesSequenceOfGroup", {{"group", group}}, {angles}, tms, false);
 }
 
 void SimulatorClient::setJointAnglesSequenceOfGroups(const std::vector<std::string>& groups,
                                                      const std::vector<std::vector<Eigen::VectorXd>>& angles,
                                                      const std::vector<double>& tms) {
-  json per_group = json::array();
-  for (const auto& group : angles) {
-    json points = json::array();
-    for (const auto& a : group) points.push_back(impl_->groupAngles(a));
-    per_group.push_back(points);
-  }
-  impl_->call("setJointAnglesSequenceOfGroups", {{"groups", groups}, {"angles", per_group}, {"tms", tms}});
+  impl_->sequence("setJointAnglesSequenceOfGroups", {{"groups", groups}}, angles, tms, true);
 }
 
 void SimulatorClient::waitInterpolationOfGroup(const std::string& group) {

@@ -5,6 +5,8 @@
 
 #include "execution/command_check.h"
 #include "execution/controller.h"
+#include "execution/motion_check.h"
+#include "geometry/segment_check.h"
 
 namespace cellplan::execution::sim {
 namespace {
@@ -12,19 +14,19 @@ namespace {
 // Hoff-Arbib between rest points, as the real controller interpolates.
 double minimumJerk(double s) { return s * s * s * (10 - 15 * s + 6 * s * s); }
 
-constexpr double kCollisionStep = 0.02;  // rad: the largest joint change between two collision checks
-constexpr double kObjectStep = 0.01;     // s of simulated time between two looks at the object
+constexpr double kObjectStep = 0.01;  // s of simulated time between two looks at the object
 
 }  // namespace
 
 MotionModel::MotionModel(std::shared_ptr<const geometry::RobotModel> robot,
-                         std::vector<geometry::EnvironmentObject> environment, const planning::Plan::Object* object)
+                         std::vector<geometry::EnvironmentObject> environment, const planning::Plan::Object* object,
+                         std::vector<geometry::SupportSurface> supports)
     : robot_(std::move(robot)),
       world_(robot_, std::move(environment)),
       collision_data_(world_),
       q_(robot_->defaultConfiguration()) {
   for (const auto& g : robot_->groups()) groups_[g.name];
-  if (object) object_.emplace(*robot_, *object, q_);
+  if (object) object_.emplace(*robot_, *object, q_, std::move(supports));
 }
 
 MotionEvents MotionModel::tick(double dt) {
@@ -39,9 +41,9 @@ MotionEvents MotionModel::tick(double dt) {
     if (!object_) continue;
     HeldObject::Followed followed = object_->follow(q_);
     events.holds.insert(events.holds.end(), followed.changes.begin(), followed.changes.end());
-    if (!followed.strained) continue;
+    if (!followed.strained && !followed.dropped) continue;
     alarm_ = true;
-    events.fault = std::move(followed.strained);
+    events.fault = followed.dropped ? std::move(followed.dropped) : std::move(followed.strained);
     events.stop = clear(nullptr);
     break;
   }
@@ -199,37 +201,38 @@ void MotionModel::command(int client, const std::vector<GroupMotion>& motion, co
 }
 
 // Segment by segment along the straight joint-space line, the rest of the robot where its queued
-// motion ends. The parts of a multi-group command (goInitial) have as many points each and move
-// together, so their segments are checked together.
+// motion ends: each segment proved free (geometry/segment_check.h), and a closed chain's strain
+// looked at every kChainStep of the fastest point. The parts of a multi-group command (goInitial)
+// have as many points each and move together, so their segments are checked together.
 void MotionModel::checkCollisionFree(const Eigen::VectorXd& q_rest, const std::vector<GroupMotion>& motion,
                                      const std::vector<Eigen::VectorXd>& from, HeldObject* chain,
                                      const std::atomic<bool>& cancel) {
   const std::size_t points = motion.front().angles.size();
-  std::vector<Eigen::VectorXd> a = from;
-  Eigen::VectorXd q = q_rest;
+  Eigen::VectorXd q_a = q_rest, q_b = q_rest;
+  for (std::size_t i = 0; i < motion.size(); ++i) geometry::setGroupValues(*motion[i].group, from[i], q_a);
+  const auto refuse = [&](std::size_t k, const std::string& what) {
+    std::string groups;
+    for (const auto& m : motion) groups += (groups.empty() ? "" : ", ") + m.group->name;
+    return ControllerError(ControllerError::kCollision,
+                           "the motion of " + groups + what + " at point " + std::to_string(k) + ": ");
+  };
   for (std::size_t k = 0; k < points; ++k) {
-    double largest = 0.0;
+    if (cancel) throw ControllerError(ControllerError::kConnection, "hironx-sim is shutting down");
     for (std::size_t i = 0; i < motion.size(); ++i)
-      largest = std::max(largest, (motion[i].angles[k] - a[i]).cwiseAbs().maxCoeff());
-    const int samples = std::max(1, static_cast<int>(std::ceil(largest / kCollisionStep)));
-    for (int s = 1; s <= samples; ++s) {
-      if (cancel) throw ControllerError(ControllerError::kConnection, "hironx-sim is shutting down");
-      for (std::size_t i = 0; i < motion.size(); ++i) {
-        geometry::setGroupValues(*motion[i].group, a[i] + (motion[i].angles[k] - a[i]) * (double(s) / samples), q);
-      }
-      const auto r = geometry::checkCollision(world_, collision_data_, q);
-      const std::optional<std::string> strained = chain ? chain->strain(q) : std::nullopt;
-      if (r.collision || strained) {
-        std::string groups;
-        for (const auto& m : motion) groups += (groups.empty() ? "" : ", ") + m.group->name;
-        throw ControllerError(
-            ControllerError::kCollision,
-            "the motion of " + groups + (r.collision ? " collides" : " strains the object") + " at point " +
-                std::to_string(k) + ": " +
-                (r.collision ? r.pairs.front().body_a + " <-> " + r.pairs.front().body_b : *strained));
-      }
+      geometry::setGroupValues(*motion[i].group, motion[i].angles[k], q_b);
+    const geometry::SegmentCheck segment = geometry::checkSegment(world_, collision_data_, q_a, q_b);
+    if (!segment.free) {
+      const ControllerError e = refuse(k, " collides");
+      throw ControllerError(e.code(), e.what() + segment.pair.body_a + " <-> " + segment.pair.body_b);
     }
-    for (std::size_t i = 0; i < motion.size(); ++i) a[i] = motion[i].angles[k];
+    const int samples = chain ? std::max(1, static_cast<int>(std::ceil(segment.fastest / kChainStep))) : 0;
+    for (int s = 1; s <= samples; ++s) {
+      const std::optional<std::string> strained = chain->strain(q_a + (q_b - q_a) * (double(s) / samples));
+      if (!strained) continue;
+      const ControllerError e = refuse(k, " strains the object");
+      throw ControllerError(e.code(), e.what() + *strained);
+    }
+    q_a = q_b;
   }
 }
 

@@ -21,6 +21,7 @@
 #include "execution/simulator.h"
 #include "geometry/collision_world.h"
 #include "geometry/robot_model.h"
+#include "geometry/scene.h"
 #include "planning/plan.h"
 #include "simulator_object.h"
 
@@ -57,14 +58,16 @@ struct MotionEvents {
 class MotionModel {
  public:
   // environment: the cell's objects (may be empty); self-collision is always checked. object: the
-  // one a plan handles, followed as the hands hold it (simulator_object.h); null: none.
+  // one a plan handles, followed as the hands hold it (simulator_object.h); null: none. supports:
+  // the scene's support surfaces, on which a let-go object must come to rest.
   MotionModel(std::shared_ptr<const geometry::RobotModel> robot, std::vector<geometry::EnvironmentObject> environment,
-              const planning::Plan::Object* object = nullptr);
+              const planning::Plan::Object* object = nullptr, std::vector<geometry::SupportSurface> supports = {});
 
   const geometry::RobotModel& robot() const { return *robot_; }
 
   // Advances every group's motion by dt simulated seconds. When the motion strains the object
-  // both hands hold, every group stops and the alarm is raised (until servoOn): the fault.
+  // both hands hold, or a hand lets it go where nothing holds it up (a drop), every group stops
+  // and the alarm is raised (until servoOn): the fault.
   MotionEvents tick(double dt);
   JointState state() const;
   bool idle(const geometry::JointGroup* group) const;  // nullptr: every group

@@ -1,9 +1,11 @@
 #include "simulator_object.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "planning/closed_chain.h"
 #include "planning/object_model.h"
+#include "planning/support_check.h"
 
 namespace cellplan::execution::sim {
 namespace {
@@ -15,12 +17,24 @@ constexpr double kTcpStill = 1e-3;
 
 }  // namespace
 
-HeldObject::HeldObject(const geometry::RobotModel& robot, const planning::Plan::Object& object,
-                       const Eigen::VectorXd& q)
-    : robot_(robot), kinematics_(robot), T_world_object_(object.initial) {
+namespace {
+
+planning::ObjectModel modelOf(const planning::Plan::Object& object) {
   planning::ObjectOptions options;
   options.scale = object.scale;
-  const planning::ObjectModel model = planning::loadObject(object.mesh, options);
+  return planning::loadObject(object.mesh, options);
+}
+
+}  // namespace
+
+HeldObject::HeldObject(const geometry::RobotModel& robot, const planning::Plan::Object& object,
+                       const Eigen::VectorXd& q, std::vector<geometry::SupportSurface> supports)
+    : robot_(robot),
+      kinematics_(robot),
+      model_(modelOf(object)),
+      supports_(std::move(supports)),
+      T_world_object_(object.initial) {
+  const planning::ObjectModel& model = model_;
   name_ = model.name;
   box_min_ = box_max_ = model.hull.vertices.front();
   for (const Eigen::Vector3d& v : model.hull.vertices) box_min_ = box_min_.cwiseMin(v), box_max_ = box_max_.cwiseMax(v);
@@ -46,6 +60,7 @@ HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
     break;
   }
   const bool both_before = heldByBoth();
+  const bool held_before = std::any_of(hands_.begin(), hands_.end(), [](const Hand& h) { return h.holding; });
   for (Hand& h : hands_) {
     if (!h.arm) continue;
     const double finger = q[h.finger];
@@ -71,6 +86,12 @@ HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
       out.changes.push_back("the " + h.arm->name + " hand lets go of " + name_);
     }
     h.last_finger = finger, h.last_tcp = tcp_at;
+  }
+  const bool held = std::any_of(hands_.begin(), hands_.end(), [](const Hand& h) { return h.holding; });
+  if (held_before && !held && !supports_.empty()) {
+    const planning::SupportVerdict rest =
+        planning::supportAt(model_, T_world_object_, supports_, geometry::kContactTolerance);
+    if (!rest.supported) out.dropped = name_ + " is let go " + rest.why + ": it falls";
   }
   if (heldByBoth() && !both_before) T_first_second_ = tcp(hands_[0]).inverse() * tcp(hands_[1]);
   // A strain is told once: the robot stops on it, and stays strained until a motion relieves it.

@@ -9,7 +9,9 @@
 // off, after a release, holds nothing. Held by one hand, the object moves with it. Held by both (a two-hand carry,
 // or the moment of a hand-over), the hands' relative pose is the one they had when the second
 // took hold, and it must stay so within planning::kChainPositionLimit and kChainAngleLimit
-// (1 mm, 0.5 deg): beyond, the two arms would pull the object apart or drop it.
+// (1 mm, 0.5 deg): beyond, the two arms would pull the object apart or drop it. A hand that lets
+// go while no other holds it must leave it supported (planning/support_check.h) on a support
+// surface of the scene, when the simulator has one: else the object falls, and that is a fault.
 
 #include <Eigen/Core>
 #include <array>
@@ -20,6 +22,8 @@
 #include "geometry/kinematics.h"
 #include "geometry/pose.h"
 #include "geometry/robot_model.h"
+#include "geometry/scene.h"
+#include "planning/object_model.h"
 #include "planning/plan.h"
 
 namespace cellplan::execution::sim {
@@ -29,11 +33,13 @@ class HeldObject {
   static constexpr double kGraspReach = 0.01;  // m around the object's box a TCP may lie and hold it
 
   // Throws InputError when the object's mesh cannot be read.
-  HeldObject(const geometry::RobotModel& robot, const planning::Plan::Object& object, const Eigen::VectorXd& q);
+  HeldObject(const geometry::RobotModel& robot, const planning::Plan::Object& object, const Eigen::VectorXd& q,
+             std::vector<geometry::SupportSurface> supports = {});
 
   struct Followed {
     std::vector<std::string> changes;     // "rarm's hand takes hold of tray_40cm", ... in words
     std::optional<std::string> strained;  // why, when both hands hold it and q strains it
+    std::optional<std::string> dropped;   // why, when the last hand let go where nothing holds it up
   };
   // The robot has moved to q: hands that closed or opened take hold or let go, the object moves
   // with its hand.
@@ -60,6 +66,8 @@ class HeldObject {
   const geometry::RobotModel& robot_;
   geometry::KinematicsData kinematics_;
   std::string name_;
+  planning::ObjectModel model_;
+  std::vector<geometry::SupportSurface> supports_;
   Eigen::Vector3d box_min_, box_max_;  // the object's bounding box, in its frame
   geometry::Pose T_world_object_;
   std::array<Hand, 2> hands_;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,12 @@ using nlohmann::json;
 
 // A path in plan.json: relative to the plan's folder when it lies below it, so that a folder
 // can be moved whole; absolute otherwise.
+std::string armNames(const geometry::RobotModel& robot) {
+  std::string names;
+  for (const auto& arm : robot.arms()) names += (names.empty() ? "" : ", ") + arm.name;
+  return names;
+}
+
 std::string pathText(const std::filesystem::path& file, const std::filesystem::path& path) {
   const auto folder = std::filesystem::absolute(file).parent_path();
   const auto relative = std::filesystem::absolute(path).lexically_relative(folder);
@@ -120,7 +127,10 @@ Plan readPlan(const std::filesystem::path& file, const geometry::RobotModel& rob
       where = "step " + std::to_string(index++) + ": ";
       PlanStep step;
       step.kind = parseKind(s.at("kind").get<std::string>());
-      step.arm = s.value("arm", "");
+      step.arm = s.at("arm").get<std::string>();
+      if (step.arm != "both" &&
+          std::none_of(robot.arms().begin(), robot.arms().end(), [&](const auto& a) { return a.name == step.arm; }))
+        throw InputError("arm \"" + step.arm + "\" is none of the robot's arms (" + armNames(robot) + ") nor \"both\"");
       if (s.contains("grasp") && !s["grasp"].is_null()) step.grasp = s["grasp"].get<int>();
       if (s.contains("placement") && !s["placement"].is_null()) step.placement = s["placement"].get<int>();
       if (s.contains("other_grasp") && !s["other_grasp"].is_null()) step.other_grasp = s["other_grasp"].get<int>();

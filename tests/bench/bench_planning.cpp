@@ -5,11 +5,13 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "geometry/arm_ik.h"
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
+#include "geometry/segment_check.h"
 #include "planning/grasp_planner.h"
 #include "planning/grasp_reachability.h"
 #include "planning/motion_planner.h"
@@ -145,6 +147,69 @@ void BM_PlanTwoHandTask(benchmark::State& state, const char* task) {
   state.counters["regrasps"] = result.stats.regrasps;
   state.counters["edges_planned"] = result.stats.edges_planned;
 }
+
+// The sound segment check against the sampled one it replaced (a collision check every 0.01 rad
+// of the largest joint change), on the same segments: every segment of task 2's plan, cut as the
+// controller is sent it (a point every 0.05 s of the timed path is ~the planner's waypoints here:
+// the plan's own segments), in the task's cell, the robot alone. Per segment, with the counts.
+struct PlanSegments {
+  planning::TaskSetup setup;
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segments;
+};
+
+const PlanSegments& task2Segments() {
+  static const PlanSegments segments = [] {
+    PlanSegments s{planning::setUpTask(planning::readTask(kDatasets + "/tasks/task2_right_cage_to_left_box.json")), {}};
+    const planning::ManipulationResult r = planning::planManipulation(s.setup.problem, {});
+    for (const auto& step : r.plan.steps)
+      for (std::size_t k = 1; k < step.path.size(); ++k) s.segments.emplace_back(step.path[k - 1], step.path[k]);
+    return s;
+  }();
+  return segments;
+}
+
+void BM_SegmentCheckSound(benchmark::State& state) {
+  const PlanSegments& s = task2Segments();
+  geometry::CollisionData data(*s.setup.world);
+  std::size_t configurations = 0, distances = 0, unproved = 0, refused = 0;
+  for (auto _ : state) {
+    for (const auto& [a, b] : s.segments) {
+      const geometry::SegmentCheck r = geometry::checkSegment(*s.setup.world, data, a, b);
+      configurations += static_cast<std::size_t>(r.configurations);
+      distances += static_cast<std::size_t>(r.distance_queries);
+      unproved += static_cast<std::size_t>(r.unproved);
+      refused += !r.free;
+    }
+  }
+  const double n = static_cast<double>(state.iterations() * s.segments.size());
+  state.counters["segments"] = static_cast<double>(s.segments.size());
+  state.counters["s_per_segment"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["configurations"] = static_cast<double>(configurations) / n;
+  state.counters["distance_queries"] = static_cast<double>(distances) / n;
+  state.counters["unproved"] = static_cast<double>(unproved) / n;
+  state.counters["refused"] = static_cast<double>(refused) / n;
+}
+BENCHMARK(BM_SegmentCheckSound)->Unit(benchmark::kMillisecond);
+
+void BM_SegmentCheckSampled(benchmark::State& state) {
+  const PlanSegments& s = task2Segments();
+  geometry::CollisionData data(*s.setup.world);
+  std::size_t checks = 0;
+  for (auto _ : state) {
+    for (const auto& [a, b] : s.segments) {
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.01)));
+      for (int k = 1; k <= n; ++k) {
+        ++checks;
+        if (geometry::checkCollision(*s.setup.world, data, a + (b - a) * (double(k) / n)).collision) break;
+      }
+    }
+  }
+  const double n = static_cast<double>(state.iterations() * s.segments.size());
+  state.counters["segments"] = static_cast<double>(s.segments.size());
+  state.counters["s_per_segment"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["configurations"] = static_cast<double>(checks) / n;
+}
+BENCHMARK(BM_SegmentCheckSampled)->Unit(benchmark::kMillisecond);
 
 double p90(const std::vector<double>& v) {
   std::vector<double> s = v;

@@ -270,11 +270,20 @@ TEST(MotionChecker, SelfCollidingPlanIsRefusedBeforeAnythingMovesOrIsWritten) {
 }
 
 // The cell as a scene with one obstacle: a box standing where the hand-built plan picks.
+// A crate, and the support surface the test plan's box stands on (its bottom at z = -0.24): where
+// a release leaves it, held up.
 geometry::Scene sceneWithBoxAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& size) {
   geometry::TriangleMesh box = test::boxMesh(size);
   for (auto& v : box.vertices) v += centre;
   geometry::Scene scene;
   scene.obstacles.push_back({"crate", "convex", "crate.obj", std::make_shared<const geometry::TriangleMesh>(box)});
+  geometry::SupportSurface table;
+  table.id = "table";
+  table.normal = Eigen::Vector3d::UnitZ();
+  table.offset = 0.24;
+  table.height = -0.24;
+  table.polygon = {{0.15, -0.6, -0.24}, {0.75, -0.6, -0.24}, {0.75, 0.6, -0.24}, {0.15, 0.6, -0.24}};
+  scene.support_surfaces.push_back(table);
   return scene;
 }
 

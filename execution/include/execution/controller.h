@@ -29,6 +29,8 @@ class ControllerError : public std::exception {
   static constexpr int kConnection = -32005;  // the controller went away
   static constexpr int kCollision = -32006;
   static constexpr int kUnsupported = -32007;  // the controller cannot run the motion as planned
+  static constexpr int kDrop = -32013;         // a hand lets go of the object where nothing holds it up
+  static constexpr int kGap = -32014;          // a step does not start where the one before it ended
 
  private:
   std::string what_;

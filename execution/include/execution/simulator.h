@@ -61,6 +61,10 @@
 
 namespace cellplan::execution {
 
+// The longest request line hironx-sim reads (bytes, the newline included): a client splits a
+// longer command (SimulatorClient), a longer line is answered with an error and no id.
+inline constexpr std::size_t kMaxRequestBytes = 1 << 20;
+
 struct SimulatorOptions {
   std::string robot;   // robot description file
   std::string scene;   // scene.json for collision checks of commanded motion; empty: none

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -30,6 +31,9 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kWaitMargin = 10.0;     // s a goal may take beyond its trajectory's duration
 constexpr double kHandTolerance = 1e-4;  // m a finger may be from its commanded opening, reached
+// s without joint states while a goal runs: the controller is taken as frozen (hrpsys publishes
+// them at 100-500 Hz; a frozen one stops them long before its goal's result would be overdue).
+constexpr double kFrozenAfter = 0.5;
 
 [[noreturn]] void lost(const std::string& what) { throw ControllerError(ControllerError::kConnection, what); }
 
@@ -97,6 +101,13 @@ struct RosController::Impl {
     return q;
   }
 
+  // Seconds since the last joint state arrived (infinite before the first).
+  double stateAge() {
+    std::lock_guard lock(state_mutex);
+    return last_state ? std::chrono::duration<double>(Clock::now() - *last_state).count()
+                      : std::numeric_limits<double>::infinity();
+  }
+
   Group& groupOf(const std::string& name) {
     const auto it = groups.find(name);
     if (it == groups.end())
@@ -125,6 +136,9 @@ struct RosController::Impl {
       const auto now = Clock::now();
       if (now > deadline)
         lost(g.action + ": no result " + std::to_string(kWaitMargin) + " s after the trajectory's end");
+      if (const double age = stateAge(); age > kFrozenAfter)
+        lost("no " + options.joint_states + " message for " + std::to_string(age) + " s while " + g.group->name +
+             " moves: the controller is not heard from (frozen?)");
       if (now >= next_check) {  // a lost server or master never answers: look every half second
         if (!g.client->isServerConnected()) lost("the action server " + g.action + " went away");
         if (!ros::master::check()) lost("the ROS master " + ros::master::getURI() + " went away");
