@@ -94,9 +94,7 @@ class Query {
   // Robot and object shapes against the environment through its bounding-volume tree.
   bool environmentCollision(const CollisionRequest& request, CollisionResult& result);
 
-  const std::string& linkName(std::size_t shape) const {
-    return world_.robot().link(w_.robot_shapes[shape].link).name;
-  }
+  const std::string& linkName(std::size_t shape) const { return world_.robot().link(w_.robot_shapes[shape].link).name; }
   const std::string& environmentName(std::size_t shape) const {
     return world_.environment()[w_.environment_owner[shape]].name;
   }

@@ -45,7 +45,8 @@ MotionBound::MotionBound(const RobotModel& robot) : chains_(robot.links().size()
   }
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     const LinkId link(static_cast<std::uint32_t>(l));
-    for (const auto& shape : robot.link(link).collision) shape_weights_.push_back(weights(link, reachFromOrigin(shape)));
+    for (const auto& shape : robot.link(link).collision)
+      shape_weights_.push_back(weights(link, reachFromOrigin(shape)));
   }
 }
 

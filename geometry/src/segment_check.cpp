@@ -108,8 +108,8 @@ void SegmentProof::addPairs(const Eigen::VectorXd& dq, const CollisionRequest& r
   if (request.self) {
     for (std::size_t p = 0; p < w_.self_pairs.size(); ++p) {
       const auto [i, j] = w_.self_pairs[p];
-      pairs_.push_back({robot[i].get(), robot[j].get(), w_.self_pair_weights[p].dot(dq), &query_.linkName(i),
-                        &query_.linkName(j)});
+      pairs_.push_back(
+          {robot[i].get(), robot[j].get(), w_.self_pair_weights[p].dot(dq), &query_.linkName(i), &query_.linkName(j)});
     }
   }
   // Against the cell, which stands still: only the cell's shapes the body's sweep can reach, the
@@ -131,7 +131,7 @@ void SegmentProof::addPairs(const Eigen::VectorXd& dq, const CollisionRequest& r
     for (std::size_t i = 0; i < nr; ++i) {
       if (!query_.checksAgainstLink(m, i)) continue;
       const double t = object.attached_to ? w_.bound.relativeTravel(*object.attached_to, reach[k],
-                                                                     w_.robot_shapes[i].link, shapeReach(i), dq)
+                                                                    w_.robot_shapes[i].link, shapeReach(i), dq)
                                           : travel[i];
       pairs_.push_back({m.object, robot[i].get(), t, &object.name, &query_.linkName(i)});
     }

@@ -3,14 +3,13 @@
 // scene's geometry, and on random motions through a cluttered cell nothing a dense sampling finds
 // in collision is passed.
 
-#include "geometry/segment_check.h"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "geometry/kinematics.h"
 #include "geometry/motion_bound.h"
+#include "geometry/segment_check.h"
 #include "test_support.h"
 
 namespace cellplan::geometry {
@@ -185,8 +184,13 @@ TEST_F(ThinPlate, AFreeMotionIsProvedFree) {
 // A box held in the right hand, 2 cm below its TCP.
 MovableObject heldBox(const RobotModel& robot, const Eigen::Vector3d& size) {
   const Arm& arm = robot.armNamed("right");
-  MovableObject m{"box", CollisionGeometry({PlacedShape{Box{size}, Pose::Identity()}}), arm.tcp, at({0, 0, 0.02}),
-                  {}, true, kContactTolerance};
+  MovableObject m{"box",
+                  CollisionGeometry({PlacedShape{Box{size}, Pose::Identity()}}),
+                  arm.tcp,
+                  at({0, 0, 0.02}),
+                  {},
+                  true,
+                  kContactTolerance};
   for (std::size_t l = 0; l < robot.links().size(); ++l) {
     const std::string& name = robot.links()[l].name;
     if (name.rfind("RHAND", 0) == 0 || name.rfind("RARM_JOINT5", 0) == 0)
@@ -229,7 +233,8 @@ TEST_F(Contact, ASidewaysGrazeIsACollision) {
   box.attached_to.reset();
   box.pose = at({0.35, -0.2, -0.15});
   // A wall whose face is 0.5 mm inside the box's side: lifting does not clear it.
-  const CollisionWorld world(robot_, {boxAt("wall", {0.02, 0.3, 0.3}, at({0.35 + 0.025 + 0.01 - 0.0005, -0.2, -0.15}))});
+  const CollisionWorld world(robot_,
+                             {boxAt("wall", {0.02, 0.3, 0.3}, at({0.35 + 0.025 + 0.01 - 0.0005, -0.2, -0.15}))});
   CollisionData data(world);
   EXPECT_TRUE(checkCollision(world, data, q_, {box}).collision);
 }

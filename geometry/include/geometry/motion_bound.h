@@ -38,10 +38,10 @@ class MotionBound {
  private:
   struct ChainJoint {
     JointId joint;
-    int variable;        // the configuration variable that drives it (a mimic joint's source's)
-    double multiplier;   // |dq_joint| = multiplier |dq_variable|
-    bool revolute;       // revolute or continuous; else prismatic
-    double reach;        // m: at most this from the joint's axis to the link's origin
+    int variable;       // the configuration variable that drives it (a mimic joint's source's)
+    double multiplier;  // |dq_joint| = multiplier |dq_variable|
+    bool revolute;      // revolute or continuous; else prismatic
+    double reach;       // m: at most this from the joint's axis to the link's origin
   };
   // The moving joints from the root to each link, root first.
   std::vector<std::vector<ChainJoint>> chains_;

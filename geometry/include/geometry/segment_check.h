@@ -29,8 +29,8 @@ struct SegmentCheckOptions {
 
 struct SegmentCheck {
   bool free = true;
-  CollidingPair pair;  // when not free: the first pair found in collision
-  double at = 0.0;     // when not free: where along the segment (0 at a, 1 at b)
+  CollidingPair pair;        // when not free: the first pair found in collision
+  double at = 0.0;           // when not free: where along the segment (0 at a, 1 at b)
   int configurations = 0;    // placed (forward kinematics)
   int distance_queries = 0;  // FCL distance computations
   int unproved = 0;          // pieces taken at unproved_step, not proved
