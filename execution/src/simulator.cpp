@@ -758,7 +758,7 @@ int runSimulator(const SimulatorOptions& options) {
   std::thread interpolator([&] {
     sim::interpolate(model, options.time_scale, stop_requested, [&](const sim::MotionEvents& e) {
       for (const std::string& hold : e.holds) std::cerr << "hironx-sim: " << hold << "\n";
-      if (e.fault) log.write("object strained", *e.fault, 0, e.stop);
+      if (e.fault) log.write(e.cause, *e.fault, 0, e.stop);
     });
   });
   {

@@ -43,6 +43,7 @@ MotionEvents MotionModel::tick(double dt) {
     events.holds.insert(events.holds.end(), followed.changes.begin(), followed.changes.end());
     if (!followed.strained && !followed.dropped) continue;
     alarm_ = true;
+    events.cause = followed.dropped ? "object dropped" : "object strained";
     events.fault = followed.dropped ? std::move(followed.dropped) : std::move(followed.strained);
     events.stop = clear(nullptr);
     break;

@@ -51,7 +51,8 @@ struct StopResult {
 // or let go, in words, and the stop it caused when it strained it (why, and the stop).
 struct MotionEvents {
   std::vector<std::string> holds;
-  std::optional<std::string> fault;
+  std::optional<std::string> fault;  // why the robot stopped on its own
+  std::string cause;                 // the fault's kind: "object strained" or "object dropped"
   StopResult stop;
 };
 

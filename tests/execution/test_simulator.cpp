@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "execution/executor.h"
+#include "execution/simulator.h"
 #include "execution/simulator_client.h"
 #include "sim_process.h"
 #include "sim_socket.h"
@@ -147,6 +148,48 @@ TEST(Simulator, KilledServerIsReportedWithTheStep) {
   ASSERT_TRUE(r.failed_step.has_value());
   EXPECT_EQ(*r.failed_step, 0u);
   EXPECT_NE(r.reason.find("connection lost"), std::string::npos) << r.reason;
+}
+
+// A step of 16,001 points (1.5 MB as one request, over hironx-sim's 1 MiB line) is sent as
+// requests that fit, and runs to its end as one motion.
+TEST(Simulator, AStepLongerThanOneRequestIsSplitAndRunsWhole) {
+  SimProcess sim({"--time-scale", "200"});
+  const auto& robot = *hironx();
+  SimulatorClient client(robot, sim.address());
+  const Eigen::VectorXd a = geometry::groupValues(robot.groupNamed("rarm"), client.jointAngles());
+  std::vector<Eigen::VectorXd> angles;
+  std::vector<double> tms;
+  for (int k = 1; k <= 16001; ++k) {
+    Eigen::VectorXd q = a;
+    q[0] += 0.3 * std::sin(0.5 * std::numbers::pi * k / 16001.0);  // 0.3 rad out over 80 s
+    angles.push_back(q);
+    tms.push_back(0.005);
+  }
+  json points = json::array();
+  for (const auto& q : angles) points.push_back(std::vector<double>(q.data(), q.data() + q.size()));
+  ASSERT_GT(json({{"group", "rarm"}, {"angles", points}, {"tms", tms}}).dump().size(), kMaxRequestBytes);
+  client.setJointAnglesSequenceOfGroup("rarm", angles, tms);
+  client.waitInterpolationOfGroup("rarm");
+  EXPECT_LT(
+      (geometry::groupValues(robot.groupNamed("rarm"), client.jointAngles()) - angles.back()).cwiseAbs().maxCoeff(),
+      1e-9);
+}
+
+// An answer without an id (a request hironx-sim could not read) ends the call at once, with the
+// controller's reason, instead of waiting for an answer that never comes.
+TEST(Simulator, AnErrorWithoutAnIdEndsTheCallAtOnce) {
+  SimProcess sim({"--time-scale", "50"});
+  SimulatorClient client(*hironx(), sim.address(), 120.0);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    client.call("setJointAnglesOfGroup", json{{"pad", std::string(2 << 20, 'x')}}.dump());
+    FAIL() << "an unreadable request was answered";
+  } catch (const ControllerError& e) {
+    EXPECT_NE(std::string(e.what()).find("could not read the setJointAnglesOfGroup request: request longer than 1 MiB"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
 }
 
 TEST(Simulator, SecondClientCannotTakeControlWhileOneHoldsIt) {

@@ -53,6 +53,38 @@ TEST_F(HeldBox, ClosingAStillHandOnItTakesHoldAndOpeningLetsGo) {
   EXPECT_LT((box.pose().translation() - tcp.translation()).norm(), 1e-9);
 }
 
+// A surface `below` under the box's bottom where it starts (its centre 5 cm above the bottom).
+geometry::SupportSurface surfaceUnder(const geometry::Pose& box, double below) {
+  const double z = box.translation().z() - 0.05 - below;
+  geometry::SupportSurface s;
+  s.id = "table";
+  s.normal = Eigen::Vector3d::UnitZ();
+  s.offset = -z;
+  s.height = z;
+  s.polygon = {{0.0, -0.8, z}, {0.8, -0.8, z}, {0.8, 0.8, z}, {0.0, 0.8, z}};
+  return s;
+}
+
+// Let go where a support surface holds it up, the box rests; let go 30 mm above one, it falls:
+// the drop is said, with where.
+TEST_F(HeldBox, LettingGoWhereNothingHoldsItUpIsADrop) {
+  box_.initial.linear().setIdentity();  // upright, standing on its 5 x 5 cm face
+  for (const auto& [below, drops] : std::vector<std::pair<double, bool>>{{0.0, false}, {0.03, true}}) {
+    q_[finger_] = 0.035;
+    HeldObject box(*robot_, box_, q_, {surfaceUnder(box_.initial, below)});
+    q_[finger_] = 0.025;
+    follow(box);
+    follow(box);  // closed: held
+    q_[finger_] = 0.035;
+    const HeldObject::Followed f = box.follow(q_);
+    EXPECT_EQ(f.changes, std::vector<std::string>{"the right hand lets go of box_5x5x10"});
+    EXPECT_EQ(f.dropped.has_value(), drops) << below;
+    if (drops) {
+      EXPECT_EQ(f.dropped.value_or(""), "box_5x5x10 is let go 30.0 mm above table: nothing holds it up: it falls");
+    }
+  }
+}
+
 TEST_F(HeldBox, AHandClosingAsItsArmMovesOffHoldsNothing) {
   HeldObject box(*robot_, box_, q_);
   // Each step a little closer and 0.5 mrad of the shoulder (about 0.2 mm at the TCP, within the

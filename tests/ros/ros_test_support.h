@@ -91,6 +91,9 @@ class Child {
   void terminate() {
     if (pid_ > 0) ::kill(pid_, SIGTERM);
   }
+  void signal(int sig) {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
   std::string output() const {
     std::ifstream in(output_);
     std::stringstream s;

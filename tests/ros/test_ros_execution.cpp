@@ -138,6 +138,24 @@ class RosExecution : public ::testing::Test {
     return sim;
   }
 
+  // `cellplan execute` of task 1's plan on the ROS interface, once an arm is seen moving at
+  // 0.1 rad/s or more (null, with a failure, when none does within 30 s).
+  static std::unique_ptr<Child> executeUntilTheArmMoves(const std::string& name) {
+    JointStateRecorder recorder(*node_, *hironx());
+    auto execute = std::make_unique<Child>(
+        std::vector<std::string>{cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
+        folder_ / (name + ".log"));
+    const auto started = Clock::now();
+    while (recorder.samples().empty() || armSpeed(*hironx(), recorder.samples().back()) < 0.1) {
+      if (Clock::now() - started > std::chrono::seconds(30)) {
+        ADD_FAILURE() << "no arm moved: " << execute->output();
+        return nullptr;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return execute;
+  }
+
   static inline fs::path folder_;
   static inline std::unique_ptr<RosMaster> master_;
   static inline ros::CallbackQueue queue_;
@@ -248,23 +266,38 @@ TEST_F(RosExecution, AMotionIntoACollisionOnlyTheControllerSeesIsAFaultWithTheRe
 // The controller lost mid-motion (killed): a connection error, and no stop claimed that was not seen.
 TEST_F(RosExecution, AControllerLostMidMotionIsAConnectionFaultAndNoStopIsClaimed) {
   auto sim = startSimulator("sim_lost", {});
-  JointStateRecorder recorder(*node_, *hironx());
-  Child execute({cellplanProgram(), "execute", (folder_ / "plan.json").string(), "--ros"},
-                folder_ / "execute_lost.log");
-  const auto started = Clock::now();
-  while (recorder.samples().empty() || armSpeed(*hironx(), recorder.samples().back()) < 0.1) {
-    ASSERT_LT(Clock::now() - started, std::chrono::seconds(30)) << execute.output();
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  auto execute = executeUntilTheArmMoves("execute_lost");
+  ASSERT_TRUE(execute);
   sim.reset();  // SIGKILL
   const auto lost = Clock::now();
-  EXPECT_EQ(execute.wait(60), 1) << execute.output();
-  const std::string out = execute.output();
+  EXPECT_EQ(execute->wait(60), 1) << execute->output();
+  const std::string out = execute->output();
   std::cout << "lost controller: execute ended " << std::setprecision(2)
             << std::chrono::duration<double>(Clock::now() - lost).count() << " s after the kill\n"
             << out.substr(out.find("execution stopped") == std::string::npos ? 0 : out.find("execution stopped"));
   EXPECT_NE(out.find("went away"), std::string::npos) << out;
   EXPECT_NE(out.find("STOP NOT CONFIRMED"), std::string::npos) << out;
+}
+
+// The controller frozen mid-motion (SIGSTOP): its joint states stop, and that is the fault half a
+// second later, not when the trajectory's result is overdue (10 s after its planned end); the
+// stop after it is not claimed, as the arms cannot be seen.
+TEST_F(RosExecution, AFrozenControllerIsAFaultWithinHalfASecond) {
+  auto sim = startSimulator("sim_frozen", {});
+  auto execute = executeUntilTheArmMoves("execute_frozen");
+  ASSERT_TRUE(execute);
+  sim->signal(SIGSTOP);
+  const auto frozen = Clock::now();
+  EXPECT_EQ(execute->wait(30), 1) << execute->output();
+  const double after = std::chrono::duration<double>(Clock::now() - frozen).count();
+  sim->signal(SIGCONT);
+  const std::string out = execute->output();
+  std::cout << "frozen controller: execute ended " << std::setprecision(2) << after << " s after SIGSTOP\n";
+  EXPECT_NE(out.find("no /joint_states message for 0.5"), std::string::npos) << out;
+  EXPECT_NE(out.find("not heard from"), std::string::npos) << out;
+  EXPECT_NE(out.find("STOP NOT CONFIRMED"), std::string::npos) << out;  // a frozen controller's arms are not seen
+  EXPECT_LT(after, 6.0) << out;  // the fault, then the stop's own look at the arms, then the exit  // 0.5 s of silence,
+                                 // then the stop and the process exit
 }
 
 // `cellplan run --controller ros`: the whole job (perceive, plan, execute) onto the ROS interface.

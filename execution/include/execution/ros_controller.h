@@ -14,7 +14,9 @@
 //
 // No state is claimed that was not seen: before the first /joint_states message, or when the last
 // one is older than `stale_after_s`, jointAngles() and status() throw ControllerError kConnection
-// saying so; a joint of the robot missing from /joint_states is named. The bridge publishes no
+// saying so; a joint of the robot missing from /joint_states is named. While a goal runs, joint
+// states that stop for `stale_after_s` end the wait at once with kConnection (a frozen controller),
+// and a stop after it is not confirmed: the arms cannot be seen. The bridge publishes no
 // servo state on ROS: status() reports the servos on once joint states arrive, and a goal the
 // servos refuse comes back aborted with the controller's reason. servoOn/servoOff are not
 // offered over ROS and throw (kServoOff) saying so.
@@ -43,7 +45,10 @@ struct RosControllerOptions {
   std::map<std::string, std::string> hands{{"rhand", "/rhand/set_hand_width"}, {"lhand", "/lhand/set_hand_width"}};
   std::string joint_states = "/joint_states";
   double connect_timeout_s = 5.0;  // for the master, each action server and the first joint states
-  double stale_after_s = 1.0;      // joint states older than this are not the robot's state
+  // Joint states older than this are not the robot's state: no angle is claimed from them, and a
+  // goal running while none newer arrives is a fault (the controller frozen). hrpsys publishes
+  // them at 100-500 Hz.
+  double stale_after_s = 0.5;
 };
 
 // The ROS error code of a cancelled goal (a stop): not one of the simulator's JSON-RPC codes.

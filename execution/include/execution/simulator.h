@@ -44,6 +44,9 @@
 // within 1 mm and 0.5 deg: a motion command that would strain it is refused (-32006) when the
 // hands' state through it is known, and a motion that does strain it stops every group and
 // raises the servo alarm (cause "object strained"), as the real arms would fault on the load.
+// With --scene too, a hand that lets go of the object while no other holds it must leave it
+// resting stably on a support surface (planning/support_check.h): else it falls, every group
+// stops and the alarm is raised (cause "object dropped").
 //
 // Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm, a
 // strained object) is

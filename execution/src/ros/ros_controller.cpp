@@ -31,9 +31,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kWaitMargin = 10.0;     // s a goal may take beyond its trajectory's duration
 constexpr double kHandTolerance = 1e-4;  // m a finger may be from its commanded opening, reached
-// s without joint states while a goal runs: the controller is taken as frozen (hrpsys publishes
-// them at 100-500 Hz; a frozen one stops them long before its goal's result would be overdue).
-constexpr double kFrozenAfter = 0.5;
 
 [[noreturn]] void lost(const std::string& what) { throw ControllerError(ControllerError::kConnection, what); }
 
@@ -136,7 +133,7 @@ struct RosController::Impl {
       const auto now = Clock::now();
       if (now > deadline)
         lost(g.action + ": no result " + std::to_string(kWaitMargin) + " s after the trajectory's end");
-      if (const double age = stateAge(); age > kFrozenAfter)
+      if (const double age = stateAge(); age > options.stale_after_s)
         lost("no " + options.joint_states + " message for " + std::to_string(age) + " s while " + g.group->name +
              " moves: the controller is not heard from (frozen?)");
       if (now >= next_check) {  // a lost server or master never answers: look every half second

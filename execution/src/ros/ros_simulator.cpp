@@ -234,7 +234,7 @@ int runRosSimulatorInModule(const SimulatorOptions& options) {
   std::thread interpolator([&] {
     sim::interpolate(model, options.time_scale, stop_requested, [](const sim::MotionEvents& e) {
       for (const std::string& hold : e.holds) std::cerr << "hironx-sim: " << hold << std::endl;
-      if (e.fault) logStop("object strained: " + *e.fault, e.stop);
+      if (e.fault) logStop(e.cause + ": " + *e.fault, e.stop);
     });
   });
   {
