@@ -143,6 +143,10 @@ foreach(bench bench_geometry bench_planning bench_execution)
   target_link_libraries(${bench} PRIVATE cellplan::execution cellplan::planning cellplan::geometry benchmark::benchmark
     cellplan_warnings)
 endforeach()
+# Plans over seeds, each plan's executed motion replayed at 0.1 mm (scripts/replay_seeds.sh).
+add_executable(replay_plans bench/replay_plans.cpp)
+target_include_directories(replay_plans PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(replay_plans PRIVATE cellplan::execution cellplan::planning cellplan::geometry cellplan_warnings)
 add_executable(bench_perception bench/bench_perception.cpp)
 target_include_directories(bench_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_perception PRIVATE cellplan::perception benchmark::benchmark pcl_common pcl_filters pcl_segmentation

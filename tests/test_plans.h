@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "geometry/arm_ik.h"
+#include "geometry/scene.h"
 #include "planning/plan.h"
 #include "planning/reachability.h"
 
@@ -49,6 +50,18 @@ inline planning::Plan rightPickAndPlace(const geometry::RobotModel& robot, doubl
       {StepKind::kRelease, "right", 0, 1, {place, released}},
       {StepKind::kRetreat, "right", std::nullopt, 1, {released, away}}};
   return plan;
+}
+
+// A horizontal support surface at height z over x in [0.15, 0.75], y in [-0.6, 0.6] (the test
+// plans' table): where a release leaves the box held up.
+inline geometry::SupportSurface tableSurface(double z) {
+  geometry::SupportSurface table;
+  table.id = "table";
+  table.normal = Eigen::Vector3d::UnitZ();
+  table.offset = -z;
+  table.height = z;
+  table.polygon = {{0.15, -0.6, z}, {0.75, -0.6, z}, {0.75, 0.6, z}, {0.15, 0.6, z}};
+  return table;
 }
 
 // One transit of the right arm from the initial pose into its own chest: within every joint

@@ -209,12 +209,22 @@ std::size_t MotionChecker::check(const std::vector<std::pair<double, Eigen::Vect
     }
     const Eigen::VectorXd& from = points[k - 1].second;
     checkSpeeds(robot(), from, q, tm, k, t);
-    // Proved free along the whole chord, not sampled (geometry/segment_check.h).
-    const geometry::SegmentCheck segment = geometry::checkSegment(*world_, data, from, q, objects);
-    checks += static_cast<std::size_t>(segment.configurations);
-    if (!segment.free) throw collision(segment.pair, t - tm + segment.at * tm);
+    const double fastest = geometry::fastestPoint(*world_, from, q, objects);
+    if (replay_step) {
+      const int samples = std::max(1, static_cast<int>(std::ceil(fastest / *replay_step)));
+      for (int s = 1; s <= samples; ++s, ++checks) {
+        const double f = static_cast<double>(s) / samples;
+        const auto r = geometry::checkCollision(*world_, data, from + f * (q - from), objects);
+        if (r.collision) throw collision(r.pairs.front(), t - tm + f * tm);
+      }
+    } else {
+      // Proved free along the whole chord, not sampled (geometry/segment_check.h).
+      const geometry::SegmentCheck segment = geometry::checkSegment(*world_, data, from, q, objects);
+      checks += static_cast<std::size_t>(segment.configurations);
+      if (!segment.free) throw collision(segment.pair, t - tm + segment.at * tm);
+    }
     if (!chain) continue;
-    const int pieces = std::max(1, static_cast<int>(std::ceil(segment.fastest / kChainStep)));
+    const int pieces = std::max(1, static_cast<int>(std::ceil(fastest / kChainStep)));
     for (int s = 1; s <= pieces; ++s) {
       const double f = static_cast<double>(s) / pieces;
       checkChain(robot(), kinematics, *holding, from + f * (q - from), t - tm + f * tm);

@@ -28,6 +28,11 @@ struct Piece {
   std::vector<double> clear0, clear1;
 };
 
+// A held shape's reach from its link's origin (motion_bound.h's radius).
+double reachFromLink(const MovableObject& object, const FclShape& shape) {
+  return (object.pose * shape.centre).norm() + shape.radius;
+}
+
 bool inContact(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
   static const fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
@@ -98,7 +103,7 @@ void SegmentProof::addPairs(const Eigen::VectorXd& dq, const CollisionRequest& r
     const auto& m = query_.movable()[k];
     const MovableObject& object = query_.objects()[m.owner];
     if (!object.attached_to) continue;
-    reach[k] = (object.pose * m.shape->centre).norm() + m.shape->radius;
+    reach[k] = reachFromLink(object, *m.shape);
     travel[nr + k] = w_.bound.travel(*object.attached_to, reach[k], dq);
   }
   result_.fastest = travel.empty() ? 0.0 : *std::max_element(travel.begin(), travel.end());
@@ -225,6 +230,18 @@ bool SegmentProof::bisect(std::deque<Piece>& pieces) {
 }
 
 }  // namespace
+
+double fastestPoint(const CollisionWorld& world, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                    const std::vector<MovableObject>& objects) {
+  const Eigen::VectorXd dq = (b - a).cwiseAbs();
+  double fastest = world.motionBound().fastestPoint(a, b);
+  for (const auto& object : objects) {
+    if (!object.attached_to) continue;
+    for (const auto& shape : object.geometry.impl().shapes)
+      fastest = std::max(fastest, world.motionBound().travel(*object.attached_to, reachFromLink(object, shape), dq));
+  }
+  return fastest;
+}
 
 SegmentCheck checkSegment(const CollisionWorld& world, CollisionData& data, const Eigen::VectorXd& a,
                           const Eigen::VectorXd& b, const std::vector<MovableObject>& objects,

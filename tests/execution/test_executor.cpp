@@ -277,13 +277,7 @@ geometry::Scene sceneWithBoxAt(const Eigen::Vector3d& centre, const Eigen::Vecto
   for (auto& v : box.vertices) v += centre;
   geometry::Scene scene;
   scene.obstacles.push_back({"crate", "convex", "crate.obj", std::make_shared<const geometry::TriangleMesh>(box)});
-  geometry::SupportSurface table;
-  table.id = "table";
-  table.normal = Eigen::Vector3d::UnitZ();
-  table.offset = 0.24;
-  table.height = -0.24;
-  table.polygon = {{0.15, -0.6, -0.24}, {0.75, -0.6, -0.24}, {0.75, 0.6, -0.24}, {0.15, 0.6, -0.24}};
-  scene.support_surfaces.push_back(table);
+  scene.support_surfaces.push_back(test::tableSurface(-0.24));
   return scene;
 }
 

@@ -28,13 +28,7 @@ geometry::Scene tableCell() {
   geometry::TriangleMesh top = test::boxMesh({0.6, 1.2, 0.04});
   for (auto& v : top.vertices) v += Eigen::Vector3d(0.45, 0.0, -0.26);
   scene.obstacles.push_back({"table", "convex", "table.obj", std::make_shared<const geometry::TriangleMesh>(top)});
-  geometry::SupportSurface table;
-  table.id = "table";
-  table.normal = Eigen::Vector3d::UnitZ();
-  table.offset = 0.24;
-  table.height = -0.24;
-  table.polygon = {{0.15, -0.6, -0.24}, {0.75, -0.6, -0.24}, {0.75, 0.6, -0.24}, {0.15, 0.6, -0.24}};
-  scene.support_surfaces.push_back(table);
+  scene.support_surfaces.push_back(test::tableSurface(-0.24));
   return scene;
 }
 

@@ -104,7 +104,7 @@ class ThinPlate : public ::testing::Test {
     const Eigen::Vector3d half = 0.5 * std::get<Box>(box.geometry).size;
     const auto shape = [&](double g) { return linkPose(robot, finger, a + g * (b - a)) * box.pose; };
     const Pose here = shape(f), next = shape(f + 1e-4);
-    Eigen::Vector3d corner, v;
+    Eigen::Vector3d corner = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::UnitX();
     double fastest = -1.0;
     for (int i = 0; i < 8; ++i) {
       const Eigen::Vector3d c(i & 1 ? half.x() : -half.x(), i & 2 ? half.y() : -half.y(), i & 4 ? half.z() : -half.z());

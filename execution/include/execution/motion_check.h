@@ -76,6 +76,10 @@ class MotionChecker {
   std::shared_ptr<const geometry::RobotModel> robotPtr() const { return robot_; }
   bool checksCell() const { return checks_cell_; }
   bool checksObject() const { return object_ != nullptr; }
+  // m of the fastest point (robot or held object): when set, every chord is sampled this finely
+  // with exact collision tests instead of proved free: the independent replay that checks the
+  // proof (tests, scripts/replay_seeds.sh), never a route to a robot.
+  std::optional<double> replay_step;
 
   // The robot alone (and the cell). Throws ControllerError (kLimit, kCollision) naming the time,
   // the joint or the bodies. Returns the number of configurations placed.

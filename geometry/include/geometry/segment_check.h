@@ -43,4 +43,9 @@ SegmentCheck checkSegment(const CollisionWorld& world, CollisionData& data, cons
                           const Eigen::VectorXd& b, const std::vector<MovableObject>& objects = {},
                           const CollisionRequest& request = {}, const SegmentCheckOptions& options = {});
 
+// The bound on how far any point of the robot or of a held object moves from a to b (m): what a
+// sampled check's step is stated in.
+double fastestPoint(const CollisionWorld& world, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                    const std::vector<MovableObject>& objects = {});
+
 }  // namespace cellplan::geometry
