@@ -288,7 +288,10 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       Eigen::VectorXd here = controller.jointAngles();
       bool body_off = false;
-      if (handsDiffer(robot, here, step.path.front(), options.tolerance, body_off) && !body_off) {
+      // A fresh run sets the hands to where the plan starts them. A resume does not: a hand may
+      // be closed on the object, and goes on from where it is, along the step, like the arms.
+      const bool resuming = options.resume || options.resume_from > 0;
+      if (!resuming && handsDiffer(robot, here, step.path.front(), options.tolerance, body_off) && !body_off) {
         sent = true;
         result.motion_time += handsToStart(robot, here, step.path.front(), controller, limits, options.tolerance);
         here = controller.jointAngles();
@@ -297,7 +300,7 @@ ExecutionResult executePlan(const MotionChecker& checker, const planning::Plan& 
       TimedPath to_run = timed;
       if (!on_start) {
         // Only a resume starts away from the step's start; a fresh run starts where the plan does.
-        if (!options.resume && options.resume_from == 0) requireOnStart(robot, plan, i, here, options);
+        if (!resuming) requireOnStart(robot, plan, i, here, options);
         double off_path = 0.0;
         const auto rest = remainingPath(robot, timed, here, options.sample_period, off_path);
         if (off_path > options.resume_distance) requireOnStep(robot, plan, i, here, off_path, limits, options);

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <iomanip>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <unordered_map>
 
 #include "geometry/errors.h"
@@ -254,8 +256,14 @@ std::optional<std::string> RobotModel::limitViolation(const Eigen::VectorXd& q, 
   }
   for (int i = 0; i < variableCount(); ++i) {
     if (!(q[i] >= lower_[i] - tolerance && q[i] <= upper_[i] + tolerance)) {
-      return variableName(i) + " = " + std::to_string(q[i]) + " outside [" + std::to_string(lower_[i]) + ", " +
-             std::to_string(upper_[i]) + "]";
+      // The overshoot said as such: a value a hair past a limit prints as the limit itself.
+      std::ostringstream what;
+      what << variableName(i) << " = " << std::setprecision(9) << q[i] << " outside [" << lower_[i] << ", " << upper_[i]
+           << "]";
+      if (std::isfinite(q[i]))
+        what << ", " << std::setprecision(3) << std::abs(q[i] < lower_[i] ? lower_[i] - q[i] : q[i] - upper_[i])
+             << (joint(variableJoint(i)).type == JointType::kPrismatic ? " m" : " rad") << " beyond";
+      return what.str();
     }
   }
   return std::nullopt;

@@ -168,5 +168,35 @@ TEST(PlanSoundness, AnArmThatIsNoneOfTheRobotsIsBadInput) {
   }
 }
 
+// The dry run, with the hand widths it is sent.
+class RecordingController : public DryRunController {
+ public:
+  using DryRunController::DryRunController;
+  void setHandWidth(const std::string& hand, double width, double tm) override {
+    widths.emplace_back(hand, width);
+    DryRunController::setHandWidth(hand, width, tm);
+  }
+  std::vector<std::pair<std::string, double>> widths;
+};
+
+// A resume in the middle of a grasp, the hand half closed on the box: it closes on from there; it
+// is never opened to where the step started.
+TEST(PlanSoundness, AResumeInAGraspDoesNotReopenTheHand) {
+  const geometry::Scene cell = tableCell();
+  const planning::Plan plan = withBox(test::rightPickAndPlace(*hironx()));
+  const auto& grasp = plan.steps[2].path;  // the hand 80 -> 50 mm
+  const Eigen::VectorXd half = 0.5 * (grasp.front() + grasp.back());
+  RecordingController controller(*hironx(), half);
+  ExecutionOptions options;
+  options.resume_from = 2;
+  options.resume = true;
+  const MotionChecker checker(hironx(), &cell, &*plan.object);
+  const ExecutionResult r = executePlan(checker, plan, controller, options, {});
+  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_FALSE(controller.widths.empty());
+  EXPECT_EQ(controller.widths.front().first, "rhand");
+  EXPECT_NEAR(controller.widths.front().second, 2.0 * grasp.back()[hand("rhand")], 1e-9);  // closing on
+}
+
 }  // namespace
 }  // namespace cellplan::execution

@@ -253,5 +253,15 @@ TEST(RobotLoader, HironxDescriptionHasItsGroupsArmsAndNamedPoses) {
   EXPECT_THROW(robot.namedPose("dance"), InputError);
 }
 
+// A value a hair past its limit is said with the overshoot, not printed as the limit itself.
+TEST(RobotModel, ALimitViolationSaysByHowMuch) {
+  const RobotModel& robot = *test::hironx();
+  Eigen::VectorXd q = robot.defaultConfiguration();
+  const int v = robot.groupNamed("rarm").variables[1];
+  q[v] = robot.upperLimits()[v] + 2e-7;
+  const std::string why = robot.limitViolation(q).value_or("");
+  EXPECT_EQ(why.rfind("RARM_JOINT1 = 1.0472002 outside [-2.44346, 1.0472], 2e-07 rad beyond", 0), 0u) << why;
+}
+
 }  // namespace
 }  // namespace cellplan::geometry
