@@ -8,6 +8,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "execution/motion_check.h"
+#include "execution/time_parameterization.h"
 #include "geometry/arm_ik.h"
 #include "geometry/robot_loader.h"
 #include "geometry/scene.h"
@@ -149,31 +151,42 @@ void BM_PlanTwoHandTask(benchmark::State& state, const char* task) {
 }
 
 // The sound segment check against the sampled one it replaced (a collision check every 0.01 rad
-// of the largest joint change), on the same segments: every segment of task 2's plan, cut as the
-// controller is sent it (a point every 0.05 s of the timed path is ~the planner's waypoints here:
-// the plan's own segments), in the task's cell, the robot alone. Per segment, with the counts.
+// of the largest joint change), on the same segments of task 2's plan in its cell, the robot
+// alone: /0 the plan's own segments (what the planner checks), /1 the chords the controller is
+// sent (a point every 0.05 s of the timed path: what the motion check checks). Per segment.
 struct PlanSegments {
   planning::TaskSetup setup;
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segments;
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> planned, executed;
 };
 
 const PlanSegments& task2Segments() {
   static const PlanSegments segments = [] {
-    PlanSegments s{planning::setUpTask(planning::readTask(kDatasets + "/tasks/task2_right_cage_to_left_box.json")), {}};
+    PlanSegments s{planning::setUpTask(planning::readTask(kDatasets + "/tasks/task2_right_cage_to_left_box.json")),
+                   {},
+                   {}};
     const planning::ManipulationResult r = planning::planManipulation(s.setup.problem, {});
-    for (const auto& step : r.plan.steps)
-      for (std::size_t k = 1; k < step.path.size(); ++k) s.segments.emplace_back(step.path[k - 1], step.path[k]);
+    const execution::TimingLimits limits = execution::timingLimits(*s.setup.robot);
+    for (const auto& step : r.plan.steps) {
+      for (std::size_t k = 1; k < step.path.size(); ++k) s.planned.emplace_back(step.path[k - 1], step.path[k]);
+      const auto points = execution::executedPoints(execution::parameterize(step.path, limits), 0.05);
+      for (std::size_t k = 1; k < points.size(); ++k) s.executed.emplace_back(points[k - 1].second, points[k].second);
+    }
     return s;
   }();
   return segments;
 }
 
+const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& segmentsOf(const benchmark::State& state) {
+  return state.range(0) == 0 ? task2Segments().planned : task2Segments().executed;
+}
+
 void BM_SegmentCheckSound(benchmark::State& state) {
   const PlanSegments& s = task2Segments();
+  const auto& segments = segmentsOf(state);
   geometry::CollisionData data(*s.setup.world);
   std::size_t configurations = 0, distances = 0, unproved = 0, refused = 0;
   for (auto _ : state) {
-    for (const auto& [a, b] : s.segments) {
+    for (const auto& [a, b] : segments) {
       const geometry::SegmentCheck r = geometry::checkSegment(*s.setup.world, data, a, b);
       configurations += static_cast<std::size_t>(r.configurations);
       distances += static_cast<std::size_t>(r.distance_queries);
@@ -181,22 +194,23 @@ void BM_SegmentCheckSound(benchmark::State& state) {
       refused += !r.free;
     }
   }
-  const double n = static_cast<double>(state.iterations() * s.segments.size());
-  state.counters["segments"] = static_cast<double>(s.segments.size());
+  const double n = static_cast<double>(state.iterations() * segments.size());
+  state.counters["segments"] = static_cast<double>(segments.size());
   state.counters["s_per_segment"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["configurations"] = static_cast<double>(configurations) / n;
   state.counters["distance_queries"] = static_cast<double>(distances) / n;
   state.counters["unproved"] = static_cast<double>(unproved) / n;
   state.counters["refused"] = static_cast<double>(refused) / n;
 }
-BENCHMARK(BM_SegmentCheckSound)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentCheckSound)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_SegmentCheckSampled(benchmark::State& state) {
   const PlanSegments& s = task2Segments();
+  const auto& segments = segmentsOf(state);
   geometry::CollisionData data(*s.setup.world);
   std::size_t checks = 0;
   for (auto _ : state) {
-    for (const auto& [a, b] : s.segments) {
+    for (const auto& [a, b] : segments) {
       const int n = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.01)));
       for (int k = 1; k <= n; ++k) {
         ++checks;
@@ -204,12 +218,12 @@ void BM_SegmentCheckSampled(benchmark::State& state) {
       }
     }
   }
-  const double n = static_cast<double>(state.iterations() * s.segments.size());
-  state.counters["segments"] = static_cast<double>(s.segments.size());
+  const double n = static_cast<double>(state.iterations() * segments.size());
+  state.counters["segments"] = static_cast<double>(segments.size());
   state.counters["s_per_segment"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["configurations"] = static_cast<double>(checks) / n;
 }
-BENCHMARK(BM_SegmentCheckSampled)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentCheckSampled)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 double p90(const std::vector<double>& v) {
   std::vector<double> s = v;
