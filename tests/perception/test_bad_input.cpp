@@ -186,7 +186,8 @@ TEST_F(BadJointStates, AValueThatIsNotAFiniteNumber) {
 
 TEST_F(BadJointStates, AnAngleOutOfItsLimits) {
   // The initial pose's RARM_JOINT2 (the elbow) is -1.745 rad; its limits are [-2.758, 0].
-  EXPECT_NE(spoilt(" -1.745329252 ", " 0.5 ").find("joint_states.txt:3: RARM_JOINT2 = 0.500000 outside"),
+  EXPECT_NE(spoilt(" -1.745329252 ", " 0.5 ")
+                .find("joint_states.txt:3: RARM_JOINT2 = 0.5 outside [-2.75762, 0], 0.5 rad beyond"),
             std::string::npos)
       << error();
 }

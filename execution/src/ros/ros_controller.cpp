@@ -31,6 +31,13 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kWaitMargin = 10.0;     // s a goal may take beyond its trajectory's duration
 constexpr double kHandTolerance = 1e-4;  // m a finger may be from its commanded opening, reached
+// A sanitizer build (scripts/sanitize.sh) runs hironx-sim --ros several times slower, its joint
+// states further apart: their age limit is scaled by as much, as the planner's wall-clock caps are.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kStaleScale = 10.0;
+#else
+constexpr double kStaleScale = 1.0;
+#endif
 
 [[noreturn]] void lost(const std::string& what) { throw ControllerError(ControllerError::kConnection, what); }
 
@@ -87,7 +94,7 @@ struct RosController::Impl {
     if (!last_state)
       lost("no " + options.joint_states + " message received yet: the robot's joint angles are not known");
     const double age = std::chrono::duration<double>(Clock::now() - *last_state).count();
-    if (age > options.stale_after_s)
+    if (age > kStaleScale * options.stale_after_s)
       lost("no " + options.joint_states + " message for " + std::to_string(age) +
            " s: the robot's joint angles are not known");
     std::string missing;
@@ -133,7 +140,7 @@ struct RosController::Impl {
       const auto now = Clock::now();
       if (now > deadline)
         lost(g.action + ": no result " + std::to_string(kWaitMargin) + " s after the trajectory's end");
-      if (const double age = stateAge(); age > options.stale_after_s)
+      if (const double age = stateAge(); age > kStaleScale * options.stale_after_s)
         lost("no " + options.joint_states + " message for " + std::to_string(age) + " s while " + g.group->name +
              " moves: the controller is not heard from (frozen?)");
       if (now >= next_check) {  // a lost server or master never answers: look every half second
