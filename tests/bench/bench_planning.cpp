@@ -161,9 +161,8 @@ struct PlanSegments {
 
 const PlanSegments& task2Segments() {
   static const PlanSegments segments = [] {
-    PlanSegments s{planning::setUpTask(planning::readTask(kDatasets + "/tasks/task2_right_cage_to_left_box.json")),
-                   {},
-                   {}};
+    PlanSegments s{
+        planning::setUpTask(planning::readTask(kDatasets + "/tasks/task2_right_cage_to_left_box.json")), {}, {}};
     const planning::ManipulationResult r = planning::planManipulation(s.setup.problem, {});
     const execution::TimingLimits limits = execution::timingLimits(*s.setup.robot);
     for (const auto& step : r.plan.steps) {

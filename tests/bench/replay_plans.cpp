@@ -27,8 +27,8 @@ struct Tally {
 // "" when the plan passes, else why not.
 std::string check(const execution::MotionChecker& checker, const planning::Plan& plan, long* configurations) {
   try {
-    *configurations += static_cast<long>(
-        execution::checkPlan(checker, plan, execution::timingLimits(checker.robot()), 0.05));
+    *configurations +=
+        static_cast<long>(execution::checkPlan(checker, plan, execution::timingLimits(checker.robot()), 0.05));
     return "";
   } catch (const std::exception& e) {
     return e.what();
