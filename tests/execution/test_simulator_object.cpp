@@ -5,6 +5,7 @@
 
 #include "geometry/kinematics.h"
 #include "simulator_object.h"
+#include "test_plans.h"
 #include "test_support.h"
 
 namespace cellplan::execution::sim {
@@ -53,16 +54,9 @@ TEST_F(HeldBox, ClosingAStillHandOnItTakesHoldAndOpeningLetsGo) {
   EXPECT_LT((box.pose().translation() - tcp.translation()).norm(), 1e-9);
 }
 
-// A surface `below` under the box's bottom where it starts (its centre 5 cm above the bottom).
+// A table `below` under the box's bottom where it starts (its centre 5 cm above the bottom).
 geometry::SupportSurface surfaceUnder(const geometry::Pose& box, double below) {
-  const double z = box.translation().z() - 0.05 - below;
-  geometry::SupportSurface s;
-  s.id = "table";
-  s.normal = Eigen::Vector3d::UnitZ();
-  s.offset = -z;
-  s.height = z;
-  s.polygon = {{0.0, -0.8, z}, {0.8, -0.8, z}, {0.8, 0.8, z}, {0.0, 0.8, z}};
-  return s;
+  return test::tableSurface(box.translation().z() - 0.05 - below);
 }
 
 // Let go where a support surface holds it up, the box rests; let go 30 mm above one, it falls:
