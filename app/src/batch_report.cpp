@@ -125,7 +125,7 @@ std::string batchReportHtml(const std::vector<cell::JobSummary>& jobs, const Bat
     << outcomeCountsSvg(jobs)
     << "\n<h2>Jobs</h2>\n<table><tr><th>job</th><th>recording</th><th>task</th><th>exit</th><th>reason</th>"
        "<th>perception s</th><th>planning s</th><th>execution s</th><th>style</th><th>re-grasps</th>"
-       "<th>placement error mm</th><th>deg</th></tr>\n";
+       "<th>placement error mm</th><th>deg</th><th>measured by</th></tr>\n";
   for (const auto& j : jobs) {
     s << "<tr" << (j.exit != 0 ? " class='failed'" : "") << "><td>" << escaped(j.job) << "</td><td>"
       << escaped(j.dataset) << "</td><td>" << escaped(j.task) << "</td><td class='n'>" << j.exit << "</td><td>"
@@ -133,7 +133,8 @@ std::string batchReportHtml(const std::vector<cell::JobSummary>& jobs, const Bat
       << fixed(j.planning_s, 2) << "</td><td class='n'>" << fixed(j.execution_s, 2) << "</td><td>"
       << escaped(j.style.value_or("")) << "</td><td class='n'>" << (j.regrasps ? std::to_string(*j.regrasps) : "")
       << "</td><td class='n'>" << optionalCell(j.placement_error_mm, 1) << "</td><td class='n'>"
-      << optionalCell(j.placement_error_deg, 1) << "</td></tr>\n";
+      << optionalCell(j.placement_error_deg, 1) << "</td><td>" << escaped(j.placement_measured_by.value_or(""))
+      << "</td></tr>\n";
   }
   s << "</table>\n</body></html>\n";
   return s.str();

@@ -97,8 +97,7 @@ std::vector<std::pair<std::string, std::string>> stageFigures(const cell::CellJo
                        std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(job.planning_s) +
                        " s (set-up " + fixed(job.planned->setup.seconds) + " s)"},
       {"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
-                        fixed(job.execution_s) + " s; object put down " + fixed(*job.placement_error_mm, 1) +
-                        " mm and " + fixed(*job.placement_error_deg, 1) + " deg from the planned placement"}};
+                        fixed(job.execution_s) + " s; " + cell::placementOutcome(job)}};
 }
 
 int run(const RunInput& in, const CellSettings& settings) {
@@ -170,8 +169,7 @@ int run(const RunInput& in, const CellSettings& settings) {
               << "style: " << result.plan.style << ", re-grasps: " << result.stats.regrasps << "\n"
               << "planning time: " << fixed(job.planning_s) << " s, motion time: " << fixed(job.executed->motion_time)
               << " s\n"
-              << "object placed " << fixed(*job.placement_error_mm, 1) << " mm, " << fixed(*job.placement_error_deg, 1)
-              << " deg from the target placement\n"
+              << cell::placementOutcome(job) << "\n"
               << "outputs in " << in.out << " (report.html, summary.json)\n"
               << "total " << fixed(since(start)) << " s\n";
     return 0;

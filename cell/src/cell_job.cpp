@@ -3,13 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "execution/trajectory_io.h"
 #include "geometry/errors.h"
 #include "geometry/pose.h"
 #include "geometry/scene.h"
 #include "perception/perceive.h"
-#include "planning/object_carry.h"
 
 namespace cellplan::cell {
 
@@ -140,15 +140,7 @@ class CellJob {
       return fail(1, "execution stopped at step " + std::to_string(*done.failed_step) + ": " + done.reason + "; " +
                          (done.stop_confirmed ? "" : "STOP NOT CONFIRMED: ") + done.stop);
     }
-    // Where the plan put the object down, carried along every step, against where it was to go.
-    planning::ObjectCarry carry(*planned.setup.robot, planned.setup.task.initial_pose);
-    for (const auto& step : plan.steps) {
-      for (const auto& q : step.path) carry.at(q);
-      carry.finish(step);
-    }
-    const geometry::Pose& target = planned.result.placed.T_world_object;
-    out_.placement_error_mm = (carry.pose().translation() - target.translation()).norm() * 1000;
-    out_.placement_error_deg = geometry::rotationDistance(carry.pose().linear(), target.linear()) * 180 / M_PI;
+    out_.placement = measurePlacement(*connection, plan, planned.result.placed.T_world_object);
   }
 
   const CellJobRequest& in_;
@@ -160,6 +152,30 @@ class CellJob {
 };
 
 }  // namespace
+
+std::optional<MeasuredPlacement> measurePlacement(execution::Controller& controller, const planning::Plan& plan,
+                                                  const geometry::Pose& target) {
+  if (!plan.object) return std::nullopt;
+  const std::optional<execution::ObservedObject> seen = controller.observedObject();
+  if (!seen) return std::nullopt;
+  return MeasuredPlacement{(seen->pose.translation() - target.translation()).norm() * 1000,
+                           geometry::rotationDistance(seen->pose.linear(), target.linear()) * 180 / M_PI,
+                           seen->observer, seen->resting_on};
+}
+
+std::string describePlacement(const std::optional<MeasuredPlacement>& m, const std::string& controller) {
+  if (!m) return "placement not measured: " + controller + " does not observe the object";
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed << "object put down " << m->error_mm << " mm, " << m->error_deg
+    << " deg from the planned placement, measured by " << m->measured_by
+    << (m->resting_on.empty() ? " (it rests on no support surface)" : " (resting on " + m->resting_on + ")");
+  return s.str();
+}
+
+std::string placementOutcome(const CellJobResult& r) {
+  return r.executed && r.executed->ok ? describePlacement(r.placement, r.controller) : "";
+}
 
 CellJobResult runCellJob(const CellJobRequest& request, const fs::path& work, const CellJobEvents& events) {
   return CellJob(request, work, events).run();

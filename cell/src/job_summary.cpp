@@ -39,7 +39,12 @@ JobSummary summarise(const std::string& job, const CellJobRequest& request, cons
     s.regrasps = result.planned->result.stats.regrasps;
     s.steps = static_cast<int>(result.planned->result.plan.steps.size());
   }
-  s.placement_error_mm = result.placement_error_mm, s.placement_error_deg = result.placement_error_deg;
+  if (result.placement) {
+    s.placement_error_mm = result.placement->error_mm, s.placement_error_deg = result.placement->error_deg;
+    s.placement_measured_by = result.placement->measured_by;
+  } else if (result.executed && result.executed->ok) {
+    s.placement_measured_by = "not measured";
+  }
   s.wall_s = wall_s;
   return s;
 }
@@ -62,6 +67,10 @@ std::string toJsonLine(const JobSummary& s) {
   putIf(j, "steps", s.steps);
   putIf(j, "placement_error_mm", s.placement_error_mm);
   putIf(j, "placement_error_deg", s.placement_error_deg);
+  if (s.placement_measured_by) {
+    j["placement_measured_by"] = *s.placement_measured_by;
+    if (!s.placement_error_mm) j["placement_error_mm"] = j["placement_error_deg"] = nullptr;
+  }
   return j.dump();
 }
 
@@ -87,6 +96,7 @@ JobSummary parseJobSummary(const std::string& text, const std::string& where) {
     takeIf(j, "steps", s.steps);
     takeIf(j, "placement_error_mm", s.placement_error_mm);
     takeIf(j, "placement_error_deg", s.placement_error_deg);
+    takeIf(j, "placement_measured_by", s.placement_measured_by);
     return s;
   } catch (const json::exception& e) {
     throw geometry::InputError(where + ": not a job summary (" + geometry::printable(e.what()) + ")");

@@ -305,7 +305,10 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
         try {
           const Eigen::VectorXd q = watch.jointAngles();
           std::vector<double> links = linkPoses(robot, q), object;
-          {
+          // Where hironx-sim saw the object; the plan's carry only for a controller that cannot say.
+          if (const std::optional<execution::ObservedObject> seen = watch.observedObject()) {
+            object = poseArray(seen->pose);
+          } else {
             std::lock_guard c(carry_mutex);
             object = poseArray(carry.at(q));
           }
@@ -348,11 +351,14 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
           std::lock_guard lock(mutex_);
           ex.step = step->step + 1;
         });
-    std::lock_guard lock(mutex_);
     if (done.ok) {
-      ex.state = cell::JobState::kDone, ex.message = "the plan ran to its end";
+      const std::string outcome = cell::describePlacement(
+          cell::measurePlacement(controller, plan, view->planned.result.placed.T_world_object), ex.controller->description());
+      std::lock_guard lock(mutex_);
+      ex.state = cell::JobState::kDone, ex.message = "the plan ran to its end; " + outcome;
       return;
     }
+    std::lock_guard lock(mutex_);
     ex.resume_from = *done.failed_step;
     const std::string where = "step " + std::to_string(*done.failed_step + 1) + " (" +
                               std::string(planning::toString(plan.steps[*done.failed_step].kind)) + ")";

@@ -457,6 +457,17 @@ class Server {
             {"alarm", s.alarm}};
   }
 
+  json objectPose() const {
+    const std::optional<sim::ObjectState> o = model_.objectState();
+    if (!o) throw ControllerError(ControllerError::kUnsupported, "no object is followed (start hironx-sim with --plan)");
+    const Eigen::Matrix3d R = o->pose.linear();
+    return {{"name", o->name},
+            {"position", {o->pose.translation().x(), o->pose.translation().y(), o->pose.translation().z()}},
+            {"rotation", {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)}},
+            {"held_by", o->held_by},
+            {"resting_on", o->resting_on.empty() ? json(nullptr) : json(o->resting_on)}};
+  }
+
   // The answer, or nothing when it comes later (a wait, a check) or never (the connection goes).
   std::optional<json> handle(Client& c, const json& request, const json& id) {
     const std::string method = request["method"].get<std::string>();
@@ -472,6 +483,7 @@ class Server {
                             "too many clients (" + std::to_string(options_.max_clients) +
                                 "): this connection serves only emergencyStop and getJointAngles");
     }
+    if (method == "getObjectPose") return objectPose();
     if (method == "isEmpty") return model_.idle(nullptr);
     if (method == "subscribe") {
       c.period = number(params, "period", 0.005, 10.0, 0.05);

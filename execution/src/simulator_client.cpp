@@ -215,4 +215,30 @@ Eigen::VectorXd SimulatorClient::jointAngles() {
   return Eigen::Map<const Eigen::VectorXd>(angles.data(), static_cast<Eigen::Index>(angles.size()));
 }
 
+std::optional<ObservedObject> SimulatorClient::observedObject() {
+  json answer;
+  try {
+    answer = impl_->call("getObjectPose", json::object());
+  } catch (const ControllerError& e) {
+    if (e.code() == ControllerError::kUnsupported) return std::nullopt;
+    throw;
+  }
+  return read<ObservedObject>(answer, "getObjectPose", [](const json& j) {
+    ObservedObject o;
+    o.name = j.at("name").get<std::string>();
+    const auto p = j.at("position").get<std::vector<double>>();
+    const auto r = j.at("rotation").get<std::vector<double>>();
+    if (p.size() != 3 || r.size() != 9) throw json::other_error::create(501, "position 3, rotation 9 numbers", &j);
+    o.pose.translation() << p[0], p[1], p[2];
+    o.pose.linear() << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+    const Eigen::Matrix3d R = o.pose.linear();
+    if (!o.pose.matrix().allFinite() || !(R.transpose() * R).isIdentity(1e-6) || R.determinant() < 0)
+      throw json::other_error::create(501, "the rotation is not a rotation matrix", &j);
+    o.held_by = j.at("held_by").get<std::vector<std::string>>();
+    if (!j.at("resting_on").is_null()) o.resting_on = j.at("resting_on").get<std::string>();
+    o.observer = "hironx-sim";
+    return o;
+  });
+}
+
 }  // namespace cellplan::execution

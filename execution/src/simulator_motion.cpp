@@ -51,6 +51,12 @@ MotionEvents MotionModel::tick(double dt) {
   return events;
 }
 
+std::optional<ObjectState> MotionModel::objectState() const {
+  std::lock_guard lock(mutex_);
+  if (!object_) return std::nullopt;
+  return ObjectState{object_->name(), object_->pose(), object_->heldBy(), object_->restingOn()};
+}
+
 void MotionModel::advance(double dt) {
   for (auto& [name, state] : groups_) {
     const auto& g = robot_->groupNamed(name);

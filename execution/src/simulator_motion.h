@@ -56,6 +56,14 @@ struct MotionEvents {
   StopResult stop;
 };
 
+// The followed object now (getObjectPose): where it is, which hands hold it, what it rests on.
+struct ObjectState {
+  std::string name;
+  geometry::Pose pose;
+  std::vector<std::string> held_by;
+  std::string resting_on;  // empty: held, or not yet moved
+};
+
 class MotionModel {
  public:
   // environment: the cell's objects (may be empty); self-collision is always checked. object: the
@@ -71,6 +79,7 @@ class MotionModel {
   // and the alarm is raised (until servoOn): the fault.
   MotionEvents tick(double dt);
   JointState state() const;
+  std::optional<ObjectState> objectState() const;  // nullopt: no object is followed
   bool idle(const geometry::JointGroup* group) const;  // nullptr: every group
 
   // Control: the first client to command motion holds it until it releases it or goes.

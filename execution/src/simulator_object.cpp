@@ -91,14 +91,28 @@ HeldObject::Followed HeldObject::follow(const Eigen::VectorXd& q) {
   if (held_before && !held && !supports_.empty()) {
     const planning::SupportVerdict rest =
         planning::supportAt(model_, T_world_object_, supports_, geometry::kContactTolerance);
-    if (!rest.supported) out.dropped = name_ + " is let go " + rest.why + ": it falls";
+    if (!rest.supported) {
+      out.dropped = name_ + " is let go " + rest.why + ": it falls";
+    } else {
+      for (const geometry::SupportSurface& s : supports_)
+        if (s.id == rest.surface) T_world_object_.pretranslate(-rest.height * s.normal);
+      resting_on_ = rest.surface;
+    }
   }
+  if (held) resting_on_.clear();
   if (heldByBoth() && !both_before) T_first_second_ = tcp(hands_[0]).inverse() * tcp(hands_[1]);
   // A strain is told once: the robot stops on it, and stays strained until a motion relieves it.
   const std::optional<std::string> strained = heldByBoth() && both_before ? strain(q) : std::nullopt;
   if (strained && !strain_told_) out.strained = strained;
   strain_told_ = strained.has_value();
   return out;
+}
+
+std::vector<std::string> HeldObject::heldBy() const {
+  std::vector<std::string> arms;
+  for (const Hand& h : hands_)
+    if (h.holding) arms.push_back(h.arm->name);
+  return arms;
 }
 
 std::optional<std::string> HeldObject::strain(const Eigen::VectorXd& q) {

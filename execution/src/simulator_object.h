@@ -12,6 +12,9 @@
 // (1 mm, 0.5 deg): beyond, the two arms would pull the object apart or drop it. A hand that lets
 // go while no other holds it must leave it supported (planning/support_check.h) on a support
 // surface of the scene, when the simulator has one: else the object falls, and that is a fault.
+// Let go of where it is supported, it settles onto the surface's plane (it was within
+// geometry::kContactTolerance of it), and that is where it rests: the pose hironx-sim reports
+// (getObjectPose) as the outcome of the plan, measured from the executed motion.
 
 #include <Eigen/Core>
 #include <array>
@@ -50,6 +53,10 @@ class HeldObject {
   bool heldByBoth() const { return hands_[0].holding && hands_[1].holding; }
   const geometry::Pose& pose() const { return T_world_object_; }
   const std::string& name() const { return name_; }
+  std::vector<std::string> heldBy() const;  // the arms whose hands hold it now
+  // The support surface it rests on, let go of (settled onto its plane); empty while held, or
+  // before any hand took it (where the plan says it starts: not yet observed).
+  const std::string& restingOn() const { return resting_on_; }
 
  private:
   struct Hand {
@@ -73,6 +80,7 @@ class HeldObject {
   std::array<Hand, 2> hands_;
   geometry::Pose T_first_second_ = geometry::Pose::Identity();  // while both hold it
   bool strain_told_ = false;                                    // the strain of now is told
+  std::string resting_on_;
 };
 
 }  // namespace cellplan::execution::sim

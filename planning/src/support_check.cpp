@@ -24,6 +24,7 @@ SupportVerdict onSurface(const std::vector<Eigen::Vector3d>& hull, const Eigen::
   SupportVerdict v{false, s.id, ""};
   lowest = std::numeric_limits<double>::infinity();
   for (const auto& p : hull) lowest = std::min(lowest, s.normal.dot(p) + s.offset);
+  v.height = lowest;
   if (lowest > tolerance) return v.why = mm(lowest) + " above " + s.id + ": nothing holds it up", v;
   if (lowest < -tolerance) return v.why = mm(-lowest) + " into " + s.id, v;
   const geometry::Pose T = s.frameAt(Eigen::Vector3d::Zero(), 0.0).inverse();

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
+#include <iostream>
 
 #include "cell/cell_job.h"
 #include "cell/job_summary.h"
@@ -70,8 +72,11 @@ TEST(CellJob, TaskPlannedAndExecutedReportsEveryStepToTheCallerAndTheLog) {
   for (std::size_t i = 0; i < events.size(); ++i) EXPECT_EQ(log[i], execution::jsonLine(events[i]));
   EXPECT_TRUE(fs::exists(work / "plan.json") && fs::exists(work / "trajectory.json"));
   EXPECT_EQ(job.executed->steps_done, plan.steps.size());
-  ASSERT_TRUE(job.placement_error_mm.has_value());
-  EXPECT_LT(*job.placement_error_mm, 1.0);  // the carried object ends where the plan's placement is, to rounding
+  // hironx-sim followed the object from the executed joint angles and saw it come to rest.
+  ASSERT_TRUE(job.placement.has_value());
+  EXPECT_EQ(job.placement->measured_by, "hironx-sim");
+  EXPECT_FALSE(job.placement->resting_on.empty());
+  EXPECT_LT(job.placement->error_mm, 2.0);
 
   const JobSummary summary = summarise("task1", request, job, 1.5);
   EXPECT_EQ(summary.exit, 0);
@@ -79,6 +84,53 @@ TEST(CellJob, TaskPlannedAndExecutedReportsEveryStepToTheCallerAndTheLog) {
   EXPECT_EQ(summary.steps, static_cast<int>(plan.steps.size()));
   EXPECT_GT(summary.planning_s, 0.0);
   EXPECT_EQ(summary.perception_s, 0.0);
+  EXPECT_EQ(summary.placement_measured_by, "hironx-sim");
+}
+
+// The two-hand tasks: the object is taken, carried and put down by both hands at once, and
+// where it ends is what hironx-sim saw, within 2 mm and 1 deg of the planned placement.
+class TwoHandOutcome : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TwoHandOutcome, IsMeasuredByTheSimulatorWithinTwoMillimetres) {
+  CellJobRequest request;
+  request.task = planning::readTask(taskFile(GetParam()));
+  request.controller = ControllerChoice{};
+  request.controller->simulator = test::simulatorProgram();
+  request.controller->time_scale = 100;
+  const CellJobResult job = runCellJob(request, workFolder(GetParam()));
+  ASSERT_TRUE(job.ok()) << job.reason;
+  const planning::Plan& plan = job.planned->result.plan;
+  ASSERT_TRUE(std::any_of(plan.steps.begin(), plan.steps.end(), [](const planning::PlanStep& s) {
+    return s.arm == "both";
+  })) << "style " << plan.style;
+  ASSERT_TRUE(job.placement.has_value());
+  std::cout << GetParam() << " (" << plan.style << "): " << placementOutcome(job) << "\n";
+  EXPECT_EQ(job.placement->measured_by, "hironx-sim");
+  EXPECT_FALSE(job.placement->resting_on.empty());
+  EXPECT_LT(job.placement->error_mm, 2.0);
+  EXPECT_LT(job.placement->error_deg, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandOutcome,
+                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table", "task6_bar_end_for_end"));
+
+// A controller that cannot observe the object (here a hironx-sim told of no plan): the outcome is
+// "not measured", never a number from the plan.
+TEST(CellJob, AControllerThatCannotObserveTheObjectLeavesThePlacementNotMeasured) {
+  const planning::Task task = planning::readTask(taskFile("task1_right_cage_to_table"));
+  execution::SimulatorProcess sim(test::simulatorProgram(), 100, task.scene.string(), task.robot.string());
+  CellJobRequest request;
+  request.task = task;
+  request.controller = ControllerChoice{};
+  request.controller->address = sim.address();
+  const CellJobResult job = runCellJob(request, workFolder("not_measured"));
+  ASSERT_TRUE(job.ok()) << job.reason;
+  EXPECT_FALSE(job.placement.has_value());
+  EXPECT_NE(placementOutcome(job).find("not measured"), std::string::npos) << placementOutcome(job);
+  const JobSummary summary = summarise("task1", request, job, 1.0);
+  EXPECT_EQ(summary.placement_measured_by, "not measured");
+  EXPECT_FALSE(summary.placement_error_mm.has_value());
+  EXPECT_NE(toJsonLine(summary).find("\"placement_error_mm\":null"), std::string::npos) << toJsonLine(summary);
 }
 
 TEST(CellJob, NoPlanIsExitOneInThePlanningStageWithTheReason) {

@@ -42,6 +42,20 @@ TEST(Simulator, PlanExecutesAndTheFinalJointStateMatches) {
   EXPECT_LT((client.jointAngles() - plan.steps.back().path.back()).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+// Told of no plan, hironx-sim follows no object: getObjectPose is -32007 and the client says it
+// cannot observe it (nullopt), never a pose of its own making.
+TEST(Simulator, WithoutAPlanNoObjectIsObserved) {
+  SimProcess sim({"--time-scale", "50"});
+  SimulatorClient client(*hironx(), sim.address());
+  EXPECT_FALSE(client.observedObject().has_value());
+  try {
+    client.call("getObjectPose", "{}");
+    ADD_FAILURE() << "getObjectPose answered without an object";
+  } catch (const ControllerError& e) {
+    EXPECT_EQ(e.code(), ControllerError::kUnsupported) << e.what();
+  }
+}
+
 TEST(Simulator, TrajectoryBreakingALimitIsRefusedBeforeAnythingMoves) {
   SimProcess sim({"--time-scale", "50"});
   const auto& robot = *hironx();

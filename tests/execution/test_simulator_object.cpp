@@ -79,6 +79,27 @@ TEST_F(HeldBox, LettingGoWhereNothingHoldsItUpIsADrop) {
   }
 }
 
+// Let go 0.8 mm above the table (within the contact tolerance), the box settles onto it: its pose
+// is then the resting one, 0.8 mm lower, not where the hand opened. That is the measured outcome.
+TEST_F(HeldBox, LetGoJustAboveASurfaceItSettlesOntoItAndRestsThere) {
+  box_.initial.linear().setIdentity();
+  q_[finger_] = 0.035;
+  HeldObject box(*robot_, box_, q_, {surfaceUnder(box_.initial, 0.0008)});
+  EXPECT_TRUE(box.restingOn().empty());  // not yet observed let go of
+  q_[finger_] = 0.025;
+  follow(box);
+  follow(box);
+  EXPECT_EQ(box.heldBy(), std::vector<std::string>{"right"});
+  const Eigen::Vector3d opened_at = box.pose().translation();
+  q_[finger_] = 0.035;
+  const HeldObject::Followed f = box.follow(q_);
+  EXPECT_FALSE(f.dropped);
+  EXPECT_TRUE(box.heldBy().empty());
+  EXPECT_EQ(box.restingOn(), "table");
+  EXPECT_NEAR(box.pose().translation().z(), opened_at.z() - 0.0008, 1e-9);
+  EXPECT_NEAR((box.pose().translation() - opened_at).head<2>().norm(), 0.0, 1e-9);
+}
+
 TEST_F(HeldBox, AHandClosingAsItsArmMovesOffHoldsNothing) {
   HeldObject box(*robot_, box_, q_);
   // Each step a little closer and 0.5 mrad of the shoulder (about 0.2 mm at the TCP, within the

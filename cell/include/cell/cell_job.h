@@ -27,6 +27,20 @@ const char* toString(JobState state);  // "idle", "running", "done", "stopped", 
 enum class CellStage { kPerception, kPlanning, kExecution };
 const char* toString(CellStage stage);  // "perception", "planning", "execution"
 
+// The object's pose as the controller observed it after an executed plan, against the planned
+// placement: the outcome measured, never computed from the plan.
+struct MeasuredPlacement {
+  double error_mm = 0, error_deg = 0;
+  std::string measured_by;  // the observer ("hironx-sim")
+  std::string resting_on;   // the support surface it was seen resting on; empty: none (still held)
+};
+// Asks the controller; nullopt when it cannot observe the object or the plan handles none.
+std::optional<MeasuredPlacement> measurePlacement(execution::Controller& controller, const planning::Plan& plan,
+                                                  const geometry::Pose& target);
+// In words: "object put down 0.3 mm, 0.1 deg from the planned placement, measured by hironx-sim
+// (resting on table)", or "placement not measured: <controller> does not observe the object".
+std::string describePlacement(const std::optional<MeasuredPlacement>& placement, const std::string& controller);
+
 struct CellJobRequest {
   std::filesystem::path dataset;  // the recording; empty: the task is planned in its own scene file
   perception::DatasetOptions dataset_options;
@@ -56,11 +70,16 @@ struct CellJobResult {
   std::optional<execution::ExecutionResult> executed;
   std::string controller;                                                  // what it executed on, in words
   double perception_s = 0, planning_s = 0, timing_s = 0, execution_s = 0;  // timing: trajectory.json
-  // The object where the plan puts it down against the planned placement, once executed.
-  std::optional<double> placement_error_mm, placement_error_deg;
+  // Where the controller observed the object after the executed plan; absent when the controller
+  // cannot observe it (ROS, .pos) or nothing was executed.
+  std::optional<MeasuredPlacement> placement;
 
   bool ok() const { return exit == 0; }
 };
+
+// The executed plan's outcome in words: the placement error and who measured it, or that it was
+// not measured and why (a controller that cannot observe the object). Empty when not executed.
+std::string placementOutcome(const CellJobResult& result);
 
 // Runs the job, writing into `work` (which must exist): cell/ (the perceived cell), graph.dot
 // (and .svg), plan.json, trajectory.json and execution.log. A bad input (InputError) ends it

@@ -12,8 +12,10 @@
 //   stage      the stage it ended in: perception, planning, execution (empty when done),
 //   perception_s, planning_s, execution_s   the stages' seconds (0: not reached),
 //   style, regrasps, steps    the plan's (absent without a plan),
-//   placement_error_mm, placement_error_deg   where the plan puts the object down against the
-//              planned placement (absent unless executed),
+//   placement_error_mm, placement_error_deg   where the controller observed the object after the
+//              executed plan against the planned placement; null when it was not measured,
+//   placement_measured_by   who measured them ("hironx-sim"), or "not measured" (a controller
+//              that cannot observe the object: ROS, .pos); the three absent unless executed,
 //   wall_s     the whole job's seconds.
 
 #include <filesystem>
@@ -32,6 +34,7 @@ struct JobSummary {
   std::optional<std::string> style;
   std::optional<int> regrasps, steps;
   std::optional<double> placement_error_mm, placement_error_deg;
+  std::optional<std::string> placement_measured_by;
   double wall_s = 0;
 };
 

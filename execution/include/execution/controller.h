@@ -6,9 +6,12 @@
 
 #include <Eigen/Core>
 #include <exception>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "geometry/pose.h"
 
 namespace cellplan::execution {
 
@@ -44,6 +47,16 @@ struct ControllerStatus {
   bool alarm = false;
 };
 
+// The object a plan handles as the controller observed it after the motion it executed: the
+// outcome measured, not computed from the plan.
+struct ObservedObject {
+  std::string name;
+  geometry::Pose pose = geometry::Pose::Identity();  // in the robot's WAIST frame
+  std::vector<std::string> held_by;                  // arms whose hands hold it
+  std::string resting_on;                            // the support surface it rests on; empty: none
+  std::string observer;                              // who measured it ("hironx-sim")
+};
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -73,6 +86,9 @@ class Controller {
   virtual Eigen::VectorXd jointAngles() = 0;  // the full configuration, robot's variable order
   virtual bool isEmpty() = 0;                 // no motion queued in any group
   virtual ControllerStatus status() = 0;
+  // The handled object where the controller observed it; nullopt when it cannot observe objects
+  // (a real HiroNX's controller, ROS, a .pos file): then the outcome is not measured.
+  virtual std::optional<ObservedObject> observedObject() { return std::nullopt; }
 };
 
 }  // namespace cellplan::execution

@@ -10,6 +10,8 @@
 //   waitInterpolationOfGroup {group}                 clearOfGroup {group, tm?}
 //   setHandWidth {hand, width, tm}                   servoOn, servoOff, emergencyStop, goInitial {tm}, goOffPose {tm}
 //   getJointAngles -> {names, angles, time, servo, alarm}   isEmpty -> bool
+//   getObjectPose -> {name, position [x,y,z], rotation [9, row-major], held_by [arms], resting_on (surface
+//     or null)}: the followed object (--plan) as the executed motion moved it; -32007 without one
 //   acquireControl {watchdog_s?}, releaseControl     subscribe {period?} -> jointState notifications
 // Numbers: every tm in (0, 3600] s, a subscription's period in [0.005, 10] simulated s (default
 // 0.05), a hand's width within twice its finger joint's limits; anything else is -32602.
@@ -46,7 +48,8 @@
 // raises the servo alarm (cause "object strained"), as the real arms would fault on the load.
 // With --scene too, a hand that lets go of the object while no other holds it must leave it
 // resting stably on a support surface (planning/support_check.h): else it falls, every group
-// stops and the alarm is raised (cause "object dropped").
+// stops and the alarm is raised (cause "object dropped"). Let go of where it is supported, it
+// settles onto the surface's plane and rests there: getObjectPose reports it, the measured outcome.
 //
 // Every stop (emergencyStop, clearOfGroup, controller disconnected, dropped, watchdog, alarm, a
 // strained object) is

@@ -32,6 +32,8 @@ class SimulatorClient : public Controller {
   Eigen::VectorXd jointAngles() override;
   bool isEmpty() override;
   ControllerStatus status() override;
+  // getObjectPose; nullopt when hironx-sim follows no object (started without --plan).
+  std::optional<ObservedObject> observedObject() override;
 
   // A raw call, for tests and tools: the result, or ControllerError with the server's code.
   std::string call(const std::string& method, const std::string& params_json);

@@ -18,6 +18,7 @@ struct SupportVerdict {
   bool supported = false;
   std::string surface;  // the surface it rests on; or the nearest below it
   std::string why;      // when not supported: where it is and why it would fall
+  double height = 0.0;  // its lowest point over that surface's plane, m (within the tolerance when supported)
 };
 
 SupportVerdict supportAt(const ObjectModel& object, const geometry::Pose& T_world_object,
