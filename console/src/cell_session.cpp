@@ -352,8 +352,9 @@ void CellSession::runExecution(bool resume, std::shared_ptr<const PlanView> view
           ex.step = step->step + 1;
         });
     if (done.ok) {
-      const std::string outcome = cell::describePlacement(
-          cell::measurePlacement(controller, plan, view->planned.result.placed.T_world_object), ex.controller->description());
+      const std::string outcome =
+          cell::describePlacement(cell::measurePlacement(controller, plan, view->planned.result.placed.T_world_object),
+                                  ex.controller->description());
       std::lock_guard lock(mutex_);
       ex.state = cell::JobState::kDone, ex.message = "the plan ran to its end; " + outcome;
       return;

@@ -459,7 +459,8 @@ class Server {
 
   json objectPose() const {
     const std::optional<sim::ObjectState> o = model_.objectState();
-    if (!o) throw ControllerError(ControllerError::kUnsupported, "no object is followed (start hironx-sim with --plan)");
+    if (!o)
+      throw ControllerError(ControllerError::kUnsupported, "no object is followed (start hironx-sim with --plan)");
     const Eigen::Matrix3d R = o->pose.linear();
     return {{"name", o->name},
             {"position", {o->pose.translation().x(), o->pose.translation().y(), o->pose.translation().z()}},

@@ -79,7 +79,7 @@ class MotionModel {
   // and the alarm is raised (until servoOn): the fault.
   MotionEvents tick(double dt);
   JointState state() const;
-  std::optional<ObjectState> objectState() const;  // nullopt: no object is followed
+  std::optional<ObjectState> objectState() const;      // nullopt: no object is followed
   bool idle(const geometry::JointGroup* group) const;  // nullptr: every group
 
   // Control: the first client to command motion holds it until it releases it or goes.

@@ -46,7 +46,8 @@ void assemblePlan(const ManipulationGraph& g, const std::vector<Grasp>& grasps, 
       result.plan.steps.push_back(std::move(step));
     }
     // Both a one-hand and a two-hand place put the object down where its hold was.
-    if (e.kind == EdgeKind::kPlace || e.kind == EdgeKind::kBimanualPlace) result.placed = g.place(g.hold(e.from).place).placement;
+    if (e.kind == EdgeKind::kPlace || e.kind == EdgeKind::kBimanualPlace)
+      result.placed = g.place(g.hold(e.from).place).placement;
     const int c = g.component(e.to);
     if (c >= 0) {
       const std::string name = componentName(c);

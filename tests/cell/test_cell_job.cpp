@@ -100,9 +100,9 @@ TEST_P(TwoHandOutcome, IsMeasuredByTheSimulatorWithinTwoMillimetres) {
   const CellJobResult job = runCellJob(request, workFolder(GetParam()));
   ASSERT_TRUE(job.ok()) << job.reason;
   const planning::Plan& plan = job.planned->result.plan;
-  ASSERT_TRUE(std::any_of(plan.steps.begin(), plan.steps.end(), [](const planning::PlanStep& s) {
-    return s.arm == "both";
-  })) << "style " << plan.style;
+  ASSERT_TRUE(
+      std::any_of(plan.steps.begin(), plan.steps.end(), [](const planning::PlanStep& s) { return s.arm == "both"; }))
+      << "style " << plan.style;
   ASSERT_TRUE(job.placement.has_value());
   std::cout << GetParam() << " (" << plan.style << "): " << placementOutcome(job) << "\n";
   EXPECT_EQ(job.placement->measured_by, "hironx-sim");
@@ -112,7 +112,8 @@ TEST_P(TwoHandOutcome, IsMeasuredByTheSimulatorWithinTwoMillimetres) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, TwoHandOutcome,
-                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table", "task6_bar_end_for_end"));
+                         ::testing::Values("task4_tray_to_shelf", "task5_heavy_box_across_table",
+                                           "task6_bar_end_for_end"));
 
 // A controller that cannot observe the object (here a hironx-sim told of no plan): the outcome is
 // "not measured", never a number from the plan.
