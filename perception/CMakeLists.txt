@@ -11,6 +11,7 @@ add_library(cellplan_perception
   src/frame_reader.cpp
   src/joint_states.cpp
   src/obstacles.cpp
+  src/objects.cpp
   src/occupancy.cpp
   src/pcd_file.cpp
   src/perceive.cpp

@@ -71,28 +71,6 @@ geometry::Pose robotAtTable(const geometry::Scene& scene) {
   return T_scene_waist.inverse();
 }
 
-void moveCell(perception::PerceivedCell& cell, const geometry::Pose& T) {
-  geometry::Scene& scene = cell.scene;
-  for (auto& s : scene.support_surfaces) {
-    for (auto& p : s.polygon) p = T * p;
-    s.normal = T.linear() * s.normal;
-    s.offset = -s.normal.dot(s.polygon.front());
-    s.height = 0;
-    for (const auto& p : s.polygon) s.height += p.z() / static_cast<double>(s.polygon.size());
-  }
-  for (auto& o : scene.obstacles) {
-    geometry::TriangleMesh m = *o.mesh;
-    for (auto& v : m.vertices) v = T * v;
-    o.mesh = std::make_shared<const geometry::TriangleMesh>(std::move(m));
-  }
-  scene.up = T.linear() * scene.up;
-  scene.camera_pose = T;  // of the camera, whose frame the scene was in
-  scene.frame = "WAIST";
-  const Eigen::Affine3f Tf = T.cast<float>();
-  for (auto& p : cell.cloud.points) p = Tf * p;
-  for (auto& n : cell.cloud.normals) n = Tf.linear() * n;
-}
-
 // Two free spots on the table for a demonstration task: where the object stands for the right
 // hand to take, and, at least 15 cm away, where either hand can put it.
 void chooseDemoTask(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
@@ -143,11 +121,24 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
     if (robot_at != "auto")
       throw geometry::InputError(dataset.source.string() +
                                  ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
-    moveCell(out.cell, robotAtTable(out.cell.scene));
+    // The camera's pose is now the virtual robot's view of it: the recording is perceived again
+    // as a posed one, so that all a posed recording gets holds here too (the robot's workspace,
+    // the space no view observed made an obstacle). The recording holds no robot of ours: none
+    // is filtered out of it.
+    perception::Dataset posed = dataset;
+    const geometry::Pose T_waist_camera = robotAtTable(out.cell.scene);
+    for (perception::DepthFrame& f : posed.frames) f.camera_pose = T_waist_camera;
+    options.robot_filter.robot = nullptr;
+    out.cell = perception::perceive(posed, options, progress);
+    out.cell.notes.insert(out.cell.notes.begin(),
+                          "--robot-at auto: a virtual HiroNX stands at the largest table (no camera pose was "
+                          "recorded); the recording was perceived again in its WAIST frame");
+    out.robot_placed = true;
+  }
+  if (out.robot_placed && !task.target && !task.target_pose) {
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
     chooseDemoTask(out.cell.scene, out.robot, task);
-    out.robot_placed = true;
-  } else {
+  } else if (!out.robot_placed) {
     const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
     out.object_pieces = dropTheObject(out.cell.scene, object, task.initial_pose);
   }

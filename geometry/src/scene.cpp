@@ -73,6 +73,16 @@ std::filesystem::path meshPathOf(const std::filesystem::path& scene_file, const 
   return scene_file.parent_path() / relative;
 }
 
+// A mesh of the cell (an obstacle's, an object's): read, and within the cell's scale.
+std::shared_ptr<const TriangleMesh> cellMesh(const std::filesystem::path& file) {
+  TriangleMesh mesh = loadMesh(file);
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    if (v.cwiseAbs().maxCoeff() > kCellScale)
+      throw InputError(file.string() + ": a vertex is more than 100 m out (a mesh in millimetres?)");
+  }
+  return std::make_shared<const TriangleMesh>(std::move(mesh));
+}
+
 const std::set<std::string> kObstacleKinds{"convex", "support_slab", "wall_slab", "mesh", "unknown"};
 
 }  // namespace
@@ -112,6 +122,15 @@ const SupportSurface* Scene::largestSurface() const {
   const auto largest = std::max_element(support_surfaces.begin(), support_surfaces.end(),
                                         [](const auto& a, const auto& b) { return a.area_m2 < b.area_m2; });
   return largest == support_surfaces.end() ? nullptr : &*largest;
+}
+
+const PerceivedObject& Scene::object(const std::string& id) const {
+  for (const auto& o : objects)
+    if (o.id == id) return o;
+  std::string ids;
+  for (const auto& o : objects) ids += (ids.empty() ? "" : ", ") + o.id;
+  throw InputError(source.string() + ": no perceived object '" + id + "' (" +
+                   (ids.empty() ? std::string("none was perceived") : "there are: " + ids) + ")");
 }
 
 const SupportSurface& Scene::surface(const std::string& id) const {
@@ -167,13 +186,33 @@ Scene readScene(const std::filesystem::path& file) {
       if (!kObstacleKinds.count(obstacle.kind))
         throw InputError("kind '" + obstacle.kind + "' is not one of convex, support_slab, wall_slab, mesh, unknown");
       obstacle.mesh_file = meshPathOf(file, o.at("mesh").get<std::string>());
-      TriangleMesh mesh = loadMesh(obstacle.mesh_file);
-      for (const Eigen::Vector3d& v : mesh.vertices) {
-        if (v.cwiseAbs().maxCoeff() > kCellScale)
-          throw InputError(obstacle.mesh_file.string() + ": a vertex is more than 100 m out (a mesh in millimetres?)");
-      }
-      obstacle.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+      obstacle.mesh = cellMesh(obstacle.mesh_file);
       scene.obstacles.push_back(std::move(obstacle));
+    }
+    ids.clear();
+    for (const auto& o : j.value("objects", json::array())) {
+      PerceivedObject object;
+      object.id = o.at("id").get<std::string>();
+      where = "object '" + object.id + "': ";
+      if (object.id.empty() || !ids.insert(object.id).second) throw InputError("the id is empty or not unique");
+      if (!o.at("points").is_number_unsigned()) throw InputError("points must be a whole number >= 0");
+      object.points = o.at("points").get<std::size_t>();
+      object.centroid = vec3(o.at("centroid"));
+      const json& box = o.at("box");
+      object.pose = poseFromXyzRpy(vec3(box.at("xyz")), vec3(box.at("rpy"), 100.0));
+      object.size = vec3(box.at("size"));
+      if (!(object.size.minCoeff() > 0)) throw InputError("box size must be positive");
+      const auto surfaceNamed = [&](const std::string& id, const char* what) {
+        for (const SupportSurface& s : scene.support_surfaces)
+          if (s.id == id) return id;
+        throw InputError(std::string(what) + " '" + id + "' is no support surface of the scene");
+      };
+      object.support = surfaceNamed(o.at("support").get<std::string>(), "support");
+      for (const auto& t : o.value("tops", json::array()))
+        object.tops.push_back(surfaceNamed(t.get<std::string>(), "top"));
+      object.mesh_file = meshPathOf(file, o.at("mesh").get<std::string>());
+      object.mesh = cellMesh(object.mesh_file);
+      scene.objects.push_back(std::move(object));
     }
   } catch (const json::exception& e) {
     throw InputError(file.string() + ": " + where + printable(e.what()));
@@ -204,6 +243,18 @@ std::string sceneJson(const Scene& scene, const std::string& stats_json) {
   j["obstacles"] = json::array();
   for (const Obstacle& o : scene.obstacles)
     j["obstacles"].push_back({{"id", o.id}, {"mesh", o.mesh_file.generic_string()}, {"kind", o.kind}});
+  j["objects"] = json::array();
+  for (const PerceivedObject& o : scene.objects) {
+    j["objects"].push_back(
+        {{"id", o.id},
+         {"points", o.points},
+         {"centroid", v3(o.centroid)},
+         {"box",
+          {{"xyz", v3(o.pose.translation())}, {"rpy", v3(rpyFromRotation(o.pose.linear()))}, {"size", v3(o.size)}}},
+         {"support", o.support},
+         {"tops", o.tops},
+         {"mesh", o.mesh_file.generic_string()}});
+  }
   if (!scene.environment_mesh.empty()) j["environment_mesh"] = scene.environment_mesh.generic_string();
   j["stats"] = json::parse(stats_json);
   return j.dump(1) + "\n";

@@ -20,7 +20,7 @@ struct PerceptionModule {
   void (*writePerceivedCell)(const PerceivedCell& cell, const std::filesystem::path& dir);
 };
 // Raised when PerceptionModule or a type it passes changes, so that a stale module is refused.
-constexpr int kPerceptionModuleVersion = 1;
+constexpr int kPerceptionModuleVersion = 2;
 
 }  // namespace cellplan::perception
 

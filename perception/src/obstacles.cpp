@@ -268,14 +268,30 @@ TriangleMesh downToSupport(TriangleMesh mesh, const std::vector<FoundSurface>& s
 
 }  // namespace
 
+std::vector<Index> offSurfaceClusters(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
+                                      const ObstacleOptions& o) {
+  std::vector<char> on_surface(cloud.size(), 0);
+  for (const FoundSurface& s : surfaces)
+    for (std::size_t i : s.inliers) on_surface[i] = 1;
+  Index rest;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (!on_surface[i] && cloud.points[i].allFinite()) rest.push_back(i);
+  return euclideanClusters(cloud, rest, o.cluster_tolerance, o.min_cluster_points);
+}
+
 std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
-                                     const Eigen::Vector3d& up_in, const Eigen::Vector3d& viewpoint,
+                                     const Eigen::Vector3d& up, const Eigen::Vector3d& viewpoint,
                                      const ObstacleOptions& o, const FreeTest& seen_free) {
+  return buildObstacles(cloud, surfaces, offSurfaceClusters(cloud, surfaces, o), up, viewpoint, o, seen_free);
+}
+
+std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
+                                     const std::vector<Index>& clusters, const Eigen::Vector3d& up_in,
+                                     const Eigen::Vector3d& viewpoint, const ObstacleOptions& o,
+                                     const FreeTest& seen_free) {
   const Eigen::Vector3d up = up_in.normalized();
   std::vector<Obstacle> out;
-  std::vector<char> on_surface(cloud.size(), 0);
   for (const FoundSurface& s : surfaces) {
-    for (std::size_t i : s.inliers) on_surface[i] = 1;
     int piece = 0;
     for (TriangleMesh& slab : surfaceSlabs(s.surface, o.slab_thickness, o.slab_margin)) {
       std::string name = s.surface.id + "_slab";  // table_slab, table_slab_1, ...
@@ -284,11 +300,6 @@ std::vector<Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<
       out.push_back(obstacle(name, "support_slab", std::move(slab)));
     }
   }
-  Index rest;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (!on_surface[i] && cloud.points[i].allFinite()) rest.push_back(i);
-  std::vector<Index> clusters = euclideanClusters(cloud, rest, o.cluster_tolerance, o.min_cluster_points);
-
   std::vector<int> cluster_of(cloud.size(), -1);
   for (std::size_t c = 0; c < clusters.size(); ++c)
     for (std::size_t i : clusters[c]) cluster_of[i] = static_cast<int>(c);

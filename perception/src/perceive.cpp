@@ -14,6 +14,7 @@
 #include "geometry/file_io.h"
 #include "geometry/mesh_io.h"
 #include "perception/cloud_ops.h"
+#include "perception/objects.h"
 #include "perception/occupancy.h"
 
 namespace cellplan::perception {
@@ -246,8 +247,11 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
   if (posed) scene.camera_pose = dataset.frames.front().camera_pose;
   for (const FoundSurface& s : cell.surfaces) scene.support_surfaces.push_back(s.surface);
   const FreeTest seen_free = [&](const Eigen::Vector3d& p) { return seenFreeInSomeView(views, p, tolerance); };
-  scene.obstacles =
-      buildObstacles(cloud, cell.surfaces, up, viewpoint, options.obstacles, views.empty() ? FreeTest{} : seen_free);
+  const std::vector<std::vector<std::size_t>> clusters = offSurfaceClusters(cloud, cell.surfaces, options.obstacles);
+  scene.obstacles = buildObstacles(cloud, cell.surfaces, clusters, up, viewpoint, options.obstacles,
+                                   views.empty() ? FreeTest{} : seen_free);
+  scene.objects = findObjects(cloud, cell.surfaces, clusters, up, options.objects);
+  for (geometry::PerceivedObject& o : scene.objects) o.mesh_file = fs::path("objects") / (o.id + ".obj");
   frames.clear();
   const Eigen::AlignedBox3d region = workspace ? *workspace : boundsOf(cloud);
   // The robot's workspace is the crop: a posed dataset's default one, or the user's. A lone cloud
@@ -346,6 +350,8 @@ void writePerceivedCellInModule(const PerceivedCell& cell, const fs::path& dir) 
   std::error_code ec;
   try {
     fs::create_directories(tmp / "meshes");
+    if (!cell.scene.objects.empty()) fs::create_directories(tmp / "objects");
+    for (const geometry::PerceivedObject& o : cell.scene.objects) geometry::saveMesh(tmp / o.mesh_file, *o.mesh);
     geometry::TriangleMesh environment;
     for (const geometry::Obstacle& o : cell.scene.obstacles) {
       geometry::saveMesh(tmp / o.mesh_file, *o.mesh);

@@ -206,5 +206,44 @@ TEST_F(InputFiles, SceneFieldsAreValidated) {
       << nan;
 }
 
+// Perceived objects round-trip through scene.json, and a bad one is refused naming it.
+TEST_F(InputFiles, PerceivedObjectsAreWrittenReadBackAndValidated) {
+  cube("box.obj");
+  const auto withObjects = [&](const std::string& objects) {
+    return write("scene.json", R"({"format": "cellplan.scene", "version": 1, "support_surfaces": [{)" + table +
+                                   R"(}], "obstacles": [], "objects": )" + objects + "}");
+  };
+  const std::string good =
+      R"({"id": "object_0", "points": 120, "centroid": [0.5, 0.5, -0.1], "box": {"xyz": [0.5, 0.5, -0.1],
+          "rpy": [0, 0, 0.3], "size": [0.05, 0.04, 0.2]}, "support": "table", "mesh": "box.obj"})";
+  const Scene read = readScene(withObjects("[" + good + "]"));
+  ASSERT_EQ(read.objects.size(), 1u);
+  EXPECT_EQ(read.object("object_0").support, "table");
+  EXPECT_NEAR(read.objects[0].size.z(), 0.2, 1e-12);
+  EXPECT_FALSE(read.objects[0].mesh->vertices.empty());
+  // Written and read again: the same object.
+  Scene copy = read;
+  copy.objects[0].mesh_file = "box.obj";
+  const Scene again = readScene(write("scene.json", sceneJson(copy)));
+  ASSERT_EQ(again.objects.size(), 1u);
+  EXPECT_TRUE(again.objects[0].pose.isApprox(read.objects[0].pose, 1e-9));
+  EXPECT_EQ(again.objects[0].points, 120u);
+  EXPECT_NE(inputError([&] { (void)again.object("object_9"); }).find("there are: object_0"), std::string::npos);
+
+  const auto error = [&](const std::string& from, const std::string& to) {
+    std::string bad = good;
+    bad.replace(bad.find(from), from.size(), to);
+    return inputError([&] { readScene(withObjects("[" + bad + "]")); });
+  };
+  EXPECT_NE(error(R"("support": "table")", R"("support": "tray")").find("object 'object_0': support 'tray' is no"),
+            std::string::npos);
+  EXPECT_NE(error(R"("size": [0.05, 0.04, 0.2])", R"("size": [0.05, 0, 0.2])").find("box size"), std::string::npos);
+  EXPECT_NE(error(R"("mesh": "box.obj")", R"("mesh": "../box.obj")").find("outside the scene's folder"),
+            std::string::npos);
+  EXPECT_NE(error(R"("points": 120)", R"("points": -1)").find("object 'object_0'"), std::string::npos);
+  EXPECT_NE(inputError([&] { readScene(withObjects("[" + good + ", " + good + "]")); }).find("not unique"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cellplan::geometry

@@ -198,6 +198,70 @@ TEST_P(MosdFrame, BoxTopsOfFiveCentimetresAreSupportSurfaces) {
   EXPECT_EQ(found, expected) << "level box tops of at least 5 x 5 cm not found as support surfaces";
 }
 
+// A perceived object's mesh in the scene's frame as half-spaces, grown by `margin`.
+struct Hull {
+  std::vector<Eigen::Vector4d> planes;
+  bool contains(const Eigen::Vector3d& p) const {
+    return std::all_of(planes.begin(), planes.end(),
+                       [&](const Eigen::Vector4d& h) { return h.head<3>().dot(p) + h.w() <= 0; });
+  }
+};
+Hull hullOf(const geometry::PerceivedObject& o, double margin) {
+  Hull h;
+  for (const Eigen::Vector3i& t : o.mesh->triangles) {
+    const Eigen::Vector3d a = o.pose * o.mesh->vertices[t[0]], b = o.pose * o.mesh->vertices[t[1]],
+                          c = o.pose * o.mesh->vertices[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-12) continue;
+    h.planes.emplace_back(n.x() / n.norm(), n.y() / n.norm(), n.z() / n.norm(), -n.normalized().dot(a) - margin);
+  }
+  return h;
+}
+
+// The objects perceived cover the labelled ones: each labelled object (mOSD labels 20-29 the
+// first, 30-39 the second, ...) has most of its points (over half) inside one candidate's mesh
+// (grown by 1 cm: the fusion voxel and the sensor's noise); and no candidate claims the table: each
+// holds under 5 % of the table's points, and most of the labelled points inside it are an
+// object's (the table's there are those its foot stands among).
+TEST_P(MosdFrame, ObjectCandidatesCoverTheLabelledObjectsAndNoneClaimsTheTable) {
+  const Labelled truth = labelled(mosd(GetParam()));
+  const perception::PerceivedCell cell = perception::perceive(perception::openDataset(mosd(GetParam())));
+  const std::vector<geometry::PerceivedObject>& objects = cell.scene.objects;
+  ASSERT_FALSE(objects.empty());
+  std::vector<Hull> hulls, exact;
+  for (const auto& o : objects) hulls.push_back(hullOf(o, 0.01)), exact.push_back(hullOf(o, 0.0));
+  std::map<std::uint32_t, std::vector<Eigen::Vector3d>> by_object;
+  for (const auto& [label, points] : truth.by_label)
+    if (label >= 20) by_object[label / 10].insert(by_object[label / 10].end(), points.begin(), points.end());
+  ASSERT_FALSE(by_object.empty());
+  for (const auto& [object, points] : by_object) {
+    double best = 0;
+    std::size_t best_k = 0;
+    for (std::size_t k = 0; k < hulls.size(); ++k) {
+      const auto inside =
+          std::count_if(points.begin(), points.end(), [&](const auto& p) { return hulls[k].contains(p); });
+      const double share = static_cast<double>(inside) / static_cast<double>(points.size());
+      if (share > best) best = share, best_k = k;
+    }
+    std::printf("%s: labelled object %u (%zu points): %.0f %% inside %s\n", GetParam(), object, points.size(),
+                100 * best, objects[best_k].id.c_str());
+    EXPECT_GT(best, 0.5) << "labelled object " << object << " is not mostly inside one candidate";
+  }
+  for (std::size_t k = 0; k < exact.size(); ++k) {
+    std::size_t table = 0, all = 0;
+    for (const auto& p : truth.table) table += exact[k].contains(p);
+    for (const auto& [label, points] : truth.by_label)
+      for (const auto& p : points) all += exact[k].contains(p);
+    const double share = all ? static_cast<double>(table) / static_cast<double>(all) : 0.0;
+    const double of_table = static_cast<double>(table) / static_cast<double>(truth.table.size());
+    std::printf("%s: %s holds %zu labelled points, %.1f %% of them the table's (%.2f %% of the table)\n", GetParam(),
+                objects[k].id.c_str(), all, 100 * share, 100 * of_table);
+    EXPECT_LT(share, 0.5) << objects[k].id << " is more table than object";
+    EXPECT_LT(of_table, 0.05) << objects[k].id << " claims the table";
+    EXPECT_NE(objects[k].support, "") << objects[k].id;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Mosd, MosdFrame, ::testing::ValuesIn(kFrames));
 
 }  // namespace

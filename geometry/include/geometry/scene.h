@@ -71,6 +71,23 @@ Obstacle unknownObstacle(const std::vector<Eigen::AlignedBox3d>& cells);
 // stand there takes out of the space no view saw behind and inside it.
 Obstacle withoutBox(const Obstacle& unknown, const Eigen::AlignedBox3d& box);
 
+// A thing perception saw standing on a support surface, a candidate for the robot to move. Its
+// frame is its oriented box's centre, z along its support's normal; its mesh, in that frame, is
+// the convex hull of its seen points and of their footprint on the support: what no view saw of
+// it is taken as solid down to the support (conservative). It stays an obstacle (its points are
+// among the scene's obstacles too) for every motion but the one that moves it.
+struct PerceivedObject {
+  std::string id;
+  std::size_t points = 0;  // seen points taken as its
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Pose pose = Pose::Identity();                    // T_scene_object: its box's centre and axes
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // its box's edges along x, y, z of that frame
+  std::string support;                             // the support surface it stands on
+  std::vector<std::string> tops;                   // support surfaces that are its own top faces
+  std::filesystem::path mesh_file;
+  std::shared_ptr<const TriangleMesh> mesh;  // in its frame
+};
+
 struct Scene {
   std::filesystem::path source;
   std::string frame = "WAIST";
@@ -78,10 +95,12 @@ struct Scene {
   std::optional<Pose> camera_pose;
   std::vector<SupportSurface> support_surfaces;
   std::vector<Obstacle> obstacles;
+  std::vector<PerceivedObject> objects;    // what perception found standing on the support surfaces
   std::filesystem::path environment_mesh;  // every obstacle in one file (for viewers), relative; may be empty
 
   const SupportSurface& surface(const std::string& id) const;  // throws InputError naming the ids there are
   const SupportSurface* largestSurface() const;                // by area (the table); nullptr when there is none
+  const PerceivedObject& object(const std::string& id) const;  // throws InputError naming the ids there are
 };
 
 // Reads scene.json and the obstacle meshes beside it. Throws InputError naming the file and field
@@ -90,7 +109,9 @@ struct Scene {
 // finite within 100 m; a polygon of fewer than 3 distinct corners, with crossing edges, or without
 // a positive area seen from above (counter-clockwise); an empty or repeated id; an obstacle kind
 // other than convex, support_slab, wall_slab, mesh, unknown; a mesh path absolute or out of the
-// scene's folder; a mesh readMeshFile refuses or with a vertex more than 100 m out.
+// scene's folder; a mesh readMeshFile refuses or with a vertex more than 100 m out; an object
+// whose id is empty or repeated, whose support or top is no support surface of the scene, whose
+// box size is not positive within 100 m, or whose mesh is refused as an obstacle's would be.
 Scene readScene(const std::filesystem::path& file);
 
 // scene.json's text for the scene (obstacle meshes named by their mesh_file, relative to the

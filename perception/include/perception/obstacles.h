@@ -25,6 +25,13 @@ struct ObstacleOptions {
 // True when some view saw past the point (it is empty space).
 using FreeTest = std::function<bool(const Eigen::Vector3d& point)>;
 
+// The points on no support surface, split where no chain of points nearer than
+// cluster_tolerance joins them; clusters of min_cluster_points or more, largest first (cloud
+// indices). What the obstacles are made of, and what objects are found in (objects.h).
+std::vector<std::vector<std::size_t>> offSurfaceClusters(const PointCloud& cloud,
+                                                         const std::vector<FoundSurface>& surfaces,
+                                                         const ObstacleOptions& options = {});
+
 // Support surfaces as slabs (one per convex piece of a concave polygon); the other points
 // clustered, each cluster's convex hull kept unless it would swallow free space, as the inside
 // of a box or cage, in which case the cluster's walls (vertical planes) become slabs and the rest
@@ -36,5 +43,10 @@ using FreeTest = std::function<bool(const Eigen::Vector3d& point)>;
 std::vector<geometry::Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
                                                const Eigen::Vector3d& up, const Eigen::Vector3d& viewpoint,
                                                const ObstacleOptions& options = {}, const FreeTest& seen_free = {});
+// The same from clusters offSurfaceClusters has made (perceive makes them once for obstacles and objects).
+std::vector<geometry::Obstacle> buildObstacles(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
+                                               const std::vector<std::vector<std::size_t>>& clusters,
+                                               const Eigen::Vector3d& up, const Eigen::Vector3d& viewpoint,
+                                               const ObstacleOptions& options, const FreeTest& seen_free);
 
 }  // namespace cellplan::perception

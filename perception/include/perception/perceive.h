@@ -10,6 +10,7 @@
 
 #include "geometry/scene.h"
 #include "perception/dataset.h"
+#include "perception/objects.h"
 #include "perception/obstacles.h"
 #include "perception/occupancy.h"
 #include "perception/robot_filter.h"
@@ -36,6 +37,7 @@ struct PerceptionOptions {
   RobotFilterOptions robot_filter;
   SupportSurfaceOptions surfaces;
   ObstacleOptions obstacles;
+  ObjectCandidateOptions objects;
 };
 
 struct PerceptionStats {
@@ -63,8 +65,9 @@ using Progress = std::function<void(const std::string& stage, std::size_t done, 
 
 PerceivedCell perceive(const Dataset& dataset, const PerceptionOptions& options = {}, const Progress& progress = {});
 
-// Writes scene.json, the obstacle meshes (meshes/*.obj), environment.obj and cloud.ply into `dir`,
-// all or nothing: they are written to a sibling temporary folder that is renamed into place.
+// Writes scene.json, the obstacle meshes (meshes/*.obj), the objects' (objects/*.obj, each in its frame),
+// environment.obj and cloud.ply into `dir`, all or nothing: they are written to a sibling temporary folder that is
+// renamed into place.
 void writePerceivedCell(const PerceivedCell& cell, const std::filesystem::path& dir);
 
 // Loads perceiving's module (perception/module/perception_module.h) now rather than on the first
