@@ -5,6 +5,7 @@ add_library(cellplan_cell
   src/cell_job.cpp
   src/cell_stages.cpp
   src/job_summary.cpp
+  src/task_objects.cpp
 )
 add_library(cellplan::cell ALIAS cellplan_cell)
 target_include_directories(cellplan_cell PUBLIC include)

@@ -58,6 +58,7 @@ struct BatchInput {
   std::string task = defaultTaskPath();
   std::string config;  // cell.yaml: its task, tasks (by recording name), robot_at
   std::string robot_at;
+  std::string object;  // --object: a perceived object moved in every recording
   double time_scale = 100.0;
   std::string unknown = "obstacle";
 };
@@ -88,7 +89,7 @@ int runJob(const BatchJob& job, const BatchInput& in, const fs::path& folder) {
   const auto start = Clock::now();
   cell::CellJobRequest request;
   request.dataset = job.dataset;
-  request.robot_at = in.robot_at;
+  request.object = {in.robot_at, in.object, std::nullopt, false};
   request.perception.unknown_as_obstacle = in.unknown == "obstacle";
   if (!in.no_execute) {
     request.controller = cell::ControllerChoice{};
@@ -301,6 +302,8 @@ void addBatchCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot-at", in->robot_at,
                   "auto: for a recording without a camera pose, a virtual HiroNX at its largest table "
                   "moving the task's object between two free spots of it");
+  cmd->add_option("--object", in->object,
+                  "auto: in every recording, move the perceived object the robot can best grasp (0.5 kg assumed)");
   cmd->add_option("--time-scale", in->time_scale, "hironx-sim's speed-up")
       ->capture_default_str()
       ->check(finiteNumberIn(kTimeScaleRange));

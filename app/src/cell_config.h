@@ -32,6 +32,7 @@ inline constexpr geometry::NumberRange kTimeLimitRange = planning::kPlannerTimeL
 inline constexpr geometry::NumberRange kSafetyFactorRange{0.01, 1};  // on every velocity cap (squared on accelerations)
 inline constexpr geometry::NumberRange kMaxVelocityRange{0.01, 10};  // rad/s; HiroNX joints reach ~3
 inline constexpr geometry::NumberRange kMaxAccelerationRange{0.01, 50};  // rad/s^2
+inline constexpr geometry::NumberRange kObjectMassRange{1e-3, 100};      // kg, as task.json's mass
 
 struct CellSettings {
   std::optional<std::string> dataset, task, target, out, robot_at, controller, datasets;

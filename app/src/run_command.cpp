@@ -34,6 +34,8 @@ struct RunInput {
   std::string controller;  // HOST:PORT of a controller already running, or "ros" (the cell's ROS interface); empty:
                            // start hironx-sim
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
+  std::string object;      // "auto" or a perceived object's id: that object is moved; empty: the task's
+  std::optional<double> object_mass;  // kg of the perceived object (assumed when absent)
   std::string config;      // cell.yaml
   std::string robot;       // a robot of datasets/robots by name; empty: the task's
   execution::TimingOptions timing;  // --safety-factor, --max-velocity
@@ -116,7 +118,7 @@ int run(const RunInput& in, const CellSettings& settings) {
     if (!in.robot.empty()) request.task.robot = robotPathNamed(in.robot);
     request.dataset = in.dataset;
     request.dataset_options = in.dataset_options;
-    request.robot_at = in.robot_at;
+    request.object = {in.robot_at, in.object, in.object_mass, !in.target.empty()};
     request.perception.unknown_as_obstacle = in.unknown == "obstacle";
     request.seed = in.seed;
     request.time_limit = in.time_limit;
@@ -206,7 +208,12 @@ void addRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", in->seed, "planner seed (default: the task's)")->check(seedRange());
   cmd->add_option("--robot-at", in->robot_at,
                   "auto: for a dataset without a camera pose, a virtual HiroNX in front of its largest "
-                  "table, moving the task's object between two free spots of it");
+                  "table (the task's own target is dropped: --target, or a free spot is chosen)");
+  cmd->add_option("--object", in->object,
+                  "auto: move the perceived object the robot can best grasp; ID: the perceived object of that id "
+                  "(scene.json objects); default: the task's object (under --robot-at auto, put on a free spot)");
+  cmd->add_option("--object-mass", in->object_mass, "kg of the perceived object (default: 0.5, assumed)")
+      ->check(finiteNumberIn(kObjectMassRange));
   cmd->add_option("--controller", in->controller,
                   "HOST:PORT of a running controller to execute on instead of starting hironx-sim, "
                   "or ros: the cell's ROS interface at ROS_MASTER_URI (names from cell.yaml's ros:)");

@@ -66,6 +66,8 @@ class CellJob {
       fail(2, e.what());
     } catch (const execution::ControllerError& e) {
       fail(1, std::string("controller: ") + e.what());
+    } catch (const TaskNotPossible& e) {
+      fail(1, e.what());
     }
     return std::move(out_);
   }
@@ -85,8 +87,10 @@ class CellJob {
     const perception::Dataset dataset = perception::openDataset(in_.dataset, in_.dataset_options);
     for (const std::string& note : dataset.notes)
       if (events_.note) events_.note(note);
-    out_.perceived = perceiveForTask(dataset, std::move(task), in_.robot_at, in_.perception, events_.perception);
+    out_.perceived = perceiveForTask(dataset, std::move(task), in_.object, in_.perception, events_.perception);
     perception::writePerceivedCell(out_.perceived->cell, work_ / "cell");
+    if (!out_.perceived->object_mesh.empty())
+      out_.perceived->task.object_mesh = work_ / "cell" / out_.perceived->object_mesh;
     task = out_.perceived->task;
     cell_scene_ = work_ / "cell/scene.json";
     geometry::Scene scene = geometry::readScene(cell_scene_);

@@ -9,42 +9,10 @@
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "geometry/robot_loader.h"
-#include "planning/grasp_reachability.h"
-#include "planning/stable_poses.h"
+#include "task_objects.h"
 
 namespace cellplan::cell {
 namespace {
-
-// The perceived cell sees the object to be moved as an obstacle (and its top as a surface):
-// what lies mostly (half its box or more) within the box of the object's hull at its initial
-// pose, grown by 2 cm for the reconstruction's margins and noise, is the object and is dropped.
-// The unknown space loses that box too: the object is known to fill its inside, and the part of
-// its own shadow within 2 cm of it is the reconstruction's margin; beyond, the shadow stays.
-int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, const geometry::Pose& pose) {
-  Eigen::AlignedBox3d box;
-  for (const auto& v : object.hull.vertices) box.extend(pose * v);
-  box.min() -= Eigen::Vector3d::Constant(0.02);
-  box.max() += Eigen::Vector3d::Constant(0.02);
-  const auto mostlyInside = [&](const std::vector<Eigen::Vector3d>& points) {
-    Eigen::AlignedBox3d own;
-    for (const auto& p : points) own.extend(p);
-    const Eigen::AlignedBox3d common = own.intersection(box);
-    // Flat things (a surface's polygon) are measured by area, in x and y.
-    const auto measure = [](const Eigen::AlignedBox3d& b) {
-      if (b.isEmpty()) return 0.0;
-      const Eigen::Vector3d d = b.sizes().cwiseMax(1e-3);
-      return d.x() * d.y() * d.z();
-    };
-    return measure(own) > 0 && measure(common) >= 0.5 * measure(own);
-  };
-  const std::size_t before = scene.obstacles.size() + scene.support_surfaces.size();
-  std::erase_if(scene.obstacles,
-                [&](const geometry::Obstacle& o) { return o.kind != "unknown" && mostlyInside(o.mesh->vertices); });
-  for (geometry::Obstacle& o : scene.obstacles)
-    if (o.kind == "unknown") o = geometry::withoutBox(o, box);
-  std::erase_if(scene.support_surfaces, [&](const geometry::SupportSurface& s) { return mostlyInside(s.polygon); });
-  return static_cast<int>(before - scene.obstacles.size() - scene.support_surfaces.size());
-}
 
 // Where a virtual HiroNX stands at a table seen by a camera of unknown pose: facing the largest
 // support surface from the camera's side, WAIST 0.22 m above its top and 0.15 m back from its
@@ -71,45 +39,9 @@ geometry::Pose robotAtTable(const geometry::Scene& scene) {
   return T_scene_waist.inverse();
 }
 
-// Two free spots on the table for a demonstration task: where the object stands for the right
-// hand to take, and, at least 15 cm away, where either hand can put it.
-void chooseDemoTask(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
-                    planning::Task& task) {
-  geometry::CollisionWorld world(robot, geometry::environmentOf(scene));
-  const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
-  const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world);
-  // robotAtTable has checked there is a table.
-  std::vector<planning::Placement> spots = planner.onSurface(*scene.largestSurface());
-  for (std::size_t i = 0; i < spots.size(); ++i) spots[i].id = static_cast<int>(i);
-  planning::GraspReachRequest reach;
-  reach.seed = robot->defaultConfiguration();
-  std::vector<planning::Grasp> grasps =
-      planning::planGrasps(object, planning::handModel(*robot, robot->arms().front())).grasps;
-  if (grasps.size() > 16) grasps.resize(16);
-  std::vector<std::set<std::string>> arms(spots.size());
-  for (const auto& r : planning::reachableGrasps(world, object, grasps, spots, reach))
-    arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
-  const planning::Placement* from = nullptr;
-  for (std::size_t i = 0; i < spots.size() && !from; ++i)
-    if (arms[i].count("right")) from = &spots[i];
-  if (!from)
-    throw geometry::InputError("--robot-at auto: the right hand reaches no free spot on the table for the object");
-  const planning::Placement* to = nullptr;
-  double best = 0;
-  for (std::size_t i = 0; i < spots.size(); ++i) {
-    const double d = (spots[i].T_world_object.translation() - from->T_world_object.translation()).head<2>().norm();
-    if (!arms[i].empty() && d >= 0.15 && (!to || d < best)) to = &spots[i], best = d;
-  }
-  if (!to) throw geometry::InputError("--robot-at auto: no second free spot within reach 15 cm or more from the first");
-  task.name = "demo: the box from one free spot of the table to another";
-  task.initial_pose = from->T_world_object;
-  task.target_pose = to->T_world_object;
-  task.target.reset();
-}
-
 }  // namespace
 
-PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const std::string& robot_at,
+PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const TaskObject& object,
                               const perception::PerceptionOptions& perception_options,
                               const perception::Progress& progress) {
   PerceivedTask out;
@@ -118,7 +50,7 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
   options.robot_filter.robot = out.robot;
   out.cell = perception::perceive(dataset, options, progress);
   if (out.cell.scene.frame != "WAIST") {
-    if (robot_at != "auto")
+    if (object.robot_at != "auto")
       throw geometry::InputError(dataset.source.string() +
                                  ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
     // The camera's pose is now the virtual robot's view of it: the recording is perceived again
@@ -131,18 +63,38 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
     options.robot_filter.robot = nullptr;
     out.cell = perception::perceive(posed, options, progress);
     out.cell.notes.insert(out.cell.notes.begin(),
-                          "--robot-at auto: a virtual HiroNX stands at the largest table (no camera pose was "
-                          "recorded); the recording was perceived again in its WAIST frame");
+                          "--robot-at auto: a virtual HiroNX stands at the largest table (the recording has no "
+                          "camera pose); the recording was perceived again in its WAIST frame");
     out.robot_placed = true;
+    if (!object.target_given) task.target.reset(), task.target_pose.reset();
   }
-  if (out.robot_placed && !task.target && !task.target_pose) {
+  geometry::Scene& scene = out.cell.scene;
+  if (!object.perceived.empty()) {
+    // A perceived object: it starts where it was seen, with the mass given or assumed.
+    task.object.mass = object.mass.value_or(kAssumedObjectMass);
+    const ChosenObject chosen = chooseObject(scene, out.robot, object.perceived, task.object);
+    const planning::ObjectModel model = objectModelOf(*chosen.object, task.object);
+    out.object = {chosen.object->id, "perceived", *task.object.mass, !object.mass.has_value()};
+    out.object_mesh = chosen.object->mesh_file;
+    task.name = "perceived " + chosen.object->id + " (" + std::to_string(chosen.reachable) + " grasps reached)";
+    task.initial_pose = chosen.object->pose;
+    task.object_mesh.clear();  // the cell's file, once written (PerceivedTask::object_mesh)
+    out.object_pieces = dropTheObject(scene, model, task.initial_pose);
+    if (!task.target && !task.target_pose) task.target_pose = chooseTarget(freeSpots(scene, out.robot, model), task.initial_pose);
+  } else if (out.robot_placed) {
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
-    chooseDemoTask(out.cell.scene, out.robot, task);
-  } else if (!out.robot_placed) {
-    const planning::ObjectModel object = planning::loadObject(task.object_mesh, task.object);
-    out.object_pieces = dropTheObject(out.cell.scene, object, task.initial_pose);
+    const planning::ObjectModel model = planning::loadObject(task.object_mesh, task.object);
+    const std::vector<Spot> spots = freeSpots(scene, out.robot, model);
+    task.initial_pose = chooseStart(spots);
+    if (!task.target && !task.target_pose) task.target_pose = chooseTarget(spots, task.initial_pose);
+    task.name = "demonstration: the task's " + model.name + " put on a free spot of the table";
+    out.object = {model.name, "virtual", model.mass.mass, !task.object.mass.has_value()};
+  } else {
+    const planning::ObjectModel model = planning::loadObject(task.object_mesh, task.object);
+    out.object_pieces = dropTheObject(scene, model, task.initial_pose);
+    out.object = {model.name, "task", model.mass.mass, !task.object.mass.has_value()};
   }
-  if (task.target) nameTargetSurface(out.cell.scene, *task.target);
+  if (task.target) nameTargetSurface(scene, *task.target);
   out.task = std::move(task);
   return out;
 }

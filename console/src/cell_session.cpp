@@ -144,7 +144,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
   cell->perceived = cell::perceiveForTask(
-      dataset, std::move(task), options_.robot_at, {},
+      dataset, std::move(task), cell::TaskObject{options_.robot_at, "", std::nullopt, false}, {},
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
   const planning::ObjectModel object =
       planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
@@ -152,8 +152,6 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   view["dataset"] = name;
   view["task"] = cell->perceived.task.name;
   view["notes"] = cell->perceived.cell.notes;
-  if (cell->perceived.robot_placed)
-    view["notes"].push_back("no camera pose: a virtual HiroNX stands at the largest table");
   view["stats"] = {{"frames", cell->perceived.cell.stats.frames},
                    {"points", cell->perceived.cell.stats.points_kept},
                    {"object_pieces_dropped", cell->perceived.object_pieces}};

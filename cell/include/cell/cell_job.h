@@ -45,7 +45,7 @@ struct CellJobRequest {
   std::filesystem::path dataset;  // the recording; empty: the task is planned in its own scene file
   perception::DatasetOptions dataset_options;
   planning::Task task;   // read and checked by the caller, before the long perception
-  std::string robot_at;  // "auto": a recording without a camera pose gets a virtual robot (cell_stages.h)
+  TaskObject object;  // the robot's placement and the object moved, on a recording (cell_stages.h)
   perception::PerceptionOptions perception;
   std::optional<std::uint64_t> seed;  // the planner's; default the task's
   std::optional<double> time_limit;   // planner seconds; default the task's
@@ -83,8 +83,8 @@ std::string placementOutcome(const CellJobResult& result);
 
 // Runs the job, writing into `work` (which must exist): cell/ (the perceived cell), graph.dot
 // (and .svg), plan.json, trajectory.json and execution.log. A bad input (InputError) ends it
-// with exit 2, a task that cannot be done or a controller that fails with exit 1, the reason
-// given; anything else is thrown.
+// with exit 2, a task that cannot be done (TaskNotPossible, no plan) or a controller that fails
+// with exit 1, the reason given; anything else is thrown.
 CellJobResult runCellJob(const CellJobRequest& request, const std::filesystem::path& work,
                          const CellJobEvents& events = {});
 
