@@ -26,6 +26,8 @@ using geometry::Rgb;
 // The console's colours (console/web/src/view.js), so that the pictures and the 3D view agree.
 constexpr Rgb kBackground{223, 229, 236}, kObstacle{138, 150, 168}, kSurface{53, 176, 90}, kUnknown{150, 150, 150},
     kRobot{201, 210, 222}, kObject{208, 52, 44}, kPath{200, 30, 30};
+// Perceived objects: distinct from the cell's grey and from the object moved, so that they are seen.
+constexpr Rgb kPerceivedObjects[] = {{226, 148, 32}, {62, 118, 214}, {148, 80, 196}, {32, 160, 170}, {196, 170, 40}};
 constexpr int kSupersample = 2;              // pixels rendered per picture pixel, each way: smooth edges
 constexpr int kShapeSegments = 16;           // round shapes' facets: enough at a picture's scale
 constexpr std::size_t kCloudPoints = 30000;  // the cloud in the 3D view: a third of the console's, for the file's size
@@ -71,8 +73,13 @@ struct Pictures {
     geometry::KinematicsData kinematics(*in.robot);
     geometry::forwardKinematics(*in.robot, m.q, kinematics);
     for (const auto& [link, mesh] : robot) view.drawMesh(mesh, kinematics.linkPose(link), kRobot);
-    view.drawMesh(*in.object->mesh, m.T_world_object, kObject);
-    if (m.overview) {
+    if (in.object) view.drawMesh(*in.object->mesh, m.T_world_object, kObject);
+    // The other objects perceived, each in a colour of its own against the grey of the cell.
+    for (std::size_t k = 0; k < in.scene->objects.size(); ++k) {
+      const geometry::PerceivedObject& o = in.scene->objects[k];
+      if (o.id != in.moved_object) view.drawMesh(*o.mesh, o.pose, kPerceivedObjects[k % std::size(kPerceivedObjects)]);
+    }
+    if (m.overview && in.object) {
       for (std::size_t i = 1; i < in.object_path.size(); ++i)
         view.drawLine(in.object_path[i - 1], in.object_path[i], kPath, 2.0 * kSupersample);
       view.drawMesh(*in.object->mesh, in.target, kObject, 0.35);
@@ -215,6 +222,65 @@ std::vector<Eigen::Vector3d> objectPath(const geometry::RobotModel& robot, const
   return path;
 }
 
+std::string figuresTable(const std::vector<std::pair<std::string, std::string>>& figures) {
+  std::string html = "<table>";
+  for (const auto& [what, text] : figures)
+    html += "<tr><td><b>" + escapedMarkup(what) + "</b></td><td>" + escapedMarkup(text) + "</td></tr>";
+  return html + "</table>";
+}
+
+void writeFailureReport(const std::filesystem::path& dir, const FailureReportInput& failure) {
+  std::string html =
+      "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: failed</title><style>" +
+      std::string(kStyle) +
+      "#failure{padding:10px;background:#fde2e1;border:1px solid #d0342c}</style></head><body><h1>cellplan run: "
+      "failed</h1><p id=\"failure\"><b>Failed in " +
+      escapedMarkup(failure.stage) + ":</b> <span id=\"reason\">" + escapedMarkup(failure.reason) +
+      "</span></p><h2>What was done and assumed</h2>" + figuresTable(failure.figures);
+  if (!failure.components.empty()) {
+    html +=
+        "<h2>The manipulation graph's holds per component</h2><p class=\"note\">A plan goes from the start's "
+        "component to the target's through edges between components; where none links them, there is no plan.</p>"
+        "<table>";
+    for (const auto& [name, holds] : failure.components)
+      html += "<tr><td>" + escapedMarkup(name) + "</td><td class=\"n\">" + std::to_string(holds) + " holds</td></tr>";
+    html += "</table>";
+  }
+  if (failure.scene && failure.robot) {
+    ReportInput in;
+    in.scene = failure.scene, in.robot = failure.robot, in.object = failure.object, in.initial = failure.initial;
+    in.moved_object = failure.moved_object;
+    Pictures pictures{in};
+    for (const auto& o : in.scene->obstacles)
+      if (o.kind != "unknown")
+        for (const auto& v : o.mesh->vertices) pictures.box.extend(v);
+    const Moment start{failure.robot->defaultConfiguration(), failure.initial, true};
+    geometry::writePng(dir / "top.png", pictures.draw(kFromAbove, 900, 640, start));
+    geometry::writePng(dir / "front.png", pictures.draw(kFromFront, 900, 600, start));
+    html += "<h2>The perceived cell</h2><p class=\"note\">Green: support surfaces; grey: the cell's obstacles; in " +
+            std::string("colour: the objects perceived") + (failure.object ? "; red: the object to move" : "") +
+            "; faint: space no camera saw; the robot where it starts.</p><h3>From above</h3><img id=\"top\" "
+            "alt=\"the perceived cell from above\" src=\"" +
+            dataUri("image/png", dir / "top.png") +
+            "\"><h3>From the front</h3><img alt=\"the perceived cell from the " + "front\" src=\"" +
+            dataUri("image/png", dir / "front.png") + "\">";
+  } else {
+    html += "<p class=\"note\">No cell was perceived: the run ended before.</p>";
+  }
+  if (!failure.graph_file.empty() && std::filesystem::is_regular_file(dir / failure.graph_file)) {
+    const std::filesystem::path graph = dir / failure.graph_file;
+    html += "<h2>Manipulation graph</h2>" +
+            std::string(failure.graph_file.ends_with(".svg")
+                            ? "<img alt=\"the manipulation graph\" src=\"" + dataUri("image/svg+xml", graph) + "\">"
+                            : "<p><a href=\"" + escapedMarkup(failure.graph_file) + "\">" +
+                                  escapedMarkup(failure.graph_file) + "</a></p>");
+  }
+  html +=
+      "<p class=\"note\">Beside this file: what was written before it failed (<code>cell/</code> with scene.json, "
+      "<code>summary.json</code>).</p></body></html>\n";
+  geometry::writeFileAtomically(dir / "report.html", html);
+}
+
 void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
   if (!in.scene || !in.robot || !in.plan || !in.object || in.plan->steps.empty())
     throw std::invalid_argument("a report needs a scene, a robot, an object and a plan with steps");
@@ -247,11 +313,10 @@ void writeReport(const std::filesystem::path& dir, const ReportInput& in) {
   const bool has_script = !in.page_script.empty() && std::filesystem::is_regular_file(in.page_script);
   std::string html = "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>cellplan run: " +
                      escapedMarkup(in.plan->style) + "</title><style>" + kStyle +
-                     "</style></head><body><h1>cellplan run</h1><h2>What happened</h2><table>";
-  for (const auto& [stage, what] : in.figures)
-    html += "<tr><td><b>" + escapedMarkup(stage) + "</b></td><td>" + escapedMarkup(what) + "</td></tr>";
+                     "</style></head><body><h1>cellplan run</h1><h2>What happened</h2>" + figuresTable(in.figures) +
+                     "<h2>What was assumed</h2>" + figuresTable(in.assumptions);
   html +=
-      "</table><h2 class=\"screen\">The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support "
+      "<h2 class=\"screen\">The cell in 3D</h2><p class=\"note screen\">The perceived cell (green: support "
       "surfaces; grey: obstacles; "
       "faint: space no camera saw), the robot from its collision shapes, the object (red; faint where it is put down). "
       "Drag "

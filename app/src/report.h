@@ -34,12 +34,32 @@ struct ReportInput {
   // The page's script (web/report.js beside the cellplan program, bundled by console/CMakeLists.txt).
   // When it is missing the page says so in place of the 3D view; everything else is there.
   std::filesystem::path page_script;
+  std::vector<std::pair<std::string, std::string>> assumptions;  // (what, what was taken for it): assumed, not measured
+  std::string moved_object;  // the perceived object moved (drawn as the object, not among the others)
 };
 
 // Writes report.html, top.png, front.png, keyframes.png and joints.png into dir. Throws
 // InputError when a file cannot be written, std::invalid_argument for an input without a scene,
 // robot, plan (with steps), object or timing limits.
 void writeReport(const std::filesystem::path& dir, const ReportInput& input);
+
+// A run that failed: why and where, what it had done and assumed, the perceived cell when it got
+// that far (pictures of it, top.png and front.png beside), and for a planning failure the graph's
+// holds per component.
+struct FailureReportInput {
+  std::string stage, reason;
+  std::vector<std::pair<std::string, std::string>> figures;
+  const geometry::Scene* scene = nullptr;  // none: perception did not get that far
+  const geometry::RobotModel* robot = nullptr;
+  const planning::ObjectModel* object = nullptr;  // the object to move, at `initial`; none: not known
+  geometry::Pose initial = geometry::Pose::Identity();
+  std::string moved_object;
+  std::vector<std::pair<std::string, int>> components;  // (component, holds)
+  std::string graph_file;                               // beside the report
+};
+// Writes report.html (and with a scene top.png, front.png) into dir. Throws InputError when a
+// file cannot be written.
+void writeFailureReport(const std::filesystem::path& dir, const FailureReportInput& input);
 
 // Where the object is at every waypoint of the plan (planning::ObjectCarry): resting until a hand closes on it, then
 // carried by that hand (T_tcp_object fixed at the grasp), handed over when the holder lets go

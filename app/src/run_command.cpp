@@ -15,6 +15,7 @@
 #include "geometry/errors.h"
 #include "geometry/file_io.h"
 #include "perception/perceive.h"
+#include "planning/manipulation_graph.h"
 #include "report.h"
 
 namespace cellplan::app {
@@ -36,9 +37,9 @@ struct RunInput {
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string object;      // "auto" or a perceived object's id: that object is moved; empty: the task's
   std::optional<double> object_mass;  // kg of the perceived object (assumed when absent)
-  std::string config;      // cell.yaml
-  std::string robot;       // a robot of datasets/robots by name; empty: the task's
-  execution::TimingOptions timing;  // --safety-factor, --max-velocity
+  std::string config;                 // cell.yaml
+  std::string robot;                  // a robot of datasets/robots by name; empty: the task's
+  execution::TimingOptions timing;    // --safety-factor, --max-velocity
   std::optional<double> time_limit;
   std::string unknown = "obstacle";  // --unknown
   bool force = false;                // replace a non-empty --out
@@ -81,25 +82,95 @@ std::string surfacesOf(const geometry::Scene& scene) {
   return surfaces;
 }
 
-// What each stage did, for the report.
-std::vector<std::pair<std::string, std::string>> stageFigures(const cell::CellJobResult& job) {
+std::string perceptionFigures(const cell::CellJobResult& job) {
   const perception::PerceivedCell& cell = job.perceived->cell;
-  const planning::ManipulationResult& result = job.planned->result;
-  const execution::ExecutionResult& done = *job.executed;
-  std::string path;
-  for (const auto& c : result.path) path += (path.empty() ? "" : " -> ") + c;
-  return {
-      {"perception", std::to_string(cell.stats.frames) + " frames, " + std::to_string(cell.stats.points_robot) +
-                         " points on the robot removed, " + std::to_string(cell.stats.points_kept) + " points kept; " +
-                         std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" +
-                         surfacesOf(cell.scene) + "), " + std::to_string(cell.scene.obstacles.size()) + " obstacles (" +
-                         std::to_string(job.perceived->object_pieces) + " pieces taken as the object itself); " +
-                         fixed(job.perception_s) + " s"},
-      {"planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) + " re-grasp(s), " +
-                       std::to_string(result.plan.steps.size()) + " steps; " + path + "; " + fixed(job.planning_s) +
-                       " s (set-up " + fixed(job.planned->setup.seconds) + " s)"},
-      {"execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) + " s of motion in " +
-                        fixed(job.execution_s) + " s; " + cell::placementOutcome(job)}};
+  const std::string robot = job.perceived->robot_placed ? " readings where the virtual robot stands (kept), "
+                                                        : " points on the robot removed, ";
+  return std::to_string(cell.stats.frames) + " frames, " + std::to_string(cell.stats.points_robot) + robot +
+         std::to_string(cell.stats.points_kept) + " points kept; " +
+         std::to_string(cell.scene.support_surfaces.size()) + " support surfaces (" + surfacesOf(cell.scene) + "), " +
+         std::to_string(cell.scene.obstacles.size()) + " obstacles (" + std::to_string(job.perceived->object_pieces) +
+         " pieces taken as the object itself), " + std::to_string(cell.scene.objects.size()) + " objects perceived; " +
+         fixed(job.perception_s) + " s";
+}
+
+// What each stage did, for the report: as far as the job got.
+std::vector<std::pair<std::string, std::string>> stageFigures(const cell::CellJobResult& job) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (job.perceived) out.emplace_back("perception", perceptionFigures(job));
+  if (job.planned && job.planned->result.found) {
+    const planning::ManipulationResult& result = job.planned->result;
+    std::string path;
+    for (const auto& c : result.path) path += (path.empty() ? "" : " -> ") + c;
+    out.emplace_back("planning", "style " + result.plan.style + ", " + std::to_string(result.stats.regrasps) +
+                                     " re-grasp(s), " + std::to_string(result.plan.steps.size()) + " steps; " + path +
+                                     "; " + fixed(job.planning_s) + " s (set-up " + fixed(job.planned->setup.seconds) +
+                                     " s)");
+  } else if (job.planned) {
+    out.emplace_back("planning", "no plan (" + fixed(job.planning_s) + " s): " + job.planned->result.reason);
+  }
+  if (job.executed) {
+    const execution::ExecutionResult& done = *job.executed;
+    out.emplace_back("execution", std::to_string(done.steps_done) + " steps, " + fixed(done.motion_time) +
+                                      " s of motion in " + fixed(job.execution_s) + " s; " +
+                                      (done.ok ? cell::placementOutcome(job) : done.reason));
+  }
+  return out;
+}
+
+// What the run took for granted rather than measured, for the report: the recording, the task
+// and object, where the robot stands, the space no camera saw, the object's mass, and who measured
+// the outcome.
+std::vector<std::pair<std::string, std::string>> assumptions(const cell::CellJobRequest& request,
+                                                             const cell::CellJobResult& job) {
+  std::vector<std::pair<std::string, std::string>> out;
+  out.emplace_back("recording",
+                   request.dataset.empty() ? "none: planned in the task's own scene" : request.dataset.string());
+  const std::string task = job.planned ? job.planned->setup.task.name : request.task.name;
+  out.emplace_back("task", task + " (" + request.task.source.string() + ")");
+  if (job.perceived) {
+    const cell::PerceivedTask& p = *job.perceived;
+    const std::string source = p.object.source == "perceived" ? "perceived in the recording"
+                               : p.object.source == "virtual" ? "virtual: the task's object, put on the real table"
+                                                              : "the task's, where the task says it is";
+    out.emplace_back("object", p.object.id + ", " + source + "; " + fixed(p.object.mass_kg, 2) + " kg" +
+                                   (p.object.mass_assumed ? " (assumed, not measured)" : " (given)"));
+    out.emplace_back("robot", p.robot_placed ? "virtual: the recording has no camera pose, so a HiroNX was put at its "
+                                               "largest table (--robot-at auto)"
+                                             : "where the recording's camera calibration puts it");
+    const std::size_t unknown = p.cell.stats.unknown_boxes;
+    out.emplace_back("unseen space",
+                     !request.perception.unknown_as_obstacle
+                         ? "treated as free (--unknown free): the plan may pass where no camera saw"
+                         : "an obstacle: " + std::to_string(unknown) + " cells no camera saw are kept out of");
+  }
+  out.emplace_back("outcome", job.executed && job.executed->ok ? cell::placementOutcome(job) : "not executed");
+  return out;
+}
+
+// A failed run's folder: what it wrote before it failed, its report and summary.
+void writeFailure(const fs::path& work, const cell::CellJobRequest& request, const cell::CellJobResult& job) {
+  FailureReportInput report;
+  report.stage = job.failed_stage ? cell::toString(*job.failed_stage) : "";
+  report.reason = job.reason;
+  report.figures = stageFigures(job);
+  for (auto& a : assumptions(request, job)) report.figures.push_back(std::move(a));
+  std::optional<planning::ObjectModel> object;
+  if (job.perceived) {
+    report.scene = &job.perceived->cell.scene;
+    report.robot = job.perceived->robot.get();
+    report.initial = job.perceived->task.initial_pose;
+    if (job.perceived->object.source == "perceived") report.moved_object = job.perceived->object.id;
+  }
+  if (job.planned) {
+    report.robot = job.planned->setup.robot.get();
+    report.object = job.planned->setup.object.get();
+    const std::vector<int>& holds = job.planned->result.stats.component_nodes;
+    for (std::size_t c = 0; c < holds.size(); ++c)
+      report.components.emplace_back(planning::componentName(static_cast<int>(c)), holds[c]);
+    report.graph_file = fs::exists(work / "graph.svg") ? "graph.svg" : "graph.dot";
+  }
+  writeFailureReport(work, report);
 }
 
 int run(const RunInput& in, const CellSettings& settings) {
@@ -135,9 +206,13 @@ int run(const RunInput& in, const CellSettings& settings) {
     const cell::CellJobResult job = cell::runCellJob(request, work, events);
     if (job.exit == 2) throw geometry::InputError(job.reason);
     if (job.exit != 0) {
+      // What it did, why it stopped and what it saw, in the output folder: a diagnosis, not a line.
       std::cout << "run failed: " << job.reason << "\n";
-      fs::remove_all(work);  // no half-written output: the old one, if any, is untouched
-      std::cout << in.out << " not written\n";
+      writeFailure(work, request, job);
+      cell::writeJobSummary(work / "summary.json",
+                            cell::summarise(out.filename().string(), request, job, since(start)));
+      geometry::replaceFolder(work, out);
+      std::cout << "the failed run's report: " << (out / "report.html").string() << "\n";
       return job.exit;
     }
 
@@ -159,7 +234,9 @@ int run(const RunInput& in, const CellSettings& settings) {
                        fs::exists(work / "graph.svg") ? "graph.svg" : "graph.dot",
                        limits,
                        &cell.cloud,
-                       fs::path(siblingProgram("web")) / "report.js"};
+                       fs::path(siblingProgram("web")) / "report.js",
+                       assumptions(request, job),
+                       job.perceived->object.source == "perceived" ? job.perceived->object.id : ""};
     if (!fs::is_regular_file(report.page_script))
       std::cerr << "      note: " << report.page_script.string()
                 << " not found: the report has no 3D view (build the console's page)\n";

@@ -87,7 +87,14 @@ class CellJob {
     const perception::Dataset dataset = perception::openDataset(in_.dataset, in_.dataset_options);
     for (const std::string& note : dataset.notes)
       if (events_.note) events_.note(note);
-    out_.perceived = perceiveForTask(dataset, std::move(task), in_.object, in_.perception, events_.perception);
+    out_.perceived = perceiveCell(dataset, task, in_.object, in_.perception, events_.perception);
+    out_.perception_s = since(t);
+    try {
+      setUpTaskObject(*out_.perceived, std::move(task), in_.object);
+    } catch (...) {
+      perception::writePerceivedCell(out_.perceived->cell, work_ / "cell");  // what it saw, for the diagnosis
+      throw;
+    }
     perception::writePerceivedCell(out_.perceived->cell, work_ / "cell");
     if (!out_.perceived->object_mesh.empty())
       out_.perceived->task.object_mesh = work_ / "cell" / out_.perceived->object_mesh;

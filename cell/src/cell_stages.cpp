@@ -42,8 +42,15 @@ geometry::Pose robotAtTable(const geometry::Scene& scene) {
 }  // namespace
 
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const TaskObject& object,
-                              const perception::PerceptionOptions& perception_options,
-                              const perception::Progress& progress) {
+                              const perception::PerceptionOptions& options, const perception::Progress& progress) {
+  PerceivedTask out = perceiveCell(dataset, task, object, options, progress);
+  setUpTaskObject(out, std::move(task), object);
+  return out;
+}
+
+PerceivedTask perceiveCell(const perception::Dataset& dataset, const planning::Task& task, const TaskObject& object,
+                           const perception::PerceptionOptions& perception_options,
+                           const perception::Progress& progress) {
   PerceivedTask out;
   out.robot = geometry::loadRobot(task.robot);
   perception::PerceptionOptions options = perception_options;
@@ -55,19 +62,23 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
                                  ": no camera pose in WAIST: give the calibration (--camera) or --robot-at auto");
     // The camera's pose is now the virtual robot's view of it: the recording is perceived again
     // as a posed one, so that all a posed recording gets holds here too (the robot's workspace,
-    // the space no view observed made an obstacle). The recording holds no robot of ours: none
-    // is filtered out of it.
+    // the space no view observed made an obstacle). The recording holds no robot of ours: its
+    // readings are kept, and the space the virtual robot fills is not unknown (robot_filter.h).
     perception::Dataset posed = dataset;
     const geometry::Pose T_waist_camera = robotAtTable(out.cell.scene);
     for (perception::DepthFrame& f : posed.frames) f.camera_pose = T_waist_camera;
-    options.robot_filter.robot = nullptr;
+    options.robot_filter.virtual_robot = true;
     out.cell = perception::perceive(posed, options, progress);
     out.cell.notes.insert(out.cell.notes.begin(),
                           "--robot-at auto: a virtual HiroNX stands at the largest table (the recording has no "
                           "camera pose); the recording was perceived again in its WAIST frame");
     out.robot_placed = true;
-    if (!object.target_given) task.target.reset(), task.target_pose.reset();
   }
+  return out;
+}
+
+void setUpTaskObject(PerceivedTask& out, planning::Task task, const TaskObject& object) {
+  if (out.robot_placed && !object.target_given) task.target.reset(), task.target_pose.reset();
   geometry::Scene& scene = out.cell.scene;
   if (!object.perceived.empty()) {
     // A perceived object: it starts where it was seen, with the mass given or assumed.
@@ -80,13 +91,14 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
     task.initial_pose = chosen.object->pose;
     task.object_mesh.clear();  // the cell's file, once written (PerceivedTask::object_mesh)
     out.object_pieces = dropTheObject(scene, model, task.initial_pose);
-    if (!task.target && !task.target_pose) task.target_pose = chooseTarget(freeSpots(scene, out.robot, model), task.initial_pose);
+    if (!task.target && !task.target_pose)
+      task.target_pose = SpotChooser(scene, out.robot, model).target(task.initial_pose);
   } else if (out.robot_placed) {
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
     const planning::ObjectModel model = planning::loadObject(task.object_mesh, task.object);
-    const std::vector<Spot> spots = freeSpots(scene, out.robot, model);
-    task.initial_pose = chooseStart(spots);
-    if (!task.target && !task.target_pose) task.target_pose = chooseTarget(spots, task.initial_pose);
+    const SpotChooser spots(scene, out.robot, model);
+    task.initial_pose = spots.start();
+    if (!task.target && !task.target_pose) task.target_pose = spots.target(task.initial_pose);
     task.name = "demonstration: the task's " + model.name + " put on a free spot of the table";
     out.object = {model.name, "virtual", model.mass.mass, !task.object.mass.has_value()};
   } else {
@@ -96,7 +108,6 @@ PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task
   }
   if (task.target) nameTargetSurface(scene, *task.target);
   out.task = std::move(task);
-  return out;
 }
 
 void nameTargetSurface(const geometry::Scene& scene, planning::PlacementTarget& target) {

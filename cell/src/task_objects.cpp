@@ -16,15 +16,21 @@
 namespace cellplan::cell {
 namespace {
 
-// The best grasps a choice looks at: the planner takes them all, a choice only asks whether the
-// robot reaches some, and 16 of the best-scored are enough to say (and keep it to milliseconds).
-constexpr std::size_t kGraspsToTry = 16;
-
-std::vector<planning::Grasp> bestGrasps(const planning::ObjectModel& object, const geometry::RobotModel& robot) {
-  std::vector<planning::Grasp> grasps = planning::planGrasps(object, planning::handModel(robot, robot.arms().front())).grasps;
-  if (grasps.size() > kGraspsToTry) grasps.resize(kGraspsToTry);
-  return grasps;
+// The grasps a choice looks at, at most `count`: spread over the whole list, best first, rather
+// than its head. The best-scored grasps are often all of one face pair and one approach (an upright
+// box's side grasps), which the robot may not reach there when other grasps it does.
+std::vector<planning::Grasp> someGrasps(const planning::ObjectModel& object, const geometry::RobotModel& robot,
+                                        std::size_t count) {
+  const std::vector<planning::Grasp> all =
+      planning::planGrasps(object, planning::handModel(robot, robot.arms().front())).grasps;
+  if (all.size() <= count) return all;
+  std::vector<planning::Grasp> some;
+  for (std::size_t k = 0; k < count; ++k) some.push_back(all[k * all.size() / count]);
+  return some;
 }
+// Where it stands: a spread of 64 (a choice ranks the objects; the planner then takes every grasp).
+// On each free spot of a table (dozens of spots): a spread of 24.
+constexpr std::size_t kGraspsWhereItStands = 64, kGraspsPerSpot = 24;
 
 }  // namespace
 
@@ -51,6 +57,14 @@ int dropTheObject(geometry::Scene& scene, const planning::ObjectModel& object, c
   for (geometry::Obstacle& o : scene.obstacles)
     if (o.kind == "unknown") o = geometry::withoutBox(o, box);
   std::erase_if(scene.support_surfaces, [&](const geometry::SupportSurface& s) { return mostlyInside(s.polygon); });
+  // The perceived objects lose the surfaces that went with it: a top of its own, or, for what
+  // stood on it, the support (such an object stays an obstacle, and is no longer a candidate).
+  const auto gone = [&](const std::string& id) {
+    return std::none_of(scene.support_surfaces.begin(), scene.support_surfaces.end(),
+                        [&](const geometry::SupportSurface& s) { return s.id == id; });
+  };
+  for (geometry::PerceivedObject& o : scene.objects) std::erase_if(o.tops, gone);
+  std::erase_if(scene.objects, [&](const geometry::PerceivedObject& o) { return gone(o.support); });
   return static_cast<int>(before - scene.obstacles.size() - scene.support_surfaces.size());
 }
 
@@ -74,38 +88,46 @@ ChosenObject chooseObject(const geometry::Scene& scene, const std::shared_ptr<co
   std::ostringstream reasons;
   planning::GraspReachRequest reach;
   reach.seed = robot->defaultConfiguration();
+  reach.turn_chest = true;  // as the planner reaches
   for (const geometry::PerceivedObject* candidate : candidates) {
     std::string why;
     int reachable = 0;
-    try {
-      const planning::ObjectModel model = objectModelOf(*candidate, options);
-      const std::vector<planning::Grasp> grasps = bestGrasps(model, *robot);
-      if (grasps.empty()) {
-        std::ostringstream s;
-        s.precision(2);
-        s << std::fixed << "no grasp fits the hand (its box is " << candidate->size.x() << " x " << candidate->size.y()
-          << " x " << candidate->size.z() << " m)";
-        why = s.str();
-      } else {
-        geometry::Scene without = scene;
-        dropTheObject(without, model, candidate->pose);
-        const geometry::CollisionWorld world(robot, geometry::environmentOf(without));
-        planning::Placement here;
-        here.surface = candidate->support;
-        here.T_world_object = candidate->pose;
-        reachable = static_cast<int>(planning::reachableGrasps(world, model, grasps, {here}, reach).size());
-        if (reachable == 0) {
+    const auto on_it =
+        std::find_if(scene.objects.begin(), scene.objects.end(), [&](const geometry::PerceivedObject& o) {
+          return std::count(candidate->tops.begin(), candidate->tops.end(), o.support) > 0;
+        });
+    if (on_it != scene.objects.end()) {
+      why = on_it->id + " stands on it";  // moved, it would carry that along unplanned
+    } else
+      try {
+        const planning::ObjectModel model = objectModelOf(*candidate, options);
+        const std::vector<planning::Grasp> grasps = someGrasps(model, *robot, kGraspsWhereItStands);
+        if (grasps.empty()) {
           std::ostringstream s;
           s.precision(2);
-          s << std::fixed << "no arm reaches any of its " << grasps.size() << " best grasps where it stands, at ("
-            << candidate->pose.translation().x() << ", " << candidate->pose.translation().y() << ", "
-            << candidate->pose.translation().z() << ") in WAIST";
+          s << std::fixed << "no grasp fits the hand (its box is " << candidate->size.x() << " x "
+            << candidate->size.y() << " x " << candidate->size.z() << " m)";
           why = s.str();
+        } else {
+          geometry::Scene without = scene;
+          dropTheObject(without, model, candidate->pose);
+          const geometry::CollisionWorld world(robot, geometry::environmentOf(without));
+          planning::Placement here;
+          here.surface = candidate->support;
+          here.T_world_object = candidate->pose;
+          reachable = static_cast<int>(planning::reachableGrasps(world, model, grasps, {here}, reach).size());
+          if (reachable == 0) {
+            std::ostringstream s;
+            s.precision(2);
+            s << std::fixed << "no arm reaches any of its " << grasps.size() << " grasps where it stands, at ("
+              << candidate->pose.translation().x() << ", " << candidate->pose.translation().y() << ", "
+              << candidate->pose.translation().z() << ") in WAIST";
+            why = s.str();
+          }
         }
+      } catch (const geometry::InputError& e) {
+        why = e.what();
       }
-    } catch (const geometry::InputError& e) {
-      why = e.what();
-    }
     if (reachable == 0) {
       reasons << (reasons.tellp() > 0 ? "; " : "") << candidate->id << ": " << why;
       continue;
@@ -115,47 +137,47 @@ ChosenObject chooseObject(const geometry::Scene& scene, const std::shared_ptr<co
         (reachable == best.reachable && distance < best.object->pose.translation().norm()))
       best = {candidate, reachable};
   }
-  if (!best.object) throw TaskNotPossible("--object " + choice + ": no perceived object can be grasped (" + reasons.str() + ")");
+  if (!best.object)
+    throw TaskNotPossible("--object " + choice + ": no perceived object can be grasped (" + reasons.str() + ")");
   return best;
 }
 
-std::vector<Spot> freeSpots(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
-                            const planning::ObjectModel& object) {
+SpotChooser::SpotChooser(const geometry::Scene& scene, std::shared_ptr<const geometry::RobotModel> robot,
+                         const planning::ObjectModel& object)
+    : robot_(std::move(robot)), object_(object), world_(robot_, geometry::environmentOf(scene)) {
   const geometry::SupportSurface* table = scene.largestSurface();
   if (!table) throw TaskNotPossible("no support surface to put the object on");
-  const geometry::CollisionWorld world(robot, geometry::environmentOf(scene));
-  const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world);
-  std::vector<Spot> spots;
-  for (planning::Placement& p : planner.onSurface(*table)) spots.push_back({std::move(p), {}});
-  std::vector<planning::Placement> placements;
-  for (std::size_t i = 0; i < spots.size(); ++i) {
-    spots[i].placement.id = static_cast<int>(i);
-    placements.push_back(spots[i].placement);
-  }
-  planning::GraspReachRequest reach;
-  reach.seed = robot->defaultConfiguration();
-  std::vector<std::set<std::string>> arms(spots.size());
-  for (const auto& r : planning::reachableGrasps(world, object, bestGrasps(object, *robot), placements, reach))
-    arms[static_cast<std::size_t>(r.placement)].insert(r.arm);
-  for (std::size_t i = 0; i < spots.size(); ++i) spots[i].arms.assign(arms[i].begin(), arms[i].end());
-  return spots;
+  const planning::PlacementPlanner planner(object, planning::stablePoses(object), scene, world_);
+  spots_ = planner.onSurface(*table);
+  grasps_ = someGrasps(object, *robot_, kGraspsPerSpot);
+  reach_.seed = robot_->defaultConfiguration();
+  reach_.turn_chest = true;
 }
 
-geometry::Pose chooseStart(const std::vector<Spot>& spots) {
-  for (const Spot& s : spots)
-    if (std::count(s.arms.begin(), s.arms.end(), "right")) return s.placement.T_world_object;
-  throw TaskNotPossible("the right hand reaches no free spot on the table for the object");
+bool SpotChooser::reached(const planning::Placement& spot, const std::string& arm) const {
+  planning::GraspReachRequest reach = reach_;
+  if (!arm.empty()) reach.arms = {arm};
+  return !planning::reachableGrasps(world_, object_, grasps_, {spot}, reach).empty();
 }
 
-geometry::Pose chooseTarget(const std::vector<Spot>& spots, const geometry::Pose& from) {
-  const Spot* to = nullptr;
-  double best = 0;
-  for (const Spot& s : spots) {
-    const double d = (s.placement.T_world_object.translation() - from.translation()).head<2>().norm();
-    if (!s.arms.empty() && d >= 0.15 && (!to || d < best)) to = &s, best = d;
+geometry::Pose SpotChooser::start() const {
+  for (const planning::Placement& s : spots_)
+    if (reached(s, "right")) return s.T_world_object;
+  throw TaskNotPossible("the right hand reaches no free spot on the table for the object (" +
+                        std::to_string(spots_.size()) + " free spots tried)");
+}
+
+geometry::Pose SpotChooser::target(const geometry::Pose& from) const {
+  std::vector<std::pair<double, const planning::Placement*>> by_distance;
+  for (const planning::Placement& s : spots_) {
+    const double d = (s.T_world_object.translation() - from.translation()).head<2>().norm();
+    if (d >= kTargetDistance) by_distance.emplace_back(d, &s);
   }
-  if (!to) throw TaskNotPossible("no free spot some hand reaches 15 cm or more from where the object starts");
-  return to->placement.T_world_object;
+  std::sort(by_distance.begin(), by_distance.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [d, s] : by_distance)
+    if (reached(*s, "")) return s->T_world_object;
+  throw TaskNotPossible("no free spot some hand reaches 15 cm or more from where the object starts (" +
+                        std::to_string(by_distance.size()) + " spots tried)");
 }
 
 }  // namespace cellplan::cell

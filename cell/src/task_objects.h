@@ -8,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "geometry/collision_world.h"
 #include "geometry/robot_model.h"
 #include "geometry/scene.h"
+#include "planning/grasp_planner.h"
+#include "planning/grasp_reachability.h"
 #include "planning/object_model.h"
 #include "planning/placement_planner.h"
 
@@ -38,18 +41,29 @@ struct ChosenObject {
 ChosenObject chooseObject(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
                           const std::string& choice, const planning::ObjectOptions& options);
 
-// Free spots of the scene's largest surface for `object`, each with the arms that reach a grasp
-// of it there.
-struct Spot {
-  planning::Placement placement;
-  std::vector<std::string> arms;
-};
-std::vector<Spot> freeSpots(const geometry::Scene& scene, const std::shared_ptr<const geometry::RobotModel>& robot,
-                            const planning::ObjectModel& object);
+// Free spots of the scene's largest surface for an object, for a demonstration: where it starts
+// and where it goes. Each spot's grasps are looked at only when it is asked for, nearest first.
+class SpotChooser {
+ public:
+  static constexpr double kTargetDistance = 0.15;  // m a target is from the start at least: a move worth seeing
 
-// Where a demonstration starts: a spot the right hand reaches. Throws TaskNotPossible when none.
-geometry::Pose chooseStart(const std::vector<Spot>& spots);
-// Where it goes: the nearest spot some hand reaches at least 15 cm from `from`. Throws TaskNotPossible.
-geometry::Pose chooseTarget(const std::vector<Spot>& spots, const geometry::Pose& from);
+  // Throws TaskNotPossible when the scene has no support surface.
+  SpotChooser(const geometry::Scene& scene, std::shared_ptr<const geometry::RobotModel> robot,
+              const planning::ObjectModel& object);
+  // Where a demonstration starts: a spot the right hand reaches. Throws TaskNotPossible when none.
+  geometry::Pose start() const;
+  // Where it goes: the nearest spot a hand reaches kTargetDistance or more from `from`. Throws
+  // TaskNotPossible when none.
+  geometry::Pose target(const geometry::Pose& from) const;
+
+ private:
+  bool reached(const planning::Placement& spot, const std::string& arm) const;  // arm empty: either
+  std::shared_ptr<const geometry::RobotModel> robot_;
+  const planning::ObjectModel& object_;
+  geometry::CollisionWorld world_;
+  std::vector<planning::Placement> spots_;
+  std::vector<planning::Grasp> grasps_;
+  planning::GraspReachRequest reach_;
+};
 
 }  // namespace cellplan::cell

@@ -39,12 +39,65 @@ std::string vectorText(const Eigen::Vector3d& v) {
 }
 
 // One organised frame as a view of the cell: its points (in the output frame), where it was taken
-// from, and its pinhole camera.
+// from, its pinhole camera, and its field: the pixels of its image that watch the cell. A pixel
+// without a reading is a ray that came back with nothing, and the space along it stays unknown,
+// when readings surround it; but a region of such pixels that reaches the image's border is no
+// view at all: the image was cut there (a recording's mask or crop: mOSD keeps only its table),
+// as if the camera's field ended at the region. What lies beyond is unwatched, not unknown (and
+// said so in the notes, with its volume). c0..c1, r0..r1: the window of columns and rows that
+// holds every watching pixel; masked: the cut pixels.
 struct FrameView {
   const PointCloud* cloud;
   geometry::Pose T_camera_out;
   CameraIntrinsics camera;
+  int c0 = 0, c1 = 0, r0 = 0, r1 = 0;
+  std::vector<char> masked;
+  std::vector<std::uint32_t> masked_sum;  // summed-area table of masked, (width + 1) x (height + 1)
+  // How many masked pixels the rectangle of columns [ca, cb] and rows [ra, rb] holds.
+  std::uint32_t maskedIn(int ca, int cb, int ra, int rb) const {
+    const std::size_t w = static_cast<std::size_t>(camera.width) + 1;
+    const auto at = [&](int r, int c) {
+      return masked_sum[static_cast<std::size_t>(r) * w + static_cast<std::size_t>(c)];
+    };
+    return at(rb + 1, cb + 1) - at(ra, cb + 1) - at(rb + 1, ca) + at(ra, ca);
+  }
 };
+
+// The field of an organised frame's image: its cut pixels (those without a reading joined to the
+// border by others without one, 4-connected) and the window of the rest; false when no pixel
+// holds a reading.
+bool fieldOf(const PointCloud& frame, FrameView& v) {
+  const int w = frame.width, h = frame.height;
+  const auto empty = [&](int r, int c) { return !frame.points[static_cast<std::size_t>(r) * w + c].allFinite(); };
+  v.masked.assign(static_cast<std::size_t>(w) * h, 0);
+  std::vector<std::pair<int, int>> todo;
+  const auto visit = [&](int r, int c) {
+    if (r < 0 || c < 0 || r >= h || c >= w || v.masked[static_cast<std::size_t>(r) * w + c] || !empty(r, c)) return;
+    v.masked[static_cast<std::size_t>(r) * w + c] = 1;
+    todo.emplace_back(r, c);
+  };
+  for (int c = 0; c < w; ++c) visit(0, c), visit(h - 1, c);
+  for (int r = 0; r < h; ++r) visit(r, 0), visit(r, w - 1);
+  while (!todo.empty()) {
+    const auto [r, c] = todo.back();
+    todo.pop_back();
+    visit(r - 1, c), visit(r + 1, c), visit(r, c - 1), visit(r, c + 1);
+  }
+  v.c0 = w, v.c1 = -1, v.r0 = h, v.r1 = -1;
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      if (v.masked[static_cast<std::size_t>(r) * w + c]) continue;
+      v.c0 = std::min(v.c0, c), v.c1 = std::max(v.c1, c), v.r0 = std::min(v.r0, r), v.r1 = std::max(v.r1, r);
+    }
+  v.masked_sum.assign(static_cast<std::size_t>(w + 1) * (h + 1), 0);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r + 1) * (w + 1) + (c + 1);
+      v.masked_sum[i] = v.masked[static_cast<std::size_t>(r) * w + c] + v.masked_sum[i - 1] +
+                        v.masked_sum[i - (w + 1)] - v.masked_sum[i - (w + 1) - 1];
+    }
+  return v.c1 >= 0;
+}
 
 // The pixel of view v that p falls in (its index in the organised frame), or kNoPixel when p is
 // behind the camera or outside its image (a plain index, not an optional: this runs for every
@@ -55,36 +108,44 @@ std::size_t pixelOf(const FrameView& v, const Eigen::Vector3d& p) {
   if (q.z() <= 0) return kNoPixel;
   const Eigen::Vector2d px = v.camera.project(q);
   // Rounded half away from zero (as std::lround, a library call), pixel c > 0 takes [c - 0.5,
-  // c + 0.5) and pixel 0 (-0.5, 0.5), so the image takes (-0.5, width - 0.5). NaN is outside.
-  if (!(px.x() > -0.5 && px.y() > -0.5 && px.x() < v.camera.width - 0.5 && px.y() < v.camera.height - 0.5))
-    return kNoPixel;
+  // c + 0.5) and pixel 0 (-0.5, 0.5), so the window takes (c0 - 0.5, c1 + 0.5). NaN is outside.
+  if (!(px.x() > v.c0 - 0.5 && px.y() > v.r0 - 0.5 && px.x() < v.c1 + 0.5 && px.y() < v.r1 + 0.5)) return kNoPixel;
   const auto rounded = [](double a) {  // a > -0.5; a - its truncation is exact
     const long t = static_cast<long>(a);
     return t + (a - static_cast<double>(t) >= 0.5);
   };
-  return static_cast<std::size_t>(rounded(px.y())) * v.camera.width + static_cast<std::size_t>(rounded(px.x()));
+  const std::size_t pixel =
+      static_cast<std::size_t>(rounded(px.y())) * v.camera.width + static_cast<std::size_t>(rounded(px.x()));
+  return v.masked[pixel] ? kNoPixel : pixel;
 }
 
 // How much of a box view v's image field holds (the points pixelOf finds a pixel for): all of it
-// when its eight corners are in the field, which is convex; none when they all lie beyond one of
-// the field's bounding planes (behind the camera, or past an edge of the image); else some.
+// when its eight corners are in the field and no pixel of the rectangle around their images is
+// masked (the box's image lies in the hull of its corners'); none when they all lie beyond one of
+// the window's bounding planes (behind the camera, or past an edge of the window); else some.
 Holds fieldHolds(const FrameView& v, const Eigen::AlignedBox3d& box) {
   const CameraIntrinsics& k = v.camera;
   bool all_in = true;
   int beyond[5] = {0, 0, 0, 0, 0};
+  int ca = v.camera.width, cb = -1, ra = v.camera.height, rb = -1;
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-    all_in = all_in && pixelOf(v, p) != kNoPixel;
-    // In the field: z > 0 and each pixel coordinate rounds into the image, -0.5 < u < width -
-    // 0.5 with u = cx + fx x / z (so fx x + (cx + 0.5) z > 0 for z > 0), and so for v.
+    const std::size_t pixel = pixelOf(v, p);
+    all_in = all_in && pixel != kNoPixel;
+    if (pixel != kNoPixel) {
+      const int row = static_cast<int>(pixel / v.camera.width), col = static_cast<int>(pixel % v.camera.width);
+      ca = std::min(ca, col), cb = std::max(cb, col), ra = std::min(ra, row), rb = std::max(rb, row);
+    }
+    // In the field: z > 0 and each pixel coordinate rounds into the window, c0 - 0.5 < u < c1 +
+    // 0.5 with u = cx + fx x / z (so fx x + (cx - c0 + 0.5) z > 0 for z > 0), and so for v.
     const Eigen::Vector3d q = v.T_camera_out * p;
     beyond[0] += q.z() <= 0;
-    beyond[1] += k.fx * q.x() + (k.cx + 0.5) * q.z() <= 0;
-    beyond[2] += (k.width - 0.5 - k.cx) * q.z() - k.fx * q.x() <= 0;
-    beyond[3] += k.fy * q.y() + (k.cy + 0.5) * q.z() <= 0;
-    beyond[4] += (k.height - 0.5 - k.cy) * q.z() - k.fy * q.y() <= 0;
+    beyond[1] += k.fx * q.x() + (k.cx - v.c0 + 0.5) * q.z() <= 0;
+    beyond[2] += (v.c1 + 0.5 - k.cx) * q.z() - k.fx * q.x() <= 0;
+    beyond[3] += k.fy * q.y() + (k.cy - v.r0 + 0.5) * q.z() <= 0;
+    beyond[4] += (v.r1 + 0.5 - k.cy) * q.z() - k.fy * q.y() <= 0;
   }
-  if (all_in) return Holds::All;
+  if (all_in) return v.maskedIn(ca, cb, ra, rb) == 0 ? Holds::All : Holds::Some;
   return std::find(std::begin(beyond), std::end(beyond), 8) != std::end(beyond) ? Holds::None : Holds::Some;
 }
 
@@ -229,7 +290,9 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       transformCloud(in_camera, T.inverse());
       k = intrinsicsOf(in_camera);
     }
-    if (k) views.push_back({&frames[i], T.inverse(), *k});
+    if (!k) continue;
+    FrameView view{&frames[i], T.inverse(), *k, 0, 0, 0, 0, {}, {}};
+    if (fieldOf(frames[i], view)) views.push_back(std::move(view));
   }
   const double tolerance = options.surfaces.plane_tolerance;
   SupportSurfaceOptions surface_options = options.surfaces;
@@ -327,7 +390,8 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
       std::ostringstream note;
       note.precision(3);
       note << std::fixed << "unknown space outside every view's field (" << outside * std::pow(edge, 3)
-           << " m3 of the workspace) is not an obstacle: no camera watched it";
+           << " m3 of the workspace, past its image's edges or where the image was cut: regions without readings "
+              "that reach its border) is not an obstacle: no camera watched it";
       cell.notes.push_back(note.str());
     }
     stats.unknown_boxes = unknown.size();

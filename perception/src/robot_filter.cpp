@@ -199,7 +199,16 @@ DatasetRobotFilter::DatasetRobotFilter(const Dataset& dataset, const RobotFilter
     return;
   }
   filter_.emplace(options.robot, options.padding);
+  virtual_robot_ = options.virtual_robot;
   const std::string grown = ", its links grown by " + centimetres(options.padding);
+  if (virtual_robot_) {
+    configurations_.assign(dataset.frames.size(), robot.defaultConfiguration());
+    note_ = "virtual " + robot.name() +
+            " at its initial pose: the space it fills is taken as free of anything "
+            "else (it is assumed to stand there), and readings there are kept as obstacles" +
+            grown;
+    return;
+  }
   if (dataset.joint_states) {
     const std::vector<Eigen::VectorXd> samples = jointConfigurations(*dataset.joint_states, robot);
     for (const DepthFrame& f : dataset.frames) configurations_.push_back(samples.at(f.joint_state.value()));
@@ -222,6 +231,7 @@ PointCloud DatasetRobotFilter::cellPoints(PointCloud frame, std::size_t index, s
   std::size_t on_robot = 0;
   PointCloud kept = filter_->withoutRobot(frame, configurations_.at(index), &on_robot);
   removed += on_robot;
+  if (virtual_robot_) return selectPoints(frame, [&](std::size_t i) { return frame.points[i].allFinite(); });
   return kept;
 }
 

@@ -111,8 +111,20 @@ class OverlapGrid {
 struct PairView {
   Eigen::Vector3d axis, u, v;
   double mid;                                       // axis coordinate of the plane halfway between the patches
-  double width;                                     // distance between them
+  double width;                                     // distance between them, along the axis through the origin
   std::vector<Polygon2d> triangles_a, triangles_b;  // the patches' triangles in (u, v)
+  Eigen::Vector4d plane_a, plane_b;                 // the patches' planes: normal, offset
+
+  // Where the line along the axis through (u, v) point c meets the two planes: their axis
+  // coordinates. Patches need not be parallel (a hull of noisy points is not), so the width
+  // between them is the one where the fingers close, not at the origin.
+  std::pair<double, double> across(const Eigen::Vector2d& c) const {
+    const Eigen::Vector3d p = c.x() * u + c.y() * v;
+    const auto at = [&](const Eigen::Vector4d& plane) {
+      return (plane.w() - plane.head<3>().dot(p)) / plane.head<3>().dot(axis);
+    };
+    return {at(plane_a), at(plane_b)};
+  }
 };
 
 PairView view(const geometry::TriangleMesh& mesh, const geometry::Facet& a, const geometry::Facet& b) {
@@ -124,6 +136,8 @@ PairView view(const geometry::TriangleMesh& mesh, const geometry::Facet& a, cons
   const double ta = a.offset / a.normal.dot(pv.axis), tb = b.offset / b.normal.dot(pv.axis);
   pv.mid = 0.5 * (ta + tb);
   pv.width = tb - ta;
+  pv.plane_a << a.normal, a.offset;
+  pv.plane_b << b.normal, b.offset;
   for (int t : a.triangles) pv.triangles_a.push_back(project(mesh, t, pv.u, pv.v));
   for (int t : b.triangles) pv.triangles_b.push_back(project(mesh, t, pv.u, pv.v));
   return pv;
@@ -187,8 +201,6 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
     const OverlapGrid grid(pv.triangles_a, pv.triangles_b);
     if (grid.area() < request.min_contact_area) continue;
     ++set.patch_pairs;
-    const geometry::CollisionGeometry closed(hand.shapes(pv.width));
-    const geometry::CollisionGeometry opened(hand.shapes(open));
 
     const Eigen::Vector2d lo = grid.lo(), span = grid.hi() - grid.lo();
     const int nu = std::max(1, static_cast<int>(std::round(span.x() / request.center_spacing)));
@@ -197,7 +209,12 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
       for (int iv = 0; iv < nv; ++iv) {
         const Eigen::Vector2d c = lo + Eigen::Vector2d((iu + 0.5) * span.x() / nu, (iv + 0.5) * span.y() / nv);
         if (!grid.covered(c)) continue;
-        const Eigen::Vector3d center = c.x() * pv.u + c.y() * pv.v + pv.mid * pv.axis;
+        const auto [ta, tb] = pv.across(c);
+        const double width = tb - ta;
+        if (width <= 0.0 || width + 2.0 * request.clearance > hand.max_opening) continue;
+        const geometry::CollisionGeometry closed(hand.shapes(width));
+        const geometry::CollisionGeometry opened(hand.shapes(width + 2.0 * request.clearance));
+        const Eigen::Vector3d center = c.x() * pv.u + c.y() * pv.v + 0.5 * (ta + tb) * pv.axis;
         for (int k = 0; k < request.approach_samples; ++k) {
           ++set.candidates;
           const double phi = 2.0 * std::numbers::pi * k / request.approach_samples;
@@ -221,7 +238,7 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
 
           Grasp g;
           g.T_object_tcp = T;
-          g.width = pv.width;
+          g.width = width;
           g.pre_grasp_offset = request.pre_grasp_offset;
           g.retreat_offset = request.pre_grasp_offset;
           g.contact_area = contact;

@@ -49,7 +49,9 @@ void BM_WriteReportOfTask1(benchmark::State& state) {
                             "",
                             p.limits,
                             nullptr,
-                            test::webDir() / "report.js"};
+                            test::webDir() / "report.js",
+                            {},
+                            ""};
   for (auto _ : state) app::writeReport(dir, in);
   state.counters["html_MB"] = static_cast<double>(std::filesystem::file_size(dir / "report.html")) / 1e6;
   std::filesystem::remove_all(dir);

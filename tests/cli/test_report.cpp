@@ -47,7 +47,9 @@ class Report : public ::testing::Test {
                    "",
                    execution::timingLimits(*setup_->robot),
                    nullptr,
-                   test::webDir() / "report.js"};
+                   test::webDir() / "report.js",
+                   {},
+                   ""};
     writeReport(dir_, in);
   }
   static void TearDownTestSuite() {
@@ -140,7 +142,9 @@ TEST_F(Report, WithoutThePagesScriptThePageSaysSoAndKeepsThePlotsAndPictures) {
                  "",
                  execution::timingLimits(*setup_->robot),
                  nullptr,
-                 dir / "absent.js"};
+                 dir / "absent.js",
+                 {},
+                 ""};
   writeReport(dir, in);
   const std::string page = geometry::readTextFile(dir / "report.html");
   EXPECT_NE(

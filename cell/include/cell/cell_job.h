@@ -44,8 +44,8 @@ std::string describePlacement(const std::optional<MeasuredPlacement>& placement,
 struct CellJobRequest {
   std::filesystem::path dataset;  // the recording; empty: the task is planned in its own scene file
   perception::DatasetOptions dataset_options;
-  planning::Task task;   // read and checked by the caller, before the long perception
-  TaskObject object;  // the robot's placement and the object moved, on a recording (cell_stages.h)
+  planning::Task task;  // read and checked by the caller, before the long perception
+  TaskObject object;    // the robot's placement and the object moved, on a recording (cell_stages.h)
   perception::PerceptionOptions perception;
   std::optional<std::uint64_t> seed;  // the planner's; default the task's
   std::optional<double> time_limit;   // planner seconds; default the task's

@@ -79,6 +79,13 @@ struct PerceivedTask {
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const TaskObject& object,
                               const perception::PerceptionOptions& options = {},
                               const perception::Progress& progress = {});
+// Its two halves: the recording perceived for the task's robot (the task not yet in it), then the
+// object and the target set up in that cell (its obstacles changed to match). A front end that
+// writes the cell in between keeps it when the second fails.
+PerceivedTask perceiveCell(const perception::Dataset& dataset, const planning::Task& task, const TaskObject& object,
+                           const perception::PerceptionOptions& options = {},
+                           const perception::Progress& progress = {});
+void setUpTaskObject(PerceivedTask& perceived, planning::Task task, const TaskObject& object);
 
 // A target's surface as the perceived scene names it: the one given if it is there under the
 // target point, else the highest surface under the point (what an operator clicking it means).

@@ -31,6 +31,7 @@ struct ObjectCandidateOptions {
 // (geometry::PerceivedObject says which). clusters: cloud indices, as offSurfaceClusters gives.
 std::vector<geometry::PerceivedObject> findObjects(const PointCloud& cloud, const std::vector<FoundSurface>& surfaces,
                                                    const std::vector<std::vector<std::size_t>>& clusters,
-                                                   const Eigen::Vector3d& up, const ObjectCandidateOptions& options = {});
+                                                   const Eigen::Vector3d& up,
+                                                   const ObjectCandidateOptions& options = {});
 
 }  // namespace cellplan::perception

@@ -27,6 +27,11 @@ struct RobotFilterOptions {
   // collision shapes' own fit. What it costs: things within 2 cm of a link go with it, which
   // only a grasped or nearly touched object is (the planner keeps its own clearance of the arms).
   double padding = 0.02;
+  // The robot was not in the recording: it is assumed to stand there (a virtual one, --robot-at
+  // auto). Its volume is then space no other thing fills, by that assumption, and is not made
+  // unknown; the readings in it are kept, not removed: they are things where the robot is to
+  // stand, obstacles the planner must see (and the note counts them).
+  bool virtual_robot = false;
 };
 
 // The robot's links as the filter tests points against them: each collision shape with its
@@ -69,8 +74,8 @@ class DatasetRobotFilter {
   bool runs() const { return filter_.has_value(); }
   // Frame `index` of the dataset (moved into WAIST when posed) as the points to reconstruct the
   // cell from: its readings off the robot, or all its readings when the filter does not run;
-  // `removed` grows by the robot's. The frame itself is left whole for what its view saw: a
-  // reading on the robot still says the ray was stopped there, and what lies behind is hidden.
+  // `removed` grows by the robot's (a virtual robot's readings are kept, and counted). The frame itself is left whole
+  // for what its view saw: a reading on the robot still says the ray was stopped there, and what lies behind is hidden.
   PointCloud cellPoints(PointCloud frame, std::size_t index, std::size_t& removed) const;
   // The configuration frame `index` is filtered at; only when runs().
   const Eigen::VectorXd& configuration(std::size_t index) const { return configurations_.at(index); }
@@ -83,6 +88,7 @@ class DatasetRobotFilter {
   std::optional<RobotFilter> filter_;
   std::vector<Eigen::VectorXd> configurations_;  // one per frame
   std::string note_;
+  bool virtual_robot_ = false;
 };
 
 }  // namespace cellplan::perception
