@@ -44,7 +44,7 @@ find_package(PNG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 # Only the PCL components perception's sources include: io, which brings VTK's 29 libraries
 # among 67, is the tests' (perception reads PCD files itself, perception/src/pcd_file.h).
-find_package(PCL 1.12 REQUIRED COMPONENTS common filters search features segmentation sample_consensus)
+find_package(PCL 1.12 REQUIRED COMPONENTS common filters search kdtree features segmentation sample_consensus registration)
 find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -11,6 +11,7 @@ add_library(cellplan_perception
   src/frame_reader.cpp
   src/joint_states.cpp
   src/obstacles.cpp
+  src/model_registration.cpp
   src/objects.cpp
   src/occupancy.cpp
   src/pcd_file.cpp
@@ -21,6 +22,10 @@ add_library(cellplan_perception
   src/text_listing.cpp
 )
 add_library(cellplan::perception ALIAS cellplan_perception)
+# GCC 12 warns (-Warray-bounds, an error here) inside Eigen's umeyama(), which PCL's ICP
+# instantiates in this file: a 16-byte SSE packet load of a 12-byte Vector3f in Eigen's own code,
+# not ours. Off for this one file only.
+set_source_files_properties(src/model_registration.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 target_include_directories(cellplan_perception PUBLIC include)
 target_include_directories(cellplan_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(cellplan_perception PRIVATE ${PCL_DEFINITIONS})

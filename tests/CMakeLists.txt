@@ -341,6 +341,11 @@ if(NODE_EXECUTABLE)
   add_test(NAME report_browser COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/report_test.mjs
     --cellplan $<TARGET_FILE:cellplan> --out ${CMAKE_CURRENT_BINARY_DIR}/report-screenshots)
   set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+  # A failed run's report (console/web/tests/failed_report_test.mjs): the stage, the reason, the
+  # perceived cell's pictures, the graph's holds per component.
+  add_test(NAME failed_report_browser COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/failed_report_test.mjs
+    --cellplan $<TARGET_FILE:cellplan> --out ${CMAKE_CURRENT_BINARY_DIR}/failed-report-screenshots)
+  set_tests_properties(failed_report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
   add_test(NAME report_browser_help COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 0 "usage: node report_test.mjs --cellplan"
     ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/console/web/tests/report_test.mjs --help)
 endif()

@@ -89,7 +89,7 @@ int runJob(const BatchJob& job, const BatchInput& in, const fs::path& folder) {
   const auto start = Clock::now();
   cell::CellJobRequest request;
   request.dataset = job.dataset;
-  request.object = {in.robot_at, in.object, std::nullopt, false};
+  request.object = {in.robot_at, in.object, std::nullopt, false, {}, 1.0};
   request.perception.unknown_as_obstacle = in.unknown == "obstacle";
   if (!in.no_execute) {
     request.controller = cell::ControllerChoice{};

@@ -16,6 +16,7 @@
 #include "geometry/file_io.h"
 #include "perception/perceive.h"
 #include "planning/manipulation_graph.h"
+#include "planning/object_model.h"
 #include "report.h"
 
 namespace cellplan::app {
@@ -37,6 +38,8 @@ struct RunInput {
   std::string robot_at;    // "auto": a dataset without a camera pose gets a virtual robot at its table
   std::string object;      // "auto" or a perceived object's id: that object is moved; empty: the task's
   std::optional<double> object_mass;  // kg of the perceived object (assumed when absent)
+  std::string object_mesh;            // its known model, registered to what was seen
+  double object_scale = 1.0;          // the model's units to metres
   std::string config;                 // cell.yaml
   std::string robot;                  // a robot of datasets/robots by name; empty: the task's
   execution::TimingOptions timing;    // --safety-factor, --max-velocity
@@ -135,6 +138,7 @@ std::vector<std::pair<std::string, std::string>> assumptions(const cell::CellJob
                                                               : "the task's, where the task says it is";
     out.emplace_back("object", p.object.id + ", " + source + "; " + fixed(p.object.mass_kg, 2) + " kg" +
                                    (p.object.mass_assumed ? " (assumed, not measured)" : " (given)"));
+    if (p.fit) out.emplace_back("object model", p.fit->why);
     out.emplace_back("robot", p.robot_placed ? "virtual: the recording has no camera pose, so a HiroNX was put at its "
                                                "largest table (--robot-at auto)"
                                              : "where the recording's camera calibration puts it");
@@ -189,7 +193,14 @@ int run(const RunInput& in, const CellSettings& settings) {
     if (!in.robot.empty()) request.task.robot = robotPathNamed(in.robot);
     request.dataset = in.dataset;
     request.dataset_options = in.dataset_options;
-    request.object = {in.robot_at, in.object, in.object_mass, !in.target.empty()};
+    request.object = {in.robot_at, in.object, in.object_mass, !in.target.empty(), in.object_mesh, in.object_scale};
+    if (!in.object_mesh.empty()) {
+      if (in.object.empty())
+        throw geometry::InputError("--object-mesh: it is the model of a perceived object: give --object");
+      planning::ObjectOptions model;
+      model.scale = in.object_scale;
+      planning::loadObject(in.object_mesh, model);  // refused now, not after the long perception
+    }
     request.perception.unknown_as_obstacle = in.unknown == "obstacle";
     request.seed = in.seed;
     request.time_limit = in.time_limit;
@@ -291,6 +302,12 @@ void addRunCommand(CLI::App& app, int& exit_code) {
                   "(scene.json objects); default: the task's object (under --robot-at auto, put on a free spot)");
   cmd->add_option("--object-mass", in->object_mass, "kg of the perceived object (default: 0.5, assumed)")
       ->check(finiteNumberIn(kObjectMassRange));
+  cmd->add_option("--object-mesh", in->object_mesh,
+                  "the perceived object's known model (STL, OBJ, PLY): registered to what was seen of it (ICP), a "
+                  "poor fit refused, then planned with");
+  cmd->add_option("--object-scale", in->object_scale, "the model's units to metres (0.001 for millimetres)")
+      ->capture_default_str()
+      ->check(finiteNumberIn(geometry::NumberRange{1e-6, 1e3}));
   cmd->add_option("--controller", in->controller,
                   "HOST:PORT of a running controller to execute on instead of starting hironx-sim, "
                   "or ros: the cell's ROS interface at ROS_MASTER_URI (names from cell.yaml's ros:)");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -37,6 +38,15 @@ geometry::Pose robotAtTable(const geometry::Scene& scene) {
   T_scene_waist.linear() << forward, up.cross(forward), up;
   T_scene_waist.translation() = waist;
   return T_scene_waist.inverse();
+}
+
+// The registered model set down on the surface it stands on: moved along the surface's normal
+// until its lowest point is on the plane (a fit leaves it a few millimetres in or above).
+geometry::Pose onSupport(const planning::ObjectModel& model, geometry::Pose T, const geometry::SupportSurface& s) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& v : model.hull.vertices) lowest = std::min(lowest, s.normal.dot(T * v) + s.offset);
+  T.pretranslate(-lowest * s.normal);
+  return T;
 }
 
 }  // namespace
@@ -84,13 +94,26 @@ void setUpTaskObject(PerceivedTask& out, planning::Task task, const TaskObject& 
     // A perceived object: it starts where it was seen, with the mass given or assumed.
     task.object.mass = object.mass.value_or(kAssumedObjectMass);
     const ChosenObject chosen = chooseObject(scene, out.robot, object.perceived, task.object);
-    const planning::ObjectModel model = objectModelOf(*chosen.object, task.object);
-    out.object = {chosen.object->id, "perceived", *task.object.mass, !object.mass.has_value()};
-    out.object_mesh = chosen.object->mesh_file;
-    task.name = "perceived " + chosen.object->id + " (" + std::to_string(chosen.reachable) + " grasps reached)";
-    task.initial_pose = chosen.object->pose;
+    const geometry::PerceivedObject seen = *chosen.object;  // the scene changes below
+    planning::ObjectModel model = objectModelOf(seen, task.object);
+    out.object = {seen.id, "perceived", *task.object.mass, !object.mass.has_value()};
+    task.name = "perceived " + seen.id + " (" + std::to_string(chosen.reachable) + " grasps reached)";
+    out.object_pieces = dropTheObject(scene, model, seen.pose);
+    task.initial_pose = seen.pose;
+    out.object_mesh = seen.mesh_file;
     task.object_mesh.clear();  // the cell's file, once written (PerceivedTask::object_mesh)
-    out.object_pieces = dropTheObject(scene, model, task.initial_pose);
+    if (!object.model.empty()) {
+      planning::ObjectOptions options = task.object;
+      options.scale = object.model_scale;
+      model = planning::loadObject(object.model, options);
+      out.fit = perception::registerModel(*model.mesh, out.cell.cloud, seen, out.cell.occupancy.get());
+      if (!out.fit->accepted) throw TaskNotPossible("--object-mesh " + object.model.string() + ": " + out.fit->why);
+      task.object_mesh = object.model, task.object.scale = object.model_scale;
+      task.initial_pose = onSupport(model, out.fit->T_scene_model, scene.surface(seen.support));
+      task.name += ", its model " + object.model.filename().string() + " registered";
+      out.object_mesh.clear();
+      out.object_pieces += dropTheObject(scene, model, task.initial_pose);
+    }
     if (!task.target && !task.target_pose)
       task.target_pose = SpotChooser(scene, out.robot, model).target(task.initial_pose);
   } else if (out.robot_placed) {

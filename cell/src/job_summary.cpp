@@ -45,6 +45,7 @@ JobSummary summarise(const std::string& job, const CellJobRequest& request, cons
   } else if (result.executed && result.executed->ok) {
     s.placement_measured_by = "not measured";
   }
+  if (result.perceived) s.object = result.perceived->object, s.robot_placed = result.perceived->robot_placed;
   s.wall_s = wall_s;
   return s;
 }
@@ -67,6 +68,13 @@ std::string toJsonLine(const JobSummary& s) {
   putIf(j, "steps", s.steps);
   putIf(j, "placement_error_mm", s.placement_error_mm);
   putIf(j, "placement_error_deg", s.placement_error_deg);
+  if (s.object) {
+    j["object"] = {{"id", s.object->id},
+                   {"source", s.object->source},
+                   {"mass_kg", s.object->mass_kg},
+                   {"mass_assumed", s.object->mass_assumed}};
+  }
+  putIf(j, "robot_placed", s.robot_placed);
   if (s.placement_measured_by) {
     j["placement_measured_by"] = *s.placement_measured_by;
     if (!s.placement_error_mm) j["placement_error_mm"] = j["placement_error_deg"] = nullptr;
@@ -97,6 +105,12 @@ JobSummary parseJobSummary(const std::string& text, const std::string& where) {
     takeIf(j, "placement_error_mm", s.placement_error_mm);
     takeIf(j, "placement_error_deg", s.placement_error_deg);
     takeIf(j, "placement_measured_by", s.placement_measured_by);
+    takeIf(j, "robot_placed", s.robot_placed);
+    if (j.contains("object")) {
+      const json& o = j.at("object");
+      s.object = MovedObject{o.at("id").get<std::string>(), o.at("source").get<std::string>(),
+                             o.at("mass_kg").get<double>(), o.at("mass_assumed").get<bool>()};
+    }
     return s;
   } catch (const json::exception& e) {
     throw geometry::InputError(where + ": not a job summary (" + geometry::printable(e.what()) + ")");

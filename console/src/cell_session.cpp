@@ -144,7 +144,7 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
   cell->perceived = cell::perceiveForTask(
-      dataset, std::move(task), cell::TaskObject{options_.robot_at, "", std::nullopt, false}, {},
+      dataset, std::move(task), cell::TaskObject{options_.robot_at, "", std::nullopt, false, {}, 1.0}, {},
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
   const planning::ObjectModel object =
       planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);

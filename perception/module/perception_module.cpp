@@ -3,8 +3,8 @@
 
 extern "C" __attribute__((visibility("default"))) const cellplan::perception::PerceptionModule*
 cellplan_perception_module() {
-  static const cellplan::perception::PerceptionModule table{cellplan::perception::kPerceptionModuleVersion,
-                                                            &cellplan::perception::perceiveInModule,
-                                                            &cellplan::perception::writePerceivedCellInModule};
+  static const cellplan::perception::PerceptionModule table{
+      cellplan::perception::kPerceptionModuleVersion, &cellplan::perception::perceiveInModule,
+      &cellplan::perception::writePerceivedCellInModule, &cellplan::perception::registerModelInModule};
   return &table;
 }

@@ -5,6 +5,7 @@
 // header; it speaks the public types of perception/perceive.h only.
 #include <filesystem>
 
+#include "perception/model_registration.h"
 #include "perception/perceive.h"
 
 namespace cellplan::perception {
@@ -13,11 +14,17 @@ namespace cellplan::perception {
 // through the module's table.
 PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& options, const Progress& progress);
 void writePerceivedCellInModule(const PerceivedCell& cell, const std::filesystem::path& dir);
+ModelFit registerModelInModule(const geometry::TriangleMesh& model, const PointCloud& cloud,
+                               const geometry::PerceivedObject& object, const OccupancyMap* seen,
+                               const RegistrationOptions& options);
 
 struct PerceptionModule {
   int version;
   PerceivedCell (*perceive)(const Dataset& dataset, const PerceptionOptions& options, const Progress& progress);
   void (*writePerceivedCell)(const PerceivedCell& cell, const std::filesystem::path& dir);
+  ModelFit (*registerModel)(const geometry::TriangleMesh& model, const PointCloud& cloud,
+                            const geometry::PerceivedObject& object, const OccupancyMap* seen,
+                            const RegistrationOptions& options);
 };
 // Raised when PerceptionModule or a type it passes changes, so that a stale module is refused.
 constexpr int kPerceptionModuleVersion = 2;

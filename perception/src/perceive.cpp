@@ -167,6 +167,35 @@ bool seenFreeInSomeView(const std::vector<FrameView>& views, const Eigen::Vector
   return false;
 }
 
+// Whether two unposed organised frames are views of one scene from one camera, as frames without
+// a pose must be to be fused: of the pixels with a reading in both, at least 80 % agree within
+// the sensor's noise (Kinect v1: 3 sigma = 4.3e-3 z^2 m, and 1 cm for a voxel's worth of
+// calibration and edges), and the two see mostly the same pixels (half of the fewer readings
+// or more in both). A person's hand passing, a mixed pixel at every edge, stays well under the
+// 20 % left; another table, another camera, moved objects do not. Empty: they are; else why not.
+std::string differentScene(const PointCloud& a, const PointCloud& b) {
+  if (a.width != b.width || a.height != b.height) return "their images differ in size";
+  std::size_t both = 0, agree = 0, valid_a = 0, valid_b = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const bool in_a = a.points[i].allFinite(), in_b = b.points[i].allFinite();
+    valid_a += in_a, valid_b += in_b;
+    if (!in_a || !in_b) continue;
+    ++both;
+    const double z = a.points[i].z(), tolerance = 0.01 + 4.3e-3 * z * z;
+    agree += std::abs(static_cast<double>(b.points[i].z()) - z) <= tolerance;
+  }
+  std::ostringstream why;
+  why.precision(0);
+  if (2 * both < std::min(valid_a, valid_b)) {
+    why << std::fixed << "only " << 100.0 * static_cast<double>(both) / static_cast<double>(std::min(valid_a, valid_b))
+        << " % of their readings are at pixels both have";
+  } else if (5 * agree < 4 * both) {
+    why << std::fixed << "only " << 100.0 * static_cast<double>(agree) / static_cast<double>(both)
+        << " % of the pixels both read agree in depth";
+  }
+  return why.str();
+}
+
 Eigen::AlignedBox3d boundsOf(const PointCloud& cloud) {
   Eigen::AlignedBox3d box;
   for (const Eigen::Vector3f& p : cloud.points)
@@ -220,6 +249,16 @@ PerceivedCell perceiveInModule(const Dataset& dataset, const PerceptionOptions& 
     PointCloud frame = readFrame(dataset, i);
     if (options.pixel_step > 1) frame = subsampleOrganised(frame, options.pixel_step);
     stats.points_in += frame.validCount();
+    // Frames without a pose are fused as one view: they must be of one scene, from one place.
+    if (!posed && i > 0 && frame.organised() && frames.front().organised()) {
+      const std::string why = differentScene(frames.front(), frame);
+      if (!why.empty())
+        throw geometry::InputError(dataset.source.string() + ": " + dataset.frames[i].file.filename().string() +
+                                   " is not a view of the scene of " + dataset.frames[0].file.filename().string() +
+                                   " (" + why +
+                                   "); frames without a camera pose are fused as one view of one "
+                                   "scene: give each recording on its own, or the frames' poses (poses.txt)");
+    }
     if (frame.organised()) organisedNormals(frame);
     const Eigen::Vector3d camera =
         posed ? Eigen::Vector3d(dataset.frames[i].camera_pose->translation()) : Eigen::Vector3d::Zero();

@@ -21,6 +21,12 @@ void writePerceivedCell(const PerceivedCell& cell, const std::filesystem::path& 
   perceptionModule().writePerceivedCell(cell, dir);
 }
 
+ModelFit registerModel(const geometry::TriangleMesh& model, const PointCloud& cloud,
+                       const geometry::PerceivedObject& object, const OccupancyMap* seen,
+                       const RegistrationOptions& options) {
+  return perceptionModule().registerModel(model, cloud, object, seen, options);
+}
+
 void loadPerception() { perceptionModule(); }
 
 }  // namespace cellplan::perception

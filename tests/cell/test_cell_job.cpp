@@ -163,6 +163,9 @@ TEST(JobSummary, ReadsBackWhatItWrites) {
   s.job = "learn0-1234abcd", s.dataset = "/data/learn0.pcd", s.task = "/data/task.json";
   s.exit = 0, s.perception_s = 1.25, s.planning_s = 0.5, s.execution_s = 0.25, s.wall_s = 2.5;
   s.style = "handover", s.regrasps = 1, s.steps = 11, s.placement_error_mm = 0.4, s.placement_error_deg = 0.1;
+  s.placement_measured_by = "hironx-sim";
+  s.object = MovedObject{"object_2", "perceived", 0.5, true};
+  s.robot_placed = true;
   const fs::path file = workFolder("summary") / "summary.json";
   writeJobSummary(file, s);
   const JobSummary back = readJobSummary(file);
@@ -170,6 +173,10 @@ TEST(JobSummary, ReadsBackWhatItWrites) {
   EXPECT_EQ(back.style, "handover");
   EXPECT_EQ(back.regrasps, 1);
   EXPECT_DOUBLE_EQ(*back.placement_error_mm, 0.4);
+  ASSERT_TRUE(back.object.has_value());
+  EXPECT_EQ(back.object->id, "object_2");
+  EXPECT_EQ(back.object->source, "perceived");
+  EXPECT_TRUE(back.object->mass_assumed);
   // A failed job has no plan: its optional fields stay absent.
   JobSummary failed;
   failed.job = "x", failed.exit = 137, failed.reason = "time limit 600 s";

@@ -1,10 +1,14 @@
 // Perception on real recordings (mOSD tabletop frames, ../shared): the table and the box tops.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <map>
 
+#include "geometry/errors.h"
+#include "perception/model_registration.h"
 #include "perception/perceive.h"
 #include "perception_test_support.h"
 #include "test_support.h"
@@ -263,6 +267,106 @@ TEST_P(MosdFrame, ObjectCandidatesCoverTheLabelledObjectsAndNoneClaimsTheTable) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Mosd, MosdFrame, ::testing::ValuesIn(kFrames));
+
+// A labelled object's own measure, from its labelled points and the table's, independent of the
+// segmentation: its footprint's smallest rectangle on the table's plane (the camera sees its top
+// and front, so the footprint is whole though the back is not), and its height over the plane.
+struct Measured {
+  double length = 0, width = 0, height = 0;
+};
+Measured measure(const std::vector<Eigen::Vector3d>& points, const Plane& table) {
+  const Eigen::Vector3d n = table.normal;
+  const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+  std::vector<Eigen::Vector2d> footprint;
+  Measured m;
+  for (const auto& p : points) {
+    footprint.emplace_back(a.dot(p), b.dot(p));
+    m.height = std::max(m.height, n.dot(p - table.centroid));
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 180; ++k) {  // every degree: the rectangle's heading
+    const double t = k * M_PI / 180;
+    const Eigen::Vector2d u(std::cos(t), std::sin(t)), v(-u.y(), u.x());
+    Eigen::AlignedBox2d box;
+    for (const auto& q : footprint) box.extend(Eigen::Vector2d(u.dot(q), v.dot(q)));
+    if (box.volume() < best) best = box.volume(), m.length = box.sizes().maxCoeff(), m.width = box.sizes().minCoeff();
+  }
+  return m;
+}
+
+// The perceived object holding most of a labelled object's points.
+const geometry::PerceivedObject* holding(const std::vector<geometry::PerceivedObject>& objects,
+                                         const std::vector<Eigen::Vector3d>& points) {
+  const geometry::PerceivedObject* best = nullptr;
+  long most = 0;
+  for (const auto& o : objects) {
+    const Hull h = hullOf(o, 0.01);
+    const long in = std::count_if(points.begin(), points.end(), [&](const auto& p) { return h.contains(p); });
+    if (in > most) most = in, best = &o;
+  }
+  return best;
+}
+
+// A known model registered to its perceived object (perception/model_registration.h): a box and a
+// cylinder of the labelled objects' own measure fit within the stated limits (6 mm RMS, 70 %
+// within 1 cm); the same models half as large again are refused, with the numbers.
+class Registration : public ::testing::TestWithParam<std::tuple<const char*, std::uint32_t, bool>> {};
+
+TEST_P(Registration, AModelOfTheObjectsMeasureFitsAndALargerOneIsRefused) {
+  const auto [frame, label, cylinder] = GetParam();
+  if (!fs::exists(mosd(frame))) GTEST_SKIP() << mosd(frame) << " absent: the shared real data is not on this machine";
+  const Labelled truth = labelled(mosd(frame));
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [l, p] : truth.by_label)
+    if (l / 10 == label) points.insert(points.end(), p.begin(), p.end());
+  ASSERT_FALSE(points.empty());
+  const Plane table = leastSquaresPlane(truth.table, -truth.table.front());
+  const Measured m = measure(points, table);
+  const perception::PerceivedCell cell = perception::perceive(perception::openDataset(mosd(frame)));
+  const geometry::PerceivedObject* object = holding(cell.scene.objects, points);
+  ASSERT_NE(object, nullptr);
+  for (const double scale : {1.0, 1.5}) {
+    geometry::TriangleMesh model =
+        cylinder ? geometry::triangulated(geometry::Cylinder{0.5 * m.length * scale, m.height * scale}, 48)
+                 : geometry::triangulated(geometry::Box{Eigen::Vector3d(m.length, m.width, m.height) * scale});
+    const perception::ModelFit fit = perception::registerModel(model, cell.cloud, *object, cell.occupancy.get());
+    std::printf("%s object %u (%s %.3f x %.3f x %.3f m, x%.1f) on %s: %s\n", frame, label,
+                cylinder ? "cylinder" : "box", m.length, m.width, m.height, scale, object->id.c_str(), fit.why.c_str());
+    if (scale == 1.0) {
+      EXPECT_TRUE(fit.accepted) << fit.why;
+      EXPECT_LE(fit.rms, 0.006);
+    } else {
+      EXPECT_FALSE(fit.accepted) << fit.why;
+      EXPECT_NE(fit.why.find("a poor fit"), std::string::npos) << fit.why;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Mosd, Registration,
+                         ::testing::Values(std::tuple{"learn0", 3u, false}, std::tuple{"learn5", 2u, false},
+                                           std::tuple{"learn30", 2u, true}));
+
+// A folder of unposed frames is fused as one view: two different real scenes are refused, naming
+// the frame and why; the same frame twice is one scene.
+TEST(UnposedFrames, OfDifferentScenesAreRefusedAsOneRecording) {
+  if (!fs::exists(mosd("learn0")) || !fs::exists(mosd("learn5")))
+    GTEST_SKIP() << "the shared real data is not on this machine";
+  const fs::path dir = fs::temp_directory_path() / ("cellplan_unposed_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "two"), fs::create_directories(dir / "same");
+  fs::create_symlink(fs::absolute(mosd("learn0")), dir / "two/0.pcd");
+  fs::create_symlink(fs::absolute(mosd("learn5")), dir / "two/1.pcd");
+  fs::create_symlink(fs::absolute(mosd("learn0")), dir / "same/0.pcd");
+  fs::create_symlink(fs::absolute(mosd("learn0")), dir / "same/1.pcd");
+  try {
+    perception::perceive(perception::openDataset(dir / "two"));
+    ADD_FAILURE() << "two scenes fused";
+  } catch (const geometry::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1.pcd is not a view of the scene of 0.pcd"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(perception::perceive(perception::openDataset(dir / "same")).scene.support_surfaces.empty());
+  fs::remove_all(dir);
+}
 
 }  // namespace
 }  // namespace cellplan::test

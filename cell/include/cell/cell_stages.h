@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "perception/model_registration.h"
 #include "perception/perceive.h"
 #include "planning/manipulation_planner.h"
 #include "planning/task.h"
@@ -42,6 +43,10 @@ struct TaskObject {
   // Whether the task's target is the operator's (--target, a click): under robot_at "auto" only
   // such a target is kept; the task file's own is in its own cell's WAIST, not the virtual robot's.
   bool target_given = false;
+  // A known model of the perceived object (--object-mesh), in mesh units times model_scale:
+  // registered to what was seen of it (perception/model_registration.h), then planned with.
+  std::filesystem::path model;
+  double model_scale = 1.0;
 };
 
 // What was moved, for the summary and the report: its id (a perceived object's, or the task
@@ -60,6 +65,7 @@ struct PerceivedTask {
   int object_pieces = 0;                              // perceived pieces taken as the object itself, dropped
   bool robot_placed = false;  // robot_at "auto": a virtual robot at the table, a demonstration task
   MovedObject object;
+  std::optional<perception::ModelFit> fit;  // the known model's fit to the perceived object
   // A perceived object's mesh, relative to the perceived cell's folder: the task's object_mesh is
   // empty until the cell is written (writePerceivedCell) and it is set to the file there.
   std::filesystem::path object_mesh;
@@ -74,8 +80,10 @@ struct PerceivedTask {
 // stands; else the task's, dropped from the cell at its initial pose, or under robot_at "auto" put
 // on a free spot of the table the right hand reaches. The target: the task's (a --target), else,
 // for a perceived or virtual object, the nearest free spot 15 cm or more away that a hand reaches.
-// Throws InputError for a bad dataset, an object id not perceived or a target on no perceived
-// surface; TaskNotPossible when nothing can be chosen.
+// With a known model (object.model), the perceived object is that model where it fits what was
+// seen, set down on the support; a poor fit is TaskNotPossible with its numbers.
+// Throws InputError for a bad dataset, an object id not perceived, an unreadable model or a target
+// on no perceived surface; TaskNotPossible when nothing can be chosen.
 PerceivedTask perceiveForTask(const perception::Dataset& dataset, planning::Task task, const TaskObject& object,
                               const perception::PerceptionOptions& options = {},
                               const perception::Progress& progress = {});

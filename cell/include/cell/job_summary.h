@@ -11,6 +11,10 @@
 //   reason     why not, in words (empty when done),
 //   stage      the stage it ended in: perception, planning, execution (empty when done),
 //   perception_s, planning_s, execution_s   the stages' seconds (0: not reached),
+//   object     what was moved: {id, source ("perceived": seen in the recording, "task": the task
+//              file's, "virtual": the task's object put on a real recording's table), mass_kg,
+//              mass_assumed} (absent before perception set it up, or without a recording: the task's),
+//   robot_placed  whether the robot was virtual (--robot-at auto) (absent without a recording),
 //   style, regrasps, steps    the plan's (absent without a plan),
 //   placement_error_mm, placement_error_deg   where the controller observed the object after the
 //              executed plan against the planned placement; null when it was not measured,
@@ -35,6 +39,8 @@ struct JobSummary {
   std::optional<int> regrasps, steps;
   std::optional<double> placement_error_mm, placement_error_deg;
   std::optional<std::string> placement_measured_by;
+  std::optional<MovedObject> object;
+  std::optional<bool> robot_placed;
   double wall_s = 0;
 };
 
