@@ -208,11 +208,12 @@ cellplan_cli_test(cli_plan_target_in_collision 1 "no plan: the target has no pla
 cellplan_cli_test(cli_plan_missing_task 2 "exit=2" plan ${TASKS}/no_such_task.json)
 # `cellplan run`: the three paper tasks end to end on the default recordings, and its failures.
 set(RECORDINGS ${PROJECT_SOURCE_DIR}/datasets/recordings)
-set(RUN_OK "style: right, re-grasps: 0.*object placed 0\\.[0-9] mm, 0\\.[0-9] deg")
+set(MEASURED "object put down 0\\.[0-9] mm, 0\\.[0-9] deg from the planned placement, measured by hironx-sim")
+set(RUN_OK "style: right, re-grasps: 0.*${MEASURED}")
 cellplan_cli_test(cli_run_task1 0 "${RUN_OK}" run --out ${CMAKE_CURRENT_BINARY_DIR}/run_task1 --force --time-scale 50)
-cellplan_cli_test(cli_run_task2 0 "style: (handover|place-regrasp), re-grasps: 1.*object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run
+cellplan_cli_test(cli_run_task2 0 "style: (handover|place-regrasp), re-grasps: 1.*${MEASURED}" run
   --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task2 --force --time-scale 50)
-cellplan_cli_test(cli_run_task3 0 "style: [a-z+-]+, re-grasps: [1-9].*object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run
+cellplan_cli_test(cli_run_task3 0 "style: [a-z+-]+, re-grasps: [1-9].*${MEASURED}" run
   --dataset ${RECORDINGS}/tray_cell --task ${TASKS}/task3_tray_to_box_upside_down.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_task3 --force --time-scale 50)
 cellplan_cli_test(cli_run_cell_config 0 "style: (handover|place-regrasp), re-grasps: 1" run --config ${PROJECT_SOURCE_DIR}/datasets/cells/paper_cell/cell.yaml
   --task ${TASKS}/task2_right_cage_to_left_box.json --out ${CMAKE_CURRENT_BINARY_DIR}/run_config --force --time-scale 50)
@@ -233,15 +234,20 @@ cellplan_cli_test(cli_ui_bad_datasets 2 "error: /nonexistent-datasets: the datas
 cellplan_cli_test(cli_ui_dataset_out_of_folder 2 "error: dataset '\\.\\./etc': '\\.\\.' is refused" ui --dataset ../etc --port 0)
 cellplan_cli_test(cli_run_target_off_surfaces 2 "error: target \\(2, 2\\) is on no perceived support surface" run
   --target surface=shelf,x=2,y=2 --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
-cellplan_cli_test(cli_run_no_controller 1 "run failed: controller: .*not written" run --controller 127.0.0.1:1
-  --out ${CMAKE_CURRENT_BINARY_DIR}/run_never)
-# On real recordings (../shared, skipped when absent): a virtual robot at the table, a box moved
-# between two free spots around the real objects.
+cellplan_cli_test(cli_run_no_controller 1 "run failed: controller: .*the failed run's report: " run --controller 127.0.0.1:1
+  --out ${CMAKE_CURRENT_BINARY_DIR}/run_no_controller --force)
+# On real recordings (../shared, skipped when absent): a virtual robot at the table, the task's box
+# moved between two free spots around the real objects; and a real object picked (--object auto)
+# on every labelled frame: done with the outcome measured by hironx-sim, or a failure (exit 1) that
+# says why (cli/real_object_runs.sh); a third of them done at least (3 of the 9 at this writing).
 foreach(frame learn0 learn10 learn33)
-  cellplan_cli_test(cli_run_mosd_${frame} 0 "object placed 0\\.[0-9] mm, 0\\.[0-9] deg" run --robot-at auto
+  cellplan_cli_test(cli_run_mosd_${frame} 0 "${MEASURED}" run --robot-at auto
     --dataset ${PROJECT_SOURCE_DIR}/../shared/data/kinect/mosd-learn/${frame}.pcd --out ${CMAKE_CURRENT_BINARY_DIR}/run_mosd_${frame} --force --time-scale 50)
   set_tests_properties(cli_run_mosd_${frame} PROPERTIES SKIP_REGULAR_EXPRESSION "mosd-learn/${frame}.pcd: no such file")
 endforeach()
+add_test(NAME cli_run_real_objects COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_object_runs.sh $<TARGET_FILE:cellplan>
+  ${PROJECT_SOURCE_DIR}/../shared/data/kinect/mosd-learn ${CMAKE_CURRENT_BINARY_DIR}/run_real_objects)
+set_tests_properties(cli_run_real_objects PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 cellplan_cli_test(cli_placements_unknown_surface 2 "no support surface 'shelf'" placements ${BOX} --target surface=shelf,x=0.3,y=0)
 
 # `cellplan execute` on the hand-built plan, written first by a fixture test.

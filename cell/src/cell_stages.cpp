@@ -121,7 +121,7 @@ void setUpTaskObject(PerceivedTask& out, planning::Task task, const TaskObject& 
     const planning::ObjectModel model = planning::loadObject(task.object_mesh, task.object);
     const SpotChooser spots(scene, out.robot, model);
     task.initial_pose = spots.start();
-    if (!task.target && !task.target_pose) task.target_pose = spots.target(task.initial_pose);
+    if (!task.target && !task.target_pose && object.demo_target) task.target_pose = spots.target(task.initial_pose);
     task.name = "demonstration: the task's " + model.name + " put on a free spot of the table";
     out.object = {model.name, "virtual", model.mass.mass, !task.object.mass.has_value()};
   } else {

@@ -30,7 +30,9 @@ constexpr double kTimelineStep = 0.1;          // s between the timeline's frame
 
 struct CellSession::Cell {
   std::string dataset;
-  cell::PerceivedTask perceived;   // its robot is the cell's
+  cell::PerceivedTask seen;        // the recording as perceived, before an object was set up in it
+  planning::Task task;             // the task file's
+  cell::PerceivedTask perceived;   // with the object to move set up; its robot is the cell's
   geometry::Scene planning_scene;  // scene.json as written
   std::string scene_json, cloud;
 };
@@ -104,6 +106,8 @@ void CellSession::work() {
       error = e.what();
     } catch (const execution::ControllerError& e) {
       error = std::string("controller: ") + e.what();
+    } catch (const cell::TaskNotPossible& e) {  // nothing to pick there, or no free spot: said as such
+      error = e.what();
     } catch (const std::exception& e) {
       error = std::string("internal error: ") + e.what();
     } catch (...) {  // a library's own exception type: the job fails, the console stays up
@@ -143,27 +147,13 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   if (!options_.robot.empty()) task.robot = options_.robot;
   auto cell = std::make_shared<Cell>();
   cell->dataset = name;
-  cell->perceived = cell::perceiveForTask(
-      dataset, std::move(task), cell::TaskObject{options_.robot_at, "", std::nullopt, false, {}, 1.0}, {},
+  cell->task = task;
+  cell->seen = cell::perceiveCell(
+      dataset, task, cell::TaskObject{options_.robot_at, "", std::nullopt, false, {}, 1.0, true}, {},
       [this](const std::string& stage, std::size_t done, std::size_t total) { progress(stage, done, total); });
-  const planning::ObjectModel object =
-      planning::loadObject(cell->perceived.task.object_mesh, cell->perceived.task.object);
-  json view = sceneView(cell->perceived.cell.scene, object, cell->perceived.task.initial_pose);
-  view["dataset"] = name;
-  view["task"] = cell->perceived.task.name;
-  view["notes"] = cell->perceived.cell.notes;
-  view["stats"] = {{"frames", cell->perceived.cell.stats.frames},
-                   {"points", cell->perceived.cell.stats.points_kept},
-                   {"object_pieces_dropped", cell->perceived.object_pieces}};
-  cell->scene_json = jsonText(view);
-  cell->cloud = displayCloud(cell->perceived.cell.cloud, kDisplayPoints);
-  const geometry::RobotModel& model = *cell->perceived.robot;
-  const std::string robot_json = jsonText(robotView(model));
-  // Written last, when nothing else can fail: what is on disk (hironx-sim's collision scene) is the
-  // cell in memory. Planned in the scene as written, as `run` plans.
-  progress("writing the cell");
-  perception::writePerceivedCell(cell->perceived.cell, options_.out / "cell");
-  cell->planning_scene = geometry::readScene(options_.out / "cell/scene.json");
+  cell->cloud = displayCloud(cell->seen.cell.cloud, kDisplayPoints);
+  setUpObject(*cell, "");
+  const std::string robot_json = jsonText(robotView(*cell->perceived.robot));
 
   auto fresh = std::make_shared<Execution>();  // a new cell: the simulator of the old one goes
   std::lock_guard lock(mutex_);
@@ -172,6 +162,49 @@ void CellSession::runPerception(const std::string& name, const fs::path& path) {
   plan_.reset();
   execution_.swap(fresh);
   ++scene_version_, ++plan_version_;
+}
+
+// The task's object (`object` empty) or a perceived one set up in the cell as perceived, then the
+// cell written: what is on disk (hironx-sim's collision scene) is the cell in memory, and it is
+// planned in the scene as written, as `run` plans.
+void CellSession::setUpObject(Cell& cell, const std::string& object) {
+  cell.perceived = cell.seen;
+  cell::setUpTaskObject(cell.perceived, cell.task,
+                        cell::TaskObject{options_.robot_at, object, std::nullopt, false, {}, 1.0, object.empty()});
+  progress("writing the cell");
+  perception::writePerceivedCell(cell.perceived.cell, options_.out / "cell");
+  if (!cell.perceived.object_mesh.empty())
+    cell.perceived.task.object_mesh = options_.out / "cell" / cell.perceived.object_mesh;
+  cell.planning_scene = geometry::readScene(options_.out / "cell/scene.json");
+  const planning::ObjectModel model = planning::loadObject(cell.perceived.task.object_mesh, cell.perceived.task.object);
+  json view = sceneView(cell.perceived.cell.scene, model, cell.perceived.task.initial_pose);
+  view["dataset"] = cell.dataset;
+  view["task"] = cell.perceived.task.name;
+  view["notes"] = cell.perceived.cell.notes;
+  view["object"]["source"] = cell.perceived.object.source;
+  view["stats"] = {{"frames", cell.perceived.cell.stats.frames},
+                   {"points", cell.perceived.cell.stats.points_kept},
+                   {"object_pieces_dropped", cell.perceived.object_pieces}};
+  cell.scene_json = jsonText(view);
+}
+
+void CellSession::pickObject(const std::string& object) {
+  std::shared_ptr<const Cell> cell;
+  {
+    std::lock_guard lock(mutex_);
+    cell = cell_;
+  }
+  if (!cell) throw Conflict("there is no perceived cell yet: pick a recording first");
+  (void)cell->seen.cell.scene.object(object);  // an id not perceived is refused here, naming those there are
+  start("object", [this, object, cell] {
+    auto picked = std::make_shared<Cell>(*cell);
+    setUpObject(*picked, object);
+    std::lock_guard lock(mutex_);
+    cell_ = std::move(picked);
+    plan_.reset();
+    execution_->state = cell::JobState::kIdle, execution_->message.clear(), execution_->resume_from = 0;
+    ++scene_version_, ++plan_version_;
+  });
 }
 
 // ---- planning ---------------------------------------------------------------------------

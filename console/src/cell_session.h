@@ -39,6 +39,9 @@ class CellSession {
   // Each checks its request (InputError for a bad one, Conflict when it cannot run now), then
   // starts the job and returns.
   void perceive(const std::string& dataset);
+  // The object to move: a perceived one by its id (scene.json objects) in place of the task's; the
+  // plan so far goes. InputError for an id not perceived.
+  void pickObject(const std::string& object);
   void plan(planning::PlacementTarget target);
   void execute(bool resume);
   // What a Stop found and did.
@@ -76,6 +79,7 @@ class CellSession {
   };
 
   void start(const std::string& kind, std::function<void()> work);
+  void setUpObject(Cell& cell, const std::string& object);
   void work();
   void progress(const std::string& stage, std::size_t done = 0, std::size_t total = 0);
   void runPerception(const std::string& name, const std::filesystem::path& path);

@@ -70,10 +70,18 @@ json sceneView(const geometry::Scene& scene, const planning::ObjectModel& object
   json obstacles = json::array();
   for (const auto& o : scene.obstacles)
     obstacles.push_back({{"id", o.id}, {"kind", o.kind}, {"mesh", meshView(*o.mesh)}});
+  // The objects perceived, their meshes in the scene's frame (they are among the obstacles too).
+  json objects = json::array();
+  for (const auto& o : scene.objects) {
+    geometry::TriangleMesh in_scene = *o.mesh;
+    for (auto& v : in_scene.vertices) v = o.pose * v;
+    objects.push_back({{"id", o.id}, {"support", o.support}, {"size", point(o.size)}, {"mesh", meshView(in_scene)}});
+  }
   return {{"frame", scene.frame},
           {"up", point(scene.up)},
           {"support_surfaces", surfaces},
           {"obstacles", obstacles},
+          {"objects", objects},
           {"object",
            {{"name", object.name},
             {"mesh", meshView(*object.mesh)},

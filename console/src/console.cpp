@@ -277,6 +277,13 @@ int runConsole(const ConsoleOptions& options) {
                 session.perceive(body.at("dataset").get<std::string>());
                 reply(res, 202, {{"started", "perception"}});
               }));
+  server.Post("/api/object", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+                const json body = bodyOf(req);
+                if (!body.contains("object") || !body.at("object").is_string())
+                  throw geometry::InputError("expected {\"object\": ID} with an id of the scene's objects");
+                session.pickObject(body.at("object").get<std::string>());
+                reply(res, 202, {{"started", "object"}});
+              }));
   server.Post("/api/plan", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
                 session.plan(targetOf(bodyOf(req)));
                 reply(res, 202, {{"started", "planning"}});

@@ -55,7 +55,8 @@ Cloud::Ptr surfaceSamples(const geometry::TriangleMesh& mesh, std::size_t count,
                           std::vector<Eigen::Vector3d>* normals = nullptr) {
   std::vector<double> area;
   for (const Eigen::Vector3i& t : mesh.triangles)
-    area.push_back(0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).norm());
+    area.push_back(0.5 *
+                   (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).norm());
   double total = 0;
   for (double a : area) total += a;
   if (!(total > 0)) throw geometry::InputError("the model's mesh has no area");
@@ -71,13 +72,15 @@ Cloud::Ptr surfaceSamples(const geometry::TriangleMesh& mesh, std::size_t count,
                               v * (mesh.vertices[t[2]] - mesh.vertices[t[0]]);
     out->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
     if (normals)
-      normals->push_back((mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized());
+      normals->push_back(
+          (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized());
   }
   return out;
 }
 
 // The object's seen points: the cloud's within `margin` of its mesh (a convex hull, in its frame).
-std::vector<Eigen::Vector3d> seenPoints(const PointCloud& cloud, const geometry::PerceivedObject& object, double margin) {
+std::vector<Eigen::Vector3d> seenPoints(const PointCloud& cloud, const geometry::PerceivedObject& object,
+                                        double margin) {
   std::vector<Eigen::Vector4d> planes;
   const geometry::TriangleMesh& m = *object.mesh;
   for (const Eigen::Vector3i& t : m.triangles) {
@@ -90,7 +93,8 @@ std::vector<Eigen::Vector3d> seenPoints(const PointCloud& cloud, const geometry:
   for (const Eigen::Vector3f& pf : cloud.points) {
     if (!pf.allFinite()) continue;
     const Eigen::Vector3d p = pf.cast<double>(), q = T_object_scene * p;
-    if (std::all_of(planes.begin(), planes.end(), [&](const Eigen::Vector4d& h) { return h.head<3>().dot(q) + h.w() <= margin; }))
+    if (std::all_of(planes.begin(), planes.end(),
+                    [&](const Eigen::Vector4d& h) { return h.head<3>().dot(q) + h.w() <= margin; }))
       out.push_back(p);
   }
   return out;

@@ -10,7 +10,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 summary=$("$cellplan" run --config "$source/tests/data/nextage_cell.yaml" --out "$out" --force 2>&1) || { echo "$summary"; fail "run exited $?"; }
 echo "$summary"
 echo "$summary" | grep -q "^robot: NextageOpen (.*robots/nextage/nextage.robot.json)" || fail "the run did not use NEXTAGE OPEN"
-echo "$summary" | grep -Eq "object placed 0\.[0-9] mm, 0\.[0-9] deg" || fail "the object was not placed"
+echo "$summary" | grep -Eq "object put down 0\.[0-9] mm, 0\.[0-9] deg from the planned placement, measured by hironx-sim" || fail "the object was not placed"
 grep -q '"robot": "NextageOpen"' "$out/plan.json" || fail "plan.json does not name NEXTAGE OPEN"
 refused=$("$cellplan" execute "$out/plan.json" --dry-run 2>&1)
 code=$?

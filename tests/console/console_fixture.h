@@ -32,6 +32,7 @@ class ConsoleApi : public ::testing::Test {
     const fs::path datasets = root_ / "datasets";
     fs::create_directories(datasets);
     fs::copy(datasetsDir() / "recordings/paper_cell", datasets / "paper_cell", fs::copy_options::recursive);
+    fs::copy(datasetsDir() / "recordings/tray_cell", datasets / "tray_cell", fs::copy_options::recursive);
     // A link out of the folder, and a folder above it with a recording: neither may be read.
     fs::copy(datasetsDir() / "recordings/tray_cell", root_ / "outside", fs::copy_options::recursive);
     fs::create_directory_symlink(root_ / "outside", datasets / "escape");

@@ -49,11 +49,51 @@ TEST_F(ConsoleApi, ShowsThePerceivedCellAndTheRobot) {
   EXPECT_EQ(robot.at("rest").size(), 7 * robot.at("links").size());
 }
 
+// A perceived object picked to move (POST /api/object): the scene comes back with it as the object
+// (source "perceived"), the plan so far gone; an object that cannot be grasped where it stands is
+// a failed job that says why; an id not perceived is refused, naming those there are.
+// The tray cell's recording: its cages, its tray and the box in the tray are perceived objects.
+TEST_F(ConsoleApi, APerceivedObjectIsPickedToMove) {
+  const std::string session = operatorSession();
+  ASSERT_EQ(post("/api/perceive", {{"dataset", "tray_cell"}}, session)->status, 202);
+  ASSERT_EQ(waitForJob(session).at("job").at("state"), "done");
+  const json scene = json::parse(client().Get("/api/scene")->body);
+  ASSERT_FALSE(scene.at("objects").empty());
+  EXPECT_EQ(scene.at("object").at("source"), "task");
+  auto res = post("/api/object", {{"object", "nope"}}, session);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_NE(errorOf(res).find("no perceived object 'nope' (there are: object_0"), std::string::npos) << errorOf(res);
+  EXPECT_EQ(post("/api/object", {{"object", 3}}, session)->status, 400);
+  const int version = status(session).at("scene_version");
+  bool picked = false;
+  for (const auto& o : scene.at("objects")) {
+    res = post("/api/object", {{"object", o.at("id")}}, session);
+    ASSERT_EQ(res->status, 202) << errorOf(res);
+    const json s = waitForJob(session);
+    if (s.at("job").at("state") == "done") {
+      const json now = json::parse(client().Get("/api/scene")->body);
+      EXPECT_EQ(now.at("object").at("name"), o.at("id"));
+      EXPECT_EQ(now.at("object").at("source"), "perceived");
+      EXPECT_GT(s.at("scene_version").get<int>(), version);
+      EXPECT_FALSE(s.at("has_plan").get<bool>());
+      picked = true;
+      break;
+    }
+    EXPECT_NE(s.at("job").at("error").get<std::string>().find("no perceived object can be grasped"), std::string::npos)
+        << s.dump();
+  }
+  EXPECT_TRUE(picked) << "none of the tray cell's perceived objects could be picked";
+  // The task's object again, for the tests after this one.
+  ASSERT_EQ(post("/api/perceive", {{"dataset", "paper_cell"}}, session)->status, 202);
+  EXPECT_EQ(waitForJob(session).at("job").at("state"), "done");
+}
+
 TEST_F(ConsoleApi, ListsOnlyRecordingsInsideTheDatasetsFolder) {
   const json list = json::parse(client().Get("/api/datasets")->body);
   std::vector<std::string> names;
   for (const auto& d : list.at("datasets")) names.push_back(d.at("name"));
-  EXPECT_EQ(names, std::vector<std::string>{"paper_cell"}) << "not the link out of the folder, not the hidden folder";
+  EXPECT_EQ(names, (std::vector<std::string>{"paper_cell", "tray_cell"}))
+      << "not the link out of the folder, not the hidden folder";
 }
 
 TEST_F(ConsoleApi, RefusesDatasetNamesThatLeaveTheFolder) {

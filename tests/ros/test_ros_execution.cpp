@@ -308,7 +308,11 @@ TEST_F(RosExecution, RunExecutesTheWholeJobOnTheRosInterface) {
           folder_ / "run.log", 600);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("'s plan on the cell's ROS interface"), std::string::npos) << out;
-  EXPECT_NE(out.find("object placed"), std::string::npos) << out;
+  // The ROS interface does not observe the object: the outcome is not measured, and said so.
+  EXPECT_NE(out.find("placement not measured: the cell's ROS interface does not observe the object"), std::string::npos)
+      << out;
+  EXPECT_NE(geometry::readTextFile(folder_ / "run/summary.json").find("\"placement_measured_by\":\"not measured\""),
+            std::string::npos);
 }
 
 // No master: the controller says so (kConnection), and execute exits 1 naming it.

@@ -47,6 +47,9 @@ struct TaskObject {
   // registered to what was seen of it (perception/model_registration.h), then planned with.
   std::filesystem::path model;
   double model_scale = 1.0;
+  // Whether a target is chosen (a free spot) when the task has none; false: the operator gives it
+  // later (the console).
+  bool demo_target = true;
 };
 
 // What was moved, for the summary and the report: its id (a perceived object's, or the task

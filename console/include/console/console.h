@@ -12,6 +12,7 @@
 //   POST /api/perceive {dataset}    perceive a recording (a name under the datasets folder)
 //   GET  /api/scene, /api/cloud     the perceived cell; the cloud downsampled for display (float32 xyz)
 //   GET  /api/robot                 the robot's collision shapes per link, and its links at rest
+//   POST /api/object {object}       move a perceived object (an id of /api/scene's objects) instead of the task's
 //   POST /api/plan {target: {surface, x, y, yaw_deg?, down?}}    plan the task to that target
 //   GET  /api/plan, /api/graph.svg  the plan with its timeline; the manipulation graph
 //   POST /api/execute {resume?}     run the plan (or the rest of it after a stop) on hironx-sim

@@ -79,7 +79,9 @@ async function loadCell() {
     `support surfaces ${surfaces}.\nTask: ${scene.task}` + (scene.notes.length ? `\n${scene.notes.join('\n')}` : '');
   $('face').replaceChildren(new Option('any stable face', ''), ...scene.object.faces.map((f) =>
     new Option(`${f.down} down${f.less_stable ? ' (less stable)' : ''}`, f.down)));
-  $('target-info').textContent = 'Click a point on a green support surface.';
+  const objects = (scene.objects || []).map((o) => o.id).join(', ');
+  $('target-info').textContent = (objects ? `Click a perceived object (${objects}) to move it, or ` : '') +
+    `click a point on a green support surface for the target of ${scene.object.name} (${scene.object.source}).`;
   updateButtons();
 }
 
@@ -100,7 +102,12 @@ $('view').addEventListener('pointerdown', (e) => { pressed = { x: e.clientX, y: 
 $('view').addEventListener('pointerup', (e) => {
   if (!pressed || Math.hypot(e.clientX - pressed.x, e.clientY - pressed.y) > 4) return;
   const pick = view.pick(e.clientX, e.clientY);
-  if (pick) setTarget(pick);
+  if (pick && pick.object) {
+    if (!state.operator) return;
+    act(() => json('POST', '/api/object', { object: pick.object }));  // the scene comes back with it as the object
+  } else if (pick) {
+    setTarget(pick);
+  }
 });
 function yawChanged() {
   $('yaw-value').textContent = yaw() === null ? 'any' : `${yaw()}°`;

@@ -68,6 +68,7 @@ export class CellView {
     this.robot = new THREE.Group();
     this.scene.add(this.cell, this.robot);
     this.surfaces = [];
+    this.objects = [];
     this.links = [];
     this.raycaster = new THREE.Raycaster();
     new ResizeObserver(() => this.resize()).observe(canvas);
@@ -100,6 +101,7 @@ export class CellView {
       dispose(c);
     }
     this.surfaces = [];
+    this.objects = [];
     this.object = this.targetGhost = this.marker = null;
   }
 
@@ -138,6 +140,16 @@ export class CellView {
       this.cell.add(m);
       if (!unknown) this.cell.add(new THREE.LineSegments(new THREE.EdgesGeometry(g, 20), edgeMaterial));
     }
+    // The objects perceived, each in a colour of its own (the report's pictures use the same), over
+    // the grey of the obstacles they also are.
+    const objectColours = [0xe29420, 0x3e76d6, 0x9450c4, 0x20a0aa, 0xc4aa28];
+    (scene.objects || []).forEach((o, k) => {
+      const m = new THREE.Mesh(meshGeometry(o.mesh), new THREE.MeshLambertMaterial({ color: objectColours[k % objectColours.length],
+        transparent: true, opacity: 0.8, polygonOffset: true, polygonOffsetFactor: -1 }));
+      m.userData = { object: o.id };
+      this.objects.push(m);
+      this.cell.add(m);
+    });
     const surfaceMaterial = new THREE.MeshLambertMaterial({ color: 0x35b05a, transparent: true, opacity: 0.55, side: THREE.DoubleSide,
       depthWrite: false });
     for (const s of scene.support_surfaces) {
@@ -217,8 +229,11 @@ export class CellView {
     const r = this.canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
     this.raycaster.setFromCamera(ndc, this.camera);
-    const hit = this.raycaster.intersectObjects(this.surfaces, false)[0];
-    return hit ? { surface: hit.object.userData.surface, point: hit.point } : null;
+    // The nearest of a perceived object and a surface: a click on an object picks it to move.
+    const hit = this.raycaster.intersectObjects([...this.objects, ...this.surfaces], false)[0];
+    if (!hit) return null;
+    if (hit.object.userData.object) return { object: hit.object.userData.object, point: hit.point };
+    return { surface: hit.object.userData.surface, point: hit.point };
   }
 
   // The view drawn now and read back: {width, height, data} with data RGBA rows, the bottom row

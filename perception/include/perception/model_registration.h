@@ -29,8 +29,8 @@ struct RegistrationOptions {
   // At most this share of the fitted model's surface, each point tested one voxel inside the model
   // (the voxels the true surface cuts are partly free), may lie in voxels the views saw empty.
   double max_in_free = 0.1;
-  double max_standing_gap = 0.01;  // m the fitted model's lowest point may lie off the support's plane
-  double object_margin = 0.01;     // the cloud's points within this of the object's mesh are its seen points
+  double max_standing_gap = 0.01;      // m the fitted model's lowest point may lie off the support's plane
+  double object_margin = 0.01;         // the cloud's points within this of the object's mesh are its seen points
   std::size_t surface_samples = 4000;  // points of the model's surface ICP fits to
 };
 
@@ -46,8 +46,8 @@ struct ModelFit {
 };
 
 // Fits `model` (a closed mesh in its own frame, metres) to the points of `cloud` (the perceived
-// cell's, in the scene's frame) that lie on `object`; `seen`: the cell's occupancy map, if any. Throws InputError when the object has fewer
-// than 20 seen points or the model no area.
+// cell's, in the scene's frame) that lie on `object`; `seen`: the cell's occupancy map, if any. Throws InputError when
+// the object has fewer than 20 seen points or the model no area.
 ModelFit registerModel(const geometry::TriangleMesh& model, const PointCloud& cloud,
                        const geometry::PerceivedObject& object, const OccupancyMap* seen = nullptr,
                        const RegistrationOptions& options = {});
