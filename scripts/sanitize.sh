@@ -25,9 +25,10 @@ case "$mode" in
     # console's and simulator's tests, integration runs of threads, get ThreadSanitizer instead.
     # Of the whole runs on the command line, one of each kind: task2 (a change of hands), a real
     # mOSD frame, NEXTAGE and a cell.yaml; task1, task3 and two more mOSD frames run the same code.
-    # SmallSuite (`cellplan bench --suite`) is the suite runs' and cli_bench's code again. The
+    # SmallSuite (`cellplan bench --suite`) is the suite runs' and cli_bench's code again;
+    # cli_run_real_objects is nine runs of the mOSD frame's code (cli_run_mosd_learn33 runs it). The
     # frozen ROS controller's test times a 0.5 s watchdog that a sanitizer build scales tenfold.
-    select=(-E "^(suite_|bench_|browser_|cli_run_task[13]$|cli_run_mosd_learn(0|10)$)|browser|Console|console|Operator|Simulator|simulator|sim_|Stress|StrainedObject|SmallSuite|FrozenController")
+    select=(-E "^(suite_|bench_|browser_|cli_run_task[13]$|cli_run_mosd_learn(0|10)$|cli_run_real_objects$)|browser|Console|console|Operator|Simulator|simulator|sim_|Stress|StrainedObject|SmallSuite|FrozenController")
     ;;
   thread)
     dir=build-tsan

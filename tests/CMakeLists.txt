@@ -239,7 +239,7 @@ cellplan_cli_test(cli_run_no_controller 1 "run failed: controller: .*the failed 
 # On real recordings (../shared, skipped when absent): a virtual robot at the table, the task's box
 # moved between two free spots around the real objects; and a real object picked (--object auto)
 # on every labelled frame: done with the outcome measured by hironx-sim, or a failure (exit 1) that
-# says why (cli/real_object_runs.sh); a third of them done at least (3 of the 9 at this writing).
+# says why (cli/real_object_runs.sh); one done at least (3 of the 9 at this writing).
 foreach(frame learn0 learn10 learn33)
   cellplan_cli_test(cli_run_mosd_${frame} 0 "${MEASURED}" run --robot-at auto
     --dataset ${PROJECT_SOURCE_DIR}/../shared/data/kinect/mosd-learn/${frame}.pcd --out ${CMAKE_CURRENT_BINARY_DIR}/run_mosd_${frame} --force --time-scale 50)

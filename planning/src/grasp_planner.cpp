@@ -214,6 +214,15 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
         if (width <= 0.0 || width + 2.0 * request.clearance > hand.max_opening) continue;
         const geometry::CollisionGeometry closed(hand.shapes(width));
         const geometry::CollisionGeometry opened(hand.shapes(width + 2.0 * request.clearance));
+        // Each finger a pad's reach further in: it must then touch the object, or the closed hand
+        // does not hold it (a hull's faces are not the patch's mean plane everywhere under a pad).
+        const auto finger = [&](double side) {
+          std::vector<geometry::PlacedShape> shapes;
+          for (const geometry::PlacedShape& p : hand.shapes(width - 2.0 * kPadReach))
+            if (side * p.pose.translation().y() > 1e-4) shapes.push_back(p);
+          return geometry::CollisionGeometry(std::move(shapes));
+        };
+        const geometry::CollisionGeometry finger_a = finger(-1.0), finger_b = finger(1.0);
         const Eigen::Vector3d center = c.x() * pv.u + c.y() * pv.v + 0.5 * (ta + tb) * pv.axis;
         for (int k = 0; k < request.approach_samples; ++k) {
           ++set.candidates;
@@ -228,6 +237,9 @@ GraspSet planGrasps(const ObjectModel& object, const HandModel& hand, const Gras
           T.translation() = center;
           // Fingers at the contact faces, and the open hand at the grasp, halfway back and at the pre-grasp.
           if (hits(closed, T)) continue;
+          if (!geometry::collide(finger_a, T, object_geometry, Pose::Identity()) ||
+              !geometry::collide(finger_b, T, object_geometry, Pose::Identity()))
+            continue;
           bool blocked = false;
           for (double back : {0.0, 0.5, 1.0}) {
             Pose T_back = T;

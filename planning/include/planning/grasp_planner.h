@@ -32,6 +32,10 @@ struct Grasp {
   geometry::Pose flippedTcp() const;
 };
 
+// m within which each closed finger's pad comes to the object at a grasp's width: the executor's
+// check of a closing hand allows 2 mm (execution/motion_check.h), the pads stand 1 mm off.
+inline constexpr double kPadReach = 0.0015;
+
 struct GraspRequest {
   double friction = 0.5;           // Coulomb coefficient: the cone's half-angle is atan(friction)
   int approach_samples = 12;       // directions around the closing axis
