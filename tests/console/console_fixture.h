@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -110,13 +111,22 @@ class ConsoleApi : public ::testing::Test {
     EXPECT_EQ(res->status, 202) << errorOf(res);
     return waitForJob(session);
   }
-  // Waits until the page would see the arms moving (live link poses that change); the
-  // execution's status then.
+  // Waits until the page would see the arms moving: live link poses that change, and an arm
+  // joint (not a finger: a step may open the hand first) 0.01 rad from where it was first seen,
+  // well past the executor's tolerance for "on the step's start". The execution's status then.
   static json waitUntilMoving(const std::string& session) {
-    json moving, seen;
+    const json joints = json::parse(client().Get("/api/robot")->body).at("joints");
+    json moving, seen, first;
     for (int i = 0; i < 300; ++i) {
       moving = status(session).at("execution");
-      if (moving.contains("links") && !seen.is_null() && moving.at("links") != seen) break;
+      bool arms = false;
+      if (moving.contains("angles") && moving.at("angles").size() == joints.size()) {
+        if (first.is_null()) first = moving.at("angles");
+        for (std::size_t j = 0; j < joints.size(); ++j)
+          arms = arms || (joints[j].get<std::string>().find("FINGER") == std::string::npos &&
+                          std::abs(moving.at("angles")[j].get<double>() - first[j].get<double>()) > 0.01);
+      }
+      if (arms && moving.contains("links") && !seen.is_null() && moving.at("links") != seen) break;
       if (moving.contains("links")) seen = moving.at("links");
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
