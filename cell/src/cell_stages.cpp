@@ -114,7 +114,7 @@ void setUpTaskObject(PerceivedTask& out, planning::Task task, const TaskObject& 
       out.object_mesh.clear();
       out.object_pieces += dropTheObject(scene, model, task.initial_pose);
     }
-    if (!task.target && !task.target_pose)
+    if (!task.target && !task.target_pose && object.demo_target)
       task.target_pose = SpotChooser(scene, out.robot, model).target(task.initial_pose);
   } else if (out.robot_placed) {
     // A real recording has no box of ours in it: it is put on a free spot and moved to another.
