@@ -79,6 +79,12 @@ json bodyOf(const httplib::Request& req) {
   return body;
 }
 
+// The body's string `key`, or InputError saying what was expected.
+std::string stringField(const json& body, const char* key, const std::string& expected) {
+  if (!body.contains(key) || !body.at(key).is_string()) throw geometry::InputError("expected " + expected);
+  return body.at(key).get<std::string>();
+}
+
 // The operator's target: the point on a support surface, the yaw and the face down, checked as
 // the planner's own target syntax checks them.
 planning::PlacementTarget targetOf(const json& body) {
@@ -270,20 +276,16 @@ int runConsole(const ConsoleOptions& options) {
     if (svg.empty()) return refuse(res, 404, "there is no graph picture (no plan yet, or graphviz missing)");
     sendPlain(res, svg, "image/svg+xml");
   });
-  server.Post("/api/perceive", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
-                const json body = bodyOf(req);
-                if (!body.contains("dataset") || !body.at("dataset").is_string())
-                  throw geometry::InputError("expected {\"dataset\": NAME} with a name from /api/datasets");
-                session.perceive(body.at("dataset").get<std::string>());
-                reply(res, 202, {{"started", "perception"}});
-              }));
-  server.Post("/api/object", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
-                const json body = bodyOf(req);
-                if (!body.contains("object") || !body.at("object").is_string())
-                  throw geometry::InputError("expected {\"object\": ID} with an id of the scene's objects");
-                session.pickObject(body.at("object").get<std::string>());
-                reply(res, 202, {{"started", "object"}});
-              }));
+  server.Post(
+      "/api/perceive", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+        session.perceive(stringField(bodyOf(req), "dataset", "{\"dataset\": NAME} with a name from /api/datasets"));
+        reply(res, 202, {{"started", "perception"}});
+      }));
+  server.Post(
+      "/api/object", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
+        session.pickObject(stringField(bodyOf(req), "object", "{\"object\": ID} with an id of the scene's objects"));
+        reply(res, 202, {{"started", "object"}});
+      }));
   server.Post("/api/plan", operatorOnly([&](const httplib::Request& req, httplib::Response& res) {
                 session.plan(targetOf(bodyOf(req)));
                 reply(res, 202, {{"started", "planning"}});

@@ -161,12 +161,17 @@ Scene readScene(const std::filesystem::path& file) {
     }
     where = "environment_mesh: ";
     scene.environment_mesh = j.value("environment_mesh", "");
+    // An item's id, unique among its kind's; `where` names the item from then on.
     std::set<std::string> ids;
+    const auto uniqueId = [&](const json& item, const std::string& kind) {
+      std::string id = item.at("id").get<std::string>();
+      where = kind + " '" + id + "': ";
+      if (id.empty() || !ids.insert(id).second) throw InputError("the id is empty or not unique");
+      return id;
+    };
     for (const auto& s : j.at("support_surfaces")) {
       SupportSurface surface;
-      surface.id = s.at("id").get<std::string>();
-      where = "support surface '" + surface.id + "': ";
-      if (surface.id.empty() || !ids.insert(surface.id).second) throw InputError("the id is empty or not unique");
+      surface.id = uniqueId(s, "support surface");
       surface.normal = unitVector(s.at("normal"), "normal");
       surface.offset = finiteIn(s.at("offset").get<double>(), -kCellScale, kCellScale, "offset");
       for (const auto& p : s.at("polygon")) surface.polygon.push_back(vec3(p));
@@ -179,9 +184,7 @@ Scene readScene(const std::filesystem::path& file) {
     ids.clear();
     for (const auto& o : j.value("obstacles", json::array())) {
       Obstacle obstacle;
-      obstacle.id = o.at("id").get<std::string>();
-      where = "obstacle '" + obstacle.id + "': ";
-      if (obstacle.id.empty() || !ids.insert(obstacle.id).second) throw InputError("the id is empty or not unique");
+      obstacle.id = uniqueId(o, "obstacle");
       obstacle.kind = o.value("kind", "mesh");
       if (!kObstacleKinds.count(obstacle.kind))
         throw InputError("kind '" + obstacle.kind + "' is not one of convex, support_slab, wall_slab, mesh, unknown");
@@ -192,9 +195,7 @@ Scene readScene(const std::filesystem::path& file) {
     ids.clear();
     for (const auto& o : j.value("objects", json::array())) {
       PerceivedObject object;
-      object.id = o.at("id").get<std::string>();
-      where = "object '" + object.id + "': ";
-      if (object.id.empty() || !ids.insert(object.id).second) throw InputError("the id is empty or not unique");
+      object.id = uniqueId(o, "object");
       if (!o.at("points").is_number_unsigned()) throw InputError("points must be a whole number >= 0");
       object.points = o.at("points").get<std::size_t>();
       object.centroid = vec3(o.at("centroid"));

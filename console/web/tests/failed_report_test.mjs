@@ -8,7 +8,7 @@
 import { spawnSync } from 'node:child_process';
 import { join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { Checks, chromiumPath, launch, outputFolder, parseArgs, watchProblems } from './harness.mjs';
+import { Checks, chromiumPath, launch, openOffline, outputFolder, parseArgs } from './harness.mjs';
 
 const defaultTask = fileURLToPath(new URL('../../../datasets/tasks/task_unreachable_target.json', import.meta.url));
 const usage = `usage: node failed_report_test.mjs --cellplan PATH --out DIR [--chromium /usr/bin/chromium] [--task FILE]
@@ -30,17 +30,8 @@ const reportUrl = pathToFileURL(join(runDir, 'report.html')).href;
 const browser = await launch(browserPath);
 let failed = false;
 try {
-  const context = await browser.newContext({ viewport: { width: 1200, height: 900 }, offline: true });
-  const requests = [];
-  await context.route('**/*', (route) => {
-    const url = route.request().url();
-    requests.push(url);
-    return url === reportUrl || url.startsWith('data:') ? route.continue() : route.abort();
-  });
-  const page = await context.newPage();
-  const problems = watchProblems(page);
-  await page.goto(reportUrl);
-  const outside = requests.filter((u) => u !== reportUrl && !u.startsWith('data:'));
+  const { page, problems, outside: asked } = await openOffline(browser, reportUrl, { width: 1200, height: 900 });
+  const outside = asked();
   checks.check(outside.length === 0, `the page asks for nothing beside itself${outside.length ? `: ${outside.join(', ')}` : ''}`);
   const failure = await page.textContent('#failure');
   checks.check(/Failed in planning/.test(failure), `the page names the stage: "${failure.slice(0, 80)}"`);

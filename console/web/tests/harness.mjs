@@ -59,6 +59,23 @@ export function launch(path) {
     args: ['--no-sandbox', '--ignore-gpu-blocklist', '--use-gl=angle', '--use-angle=gl-egl'] });
 }
 
+// A file:// page opened offline: the context has no network, and every request but the file
+// itself (and data: URIs) is refused and counted, so a page that needed anything beside it shows
+// it in outside(). Returns {page, problems (script errors, watchProblems), outside()}.
+export async function openOffline(browser, url, viewport) {
+  const context = await browser.newContext({ viewport, offline: true });
+  const requests = [];
+  await context.route('**/*', (route) => {
+    const asked = route.request().url();
+    requests.push(asked);
+    return asked === url || asked.startsWith('data:') ? route.continue() : route.abort();
+  });
+  const page = await context.newPage();
+  const problems = watchProblems(page);
+  await page.goto(url);
+  return { page, problems, outside: () => requests.filter((u) => u !== url && !u.startsWith('data:')) };
+}
+
 // Script errors and console errors of a page, gathered as they come.
 export function watchProblems(page) {
   const problems = [];

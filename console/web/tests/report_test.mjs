@@ -8,7 +8,7 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { Checks, chromiumPath, launch, outputFolder, parseArgs, watchProblems } from './harness.mjs';
+import { Checks, chromiumPath, launch, openOffline, outputFolder, parseArgs } from './harness.mjs';
 
 const defaultUrdf = fileURLToPath(new URL('../../../datasets/robots/hironx/hironx.urdf', import.meta.url));
 const usage = `usage: node report_test.mjs --cellplan PATH --out DIR [--chromium /usr/bin/chromium] [--urdf FILE]
@@ -47,19 +47,10 @@ let failed = false;
 try {
   // 2. Offline: the context has no network, and every request but the file itself is refused
   // (and counted), so a page that needed anything beside it would show it here.
-  const context = await browser.newContext({ viewport: { width: 1300, height: 900 }, offline: true });
-  const requests = [];
-  await context.route('**/*', (route) => {
-    const url = route.request().url();
-    requests.push(url);
-    return url === reportUrl || url.startsWith('data:') ? route.continue() : route.abort();
-  });
-  const page = await context.newPage();
-  const problems = watchProblems(page);
+  const { page, problems, outside: asked } = await openOffline(browser, reportUrl, { width: 1300, height: 900 });
   const shot = (name, options = {}) => page.screenshot({ path: join(out, name), ...options });
-  await page.goto(reportUrl);
   await page.waitForFunction(() => window.report && window.report.ready, null, { timeout: 30000 });
-  const outside = requests.filter((u) => u !== reportUrl && !u.startsWith('data:'));
+  const outside = asked();
   checks.check(outside.length === 0, `the page asks for nothing beside itself${outside.length ? `: ${outside.join(', ')}` : ''}`);
   checks.require(await page.evaluate(() => window.report.view !== null), 'the 3D view was made (WebGL)');
   checks.check(await page.isHidden('#view-note'), 'no note in place of the 3D view');
