@@ -152,6 +152,12 @@ std::vector<std::pair<std::string, std::string>> assumptions(const cell::CellJob
   return out;
 }
 
+// The perceived object the job moves (drawn as the object, not among the others); empty when it
+// moves the task's.
+std::string movedPerceivedObject(const cell::CellJobResult& job) {
+  return job.perceived && job.perceived->object.source == "perceived" ? job.perceived->object.id : "";
+}
+
 // A failed run's folder: what it wrote before it failed, its report and summary.
 void writeFailure(const fs::path& work, const cell::CellJobRequest& request, const cell::CellJobResult& job) {
   FailureReportInput report;
@@ -159,12 +165,11 @@ void writeFailure(const fs::path& work, const cell::CellJobRequest& request, con
   report.reason = job.reason;
   report.figures = stageFigures(job);
   for (auto& a : assumptions(request, job)) report.figures.push_back(std::move(a));
-  std::optional<planning::ObjectModel> object;
   if (job.perceived) {
     report.scene = &job.perceived->cell.scene;
     report.robot = job.perceived->robot.get();
     report.initial = job.perceived->task.initial_pose;
-    if (job.perceived->object.source == "perceived") report.moved_object = job.perceived->object.id;
+    report.moved_object = movedPerceivedObject(job);
   }
   if (job.planned) {
     report.robot = job.planned->setup.robot.get();
@@ -247,7 +252,7 @@ int run(const RunInput& in, const CellSettings& settings) {
                        &cell.cloud,
                        fs::path(siblingProgram("web")) / "report.js",
                        assumptions(request, job),
-                       job.perceived->object.source == "perceived" ? job.perceived->object.id : ""};
+                       movedPerceivedObject(job)};
     if (!fs::is_regular_file(report.page_script))
       std::cerr << "      note: " << report.page_script.string()
                 << " not found: the report has no 3D view (build the console's page)\n";
